@@ -1,0 +1,217 @@
+"""Compile an authored domain and a problem into a plain PDDL task for one action set.
+
+Action sets:
+
+- ``visible``: what the Planner sees, Act_v.  Only actions whose visibility
+  predicate holds are kept, each gated by it; empowering actions are left out;
+  predicates no kept action (nor the goal) mentions are projected away, so the
+  state space shrinks with the visible set.
+- ``costs``: visible and hidden actions behind their visibility predicates,
+  empowering actions setting them, and action costs that make every hidden step
+  cost ``penalty`` more: a cost-optimal plan has the fewest hidden steps, then
+  the lowest cost (exact while a plan's own cost stays below the penalty).
+- ``all``: every action usable, no visibility predicates (the declarations stripped).
+
+Hazards to avoid (robust planning) are compiled in as preconditions: an action
+that triggers a hazard may not be taken in its source, and an unrestricted
+hazard's source may not be visited at all (nor be the goal state).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, replace
+
+from ..pddl import model as m
+from .declarations import AuthoredDomain, HazardSchema, Partition
+from .requirements import requirements
+
+HIDDEN_PENALTY = 100_000
+TOTAL_COST = m.FunctionTerm("total-cost")
+
+
+class ActionSet(enum.Enum):
+    VISIBLE = "visible"
+    COSTS = "costs"
+    ALL = "all"
+
+
+@dataclass(frozen=True)
+class CompiledTask:
+    """A plain PDDL task and what the compilation put in it."""
+
+    domain: m.Domain
+    problem: m.Problem
+    action_set: ActionSet
+    visible: frozenset[str]  # visibility predicates true in the initial state
+    hidden_actions: frozenset[str]  # the hidden actions the task contains
+    penalty: int  # extra cost of a hidden step (costs action set), else 0
+    unit_cost: bool  # True when the task's own actions all cost 1
+
+
+def compile_task(
+    authored: AuthoredDomain,
+    problem: m.Problem,
+    action_set: ActionSet = ActionSet.VISIBLE,
+    *,
+    visible: frozenset[str] | None = None,
+    init: frozenset[m.Atom] | tuple[m.Atom, ...] | None = None,
+    goal: m.Formula | None = None,
+    avoid: tuple[HazardSchema, ...] = (),
+    penalty: int = HIDDEN_PENALTY,
+    project: bool = True,
+) -> CompiledTask:
+    """Compile ``problem`` over ``authored`` for ``action_set``.
+
+    ``visible`` is the set of true visibility predicates (default: those of the
+    visible actions, or the visibility atoms of ``init`` when that is given);
+    ``init`` replaces the problem's initial atoms; ``goal`` replaces its goal and may
+    mention visibility predicates (internal goals).
+    """
+    domain = authored.domain
+    vis_preds = set(authored.visibility_predicates)
+    if init is None:
+        atoms: tuple[m.Atom, ...] = problem.init
+    else:
+        atoms = tuple(sorted(init, key=_atom_key)) if isinstance(init, frozenset) else tuple(init)
+    if visible is None:
+        visible = (frozenset(a.predicate for a in atoms if a.predicate in vis_preds)
+                   if init is not None else authored.initially_visible())
+    atoms = tuple(a for a in atoms if a.predicate not in vis_preds)
+    goal = problem.goal if goal is None else goal
+    roles = {r.action: r for r in authored.roles}
+    own_costs = _has_costs(domain)
+
+    actions: list[m.Action] = []
+    for a in domain.actions:
+        r = roles[a.name]
+        pre, eff = a.precondition, a.effect
+        if action_set is ActionSet.ALL:
+            actions.append(_avoiding(a, avoid))
+            continue
+        if r.partition is Partition.EMPOWERING:
+            if action_set is ActionSet.VISIBLE:
+                continue
+            adds = tuple(m.Add(m.Atom(roles[t].visibility)) for t in r.makes_visible)
+            eff = m.combine_effects(eff, *adds)
+        else:
+            if action_set is ActionSet.VISIBLE and r.visibility not in visible:
+                continue
+            pre = m.conjoin(m.Atom(r.visibility), pre)
+        if action_set is ActionSet.COSTS and not own_costs:
+            step_cost = 1 + (penalty if r.partition is Partition.HIDDEN else 0)
+            eff = m.combine_effects(eff, m.Increase(TOTAL_COST, step_cost))
+        actions.append(_avoiding(replace(a, precondition=pre, effect=eff), avoid))
+
+    goal = _goal_avoiding(goal, avoid)
+    kept = {a.name for a in actions}
+    gated = [r.visibility for r in authored.roles if r.visibility and r.action in kept] \
+        if action_set is not ActionSet.ALL else []
+    if action_set is not ActionSet.ALL:
+        gated += [m_.predicate for m_ in m.atoms_of(goal) if m_.predicate in vis_preds]
+    gated = list(dict.fromkeys(gated))
+    predicates = list(domain.predicates) + [m.PredicateDecl(v) for v in gated]
+    if project and action_set is ActionSet.VISIBLE:
+        used = {x.predicate for a in actions for x in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect))}
+        used |= {x.predicate for x in m.atoms_of(goal)}
+        predicates = [p for p in predicates if p.name in used]
+    pred_names = {p.name for p in predicates}
+    init_atoms = [a for a in atoms if a.predicate in pred_names]
+    init_atoms += [m.Atom(v) for v in gated if v in visible]
+
+    functions, numeric, metric = domain.functions, problem.numeric_init, problem.metric
+    if action_set is ActionSet.COSTS:
+        if own_costs:
+            hidden_names = {a.name for a in actions if roles[a.name].partition is Partition.HIDDEN}
+            actions, functions, numeric = _penalise(actions, hidden_names, functions, numeric, penalty)
+        if not any(f.name == "total-cost" for f in functions):
+            functions = functions + (m.FunctionDecl("total-cost"),)
+        if not any(t.name == "total-cost" for t, _ in numeric):
+            numeric = numeric + ((TOTAL_COST, 0),)
+        metric = m.Metric("minimize", TOTAL_COST)
+    out_domain = replace(domain, predicates=tuple(predicates), functions=functions, actions=tuple(actions))
+    out_domain = replace(out_domain, requirements=requirements(out_domain, domain.requirements))
+    out_problem = replace(problem, init=tuple(init_atoms), numeric_init=numeric, goal=goal, metric=metric,
+                          requirements=())
+    hidden = frozenset(a for a in kept if roles[a].partition is Partition.HIDDEN)
+    return CompiledTask(out_domain, out_problem, action_set, frozenset(v for v in gated if v in visible),
+                        hidden, penalty if action_set is ActionSet.COSTS else 0, not own_costs)
+
+
+def _penalise(actions: list[m.Action], hidden: set[str], functions: tuple[m.FunctionDecl, ...],
+              numeric: tuple[tuple[m.FunctionTerm, m.Number], ...], penalty: int):
+    """Add ``penalty`` to the cost of every hidden action of a domain with its own costs.
+
+    A step's cost must stay a single ``increase`` (planners keep only one), so a
+    cost given by a function such as ``(travel-slow ?f1 ?f2)`` becomes a new
+    function whose every value is the old one plus the penalty.
+    """
+    names = {f.name for f in functions}
+    new_functions: dict[str, str] = {}
+    out = []
+    for a in actions:
+        if a.name not in hidden:
+            out.append(a)
+            continue
+        parts, charged = [], False
+        for e in m.effect_parts(a.effect):
+            if isinstance(e, m.Increase) and e.function == TOTAL_COST and not charged:
+                charged = True
+                if isinstance(e.amount, m.FunctionTerm):
+                    fname = new_functions.get(e.amount.name)
+                    if fname is None:
+                        fname = _fresh(f"{e.amount.name}-hidden", names)
+                        names.add(fname)
+                        new_functions[e.amount.name] = fname
+                    e = replace(e, amount=replace(e.amount, name=fname))
+                else:
+                    e = replace(e, amount=e.amount + penalty)
+            parts.append(e)
+        if not charged:
+            parts.append(m.Increase(TOTAL_COST, penalty))
+        out.append(replace(a, effect=m.combine_effects(*parts)))
+    by_name = {f.name: f for f in functions}
+    functions = functions + tuple(replace(by_name[old], name=new) for old, new in new_functions.items())
+    numeric = numeric + tuple((replace(t, name=new_functions[t.name]), v + penalty)
+                              for t, v in numeric if t.name in new_functions)
+    return out, functions, numeric
+
+
+def _fresh(name: str, taken: set[str]) -> str:
+    k, candidate = 1, name
+    while candidate in taken:
+        k += 1
+        candidate = f"{name}-{k}"
+    return candidate
+
+
+def _atom_key(a: m.Atom) -> tuple:
+    return (a.predicate, a.args)
+
+
+def _has_costs(domain: m.Domain) -> bool:
+    return any(isinstance(e, m.Increase) for a in domain.actions for e in _all_effects(a.effect))
+
+
+def _all_effects(e: m.Effect):
+    yield e
+    if isinstance(e, m.AndEffect):
+        for p in e.parts:
+            yield from _all_effects(p)
+    elif isinstance(e, (m.When, m.ForallEffect)):
+        yield from _all_effects(e.effect)
+
+
+def hazard_source_at(h: HazardSchema) -> m.Formula:
+    """The condition "the current state is a source of ``h``" (parameters quantified)."""
+    return m.Exists(h.parameters, h.source) if h.parameters else h.source
+
+
+def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
+    guards = [m.Not(hazard_source_at(h)) for h in avoid if h.triggers is None or a.name in h.triggers]
+    return replace(a, precondition=m.conjoin(a.precondition, *guards)) if guards else a
+
+
+def _goal_avoiding(goal: m.Formula, avoid: tuple[HazardSchema, ...]) -> m.Formula:
+    guards = [m.Not(hazard_source_at(h)) for h in avoid if h.triggers is None]
+    return m.conjoin(goal, *guards) if guards else goal

@@ -1,0 +1,342 @@
+"""The afplan declarations of an authored domain: action partitions and hazard schemas.
+
+Declarations are S-expressions in comment lines that start with ``;@``, so the
+authored file stays plain PDDL for every other tool::
+
+    ;@ (:visible move turn)
+    ;@ (:hidden small-move (small-turn :cost 3))
+    ;@ (:empowering (enable-fine-sensors :makes-visible (small-move small-turn) :cost 2))
+    ;@ (:hazard oil-slip
+    ;@    :parameters (?c ?n - cell)
+    ;@    :triggers (move turn)
+    ;@    :source (and (robot-at ?c) (oil ?c) (slide ?c ?n))
+    ;@    :effect (and (not (robot-at ?c)) (robot-at ?n))
+    ;@    :class slippery)
+
+An action no declaration names is visible, so a file without declarations is an
+all-visible domain.  Every visible and hidden action ``a`` is gated by the
+visibility predicate ``visible-a`` (or the one its ``:visibility`` names).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import InputError, Loc
+from ..pddl import model as m
+from ..pddl.reader import Scope, action_fields, check_parameters, effect, formula, parse_domain, typed_list
+from ..pddl.sexpr import Node, SList, Source, Sym, parse_declarations
+
+
+class Partition(enum.Enum):
+    VISIBLE = "visible"
+    HIDDEN = "hidden"
+    EMPOWERING = "empowering"
+
+
+class Severity(enum.Enum):
+    ERROR = "error"
+    WARNING = "warning"
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One problem found in an authored file, as the linter reports it."""
+
+    loc: Loc | None
+    severity: Severity
+    message: str
+
+    def __str__(self) -> str:
+        where = f"{self.loc}: " if self.loc else ""
+        return f"{where}{self.severity.value}: {self.message}"
+
+
+@dataclass(frozen=True)
+class ActionRole:
+    """The partition an action is in, with the cost of supporting it."""
+
+    action: str
+    partition: Partition
+    support_cost: int = 1
+    visibility: str | None = None  # the visibility predicate (visible and hidden actions)
+    makes_visible: tuple[str, ...] = ()  # the actions an empowering action makes visible
+    loc: Loc | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class HazardSchema:
+    """An environment action: where it can strike (source) and what it does (effect).
+
+    ``triggers`` is None for a hazard that can strike in any state satisfying the
+    source; otherwise it strikes only when the agent executes one of those actions.
+    """
+
+    name: str
+    parameters: tuple[m.Typed, ...]
+    source: m.Formula
+    effect: m.Effect
+    triggers: tuple[str, ...] | None = None
+    hazard_class: str | None = None
+    loc: Loc | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class AuthoredDomain:
+    """A domain as its author wrote it: plain PDDL plus the afplan declarations."""
+
+    domain: m.Domain
+    roles: tuple[ActionRole, ...]  # one per action, in the domain's order
+    hazards: tuple[HazardSchema, ...] = ()
+    findings: tuple[Finding, ...] = ()
+    source: Source | None = field(default=None, compare=False, repr=False)
+
+    def role(self, action: str) -> ActionRole:
+        for r in self.roles:
+            if r.action == action:
+                return r
+        raise KeyError(action)
+
+    def actions_in(self, partition: Partition) -> tuple[str, ...]:
+        return tuple(r.action for r in self.roles if r.partition is partition)
+
+    @property
+    def visibility_predicates(self) -> tuple[str, ...]:
+        """Every visibility predicate, in the order of first use."""
+        return tuple(dict.fromkeys(r.visibility for r in self.roles if r.visibility))
+
+    def initially_visible(self) -> frozenset[str]:
+        """The visibility predicates true at the start: those of the visible actions."""
+        return frozenset(r.visibility for r in self.roles
+                         if r.partition is Partition.VISIBLE and r.visibility)
+
+    def hazard(self, name: str) -> HazardSchema:
+        for h in self.hazards:
+            if h.name == name:
+                return h
+        raise KeyError(name)
+
+    def errors(self) -> list[Finding]:
+        return [f for f in self.findings if f.severity is Severity.ERROR]
+
+
+def read_authored(path: str | Path) -> AuthoredDomain:
+    """Read an authored domain; raise the first error (use ``lint`` to see them all)."""
+    authored = parse_authored(Source.from_path(path))
+    errors = authored.errors()
+    if errors:
+        raise InputError(errors[0].message, errors[0].loc)
+    return authored
+
+
+def parse_authored(src: Source) -> AuthoredDomain:
+    domain = parse_domain(src)
+    return _Declarations(src, domain).read()
+
+
+def visibility_name(action: str) -> str:
+    return f"visible-{action}"
+
+
+class _Declarations:
+    """Reads the ``;@`` declarations of one file, collecting findings as it goes."""
+
+    def __init__(self, src: Source, domain: m.Domain):
+        self.src, self.domain = src, domain
+        self.findings: list[Finding] = []
+        self.entries: dict[str, tuple[Partition, SList | Sym, dict[str, Node]]] = {}
+        self.hazards: list[HazardSchema] = []
+        self.hazard_nodes: list[SList] = []
+
+    def finding(self, node: Node | Loc | None, severity: Severity, message: str) -> None:
+        loc = node if isinstance(node, Loc) or node is None else self.src.loc(node)
+        self.findings.append(Finding(loc, severity, message))
+
+    def read(self) -> AuthoredDomain:
+        for node in parse_declarations(self.src):
+            if not isinstance(node, SList) or not node or not isinstance(node[0], Sym):
+                self.finding(node, Severity.ERROR, "expected a declaration such as '(:hidden ACTION ...)'")
+                continue
+            key = node[0].lower()
+            if key in (":visible", ":hidden", ":empowering"):
+                self.partition(Partition(key[1:]), node)
+            elif key == ":hazard":
+                self.hazard_nodes.append(node)
+            else:
+                self.finding(node[0], Severity.ERROR, f"unknown declaration '{key}' "
+                             "(known: :visible :hidden :empowering :hazard)")
+        roles = self.roles()
+        self.check_visibility(roles)
+        for node in self.hazard_nodes:
+            self.hazard(node, roles)
+        self.check_reachable_visibility(roles)
+        return AuthoredDomain(self.domain, roles, tuple(self.hazards), tuple(self.findings), self.src)
+
+    # ------------------------------------------------------------ partitions
+
+    def partition(self, part: Partition, node: SList) -> None:
+        names = {a.name for a in self.domain.actions}
+        for entry in node[1:]:
+            head = entry[0] if isinstance(entry, SList) and entry else entry
+            if not isinstance(head, Sym):
+                self.finding(entry, Severity.ERROR, "expected an action name or (ACTION :key value ...)")
+                continue
+            name = head.lower()
+            if name not in names:
+                self.finding(head, Severity.ERROR, f"unknown action '{name}' in ({node[0].lower()} ...)")
+                continue
+            options = self.options(entry, part) if isinstance(entry, SList) else {}
+            if options is None:
+                continue
+            if name in self.entries:
+                first_part, first, _ = self.entries[name]
+                line = self.src.loc(first).line
+                if first_part is part:
+                    self.finding(head, Severity.WARNING,
+                                 f"action '{name}' is declared {part.value} twice (first at line {line})")
+                else:
+                    self.finding(head, Severity.ERROR, f"action '{name}' is declared both "
+                                 f"{first_part.value} (line {line}) and {part.value}")
+                continue
+            self.entries[name] = (part, head, options)
+
+    def options(self, entry: SList, part: Partition) -> dict[str, Node] | None:
+        allowed = {":cost"} | ({":makes-visible"} if part is Partition.EMPOWERING else {":visibility"})
+        opts: dict[str, Node] = {}
+        items = entry[1:]
+        for i in range(0, len(items), 2):
+            k = items[i]
+            if not isinstance(k, Sym) or k.lower() not in allowed:
+                self.finding(k, Severity.ERROR, f"unexpected '{k if isinstance(k, Sym) else '(...)'}' "
+                             f"in a {part.value} entry (allowed: {' '.join(sorted(allowed))})")
+                return None
+            if i + 1 >= len(items):
+                self.finding(k, Severity.ERROR, f"'{k.lower()}' has no value")
+                return None
+            opts[k.lower()] = items[i + 1]
+        return opts
+
+    def roles(self) -> tuple[ActionRole, ...]:
+        roles = []
+        for a in self.domain.actions:
+            part, head, opts = self.entries.get(a.name, (Partition.VISIBLE, None, {}))
+            cost = self.cost(opts.get(":cost"))
+            loc = self.src.loc(head) if head is not None else a.loc
+            if part is Partition.EMPOWERING:
+                targets = self.targets(a.name, opts.get(":makes-visible"))
+                roles.append(ActionRole(a.name, part, cost, None, targets, loc))
+            else:
+                vis = opts.get(":visibility")
+                pred = vis.lower() if isinstance(vis, Sym) else visibility_name(a.name)
+                if vis is not None and not isinstance(vis, Sym):
+                    self.finding(vis, Severity.ERROR, "':visibility' takes a predicate name")
+                roles.append(ActionRole(a.name, part, cost, pred, (), loc))
+        return tuple(roles)
+
+    def cost(self, node: Node | None) -> int:
+        if node is None:
+            return 1
+        if isinstance(node, Sym) and node.isdigit():
+            return int(node)
+        self.finding(node, Severity.ERROR, "':cost' takes a non-negative integer")
+        return 1
+
+    def targets(self, empowering: str, node: Node | None) -> tuple[str, ...]:
+        if node is None:
+            return ()
+        items = list(node) if isinstance(node, SList) else [node]
+        names = {a.name for a in self.domain.actions}
+        out = []
+        for it in items:
+            if not isinstance(it, Sym) or it.lower() not in names:
+                self.finding(it, Severity.ERROR, f"'{empowering}' makes visible an unknown action '{it}'")
+                continue
+            kind, _, _ = self.entries.get(it.lower(), (Partition.VISIBLE, None, {}))
+            if kind is Partition.EMPOWERING:
+                self.finding(it, Severity.ERROR, f"'{it.lower()}' is empowering: only visible and "
+                             "hidden actions have visibility predicates")
+                continue
+            out.append(it.lower())
+        return tuple(out)
+
+    def check_visibility(self, roles: tuple[ActionRole, ...]) -> None:
+        declared = {p.name: p for p in self.domain.predicates}
+        for r in roles:
+            if r.visibility and r.visibility in declared:
+                self.finding(r.loc, Severity.ERROR, f"visibility predicate '{r.visibility}' of action "
+                             f"'{r.action}' clashes with a predicate the domain declares "
+                             f"(line {declared[r.visibility].loc.line if declared[r.visibility].loc else '?'}); "
+                             "name another with ':visibility'")
+            if r.partition is Partition.EMPOWERING and not r.makes_visible:
+                self.finding(r.loc, Severity.WARNING,
+                             f"empowering action '{r.action}' makes nothing visible (add ':makes-visible')")
+
+    def check_reachable_visibility(self, roles: tuple[ActionRole, ...]) -> None:
+        by_action = {r.action: r for r in roles}
+        gained = {by_action[t].visibility for r in roles for t in r.makes_visible}
+        for h in self.hazards:
+            gained |= {e.atom.predicate for e in _adds(h.effect)}
+        for r in roles:
+            if r.partition is Partition.HIDDEN and r.visibility not in gained:
+                self.finding(r.loc, Severity.WARNING, f"hidden action '{r.action}' can never become "
+                             f"visible: no empowering action or hazard sets '{r.visibility}'")
+
+    # ------------------------------------------------------------ hazards
+
+    def hazard(self, node: SList, roles: tuple[ActionRole, ...]) -> None:
+        src = self.src
+        try:
+            name, fields = action_fields(src, node, (":parameters", ":triggers", ":source", ":effect", ":class"),
+                                         "hazard")
+            if any(h.name == name for h in self.hazards):
+                raise src.error(node[1], f"hazard '{name}' is declared twice")
+            for required in (":source", ":effect"):
+                if required not in fields:
+                    raise src.error(node, f"hazard '{name}' has no '{required}'")
+            params: tuple[m.Typed, ...] = ()
+            if ":parameters" in fields:
+                plist = fields[":parameters"]
+                if not isinstance(plist, SList):
+                    raise src.error(plist, "expected a parameter list")
+                params = typed_list(src, plist, variables=True)
+                check_parameters(src, params, {"object"} | {t.name for t in self.domain.types})
+            preds = {p.name: p.arity for p in self.domain.predicates}
+            preds.update({v: 0 for v in (r.visibility for r in roles) if v})
+            scope = Scope(src, preds, {c.name for c in self.domain.constants},
+                          {f.name: len(f.parameters) for f in self.domain.functions}).nested(params)
+            source = formula(scope, fields[":source"])
+            eff = effect(scope, fields[":effect"])
+            triggers = self.triggers(fields.get(":triggers"))
+            cls = fields.get(":class")
+            if cls is not None and not isinstance(cls, Sym):
+                raise src.error(cls, "':class' takes a name")
+            self.hazards.append(HazardSchema(name, params, source, eff, triggers,
+                                             cls.lower() if cls is not None else None, src.loc(node)))
+        except InputError as e:
+            self.finding(e.loc, Severity.ERROR, e.message)
+
+    def triggers(self, node: Node | None) -> tuple[str, ...] | None:
+        if node is None:
+            return None
+        if not isinstance(node, SList):
+            raise self.src.error(node, "':triggers' takes a list of action names")
+        names = {a.name for a in self.domain.actions}
+        out = []
+        for it in node:
+            if not isinstance(it, Sym) or it.lower() not in names:
+                raise self.src.error(it, f"unknown action '{it}' in ':triggers'")
+            out.append(it.lower())
+        return tuple(out)
+
+
+def _adds(e: m.Effect):
+    for part in m.effect_parts(e):
+        if isinstance(part, m.Add):
+            yield part
+        elif isinstance(part, (m.When, m.ForallEffect)):
+            yield from _adds(part.effect)
+        elif isinstance(part, m.OneOf):
+            for o in part.outcomes:
+                yield from _adds(o)

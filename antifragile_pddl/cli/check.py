@@ -1,0 +1,42 @@
+"""``afplan check``: the authoring linter."""
+
+from __future__ import annotations
+
+import click
+
+from ..authoring.declarations import Severity
+from ..authoring.lint import lint
+from ..errors import ExitCode
+from .common import emit_json, note
+
+
+@click.command("check")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path(dir_okay=False), required=False)
+@click.option("--strict", is_flag=True, help="Exit 1 when there are warnings.")
+@click.option("--json", "as_json", is_flag=True, help="Findings as a JSON list on stdout.")
+def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> None:
+    """Lint an authored domain (and a problem): partitions, hazards, requirements.
+
+    Each finding is printed as FILE:LINE:COL: SEVERITY: MESSAGE.  Exit 0 when
+    clean (or only warnings), 1 for warnings with --strict, 2 for errors.
+
+    Example:
+
+        afplan check domains/warehouse/domain.pddl problems/warehouse/p01.pddl
+    """
+    _, findings = lint(domain, problem)
+    errors = sum(f.severity is Severity.ERROR for f in findings)
+    warnings = len(findings) - errors
+    if as_json:
+        emit_json([{"file": f.loc.file if f.loc else None, "line": f.loc.line if f.loc else None,
+                    "col": f.loc.col if f.loc else None, "severity": f.severity.value,
+                    "message": f.message} for f in findings])
+    else:
+        for f in findings:
+            click.echo(str(f))
+    note(f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}")
+    if errors:
+        raise SystemExit(int(ExitCode.BAD_INPUT))
+    if warnings and strict:
+        raise SystemExit(int(ExitCode.NOT_ACHIEVED))

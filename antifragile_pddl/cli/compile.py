@@ -1,0 +1,41 @@
+"""``afplan compile``: an authored domain and problem to plain PDDL."""
+
+from __future__ import annotations
+
+import click
+
+from ..authoring.compiler import HIDDEN_PENALTY, ActionSet, compile_task
+from ..pddl.writer import write_domain, write_problem
+from .common import load, note, write_files
+
+
+@click.command("compile")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "outdir", required=True, type=click.Path(file_okay=False),
+              help="Directory for domain.pddl and problem.pddl.")
+@click.option("--actions", "action_set", type=click.Choice([a.value for a in ActionSet]),
+              default=ActionSet.VISIBLE.value, show_default=True,
+              help="visible: the visible actions only; costs: visible and hidden actions with "
+                   "empowering, hidden steps penalised; all: every action, no visibility predicates.")
+@click.option("--penalty", type=click.IntRange(1), default=HIDDEN_PENALTY, show_default=True,
+              help="Extra cost of a hidden step (--actions costs).")
+@click.option("--no-project", is_flag=True,
+              help="Keep predicates no visible action mentions (--actions visible).")
+def command(domain: str, problem: str, outdir: str, action_set: str, penalty: int, no_project: bool) -> None:
+    """Compile visibility predicates into plain PDDL any planner runs.
+
+    Writes OUTPUT/domain.pddl and OUTPUT/problem.pddl.
+
+    Example:
+
+        afplan compile domains/warehouse/domain.pddl problems/warehouse/p01.pddl -o out/warehouse
+    """
+    authored, prob = load(domain, problem)
+    assert prob is not None
+    task = compile_task(authored, prob, ActionSet(action_set), penalty=penalty, project=not no_project)
+    write_files(outdir, {"domain.pddl": write_domain(task.domain),
+                         "problem.pddl": write_problem(task.problem, task.domain)})
+    note(f"wrote {outdir}/domain.pddl ({len(task.domain.actions)} actions, "
+         f"{len(task.domain.predicates)} predicates) and {outdir}/problem.pddl "
+         f"[{action_set} actions]")

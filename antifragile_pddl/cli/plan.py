@@ -1,0 +1,78 @@
+"""``afplan plan``: plan for an authored task with any installed planner."""
+
+from __future__ import annotations
+
+import click
+
+from ..authoring.compiler import ActionSet, compile_task
+from ..errors import ExitCode
+from ..planning.planner import FAST_DOWNWARD, PlanRequest, Route, plan
+from ..planning.results import COST_CONFIG, DEFAULT_CONFIG, PlanStatus
+from .common import atomic_write, emit_json, load, note
+
+HIDDEN_MODES = {"forbid": ActionSet.VISIBLE, "allow": ActionSet.COSTS, "minimize": ActionSet.COSTS}
+
+
+@click.command("plan")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("--planner", default=FAST_DOWNWARD, show_default=True,
+              help="Any installed unified-planning engine, by name.")
+@click.option("--config", default=None,
+              help=f"Fast Downward configuration: lama-first, optimal, greedy-cost, ff, or a search "
+                   f"string such as 'astar(blind())' [default: {DEFAULT_CONFIG}; {COST_CONFIG} "
+                   "with --hidden minimize].")
+@click.option("--hidden", type=click.Choice(list(HIDDEN_MODES)), default="forbid", show_default=True,
+              help="forbid: visible actions only; allow: hidden actions too, after their empowering "
+                   "actions; minimize: the fewest hidden steps, then the lowest cost.")
+@click.option("--plan-file", type=click.Path(dir_okay=False), help="Also write the plan here (IPC format).")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds before the planner is stopped.")
+@click.option("--route", type=click.Choice([r.value for r in Route]), default="auto", show_default=True,
+              help="up: through unified-planning's model; driver: Fast Downward's driver on the "
+                   "PDDL files; auto: up for small tasks, driver for large ones.")
+@click.option("--json", "as_json", is_flag=True, help="The result as JSON on stdout.")
+def command(domain, problem, planner, config, hidden, plan_file, timeout, route, as_json) -> None:
+    """Plan, validate the plan, and print it in IPC format.
+
+    Exit 0 with a plan, 1 when there is none, 3 when the planner failed
+    (timeout, crash, unsupported task).
+
+    Example:
+
+        afplan plan domains/warehouse/domain.pddl problems/warehouse/p01.pddl --hidden minimize
+    """
+    authored, prob = load(domain, problem)
+    assert prob is not None
+    task = compile_task(authored, prob, HIDDEN_MODES[hidden])
+    if config is None:
+        config = COST_CONFIG if hidden == "minimize" else DEFAULT_CONFIG
+    result = plan(task, PlanRequest(planner, config, Route(route), timeout))
+    solved = result.status is PlanStatus.SOLVED and result.plan is not None
+    if as_json:
+        emit_json({
+            "status": result.status.value, "engine": result.engine, "hidden": hidden,
+            "plan": [str(s) for s in result.plan.steps] if solved else None,
+            "cost": result.plan.cost if solved else None,
+            "unit_cost": result.plan.unit_cost if solved else None,
+            "hidden_steps": result.hidden_steps if solved else None,
+            "valid": solved, "planner_s": round(result.planner_s, 4),
+        })
+    if solved:
+        text = result.plan.to_ipc()
+        if plan_file:
+            atomic_write(plan_file, text)
+        if not as_json and not plan_file:
+            click.echo(text, nl=False)
+        note(f"plan found by {result.engine} in {result.planner_s:.2f} s: {len(result.plan)} steps, "
+             f"cost {result.plan.cost}, {result.hidden_steps} hidden; valid for the compiled task"
+             + (f"; written to {plan_file}" if plan_file else ""))
+        return
+    if result.status in (PlanStatus.UNSOLVABLE, PlanStatus.NOT_FOUND):
+        what = "no plan with visible actions" if hidden == "forbid" else "no plan"
+        proof = "proven" if result.status is PlanStatus.UNSOLVABLE else "the search found none"
+        note(f"{what} ({proof}; {result.engine}, {result.planner_s:.2f} s)")
+        raise SystemExit(int(ExitCode.NOT_ACHIEVED))
+    detail = result.log.strip().splitlines()[-1] if result.log.strip() else ""
+    limit = f" after {timeout:g} s" if result.status is PlanStatus.TIMEOUT and timeout else ""
+    note(f"planner {result.status.value}{limit} ({result.engine})" + (f": {detail}" if detail else ""))
+    raise SystemExit(int(ExitCode.PLANNER_FAILURE))

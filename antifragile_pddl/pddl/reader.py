@@ -1,0 +1,485 @@
+"""Read PDDL domains and problems into the model, rejecting bad input with its location.
+
+The reader accepts what real benchmark files contain and the IPC rules allow:
+keywords in any case, missing ``:requirements``, requirements used but not
+declared (the linter reports those), untyped and typed files.  What it cannot
+represent faithfully it refuses by name (``:derived``, durative actions,
+``either`` types) instead of misreading it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import InputError
+from . import model as m
+from .sexpr import Node, SList, Source, Sym, parse
+
+REQUIREMENTS = frozenset(
+    ":strips :typing :negative-preconditions :disjunctive-preconditions :equality "
+    ":existential-preconditions :universal-preconditions :quantified-preconditions "
+    ":conditional-effects :adl :action-costs :numeric-fluents :fluents :object-fluents "
+    ":non-deterministic :probabilistic-effects :rewards :derived-predicates "
+    ":durative-actions :timed-initial-literals :preferences :constraints".split()
+)
+
+
+def _name(source: Source, node: Node, what: str) -> str:
+    if not isinstance(node, Sym):
+        raise source.error(node, f"expected {what}, found a list")
+    return node.lower()
+
+
+def _expect_list(source: Source, node: Node, what: str) -> SList:
+    if not isinstance(node, SList):
+        raise source.error(node, f"expected {what}, found '{node}'")
+    return node
+
+
+def typed_list(source: Source, items: list[Node], variables: bool) -> tuple[m.Typed, ...]:
+    """Parse ``a b - t c`` (or ``?a ?b - t``) into typed names; untyped names are objects."""
+    out: list[m.Typed] = []
+    pending: list[Sym] = []
+    i = 0
+    while i < len(items):
+        it = items[i]
+        if isinstance(it, Sym) and it == "-":
+            if not pending:
+                raise source.error(it, "'-' must follow the names it types")
+            if i + 1 >= len(items):
+                raise source.error(it, "'-' is not followed by a type")
+            t = items[i + 1]
+            if isinstance(t, SList):
+                head = t[0].lower() if t and isinstance(t[0], Sym) else ""
+                if head == "either":
+                    raise source.error(t, "'either' types are not supported by afplan")
+                raise source.error(t, "expected a type name after '-'")
+            out.extend(m.Typed(p.lower(), t.lower(), source.loc(p)) for p in pending)
+            pending = []
+            i += 2
+            continue
+        if isinstance(it, SList):
+            raise source.error(it, "expected a name in a typed list, found a list")
+        if variables and not it.startswith("?"):
+            raise source.error(it, f"expected a variable (starting with '?'), found '{it}'")
+        if not variables and it.startswith("?"):
+            raise source.error(it, f"expected a name, found the variable '{it}'")
+        pending.append(it)
+        i += 1
+    out.extend(m.Typed(p.lower(), "object", source.loc(p)) for p in pending)
+    return tuple(out)
+
+
+@dataclass
+class Scope:
+    """What a formula may refer to: predicates with arities, names, variables in scope."""
+
+    source: Source
+    predicates: dict[str, int]
+    names: set[str]  # constants (domain) or constants and objects (problem)
+    functions: dict[str, int] = field(default_factory=dict)
+    variables: frozenset[str] = frozenset()
+    what_names: str = "constant"
+
+    def nested(self, params: tuple[m.Typed, ...]) -> "Scope":
+        return Scope(self.source, self.predicates, self.names, self.functions,
+                     self.variables | {p.name for p in params}, self.what_names)
+
+    def term(self, node: Node) -> str:
+        t = _name(self.source, node, "a term")
+        if t.startswith("?"):
+            if t not in self.variables:
+                known = " ".join(sorted(self.variables)) or "none"
+                raise self.source.error(node, f"undeclared variable '{t}' (in scope: {known})")
+        elif t not in self.names and self.what_names != "constant":
+            # A domain may name objects its problems declare (first-responders does);
+            # parse_problem checks those names once the objects are known.
+            raise self.source.error(node, f"unknown {self.what_names} '{t}'")
+        return t
+
+    def atom(self, node: SList) -> m.Atom:
+        if not node:
+            raise self.source.error(node, "empty list where an atom was expected")
+        pred = _name(self.source, node[0], "a predicate name")
+        args = tuple(self.term(a) for a in node[1:])
+        if pred == "=":
+            if len(args) != 2:
+                raise self.source.error(node, f"'=' takes 2 arguments, given {len(args)}")
+        elif pred not in self.predicates:
+            raise self.source.error(node[0], f"unknown predicate '{pred}'")
+        elif self.predicates[pred] != len(args):
+            n = self.predicates[pred]
+            raise self.source.error(
+                node, f"predicate '{pred}' takes {n} argument{'s' * (n != 1)}, given {len(args)}")
+        return m.Atom(pred, args, self.source.loc(node))
+
+    def function_term(self, node: Node) -> m.FunctionTerm:
+        lst = _expect_list(self.source, node, "a function term such as (total-cost)")
+        if not lst:
+            raise self.source.error(node, "empty list where a function term was expected")
+        name = _name(self.source, lst[0], "a function name")
+        if name not in self.functions:
+            raise self.source.error(lst[0], f"unknown function '{name}' (declare it in :functions)")
+        args = tuple(self.term(a) for a in lst[1:])
+        if self.functions[name] != len(args):
+            raise self.source.error(
+                lst, f"function '{name}' takes {self.functions[name]} arguments, given {len(args)}")
+        return m.FunctionTerm(name, args, self.source.loc(lst))
+
+
+def formula(scope: Scope, node: Node) -> m.Formula:
+    src = scope.source
+    lst = _expect_list(src, node, "a formula in parentheses")
+    if not lst:
+        return m.And((), src.loc(lst))
+    head = lst[0].lower() if isinstance(lst[0], Sym) else ""
+    loc = src.loc(lst)
+    if head == "and":
+        return m.And(tuple(formula(scope, p) for p in lst[1:]), loc)
+    if head == "or":
+        return m.Or(tuple(formula(scope, p) for p in lst[1:]), loc)
+    if head == "not":
+        if len(lst) != 2:
+            raise src.error(lst, f"'not' takes one formula, given {len(lst) - 1}")
+        return m.Not(formula(scope, lst[1]), loc)
+    if head == "imply":
+        if len(lst) != 3:
+            raise src.error(lst, "'imply' takes two formulas")
+        return m.Imply(formula(scope, lst[1]), formula(scope, lst[2]), loc)
+    if head in ("exists", "forall"):
+        if len(lst) != 3:
+            raise src.error(lst, f"'{head}' takes a parameter list and a formula")
+        params = typed_list(src, _expect_list(src, lst[1], "a parameter list"), variables=True)
+        body = formula(scope.nested(params), lst[2])
+        return (m.Exists if head == "exists" else m.Forall)(params, body, loc)
+    if head in ("<", ">", "<=", ">=") or (head == "=" and any(isinstance(a, SList) for a in lst[1:])):
+        raise src.error(lst, "numeric conditions are not supported by afplan")
+    return scope.atom(lst)
+
+
+def effect(scope: Scope, node: Node) -> m.Effect:
+    src = scope.source
+    lst = _expect_list(src, node, "an effect in parentheses")
+    if not lst:
+        return m.AndEffect((), src.loc(lst))
+    head = lst[0].lower() if isinstance(lst[0], Sym) else ""
+    loc = src.loc(lst)
+    if head == "and":
+        return m.AndEffect(tuple(effect(scope, p) for p in lst[1:]), loc)
+    if head == "not":
+        if len(lst) != 2 or not isinstance(lst[1], SList):
+            raise src.error(lst, "'not' in an effect takes one atom")
+        return m.Delete(scope.atom(lst[1]), loc)
+    if head == "when":
+        if len(lst) != 3:
+            raise src.error(lst, "'when' takes a condition and an effect")
+        return m.When(formula(scope, lst[1]), effect(scope, lst[2]), loc)
+    if head == "forall":
+        if len(lst) != 3:
+            raise src.error(lst, "'forall' takes a parameter list and an effect")
+        params = typed_list(src, _expect_list(src, lst[1], "a parameter list"), variables=True)
+        return m.ForallEffect(params, effect(scope.nested(params), lst[2]), loc)
+    if head == "increase":
+        if len(lst) != 3:
+            raise src.error(lst, "'increase' takes a function and an amount")
+        amount: m.Number | m.FunctionTerm
+        if isinstance(lst[2], Sym):
+            amount = _number(src, lst[2])
+        else:
+            amount = scope.function_term(lst[2])
+        return m.Increase(scope.function_term(lst[1]), amount, loc)
+    if head in ("decrease", "assign", "scale-up", "scale-down"):
+        raise src.error(lst, f"numeric effect '{head}' is not supported by afplan (only increase)")
+    if head == "oneof":
+        return m.OneOf(tuple(effect(scope, p) for p in lst[1:]), loc)
+    if head == "probabilistic":
+        items = lst[1:]
+        if len(items) % 2:
+            raise src.error(lst, "'probabilistic' takes probability/effect pairs")
+        pairs = tuple((_number(src, items[i]), effect(scope, items[i + 1]))
+                      for i in range(0, len(items), 2))
+        return m.Probabilistic(pairs, loc)
+    return m.Add(scope.atom(lst), loc)
+
+
+def _number(src: Source, node: Node) -> m.Number:
+    if isinstance(node, Sym):
+        try:
+            return int(node)
+        except ValueError:
+            try:
+                return float(node)
+            except ValueError:
+                pass
+    raise src.error(node, f"expected a number, found '{node}'")
+
+
+def _sections(src: Source, nodes: list[Node], kind: str) -> tuple[str, list[SList]]:
+    """Check the ``(define (KIND NAME) ...)`` frame; return NAME and the sections."""
+    if not nodes:
+        raise src.error(0, f"empty file: expected '(define ({kind} NAME) ...)'")
+    if len(nodes) > 1:
+        raise src.error(nodes[1], "unexpected text after the closing parenthesis of 'define'")
+    top = nodes[0]
+    if not isinstance(top, SList) or not top or not isinstance(top[0], Sym) or top[0].lower() != "define":
+        raise src.error(top, f"expected '(define ({kind} NAME) ...)'")
+    if len(top) < 2 or not isinstance(top[1], SList) or len(top[1]) != 2 \
+            or not isinstance(top[1][0], Sym) or top[1][0].lower() != kind:
+        other = "problem" if kind == "domain" else "domain"
+        hint = ""
+        if len(top) > 1 and isinstance(top[1], SList) and top[1] and isinstance(top[1][0], Sym) \
+                and top[1][0].lower() == other:
+            hint = f" (this is a {other} file)"
+        raise src.error(top[1] if len(top) > 1 else top, f"expected '({kind} NAME)'{hint}")
+    name = _name(src, top[1][1], f"a {kind} name")
+    sections = []
+    for s in top[2:]:
+        s = _expect_list(src, s, "a section such as (:predicates ...)")
+        if not s or not isinstance(s[0], Sym) or not s[0].startswith(":"):
+            raise src.error(s, "expected a section keyword such as ':predicates'")
+        sections.append(s)
+    return name, sections
+
+
+def _requirements(src: Source, sec: SList) -> tuple[str, ...]:
+    reqs = []
+    for r in sec[1:]:
+        r_name = _name(src, r, "a requirement")
+        if r_name not in REQUIREMENTS:
+            raise src.error(r, f"unknown requirement '{r_name}'")
+        reqs.append(r_name)
+    return tuple(reqs)
+
+
+_DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
+
+
+def read_domain(path: str | Path) -> m.Domain:
+    return parse_domain(Source.from_path(path))
+
+
+def parse_domain(src: Source) -> m.Domain:
+    name, sections = _sections(src, parse(src), "domain")
+    reqs: tuple[str, ...] = ()
+    types: list[m.Typed] = []
+    constants: tuple[m.Typed, ...] = ()
+    predicates: list[m.PredicateDecl] = []
+    functions: list[m.FunctionDecl] = []
+    action_nodes: list[SList] = []
+    seen: dict[str, SList] = {}
+    for sec in sections:
+        key = sec[0].lower()
+        if key in seen and key != ":action":
+            raise src.error(sec, f"section '{key}' appears twice (first at line {src.loc(seen[key]).line})")
+        seen[key] = sec
+        if key == ":requirements":
+            reqs = _requirements(src, sec)
+        elif key == ":types":
+            types = list(typed_list(src, sec[1:], variables=False))
+        elif key == ":constants":
+            constants = typed_list(src, sec[1:], variables=False)
+        elif key == ":predicates":
+            for p in sec[1:]:
+                p = _expect_list(src, p, "a predicate declaration such as (at ?x)")
+                if not p:
+                    raise src.error(p, "empty predicate declaration")
+                pname = _name(src, p[0], "a predicate name")
+                if any(q.name == pname for q in predicates):
+                    raise src.error(p[0], f"predicate '{pname}' is declared twice")
+                predicates.append(m.PredicateDecl(pname, typed_list(src, p[1:], True), src.loc(p)))
+        elif key == ":functions":
+            functions = _functions(src, sec[1:])
+        elif key == ":action":
+            action_nodes.append(sec)
+        elif key in (":derived", ":durative-action", ":constraints"):
+            raise src.error(sec, f"'{key}' is not supported by afplan")
+        else:
+            raise src.error(sec[0], f"unknown domain section '{key}'")
+
+    type_names = {"object"} | {t.name for t in types}
+    for t in types:
+        # A parent used but not declared is taken as a type below object, as planners do.
+        if t.type not in type_names:
+            types.append(m.Typed(t.type, "object", t.loc))
+            type_names.add(t.type)
+    for p in [*constants, *(q for pr in predicates for q in pr.parameters)]:
+        if p.type not in type_names:
+            raise InputError(f"unknown type '{p.type}'", p.loc)
+    scope = Scope(src, {p.name: p.arity for p in predicates}, {c.name for c in constants},
+                  {f.name: len(f.parameters) for f in functions})
+    actions: list[m.Action] = []
+    for sec in action_nodes:
+        a = _action(src, sec, scope, type_names)
+        if any(b.name == a.name for b in actions):
+            raise src.error(sec[1], f"action '{a.name}' is defined twice")
+        actions.append(a)
+    return m.Domain(name, reqs, tuple(types), constants, tuple(predicates), tuple(functions),
+                    tuple(actions), src.loc(0))
+
+
+def _functions(src: Source, items: list[Node]) -> list[m.FunctionDecl]:
+    out: list[m.FunctionDecl] = []
+    pending: list[SList] = []
+    i = 0
+    while i < len(items):
+        it = items[i]
+        if isinstance(it, Sym) and it == "-":
+            if i + 1 >= len(items) or not isinstance(items[i + 1], Sym):
+                raise src.error(it, "'-' in :functions must be followed by a type such as 'number'")
+            ftype = items[i + 1].lower()
+            out.extend(_function_decl(src, f, ftype) for f in pending)
+            pending = []
+            i += 2
+            continue
+        pending.append(_expect_list(src, it, "a function declaration such as (total-cost)"))
+        i += 1
+    out.extend(_function_decl(src, f, "number") for f in pending)
+    return out
+
+
+def _function_decl(src: Source, node: SList, ftype: str) -> m.FunctionDecl:
+    if not node:
+        raise src.error(node, "empty function declaration")
+    return m.FunctionDecl(_name(src, node[0], "a function name"), typed_list(src, node[1:], True),
+                          ftype, src.loc(node))
+
+
+def action_fields(src: Source, sec: SList, allowed: tuple[str, ...], what: str) -> tuple[str, dict[str, Node]]:
+    """Split ``(:action NAME :key value ...)`` into its name and keyed parts."""
+    if len(sec) < 2:
+        raise src.error(sec, f"{what} has no name")
+    aname = _name(src, sec[1], f"the {what} name")
+    fields: dict[str, Node] = {}
+    i = 2
+    while i < len(sec):
+        k = sec[i]
+        if not isinstance(k, Sym) or not k.startswith(":"):
+            raise src.error(k, f"expected a keyword such as {allowed[0]} in {what} '{aname}'")
+        key = k.lower()
+        if key not in allowed:
+            raise src.error(k, f"unknown keyword '{key}' in {what} '{aname}' (allowed: {' '.join(allowed)})")
+        if key in fields:
+            raise src.error(k, f"'{key}' given twice in {what} '{aname}'")
+        if i + 1 >= len(sec):
+            raise src.error(k, f"'{key}' has no value in {what} '{aname}'")
+        fields[key] = sec[i + 1]
+        i += 2
+    return aname, fields
+
+
+def _action(src: Source, sec: SList, scope: Scope, type_names: set[str]) -> m.Action:
+    aname, fields = action_fields(src, sec, (":parameters", ":precondition", ":effect"), "action")
+    params: tuple[m.Typed, ...] = ()
+    if ":parameters" in fields:
+        params = typed_list(src, _expect_list(src, fields[":parameters"], "a parameter list"), True)
+        check_parameters(src, params, type_names)
+    inner = scope.nested(params)
+    pre = formula(inner, fields[":precondition"]) if ":precondition" in fields else m.TRUE
+    eff = effect(inner, fields[":effect"]) if ":effect" in fields else m.NO_EFFECT
+    return m.Action(aname, params, pre, eff, src.loc(sec))
+
+
+def check_parameters(src: Source, params: tuple[m.Typed, ...], type_names: set[str]) -> None:
+    seen: set[str] = set()
+    for p in params:
+        if p.name in seen:
+            raise InputError(f"parameter '{p.name}' is declared twice", p.loc)
+        seen.add(p.name)
+        if p.type not in type_names:
+            raise InputError(f"unknown type '{p.type}'", p.loc)
+
+
+def read_problem(path: str | Path, domain: m.Domain) -> m.Problem:
+    return parse_problem(Source.from_path(path), domain)
+
+
+def parse_problem(src: Source, domain: m.Domain) -> m.Problem:
+    name, sections = _sections(src, parse(src), "problem")
+    dname = ""
+    reqs: tuple[str, ...] = ()
+    objects: tuple[m.Typed, ...] = ()
+    init_node: SList | None = None
+    goal_node: SList | None = None
+    metric: m.Metric | None = None
+    metric_node: SList | None = None
+    seen: dict[str, SList] = {}
+    for sec in sections:
+        key = sec[0].lower()
+        if key in seen:
+            raise src.error(sec, f"section '{key}' appears twice")
+        seen[key] = sec
+        if key == ":domain":
+            if len(sec) != 2:
+                raise src.error(sec, "expected '(:domain NAME)'")
+            dname = _name(src, sec[1], "a domain name")
+        elif key == ":requirements":
+            reqs = _requirements(src, sec)
+        elif key == ":objects":
+            objects = typed_list(src, sec[1:], variables=False)
+        elif key == ":init":
+            init_node = sec
+        elif key == ":goal":
+            if len(sec) != 2:
+                raise src.error(sec, "expected '(:goal FORMULA)'")
+            goal_node = sec
+        elif key == ":metric":
+            metric_node = sec
+        else:
+            raise src.error(sec[0], f"unknown problem section '{key}'")
+    if goal_node is None:
+        raise src.error(0, "the problem has no ':goal' section")
+    type_names = {"object"} | {t.name for t in domain.types}
+    names = {c.name for c in domain.constants}
+    for o in objects:
+        if o.type not in type_names:
+            raise InputError(f"unknown type '{o.type}'", o.loc)
+        if o.name in names:
+            raise InputError(f"object '{o.name}' is declared twice (or is a domain constant)", o.loc)
+        names.add(o.name)
+    scope = Scope(src, {p.name: p.arity for p in domain.predicates}, names,
+                  {f.name: len(f.parameters) for f in domain.functions}, what_names="object")
+    _check_domain_names(domain, names)
+    init, numeric = _init(src, scope, init_node)
+    goal = formula(scope, goal_node[1])
+    if metric_node is not None:
+        if len(metric_node) != 3 or not isinstance(metric_node[1], Sym) \
+                or metric_node[1].lower() not in ("minimize", "maximize"):
+            raise src.error(metric_node, "expected '(:metric minimize (total-cost))'")
+        metric = m.Metric(metric_node[1].lower(), scope.function_term(metric_node[2]), src.loc(metric_node))
+    return m.Problem(name, dname, reqs, objects, init, numeric, goal, metric, src.loc(0))
+
+
+def _check_domain_names(domain: m.Domain, names: set[str]) -> None:
+    for a in domain.actions:
+        for atom in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect)):
+            for arg in atom.args:
+                if not arg.startswith("?") and arg not in names:
+                    raise InputError(f"unknown constant '{arg}' (neither a domain constant "
+                                     "nor an object of the problem)", atom.loc)
+
+
+def _init(src: Source, scope: Scope, sec: SList | None):
+    atoms: list[m.Atom] = []
+    numeric: list[tuple[m.FunctionTerm, m.Number]] = []
+    if sec is None:
+        return (), ()
+    preds, names = scope.predicates, scope.names
+    for it in sec[1:]:
+        if not isinstance(it, SList) or not it or not isinstance(it[0], Sym):
+            raise src.error(it, "expected a ground atom such as (at a b) in ':init'")
+        head = it[0].lower()
+        if head == "=":
+            if len(it) != 3 or not isinstance(it[1], SList):
+                raise src.error(it, "expected '(= (function args) number)' in ':init'")
+            numeric.append((scope.function_term(it[1]), _number(src, it[2])))
+            continue
+        if head == "not":
+            continue  # closed world: a negative initial literal says nothing new
+        args = tuple(a.lower() if isinstance(a, Sym) else a for a in it[1:])
+        # The fast path: a declared predicate of the right arity over known objects.
+        if preds.get(head) != len(args) or not all(isinstance(a, str) and a in names for a in args):
+            scope.atom(it)  # raises the precise error
+            raise src.error(it, "expected a ground atom in ':init'")
+        atoms.append(m.Atom(head, args))
+    return tuple(atoms), tuple(numeric)

@@ -1,0 +1,129 @@
+"""Write the PDDL model as plain PDDL text that Fast Downward, unified-planning and
+the ``pddl`` package all read.
+
+Output is deterministic: the order of the model is kept, so a task written from
+a file that was read unchanged gives a planner the same task, tie-breaking
+included.
+"""
+
+from __future__ import annotations
+
+from . import model as m
+
+
+def _typed(items: tuple[m.Typed, ...], typed: bool) -> str:
+    """``?a ?b - t ?c - u``: consecutive names of one type share their ``- t``."""
+    if not typed:
+        return " ".join(i.name for i in items)
+    out: list[str] = []
+    run: list[str] = []
+    for k, it in enumerate(items):
+        run.append(it.name)
+        if k + 1 == len(items) or items[k + 1].type != it.type:
+            out.append(" ".join(run) + f" - {it.type}")
+            run = []
+    return " ".join(out)
+
+
+class _Writer:
+    def __init__(self, typed: bool):
+        self.typed = typed
+
+    def term(self, t: m.FunctionTerm) -> str:
+        return f"({' '.join((t.name,) + t.args)})"
+
+    def formula(self, f: m.Formula) -> str:
+        if isinstance(f, m.Atom):
+            return str(f)
+        if isinstance(f, m.Not):
+            return f"(not {self.formula(f.arg)})"
+        if isinstance(f, m.And):
+            return "(and " + " ".join(self.formula(p) for p in f.parts) + ")" if f.parts else "(and)"
+        if isinstance(f, m.Or):
+            return "(or " + " ".join(self.formula(p) for p in f.parts) + ")"
+        if isinstance(f, m.Imply):
+            return f"(imply {self.formula(f.antecedent)} {self.formula(f.consequent)})"
+        if isinstance(f, (m.Exists, m.Forall)):
+            q = "exists" if isinstance(f, m.Exists) else "forall"
+            return f"({q} ({_typed(f.parameters, self.typed)}) {self.formula(f.body)})"
+        raise TypeError(f"not a formula: {f!r}")
+
+    def effect(self, e: m.Effect) -> str:
+        if isinstance(e, m.Add):
+            return str(e.atom)
+        if isinstance(e, m.Delete):
+            return f"(not {e.atom})"
+        if isinstance(e, m.AndEffect):
+            return "(and " + " ".join(self.effect(p) for p in e.parts) + ")" if e.parts else "(and)"
+        if isinstance(e, m.When):
+            return f"(when {self.formula(e.condition)} {self.effect(e.effect)})"
+        if isinstance(e, m.ForallEffect):
+            return f"(forall ({_typed(e.parameters, self.typed)}) {self.effect(e.effect)})"
+        if isinstance(e, m.Increase):
+            amount = self.term(e.amount) if isinstance(e.amount, m.FunctionTerm) else str(e.amount)
+            return f"(increase {self.term(e.function)} {amount})"
+        if isinstance(e, m.OneOf):
+            return "(oneof " + " ".join(self.effect(o) for o in e.outcomes) + ")"
+        if isinstance(e, m.Probabilistic):
+            return "(probabilistic " + " ".join(f"{p} {self.effect(o)}" for p, o in e.outcomes) + ")"
+        raise TypeError(f"not an effect: {e!r}")
+
+
+def write_domain(d: m.Domain) -> str:
+    typed = bool(d.types) or ":typing" in d.requirements
+    w = _Writer(typed)
+    out = [f"(define (domain {d.name})"]
+    if d.requirements:
+        out.append(f"  (:requirements {' '.join(d.requirements)})")
+    if d.types:
+        types = _typed(d.types, True)
+        if types.endswith(" - object"):  # the last run below object needs no parent, as usual
+            types = types[: -len(" - object")]
+        out.append(f"  (:types {types})")
+    if d.constants:
+        out.append(f"  (:constants {_typed(d.constants, typed)})")
+    out.append("  (:predicates")
+    for p in d.predicates:
+        args = _typed(p.parameters, typed)
+        out.append(f"    ({p.name}{' ' + args if args else ''})")
+    out.append("  )")
+    if d.functions:
+        fs = " ".join(
+            f"({f.name}{' ' + _typed(f.parameters, typed) if f.parameters else ''}) - {f.type}"
+            for f in d.functions)
+        out.append(f"  (:functions {fs})")
+    for a in d.actions:
+        out.append(f"  (:action {a.name}")
+        out.append(f"    :parameters ({_typed(a.parameters, typed)})")
+        if a.precondition != m.TRUE:
+            out.append(f"    :precondition {w.formula(a.precondition)}")
+        out.append(f"    :effect {w.effect(a.effect)})")
+    out.append(")")
+    return "\n".join(out) + "\n"
+
+
+def write_problem(p: m.Problem, domain: m.Domain) -> str:
+    typed = bool(domain.types) or ":typing" in domain.requirements
+    w = _Writer(typed)
+    out = [f"(define (problem {p.name})", f"  (:domain {p.domain or domain.name})"]
+    if p.requirements:
+        out.append(f"  (:requirements {' '.join(p.requirements)})")
+    if p.objects:
+        out.append(f"  (:objects {_typed(p.objects, typed)})")
+    out.append("  (:init")
+    out.extend(f"    {a}" for a in p.init)
+    out.extend(f"    (= {w.term(t)} {v})" for t, v in p.numeric_init)
+    out.append("  )")
+    out.append(f"  (:goal {w.formula(p.goal)})")
+    if p.metric:
+        out.append(f"  (:metric {p.metric.direction} {w.term(p.metric.expression)})")
+    out.append(")")
+    return "\n".join(out) + "\n"
+
+
+def write_plan(steps: list[tuple[str, tuple[str, ...]]], cost: int, unit_cost: bool) -> str:
+    """A plan in IPC format, complete with its closing cost line."""
+    lines = [f"({' '.join((name,) + args)})" for name, args in steps]
+    kind = "unit cost" if unit_cost else "general cost"
+    lines.append(f"; cost = {cost} ({kind})")
+    return "\n".join(lines) + "\n"

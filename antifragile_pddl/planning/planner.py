@@ -1,0 +1,105 @@
+"""The planner wrapper: one entry point from a compiled task to a validated plan.
+
+Small tasks go through unified-planning's engine interface (any installed
+engine by name, Fast Downward by default).  unified-planning's model holds
+every grounding of every fluent, so past ``UP_GROUNDINGS_LIMIT`` groundings
+Fast Downward is run through its own driver on the PDDL afplan wrote (the
+route ``auto`` picks; ``up`` and ``driver`` force one).  Whatever ran, the plan
+is validated against the compiled task before it is returned.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, replace
+from math import prod
+
+from ..authoring.compiler import CompiledTask
+from ..errors import InputError
+from ..pddl import model as m
+from ..pddl.writer import write_domain, write_problem
+from . import fast_downward
+from .plan import Plan
+from .results import DEFAULT_CONFIG, PlanResult, PlanStatus, SearchConfig, search_config
+from .validate import validate
+
+UP_GROUNDINGS_LIMIT = 50_000
+FAST_DOWNWARD = "fast-downward"
+
+
+class Route(enum.Enum):
+    AUTO = "auto"
+    UP = "up"
+    DRIVER = "driver"
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    planner: str = FAST_DOWNWARD
+    config: str = DEFAULT_CONFIG  # a name in results.CONFIGS or a Fast Downward search string
+    route: Route = Route.AUTO
+    timeout: float | None = None
+
+
+def fluent_groundings(domain: m.Domain, problem: m.Problem) -> int:
+    """How many ground atoms unified-planning's model would enumerate for the task."""
+    from ..pddl.semantics import Semantics
+
+    sem = Semantics(domain, problem)
+    return sum(prod(len(sem.objects_of.get(p.type, ())) for p in pred.parameters)
+               for pred in (*domain.predicates, *domain.functions))
+
+
+def choose_route(task: CompiledTask, request: PlanRequest) -> Route:
+    if request.route is not Route.AUTO:
+        if request.route is Route.DRIVER and request.planner != FAST_DOWNWARD:
+            raise InputError(f"the driver route runs Fast Downward only, not '{request.planner}'")
+        return request.route
+    if request.planner != FAST_DOWNWARD:
+        return Route.UP
+    big = fluent_groundings(task.domain, task.problem) > UP_GROUNDINGS_LIMIT
+    return Route.DRIVER if big else Route.UP
+
+
+def plan(task: CompiledTask, request: PlanRequest = PlanRequest()) -> PlanResult:
+    """Plan for ``task``; a SOLVED result carries a plan valid for the task, with its own cost."""
+    try:
+        config: SearchConfig | None = search_config(request.config)
+    except KeyError:
+        raise InputError(f"unknown Fast Downward configuration '{request.config}'") from None
+    domain_text = write_domain(task.domain)
+    problem_text = write_problem(task.problem, task.domain)
+    route = choose_route(task, request)
+    if route is Route.DRIVER:
+        result = fast_downward.run(domain_text, problem_text, config, request.timeout)
+    else:
+        from . import unified
+
+        engine_config = config if request.planner == FAST_DOWNWARD else None
+        result = unified.solve(domain_text, problem_text, request.planner, engine_config, request.timeout)
+    if result.status is not PlanStatus.SOLVED or result.plan is None:
+        return result
+    return checked(task, result, up_check=route is Route.UP,
+                   texts=(domain_text, problem_text))
+
+
+def checked(task: CompiledTask, result: PlanResult, up_check: bool = False,
+            texts: tuple[str, str] | None = None) -> PlanResult:
+    """Validate the plan of ``result`` against the task; report its own cost and hidden steps."""
+    assert result.plan is not None
+    v = validate(task.domain, task.problem, result.plan)
+    if not v.valid:
+        return replace(result, status=PlanStatus.ERROR, plan=None,
+                       log=f"the planner returned an invalid plan: {v.message}\n{result.log}")
+    if up_check and texts is not None:
+        from . import unified
+
+        ok, reason = unified.validate(*texts, result.plan)
+        if not ok:
+            return replace(result, status=PlanStatus.ERROR, plan=None,
+                           log=f"unified-planning's validator rejects the plan afplan accepted: "
+                               f"{reason}\n{result.log}")
+    hidden = sum(1 for s in result.plan.steps if s.action in task.hidden_actions)
+    own = v.cost - task.penalty * hidden
+    plan = Plan(result.plan.steps, int(own) if own == int(own) else own, task.unit_cost)
+    return replace(result, plan=plan, hidden_steps=hidden)

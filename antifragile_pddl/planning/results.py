@@ -1,0 +1,63 @@
+"""What a planner call returns, whichever engine ran it."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+from .plan import Plan
+
+
+class PlanStatus(enum.Enum):
+    SOLVED = "solved"
+    UNSOLVABLE = "unsolvable"  # proven: no plan exists
+    NOT_FOUND = "not found"  # the search gave up without a proof
+    TIMEOUT = "timeout"
+    MEMOUT = "out of memory"
+    UNSUPPORTED = "unsupported"  # the engine refused the task
+    ERROR = "error"  # the engine crashed or answered nonsense
+
+    @property
+    def is_failure(self) -> bool:
+        """A failure of the planner, as opposed to an answer about the task."""
+        return self not in (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE, PlanStatus.NOT_FOUND)
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """A Fast Downward configuration: an alias or a search string."""
+
+    name: str
+    args: tuple[str, ...]
+    honours_costs: bool
+    optimal: bool
+
+
+CONFIGS = {
+    "lama-first": SearchConfig("lama-first", ("--alias", "lama-first"), False, False),
+    "optimal": SearchConfig("optimal", ("--search", "astar(lmcut())"), True, True),
+    "greedy-cost": SearchConfig(
+        "greedy-cost", ("--search", "lazy_wastar([ff()], preferred=[ff()], w=3)"), True, False),
+    "ff": SearchConfig("ff", ("--search", "lazy_greedy([ff()], preferred=[ff()])"), False, False),
+}
+DEFAULT_CONFIG = "lama-first"
+COST_CONFIG = "optimal"
+
+
+def search_config(name: str) -> SearchConfig:
+    """A named configuration, or a raw Fast Downward search string such as ``astar(blind())``."""
+    if name in CONFIGS:
+        return CONFIGS[name]
+    if "(" in name:
+        return SearchConfig(name, ("--search", name), True, name.startswith("astar"))
+    raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    status: PlanStatus
+    plan: Plan | None
+    engine: str  # e.g. "fast-downward (driver, lama-first)"
+    planner_s: float
+    log: str = ""
+    hidden_steps: int = 0  # steps that are hidden actions (validated plans only)
