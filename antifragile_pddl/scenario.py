@@ -1,0 +1,371 @@
+"""Scenario files (TOML): the missions, the true world and the hazards of one game.
+
+One schema serves the agent (``afplan run``) and the analyses (``afplan classify``)::
+
+    problem = "../../problems/robot/warehouse.pddl"   # relative to this file
+    domain = "../../domains/robot/domain.pddl"        # optional: the CLI's DOMAIN otherwise
+    seed = 1
+    strategy = "rejoin"            # rejoin | leave-first | direct
+    reset = "dock"                 # the waypoint that reset leads to (default: the first)
+
+    [recommendation]               # the default <W, D, M>
+    when = "now"                   # now | later
+    duration = "all"               # current | all
+    mode = "resilient"             # robust | resilient
+
+    [[waypoint]]
+    name = "dock"
+    state = ["(at c0_0)", "(facing north)"]
+
+    [[mission]]
+    name = "first goal sequence"
+    goal = "(at c4_5)"
+    start = "dock"                 # optional: a waypoint, or a list of facts
+
+    [world]                        # the true world: facts the agent does not know
+    facts = ["(oil c2_3)"]
+
+    [[hazard]]
+    schema = "oil-slip"            # a hazard the domain declares
+    active_from = 1                # the first mission in which it can strike
+    recommendation = { when = "later" }   # overrides the default, field by field
+
+A ``state`` or ``start`` list overrides the problem's initial state predicate by
+predicate: every atom of a predicate it mentions is replaced by the ones it gives.
+Errors name the scenario file, line and column.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from .agent.messages import Duration, Mode, Recommendation, Strategy, When
+from .authoring.declarations import AuthoredDomain, read_authored
+from .errors import InputError, Loc
+from .pddl import model as m
+from .pddl.reader import Scope, formula, read_problem
+from .pddl.sexpr import SList, Source, parse
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    name: str
+    facts: tuple[m.Atom, ...]
+    loc: Loc | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Mission:
+    name: str
+    goal: m.Formula
+    start: str | tuple[m.Atom, ...] | None = None  # a waypoint name, facts, or where the last ended
+    loc: Loc | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class HazardActivation:
+    schema: str
+    active_from: int = 1
+    recommendation: Recommendation | None = None
+    loc: Loc | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    path: str
+    authored: AuthoredDomain
+    problem: m.Problem
+    missions: tuple[Mission, ...]
+    waypoints: tuple[Waypoint, ...] = ()
+    world_facts: tuple[m.Atom, ...] = ()
+    hazards: tuple[HazardActivation, ...] = ()
+    recommendation: Recommendation = Recommendation()
+    strategy: Strategy = Strategy.REJOIN
+    seed: int = 0
+    reset: str | None = None
+    extra: dict[str, Any] = field(default_factory=dict, compare=False)  # tables other parts read
+
+    def waypoint(self, name: str) -> Waypoint:
+        for w in self.waypoints:
+            if w.name == name:
+                return w
+        raise KeyError(name)
+
+    def recommendation_for(self, schema: str) -> Recommendation:
+        for h in self.hazards:
+            if h.schema == schema and h.recommendation is not None:
+                return h.recommendation
+        return self.recommendation
+
+    def known_state(self) -> frozenset[m.Atom]:
+        """What the agent knows at the start: the problem's initial state."""
+        return frozenset(self.problem.init)
+
+    def true_state(self) -> frozenset[m.Atom]:
+        """The true world at the start: the problem's state and the facts the agent does not know."""
+        return frozenset(self.problem.init) | frozenset(self.world_facts)
+
+    def start_state(self, mission: Mission, base: frozenset[m.Atom]) -> frozenset[m.Atom]:
+        """The state a mission starts in, from ``base`` (the world before it)."""
+        if mission.start is None:
+            return base
+        facts = self.waypoint(mission.start).facts if isinstance(mission.start, str) else mission.start
+        return override(base, facts)
+
+
+def override(state: frozenset[m.Atom], facts: tuple[m.Atom, ...]) -> frozenset[m.Atom]:
+    """``state`` with every atom of the predicates in ``facts`` replaced by ``facts``."""
+    preds = {f.predicate for f in facts}
+    return frozenset(a for a in state if a.predicate not in preds) | frozenset(facts)
+
+
+# ---------------------------------------------------------------- reading
+
+_TOP = {"domain", "problem", "seed", "strategy", "reset", "recommendation", "waypoint", "mission",
+        "world", "hazard"}
+# Tables a later part of afplan reads (agent, environment, batch options) pass through to `extra`.
+EXTRA_TABLES = {"agent", "environment", "figures"}
+
+
+def read_scenario(path: str | Path, domain_path: str | Path | None = None) -> Scenario:
+    return _Reader(Path(path), domain_path).read()
+
+
+class _Reader:
+    def __init__(self, path: Path, domain_path: str | Path | None):
+        self.path, self.domain_path = path, domain_path
+        try:
+            self.text = path.read_text()
+        except OSError as e:
+            raise InputError(f"cannot read scenario: {e.strerror}", Loc(str(path))) from None
+        self.lines = self.text.splitlines(keepends=True)
+        self.starts = [0]
+        for ln in self.lines:
+            self.starts.append(self.starts[-1] + len(ln))
+
+    # ---- locations
+
+    def loc_of(self, table: str | None, index: int | None, key: str | None) -> Loc:
+        """Where ``key`` of the ``index``-th ``[[table]]`` (or ``[table]``, or the top) is written."""
+        line = self._find(table, index, key)
+        if line is None:
+            return Loc(str(self.path), 1, 1)
+        text = self.lines[line]
+        col = 1
+        if key is not None:
+            m_ = re.match(rf"\s*{re.escape(key)}\s*=\s*", text)
+            col = (m_.end() + 1) if m_ else len(text) - len(text.lstrip()) + 1
+        return Loc(str(self.path), line + 1, col)
+
+    def _find(self, table: str | None, index: int | None, key: str | None) -> int | None:
+        current, count, header_line = None, -1, None
+        for i, ln in enumerate(self.lines):
+            s = ln.strip()
+            h = re.match(r"^\[\[\s*([\w-]+)\s*\]\]|^\[\s*([\w-]+)\s*\]", s)
+            if h:
+                current = h.group(1) or h.group(2)
+                if current == table:
+                    count += 1
+                    if (index is None or count == index) and key is None:
+                        return i
+                    header_line = i if index is None or count == index else header_line
+                continue
+            in_place = (current is None and table is None) or (
+                current == table and (index is None or count == index))
+            if in_place and key is not None and re.match(rf"\s*{re.escape(key)}\s*=", ln):
+                return i
+        return header_line
+
+    def error(self, message: str, table: str | None = None, index: int | None = None,
+              key: str | None = None) -> InputError:
+        return InputError(message, self.loc_of(table, index, key))
+
+    # ---- the file
+
+    def read(self) -> Scenario:
+        try:
+            data = tomllib.loads(self.text)
+        except tomllib.TOMLDecodeError as e:
+            m_ = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
+            msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(e))
+            loc = Loc(str(self.path), int(m_.group(1)), int(m_.group(2))) if m_ else Loc(str(self.path))
+            raise InputError(f"not valid TOML: {msg}", loc) from None
+        for k in data:
+            if k not in _TOP and k not in EXTRA_TABLES:
+                raise self.error(f"unknown key '{k}' (known: {', '.join(sorted(_TOP | EXTRA_TABLES))})",
+                                 key=k if not isinstance(data[k], (dict, list)) else None,
+                                 table=k if isinstance(data[k], (dict, list)) else None)
+        if "problem" not in data:
+            raise self.error("the scenario names no 'problem' file")
+        domain_file = self._path(data, "domain") if "domain" in data else self.domain_path
+        if domain_file is None:
+            raise self.error("the scenario names no 'domain' file and none was given")
+        authored = read_authored(domain_file)
+        problem = read_problem(self._path(data, "problem"), authored.domain)
+        self.authored, self.problem = authored, problem
+        self.names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}
+        recommendation = self.recommendation(data.get("recommendation", {}), Recommendation(),
+                                             "recommendation", None)
+        waypoints = tuple(self.waypoint(w, i) for i, w in enumerate(self._tables(data, "waypoint")))
+        names = [w.name for w in waypoints]
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise self.error(f"waypoint '{n}' is defined twice", "waypoint", i, "name")
+        missions = tuple(self.mission(x, i, set(names)) for i, x in enumerate(self._tables(data, "mission")))
+        if not missions:
+            raise self.error("the scenario has no [[mission]]")
+        world = data.get("world", {})
+        self._keys(world, {"facts"}, "world", None)
+        facts = tuple(self.facts(world.get("facts", []), "world", None, "facts"))
+        hazards = tuple(self.hazard(h, i, recommendation, len(missions))
+                        for i, h in enumerate(self._tables(data, "hazard")))
+        strategy = self._enum(Strategy, data.get("strategy", "rejoin"), None, None, "strategy")
+        seed = data.get("seed", 0)
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise self.error("'seed' must be an integer", key="seed")
+        reset = data.get("reset")
+        if reset is not None and reset not in names:
+            raise self.error(f"'reset' names an unknown waypoint '{reset}'", key="reset")
+        extra = {k: data[k] for k in EXTRA_TABLES if k in data}
+        return Scenario(str(self.path), authored, problem, missions, waypoints, facts, hazards,
+                        recommendation, strategy, seed, reset, extra)
+
+    def _path(self, data: dict, key: str) -> str:
+        value = data[key]
+        if not isinstance(value, str):
+            raise self.error(f"'{key}' must be a file name", key=key)
+        p = (self.path.parent / value)
+        if not p.is_file():
+            raise self.error(f"'{key}' file '{value}' does not exist (relative to the scenario)", key=key)
+        return str(p)
+
+    def _tables(self, data: dict, name: str) -> list[dict]:
+        value = data.get(name, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise self.error(f"'{name}' must be written as [[{name}]] tables", table=name)
+        return value
+
+    def _keys(self, table: dict, allowed: set[str], name: str, index: int | None) -> None:
+        for k in table:
+            if k not in allowed:
+                raise self.error(f"unknown key '{k}' in [{name}] (known: {', '.join(sorted(allowed))})",
+                                 name, index, k)
+
+    def _enum(self, enum_cls, value, table, index, key):
+        try:
+            return enum_cls(value)
+        except ValueError:
+            known = " | ".join(e.value for e in enum_cls)
+            raise self.error(f"'{key}' must be one of {known}, not {value!r}", table, index, key) from None
+
+    def recommendation(self, value: Any, base: Recommendation, table: str, index: int | None,
+                       key: str | None = None) -> Recommendation:
+        where = (table, index, key)
+        if not isinstance(value, dict):
+            raise self.error("a recommendation is a table of when, duration, mode", *where)
+        for k in value:
+            if k not in ("when", "duration", "mode"):
+                raise self.error(f"unknown key '{k}' in a recommendation (known: when, duration, mode)",
+                                 *where)
+        out = base
+        if "when" in value:
+            out = replace(out, when=self._enum(When, value["when"], *where))
+        if "duration" in value:
+            out = replace(out, duration=self._enum(Duration, value["duration"], *where))
+        if "mode" in value:
+            out = replace(out, mode=self._enum(Mode, value["mode"], *where))
+        return out
+
+    def waypoint(self, w: dict, i: int) -> Waypoint:
+        self._keys(w, {"name", "state"}, "waypoint", i)
+        for k in ("name", "state"):
+            if k not in w:
+                raise self.error(f"[[waypoint]] number {i + 1} has no '{k}'", "waypoint", i)
+        if not isinstance(w["name"], str):
+            raise self.error("a waypoint's 'name' must be a string", "waypoint", i, "name")
+        return Waypoint(w["name"], tuple(self.facts(w["state"], "waypoint", i, "state")),
+                        self.loc_of("waypoint", i, None))
+
+    def mission(self, x: dict, i: int, waypoints: set[str]) -> Mission:
+        self._keys(x, {"name", "goal", "start"}, "mission", i)
+        if "goal" not in x:
+            raise self.error(f"[[mission]] number {i + 1} has no 'goal'", "mission", i)
+        goal = self.pddl_formula(x["goal"], "mission", i, "goal")
+        start = x.get("start")
+        if isinstance(start, str):
+            if start not in waypoints:
+                raise self.error(f"'start' names an unknown waypoint '{start}'", "mission", i, "start")
+        elif start is not None:
+            start = tuple(self.facts(start, "mission", i, "start"))
+        name = x.get("name", f"mission {i + 1}")
+        return Mission(str(name), goal, start, self.loc_of("mission", i, None))
+
+    def hazard(self, h: dict, i: int, default: Recommendation, n_missions: int) -> HazardActivation:
+        self._keys(h, {"schema", "active_from", "recommendation"}, "hazard", i)
+        if "schema" not in h:
+            raise self.error(f"[[hazard]] number {i + 1} has no 'schema'", "hazard", i)
+        known = [s.name for s in self.authored.hazards]
+        if h["schema"] not in known:
+            raise self.error(f"unknown hazard schema '{h['schema']}' (the domain declares: "
+                             f"{', '.join(known) or 'none'})", "hazard", i, "schema")
+        start = h.get("active_from", 1)
+        if not isinstance(start, int) or isinstance(start, bool) or not 1 <= start <= n_missions:
+            raise self.error(f"'active_from' must be a mission number from 1 to {n_missions}",
+                             "hazard", i, "active_from")
+        rec = None
+        if "recommendation" in h:
+            rec = self.recommendation(h["recommendation"], default, "hazard", i, "recommendation")
+        return HazardActivation(h["schema"], start, rec, self.loc_of("hazard", i, None))
+
+    # ---- PDDL inside strings
+
+    def pddl_source(self, table: str | None, index: int | None, key: str, snippet: str,
+                    nth: int = 0) -> tuple[Source, int]:
+        """A Source holding ``snippet`` at its place in the file, so errors point into the TOML."""
+        loc = self.loc_of(table, index, key)
+        line_start = self.starts[loc.line - 1]
+        offset = self.text.find(snippet, line_start)
+        for _ in range(nth):
+            offset = self.text.find(snippet, offset + 1)
+        if offset < 0:  # written with escapes: point at the key instead
+            offset = line_start + loc.col - 1
+            blank = "".join(c if c == "\n" else " " for c in self.text[:offset])
+            return Source(str(self.path), blank + snippet), offset
+        blank = "".join(c if c == "\n" else " " for c in self.text[:offset])
+        return Source(str(self.path), blank + snippet), offset
+
+    def _scope(self, src: Source) -> Scope:
+        d = self.authored.domain
+        return Scope(src, {p.name: p.arity for p in d.predicates}, self.names,
+                     {f.name: len(f.parameters) for f in d.functions}, what_names="object")
+
+    def pddl_formula(self, value: Any, table: str, index: int, key: str) -> m.Formula:
+        if not isinstance(value, str):
+            raise self.error(f"'{key}' must be a PDDL formula in a string", table, index, key)
+        src, offset = self.pddl_source(table, index, key, value)
+        nodes = parse(src)
+        if len(nodes) != 1 or not isinstance(nodes[0], SList):
+            raise src.error(offset, f"'{key}' must be one PDDL formula such as (at c1)")
+        return formula(self._scope(src), nodes[0])
+
+    def facts(self, value: Any, table: str, index: int | None, key: str) -> list[m.Atom]:
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise self.error(f"'{key}' must be a list of ground atoms such as [\"(at c1)\"]", table, index, key)
+        out: list[m.Atom] = []
+        seen: dict[str, int] = {}
+        for v in value:
+            src, offset = self.pddl_source(table, index, key, v, seen.get(v, 0))
+            seen[v] = seen.get(v, 0) + 1
+            nodes = parse(src)
+            if len(nodes) != 1 or not isinstance(nodes[0], SList):
+                raise src.error(offset, f"expected one ground atom such as (at c1), found {v!r}")
+            out.append(m.Atom(*_atom_parts(self._scope(src).atom(nodes[0]))))
+        return out
+
+
+def _atom_parts(a: m.Atom) -> tuple[str, tuple[str, ...]]:
+    return a.predicate, a.args
