@@ -44,6 +44,7 @@ class Semantics:
         self.object_type = {o.name: o.type for o in (*domain.constants, *problem.objects)}
         self.numeric = {(t.name, t.args): v for t, v in problem.numeric_init}
         self.types_of = self._ancestors(parents)
+        self._last_index: tuple[State, dict] | None = None
 
     def _ancestors(self, parents: dict[str, str]) -> dict[str, set[str]]:
         out: dict[str, set[str]] = {}
@@ -80,10 +81,60 @@ class Semantics:
         if isinstance(f, m.Imply):
             return not self.holds(f.antecedent, state, binding) or self.holds(f.consequent, state, binding)
         if isinstance(f, m.Exists):
-            return any(self.holds(f.body, state, {**binding, **b}) for b in self.bindings(f.parameters))
+            return next(self.satisfying(f.parameters, f.body, state, binding), None) is not None
         if isinstance(f, m.Forall):
             return all(self.holds(f.body, state, {**binding, **b}) for b in self.bindings(f.parameters))
         raise TypeError(f"not a formula: {f!r}")
+
+    def satisfying(self, params: tuple[m.Typed, ...], body: m.Formula, state: State,
+                   binding: dict[str, str] | None = None) -> Iterator[dict[str, str]]:
+        """Every binding of ``params`` (extending ``binding``) under which ``body`` holds.
+
+        A join: the positive atoms of the body's conjunction are matched against
+        the state's atoms one after another, so only bindings the state supports
+        are tried (a hazard with six parameters has 300,000 groundings on the
+        robot grid, of which a handful match).
+        """
+        binding = dict(binding or {})
+        index = self._index(state)
+        wanted = {p.name: p.type for p in params}
+        atoms = [c for c in m.conjuncts(body) if isinstance(c, m.Atom) and c.predicate != "="]
+
+        def extend(i: int, b: dict[str, str]) -> Iterator[dict[str, str]]:
+            if i == len(atoms):
+                rest = tuple(p for p in params if p.name not in b)
+                for extra in self.bindings(rest):
+                    full = {**b, **extra}
+                    if self.holds(body, state, full):
+                        yield {p.name: full[p.name] for p in params}
+                return
+            atom = atoms[i]
+            for args in index.get(atom.predicate, ()):
+                if len(args) != len(atom.args):
+                    continue
+                nb = b
+                for x, v in zip(atom.args, args):
+                    bound = nb.get(x, None if x in wanted else x)
+                    if bound is None:
+                        if not self.is_of_type(v, wanted[x]):
+                            break
+                        nb = {**nb, x: v}
+                    elif bound != v:
+                        break
+                else:
+                    yield from extend(i + 1, nb)
+
+        yield from extend(0, binding)
+
+    def _index(self, state: State) -> dict[str, list[tuple[str, ...]]]:
+        cached = self._last_index
+        if cached is not None and cached[0] is state:
+            return cached[1]
+        index: dict[str, list[tuple[str, ...]]] = {}
+        for a in state:
+            index.setdefault(a.predicate, []).append(a.args)
+        self._last_index = (state, index)
+        return index
 
     def unsatisfied(self, f: m.Formula, state: State, binding: dict[str, str]) -> list[m.Formula]:
         """The conjuncts of ``f`` that do not hold (for messages)."""
