@@ -75,6 +75,11 @@ def plan(task: CompiledTask, request: PlanRequest = PlanRequest()) -> PlanResult
     else:
         from . import unified
 
+        if _all_unit_costs(task):
+            # unified-planning 1.3.0's PDDL reader crashes (UnboundLocalError on
+            # use_plan_length) when every action costs exactly 1; plan length is
+            # the same objective.
+            domain_text, problem_text = _without_costs(task)
         engine_config = config if request.planner == FAST_DOWNWARD else None
         result = unified.solve(domain_text, problem_text, request.planner, engine_config, request.timeout)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
@@ -103,3 +108,25 @@ def checked(task: CompiledTask, result: PlanResult, up_check: bool = False,
     own = v.cost - task.penalty * hidden
     plan = Plan(result.plan.steps, int(own) if own == int(own) else own, task.unit_cost)
     return replace(result, plan=plan, hidden_steps=hidden)
+
+
+def _cost_effects(action: m.Action) -> list[m.Increase]:
+    return [e for e in m.effect_parts(action.effect) if isinstance(e, m.Increase)]
+
+
+def _all_unit_costs(task: CompiledTask) -> bool:
+    if task.problem.metric is None or not task.domain.actions:
+        return False
+    return all([e.amount for e in _cost_effects(a)] == [1] for a in task.domain.actions)
+
+
+def _without_costs(task: CompiledTask) -> tuple[str, str]:
+    actions = tuple(replace(a, effect=m.combine_effects(*(e for e in m.effect_parts(a.effect)
+                                                            if not isinstance(e, m.Increase))))
+                    for a in task.domain.actions)
+    functions = tuple(f for f in task.domain.functions if f.name != "total-cost")
+    domain = replace(task.domain, actions=actions, functions=functions,
+                     requirements=tuple(r for r in task.domain.requirements if r != ":action-costs"))
+    problem = replace(task.problem, metric=None,
+                      numeric_init=tuple((t, v) for t, v in task.problem.numeric_init if t.name != "total-cost"))
+    return write_domain(domain), write_problem(problem, domain)
