@@ -77,8 +77,8 @@ def plan(task: CompiledTask, request: PlanRequest = PlanRequest()) -> PlanResult
 
         if _all_unit_costs(task):
             # unified-planning 1.3.0's PDDL reader crashes (UnboundLocalError on
-            # use_plan_length) when every action costs exactly 1; plan length is
-            # the same objective.
+            # use_plan_length) when every action costs exactly 1, or there is no
+            # action at all; plan length is the same objective.
             domain_text, problem_text = _without_costs(task)
         engine_config = config if request.planner == FAST_DOWNWARD else None
         result = unified.solve(domain_text, problem_text, request.planner, engine_config, request.timeout)
@@ -115,7 +115,7 @@ def _cost_effects(action: m.Action) -> list[m.Increase]:
 
 
 def _all_unit_costs(task: CompiledTask) -> bool:
-    if task.problem.metric is None or not task.domain.actions:
+    if task.problem.metric is None:
         return False
     return all([e.amount for e in _cost_effects(a)] == [1] for a in task.domain.actions)
 
