@@ -1,0 +1,493 @@
+"""Ground a compiled task and its hazard schemas into integer-encoded actions and hazards.
+
+A state is a Python int: bit i is set when fluent atom i holds.  Fluent atoms
+are those of predicates some action or hazard changes (plus every visibility
+predicate, and predicates on which the start states disagree); all other atoms
+are static and are evaluated away while grounding, so a ground action keeps only
+its fluent precondition.  Parameters are bound by joining the static atoms of a
+precondition (or hazard source) against the static facts, so a move on a 40x40
+grid grounds to the few thousand moves between adjacent cells, not to all pairs.
+
+Formulas that are not conjunctions of literals (``or``, ``imply``, quantifiers,
+negated conjunctions) keep a compiled remainder that is evaluated on the state;
+conditional and universal effects are kept as conditional parts.  The semantics
+are the interpreter's (``pddl/semantics.py``): deletes first, then adds, effect
+conditions evaluated in the old state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+from typing import Callable, Iterable, Iterator
+
+from ..authoring.declarations import HazardSchema
+from ..errors import InputError
+from ..pddl import model as m
+from ..pddl.semantics import Semantics
+
+Tree = object  # True | False | ("L", bit, positive) | ("A", parts) | ("O", parts)
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A ground formula over fluent atoms: literals as two masks, plus a compiled remainder."""
+
+    pos: int = 0
+    neg: int = 0
+    rest: Callable[[int], bool] | None = None
+    never: bool = False  # statically false
+
+    def holds(self, state: int) -> bool:
+        return (not self.never and state & self.pos == self.pos and not state & self.neg
+                and (self.rest is None or self.rest(state)))
+
+
+@dataclass(frozen=True)
+class GroundEffect:
+    """Adds and deletes, and conditional parts ``(condition, add, delete)``."""
+
+    add: int = 0
+    delete: int = 0
+    conditional: tuple[tuple[Condition, int, int], ...] = ()
+
+    def apply(self, state: int) -> int:
+        add, delete = self.add, self.delete
+        for cond, a, d in self.conditional:
+            if cond.holds(state):
+                add |= a
+                delete |= d
+        return (state & ~delete) | add
+
+
+@dataclass(frozen=True)
+class GroundAction:
+    schema: str
+    args: tuple[str, ...]
+    pre: Condition
+    effect: GroundEffect
+
+    def __str__(self) -> str:
+        return f"({' '.join((self.schema,) + self.args)})"
+
+
+@dataclass(frozen=True)
+class GroundHazard:
+    """A grounding of a hazard schema: in a state where ``source`` holds, it leads to ``effect``."""
+
+    schema: str
+    args: tuple[str, ...]
+    source: Condition
+    effect: GroundEffect
+    triggers: frozenset[str] | None  # None: unrestricted
+    hazard_class: str | None = None
+
+    def __str__(self) -> str:
+        return f"{self.schema}({' '.join(self.args)})"
+
+
+@dataclass(frozen=True)
+class GroundTask:
+    """Every ground action and hazard of a task, over one numbering of its fluent atoms."""
+
+    atoms: tuple[tuple[str, tuple[str, ...]], ...]  # fluent atom of each bit
+    index: dict[tuple[str, tuple[str, ...]], int]
+    static: frozenset[m.Atom]
+    actions: tuple[GroundAction, ...]
+    hazards: tuple[GroundHazard, ...]
+    action_index: dict[tuple[str, tuple[str, ...]], int]
+    grounder: "Grounder"
+
+    def encode(self, atoms: Iterable[m.Atom]) -> int:
+        """The state of a set of atoms (static atoms are checked against the task's)."""
+        s = 0
+        for a in atoms:
+            bit = self.index.get((a.predicate, a.args))
+            if bit is not None:
+                s |= 1 << bit
+        return s
+
+    def fluents(self, state: int) -> tuple[m.Atom, ...]:
+        """The fluent atoms true in ``state``, in bit order."""
+        out = []
+        i = 0
+        while state:
+            if state & 1:
+                p, args = self.atoms[i]
+                out.append(m.Atom(p, args))
+            state >>= 1
+            i += 1
+        return tuple(out)
+
+    def full_state(self, state: int) -> frozenset[m.Atom]:
+        """The state as the interpreter sees it: fluent and static atoms."""
+        return frozenset(self.fluents(state)) | self.static
+
+    def condition(self, formula: m.Formula) -> Condition:
+        """A closed formula (a goal) as a condition on states."""
+        return self.grounder.condition(formula, {})
+
+    def show(self, state: int) -> list[str]:
+        return sorted(str(a) for a in self.fluents(state))
+
+
+def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ...],
+           starts: Iterable[frozenset[m.Atom]], extra_fluents: Iterable[str] = ()) -> GroundTask:
+    """Ground every action of ``domain`` and every hazard schema over ``problem``'s objects.
+
+    ``starts`` are the explicit start states (full atom sets): their atoms are
+    numbered, and a predicate on whose atoms they disagree is fluent.
+    ``extra_fluents`` names predicates to keep fluent even if nothing changes them.
+    """
+    starts = [frozenset(s) for s in starts] or [frozenset(problem.init)]
+    changed = {a.predicate for act in domain.actions for a in _effect_atoms(act.effect)}
+    changed |= {a.predicate for h in hazards for a in _effect_atoms(h.effect)}
+    changed |= set(extra_fluents)
+    for s in starts[1:]:
+        changed |= {a.predicate for a in s ^ starts[0]}
+    g = Grounder(domain, problem, changed, starts[0])
+    for s in starts:
+        for a in s:
+            if a.predicate in changed:
+                g.bit((a.predicate, a.args))
+    actions, action_index = [], {}
+    for act in domain.actions:
+        for b in g.bindings(act.parameters, act.precondition):
+            pre = g.condition(act.precondition, b)
+            if pre.never:
+                continue
+            args = tuple(b[p.name] for p in act.parameters)
+            action_index[(act.name, args)] = len(actions)
+            actions.append(GroundAction(act.name, args, pre, g.effect(act.effect, b)))
+    ground_hazards = []
+    for h in hazards:
+        triggers = frozenset(h.triggers) if h.triggers is not None else None
+        for b in g.bindings(h.parameters, h.source):
+            src = g.condition(h.source, b)
+            if src.never:
+                continue
+            args = tuple(b[p.name] for p in h.parameters)
+            ground_hazards.append(GroundHazard(h.name, args, src, g.effect(h.effect, b), triggers,
+                                               h.hazard_class))
+    g.frozen = True
+    static = frozenset(a for a in starts[0] if a.predicate not in changed)
+    return GroundTask(tuple(g.atoms), g.index, static, tuple(actions), tuple(ground_hazards),
+                      action_index, g)
+
+
+def _effect_atoms(e: m.Effect) -> Iterator[m.Atom]:
+    if isinstance(e, (m.Add, m.Delete)):
+        yield e.atom
+    elif isinstance(e, m.AndEffect):
+        for p in e.parts:
+            yield from _effect_atoms(p)
+    elif isinstance(e, (m.When, m.ForallEffect)):
+        yield from _effect_atoms(e.effect)
+    elif isinstance(e, m.OneOf):
+        for o in e.outcomes:
+            yield from _effect_atoms(o)
+    elif isinstance(e, m.Probabilistic):
+        for _, o in e.outcomes:
+            yield from _effect_atoms(o)
+
+
+class Grounder:
+    """Grounds formulas and effects against one problem's static facts; numbers fluent atoms."""
+
+    def __init__(self, domain: m.Domain, problem: m.Problem, fluent: set[str], base: frozenset[m.Atom]):
+        self.sem = Semantics(domain, problem)
+        self.fluent = fluent
+        self.static_true = {(a.predicate, a.args) for a in base if a.predicate not in fluent}
+        self.facts: dict[str, list[tuple[str, ...]]] = {}
+        for p, args in self.static_true:
+            self.facts.setdefault(p, []).append(args)
+        self._indexes: dict[tuple[str, tuple[int, ...]], dict[tuple[str, ...], list[tuple[str, ...]]]] = {}
+        self.atoms: list[tuple[str, tuple[str, ...]]] = []
+        self.index: dict[tuple[str, tuple[str, ...]], int] = {}
+        # Grounding numbers every atom an effect or a start state mentions; after it an
+        # atom without a number is false in every state the task can reach.
+        self.frozen = False
+
+    def bit(self, key: tuple[str, tuple[str, ...]]) -> int | None:
+        """The bit of a fluent atom; once grounding is done, None for an atom no state can hold."""
+        b = self.index.get(key)
+        if b is None and not self.frozen:
+            b = self.index[key] = len(self.atoms)
+            self.atoms.append(key)
+        return b
+
+    # ------------------------------------------------------------ parameter bindings
+
+    def bindings(self, params: tuple[m.Typed, ...], formula: m.Formula) -> Iterator[dict[str, str]]:
+        """Bindings of ``params`` consistent with the static atoms and equalities among the
+        conjuncts of ``formula`` (each disjunct of a top-level ``or`` joined on its own).
+
+        A superset of the bindings under which ``formula`` can hold; the caller grounds
+        the whole formula for each and drops those that are statically false.
+        """
+        names = [p.name for p in params]
+        seen: set[tuple[str, ...]] = set()
+        for conj in _alternatives(m.conjuncts(formula)):
+            for b in self._join(params, conj):
+                key = tuple(b[n] for n in names)
+                if key not in seen:
+                    seen.add(key)
+                    yield b
+
+    def _join(self, params: tuple[m.Typed, ...], conj: list[m.Formula]) -> Iterator[dict[str, str]]:
+        pools = {p.name: self.sem.objects_of.get(p.type, []) for p in params}
+        pool_sets = {k: set(v) for k, v in pools.items()}
+        joins = [c for c in conj if isinstance(c, m.Atom) and c.predicate != "="
+                 and c.predicate not in self.fluent]
+        joins.sort(key=lambda a: len(self.facts.get(a.predicate, ())))
+        equal = [c.args for c in conj if isinstance(c, m.Atom) and c.predicate == "="]
+        names = [p.name for p in params]
+
+        def finish(b: dict[str, str]) -> Iterator[dict[str, str]]:
+            b = dict(b)
+            changed = True
+            while changed:
+                changed = False
+                for x, y in equal:
+                    vx = b.get(x, None if x.startswith("?") else x)
+                    vy = b.get(y, None if y.startswith("?") else y)
+                    if vx is not None and vy is not None:
+                        if vx != vy:
+                            return
+                    elif vx is not None and y in pool_sets:
+                        if vx not in pool_sets[y]:
+                            return
+                        b[y], changed = vx, True
+                    elif vy is not None and x in pool_sets:
+                        if vy not in pool_sets[x]:
+                            return
+                        b[x], changed = vy, True
+            free = [n for n in names if n not in b]
+            for values in product(*(pools[n] for n in free)):
+                yield {**b, **dict(zip(free, values))}
+
+        def rec(i: int, b: dict[str, str]) -> Iterator[dict[str, str]]:
+            if i == len(joins):
+                yield from finish(b)
+                return
+            atom = joins[i]
+            positions = tuple(j for j, x in enumerate(atom.args) if x in b or not x.startswith("?"))
+            key = tuple(b.get(atom.args[j], atom.args[j]) for j in positions)
+            for fact in self._index(atom.predicate, positions).get(key, ()):
+                nb = dict(b)
+                for x, v in zip(atom.args, fact):
+                    if not x.startswith("?"):
+                        continue
+                    if x in nb:
+                        if nb[x] != v:
+                            break
+                    elif v not in pool_sets.get(x, ()):
+                        break
+                    else:
+                        nb[x] = v
+                else:
+                    yield from rec(i + 1, nb)
+
+        yield from rec(0, {})
+
+    def _index(self, pred: str, positions: tuple[int, ...]) -> dict[tuple[str, ...], list[tuple[str, ...]]]:
+        idx = self._indexes.get((pred, positions))
+        if idx is None:
+            idx = {}
+            for args in self.facts.get(pred, ()):
+                idx.setdefault(tuple(args[j] for j in positions), []).append(args)
+            self._indexes[(pred, positions)] = idx
+        return idx
+
+    # ------------------------------------------------------------ formulas
+
+    def tree(self, f: m.Formula, b: dict[str, str], positive: bool = True) -> Tree:
+        """``f`` (or its negation) under ``b`` as a tree with literals at the leaves."""
+        if isinstance(f, m.Atom):
+            args = tuple(b.get(x, x) for x in f.args)
+            if f.predicate == "=":
+                value = args[0] == args[1]
+            elif f.predicate not in self.fluent:
+                value = (f.predicate, args) in self.static_true
+            else:
+                bit = self.bit((f.predicate, args))
+                if bit is not None:
+                    return ("L", bit, positive)
+                value = False
+            return value if positive else not value
+        if isinstance(f, m.Not):
+            return self.tree(f.arg, b, not positive)
+        if isinstance(f, (m.And, m.Or)):
+            conj = isinstance(f, m.And) == positive
+            return _combine(conj, (self.tree(p, b, positive) for p in f.parts))
+        if isinstance(f, m.Imply):
+            # a -> c is (not a) or c; its negation is a and (not c)
+            parts = (self.tree(f.antecedent, b, not positive), self.tree(f.consequent, b, positive))
+            return _combine(not positive, iter(parts))
+        if isinstance(f, (m.Exists, m.Forall)):
+            conj = isinstance(f, m.Forall) == positive
+            return _combine(conj, (self.tree(f.body, {**b, **qb}, positive)
+                                   for qb in self.sem.bindings(f.parameters)))
+        raise TypeError(f"not a formula: {f!r}")
+
+    def condition(self, f: m.Formula, b: dict[str, str]) -> Condition:
+        return _condition(self.tree(f, b))
+
+    # ------------------------------------------------------------ effects
+
+    def effect(self, e: m.Effect, b: dict[str, str]) -> GroundEffect:
+        parts: list[tuple[Tree, int, int]] = []
+        self._effect(e, b, True, parts)
+        add = delete = 0
+        conditional = []
+        for cond, a, d in parts:
+            if cond is True:
+                add |= a
+                delete |= d
+            elif cond is not False:
+                conditional.append((_condition(cond), a, d))
+        return GroundEffect(add, delete, tuple(conditional))
+
+    def _effect(self, e: m.Effect, b: dict[str, str], cond: Tree, out: list) -> None:
+        if isinstance(e, (m.Add, m.Delete)):
+            bit = 1 << self.bit((e.atom.predicate, tuple(b.get(x, x) for x in e.atom.args)))
+            out.append((cond, bit, 0) if isinstance(e, m.Add) else (cond, 0, bit))
+        elif isinstance(e, m.AndEffect):
+            for p in e.parts:
+                self._effect(p, b, cond, out)
+        elif isinstance(e, m.When):
+            inner = _combine(True, iter((cond, self.tree(e.condition, b))))
+            if inner is not False:
+                self._effect(e.effect, b, inner, out)
+        elif isinstance(e, m.ForallEffect):
+            for qb in self.sem.bindings(e.parameters):
+                self._effect(e.effect, {**b, **qb}, cond, out)
+        elif isinstance(e, m.Increase):
+            pass  # costs label plans; they do not change the state
+        elif isinstance(e, (m.OneOf, m.Probabilistic)):
+            raise InputError("a non-deterministic effect cannot be analysed as a deterministic action "
+                             "(read the domain with the FOND bridge)", e.loc)
+        else:
+            raise TypeError(f"not an effect: {e!r}")
+
+
+def _alternatives(conj: tuple[m.Formula, ...], cap: int = 64) -> list[list[m.Formula]]:
+    """The conjunct lists of the disjuncts of the top-level ``or``s (all of them, up to ``cap``;
+    past it the ``or``s are left out of the join, which only weakens it)."""
+    alts: list[list[m.Formula]] = [[]]
+    for c in conj:
+        if isinstance(c, m.Or):
+            options = [list(m.conjuncts(d)) for d in c.parts]
+            if len(alts) * len(options) > cap:
+                continue
+            alts = [a + o for a in alts for o in options]
+        else:
+            alts = [a + [c] for a in alts]
+    return alts
+
+
+def _combine(conj: bool, parts: Iterator[Tree]) -> Tree:
+    """A conjunction (or disjunction) of trees, with constants folded away."""
+    unit, zero, tag = (True, False, "A") if conj else (False, True, "O")
+    out = []
+    for p in parts:
+        if p is zero:
+            return zero
+        if p is unit:
+            continue
+        if isinstance(p, tuple) and p[0] == tag:
+            out.extend(p[1])
+        else:
+            out.append(p)
+    if not out:
+        return unit
+    return out[0] if len(out) == 1 else (tag, tuple(out))
+
+
+def _condition(t: Tree) -> Condition:
+    if t is True:
+        return Condition()
+    if t is False:
+        return Condition(never=True)
+    parts = t[1] if t[0] == "A" else (t,)
+    pos = neg = 0
+    rest = []
+    for p in parts:
+        if p[0] == "L":
+            if p[2]:
+                pos |= 1 << p[1]
+            else:
+                neg |= 1 << p[1]
+        else:
+            rest.append(p)
+    if pos & neg:
+        return Condition(never=True)
+    return Condition(pos, neg, _evaluator(("A", tuple(rest))) if rest else None)
+
+
+def _evaluator(t: Tree) -> Callable[[int], bool]:
+    if t[0] == "L":
+        mask, positive = 1 << t[1], t[2]
+        return (lambda s: bool(s & mask)) if positive else (lambda s: not s & mask)
+    subs = [_evaluator(p) for p in t[1]]
+    if t[0] == "A":
+        return lambda s: all(f(s) for f in subs)
+    return lambda s: any(f(s) for f in subs)
+
+
+class SuccessorGenerator:
+    """The applicable members of a set of ground operators in a state, and where each leads.
+
+    Operators are indexed by one positive fluent atom of their precondition (the
+    one of the predicate with the most atoms, which is the least often true), so
+    a state only looks at the operators keyed by the atoms true in it.
+    """
+
+    def __init__(self, task: GroundTask, operators: Iterable[tuple[int, Condition, GroundEffect]]):
+        per_predicate: dict[str, int] = {}
+        for p, _ in task.atoms:
+            per_predicate[p] = per_predicate.get(p, 0) + 1
+        weight = [per_predicate[p] for p, _ in task.atoms]
+        self.by_key: dict[int, list[tuple]] = {}
+        self.unkeyed: list[tuple] = []
+        for idx, cond, eff in operators:
+            if cond.never:
+                continue
+            keep = None if eff.conditional else ~eff.delete
+            entry = (cond.pos, cond.neg, cond.rest, eff.add, keep, eff, idx)
+            if cond.pos:
+                bits = [i for i in range(cond.pos.bit_length()) if cond.pos >> i & 1]
+                key = max(bits, key=lambda i: (weight[i], -i))
+                self.by_key.setdefault(1 << key, []).append(entry)
+            else:
+                self.unkeyed.append(entry)
+
+    def __call__(self, s: int) -> list[tuple[int, int]]:
+        """``(operator index, next state)`` for every operator applicable in ``s``."""
+        out = []
+        get = self.by_key.get
+        x = s
+        while x:
+            low = x & -x
+            entries = get(low)
+            if entries is not None:
+                for pos, neg, rest, add, keep, eff, idx in entries:
+                    if s & pos == pos and not s & neg and (rest is None or rest(s)):
+                        out.append((idx, (s & keep) | add if keep is not None else eff.apply(s)))
+            x ^= low
+        for pos, neg, rest, add, keep, eff, idx in self.unkeyed:
+            if s & pos == pos and not s & neg and (rest is None or rest(s)):
+                out.append((idx, (s & keep) | add if keep is not None else eff.apply(s)))
+        return out
+
+
+def action_generator(task: GroundTask, schemas: frozenset[str]) -> SuccessorGenerator:
+    """Successors by the ground actions of the named action schemas."""
+    return SuccessorGenerator(task, ((i, a.pre, a.effect) for i, a in enumerate(task.actions)
+                                     if a.schema in schemas))
+
+
+def hazard_generator(task: GroundTask, schemas: frozenset[str]) -> SuccessorGenerator:
+    """Hazard transitions (source state to consequence) of the named hazard schemas."""
+    return SuccessorGenerator(task, ((i, h.source, h.effect) for i, h in enumerate(task.hazards)
+                                     if h.schema in schemas))

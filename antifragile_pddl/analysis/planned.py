@@ -1,0 +1,89 @@
+"""What the planner answers about a system without exploring its state space.
+
+Each question is one Fast Downward call on the task compiled for an action set
+(the same action set, visibility and start state as the exact analysis):
+
+- does a plan exist for a mission (c, g)?  Solved: yes; proven unsolvable: no;
+- does a *robust* plan exist?  The same question on the task with "never be in a
+  hazard source" compiled in (``compile_task(avoid=...)``: an unrestricted
+  hazard's source may not be visited, the goal state included, and an action
+  that triggers a hazard may not be taken in its source) -- exactly the
+  definition of a robust plan;
+- from a hazard consequence t, does a plan for (t, g) exist?
+
+Only a proof of unsolvability counts as "no"; a search that gives up, times out
+or fails answers nothing.  Whether *every* plan is resilient is not a planning
+question (it quantifies over plans), so the planner never decides resilience
+of a system, only of the plans it is shown.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from ..authoring.compiler import ActionSet, CompiledTask, compile_task
+from ..authoring.declarations import HazardSchema
+from ..pddl import model as m
+from ..planning.planner import PlanRequest, Route, plan
+from ..planning.plan import Plan
+from ..planning.results import PlanStatus
+from .system import ActionChoice, System
+
+PROVING = "optimal"  # A* with LM-cut: complete, so "unsolvable" is a proof, and cost-optimal
+FINDING = "lama-first"
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A planner's answer: True (a plan, given), False (proven none), None (no answer)."""
+
+    exists: bool | None
+    plan: Plan | None = None
+    hidden: frozenset[str] = frozenset()  # hidden actions the plan uses
+    status: PlanStatus | None = None
+
+
+def compiled(system: System, choice: ActionChoice, start: frozenset[m.Atom], goal: m.Formula,
+             avoid: tuple[HazardSchema, ...] = (), visibility: frozenset[str] | None = None) -> CompiledTask:
+    """The task of ``choice`` from ``start`` (visibility atoms of ``start`` are ignored; the
+    choice's visibility, or ``visibility`` when given, holds) to ``goal``."""
+    vis_preds = set(system.authored.visibility_predicates)
+    init = frozenset(a for a in start if a.predicate not in vis_preds)
+    task = compile_task(system.authored, system.problem, ActionSet.COSTS,
+                        visible=choice.visibility if visibility is None else visibility,
+                        init=init, goal=goal, avoid=avoid)
+    actions = tuple(a for a in task.domain.actions if a.name in choice.actions)
+    return replace(task, domain=task.domain.with_actions(actions),
+                   hidden_actions=task.hidden_actions & choice.actions)
+
+
+def ask(task: CompiledTask, config: str = PROVING, timeout: float | None = None) -> Answer:
+    r = plan(task, PlanRequest(config=config, route=Route.DRIVER, timeout=timeout))
+    if r.status is PlanStatus.SOLVED and r.plan is not None:
+        used = frozenset(s.action for s in r.plan.steps if s.action in task.hidden_actions)
+        return Answer(True, r.plan, used, r.status)
+    return Answer(False if r.status is PlanStatus.UNSOLVABLE else None, None, frozenset(), r.status)
+
+
+def hazards_of(system: System, names: frozenset[str]) -> tuple[HazardSchema, ...]:
+    return tuple(h for h in system.authored.hazards if h.name in names)
+
+
+def plan_exists(system: System, choice: ActionChoice, start: frozenset[m.Atom], goal: m.Formula,
+                config: str = PROVING, timeout: float | None = None) -> Answer:
+    return ask(compiled(system, choice, start, goal), config, timeout)
+
+
+def robust_plan_exists(system: System, choice: ActionChoice, start: frozenset[m.Atom], goal: m.Formula,
+                       hazards: frozenset[str], config: str = PROVING,
+                       timeout: float | None = None) -> Answer:
+    return ask(compiled(system, choice, start, goal, avoid=hazards_of(system, hazards)), config, timeout)
+
+
+def atoms_of_state(system: System, state: int) -> frozenset[m.Atom]:
+    return system.ground.full_state(state)
+
+
+def visibility_of_state(system: System, state: int) -> frozenset[str]:
+    vis = set(system.authored.visibility_predicates)
+    return frozenset(a.predicate for a in system.ground.fluents(state) if a.predicate in vis)

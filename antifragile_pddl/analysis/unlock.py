@@ -1,0 +1,360 @@
+"""Minimal unlock sets: the fewest hidden actions whose unlocking makes the system robust (or resilient).
+
+Unlocking a set U of hidden actions gives the action set "visible + U + the
+empowering actions that make U visible", with U's visibility on (system.py).
+Sets are ordered by cardinality, then support cost (U's costs and its empowering
+actions'), then names; the answer is the first set in that order that makes the
+system robust (resilient).  This is the optimisation the paper leaves open.
+
+Two methods:
+
+- ``exact``: subsets in that order, each classified exactly on its state graph;
+  the first that passes is the minimum (proven), and when none passes, none
+  exists (proven).  Pruning is sound only where it is proven: when every mission
+  has an explicit start and no hazard mentions a hidden action's visibility
+  predicate, unlocking more actions keeps every plan a plan and every robust plan
+  robust (plan existence and robustness are monotone in U), so: if unlocking
+  every candidate leaves a mission without plan (without robust plan), no set
+  helps; and a candidate without which that happens belongs to every answer.
+  Resilience is not monotone (more actions, more plans that may be fragile), so
+  it is never pruned that way.
+- ``planner``: for large systems.  Robust: a plan with the fewest hidden steps
+  (action costs, ``compile_task(COSTS)``, A* with LM-cut) avoiding the hazard
+  sources, per mission; the union of their hidden actions is the candidate; the
+  planner verifies it (a robust plan per mission under exactly that set) and
+  proves it minimal by refuting every set before it in the order (proven
+  unsolvable for some mission), as far as ``budget`` planner calls go.
+  Resilient: the union over missions of the fewest-hidden plans and, for every
+  hazard on them, of the fewest-hidden recovery plans from its consequence;
+  "every plan is resilient" is not a planning question, so it is verified (and
+  minimality proven) only on the exact state graph, when that fits the state
+  limit.  Missions without a start are planned from where the previous
+  mission's plan ended: then nothing is proven.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from itertools import combinations
+from typing import Callable, Iterator
+
+from ..pddl import model as m
+from .classify import Properties, Verdict
+from .evaluate import Evaluation, evaluate
+from .planned import FINDING, PROVING, Answer, ask, compiled, hazards_of, visibility_of_state
+from .system import ActionChoice, System
+
+
+class UnlockMethod(enum.Enum):
+    EXACT = "exact"
+    PLANNER = "planner"
+
+
+@dataclass(frozen=True)
+class Unlock:
+    """The answer for one target verdict (robust or resilient)."""
+
+    target: Verdict
+    method: UnlockMethod
+    hidden: tuple[str, ...] | None  # None: no set found
+    empowering: tuple[str, ...] = ()
+    support_cost: int | None = None
+    proven: bool = False  # minimum proven (or, with hidden None, proven that no set exists)
+    verified: bool = False  # the set is checked to give the target verdict
+    checked: int = 0  # sets examined
+    properties: Properties | None = None  # the verdicts after unlocking, when known
+    note: str = ""
+
+
+def order(system: System, candidates: tuple[str, ...]) -> Iterator[frozenset[str]]:
+    """Every subset of ``candidates``: by cardinality, then support cost, then names."""
+    for k in range(len(candidates) + 1):
+        level = [frozenset(c) for c in combinations(sorted(candidates), k)]
+        level.sort(key=lambda u: (system.support_cost(u), sorted(u)))
+        yield from level
+
+
+def _monotone(system: System) -> bool:
+    hidden_vis = {r.visibility for r in system.authored.roles if r.action in system.unlockable()}
+    mentioned = {a.predicate for h in system.authored.hazards
+                 for a in (*m.atoms_of(h.source), *m.atoms_of(h.effect))}
+    return all(ms.start is not None for ms in system.missions) and not (hidden_vis & mentioned)
+
+
+def _has_plans(ev: Evaluation) -> bool:
+    return all(ms.without_plan == 0 for ms in ev.result.missions)
+
+
+def _answer(system: System, target: Verdict, method: UnlockMethod, u: frozenset[str] | None,
+            proven: bool, verified: bool, checked: int, props: Properties | None, note: str = "") -> Unlock:
+    if u is None:
+        return Unlock(target, method, None, (), None, proven, False, checked, props, note)
+    return Unlock(target, method, tuple(sorted(u)), system.empowering_for(u), system.support_cost(u),
+                  proven, verified, checked, props, note)
+
+
+def _passes(props: Properties, target: Verdict) -> bool:
+    return bool(props.robust if target is Verdict.ROBUST else props.resilient)
+
+
+def exact(system: System, limit: int | None = None, budget: int = 4096,
+          cache: dict[frozenset[str], Evaluation] | None = None,
+          progress: Callable[[str], None] | None = None) -> tuple[Unlock, Unlock] | None:
+    """The minimum unlock sets for robustness and resilience by exact subset search.
+
+    Returns None when a state graph exceeds ``limit`` (nothing is then proven);
+    past ``budget`` subsets the answers say so and are not proven.
+    """
+    cache = {} if cache is None else cache
+
+    def ev(u: frozenset[str]) -> Evaluation | None:
+        if u not in cache:
+            if progress is not None:
+                progress(f"exact unlock search: classifying {system.choice(u).label}")
+            cache[u] = evaluate(system, system.choice(u), limit)
+        return cache[u] if cache[u].complete else None
+
+    candidates = system.unlockable()
+    everything = frozenset(candidates)
+    required: dict[Verdict, frozenset[str]] = {Verdict.ROBUST: frozenset(), Verdict.RESILIENT: frozenset()}
+    impossible: set[Verdict] = set()
+    notes = []
+    if _monotone(system):
+        top = ev(everything)
+        if top is None:
+            return None
+        if not _has_plans(top):
+            impossible |= {Verdict.ROBUST, Verdict.RESILIENT}
+        elif not top.result.properties.robust:
+            impossible.add(Verdict.ROBUST)
+        if len(candidates) >= 3 and not impossible:
+            for h in candidates:
+                e = ev(everything - {h})
+                if e is None:
+                    return None
+                if not _has_plans(e):
+                    required = {t: r | {h} for t, r in required.items()}
+                elif not e.result.properties.robust:
+                    required[Verdict.ROBUST] |= {h}
+        notes.append("monotone: plans and robust plans persist when actions are added")
+    found: dict[Verdict, frozenset[str]] = {}
+    checked = 0
+    exhausted = True
+    for u in order(system, candidates):
+        todo = [t for t in (Verdict.ROBUST, Verdict.RESILIENT)
+                if t not in found and t not in impossible and required[t] <= u]
+        if not todo:
+            if all(t in found or t in impossible for t in (Verdict.ROBUST, Verdict.RESILIENT)):
+                break
+            continue
+        if checked >= budget:
+            exhausted = False
+            break
+        e = ev(u)
+        checked += 1
+        if e is None:
+            return None
+        for t in todo:
+            if _passes(e.result.properties, t):
+                found[t] = u
+    out = []
+    for t in (Verdict.ROBUST, Verdict.RESILIENT):
+        u = found.get(t)
+        props = cache[u].result.properties if u is not None else None
+        if u is None and not exhausted and t not in impossible:
+            out.append(_answer(system, t, UnlockMethod.EXACT, None, False, False, checked, None,
+                               f"gave up after {budget} subsets"))
+        else:
+            out.append(_answer(system, t, UnlockMethod.EXACT, u, True, u is not None, checked, props,
+                               "; ".join(notes)))
+    return out[0], out[1]
+
+
+# ---------------------------------------------------------------- planner-based
+
+
+def _starts(system: System, choice: ActionChoice,
+            timeout: float | None) -> list[tuple[int, frozenset[m.Atom], bool]]:
+    """(mission index, start atoms, exact?) per mission; a mission without a start is
+    planned from where a plan of the previous one ends (not exact)."""
+    out: list[tuple[int, frozenset[m.Atom], bool]] = []
+    for i, ms in enumerate(system.missions):
+        if ms.start is not None:
+            out.append((i, ms.start, True))
+            continue
+        _, prev, _ = out[-1]
+        a = ask(compiled(system, choice, prev, system.missions[i - 1].goal), FINDING, timeout)
+        if not a.exists:
+            break
+        out.append((i, _end_state(system, choice, prev, a), False))
+    return out
+
+
+def _path(system: System, choice: ActionChoice, start: frozenset[m.Atom],
+          answer: Answer) -> tuple[list[int], list[str]]:
+    """The encoded states a planned path visits, and the action schemas it takes."""
+    g = system.ground
+    s = g.encode(start) | g.encode(m.Atom(v) for v in choice.visibility)
+    path, names = [s], []
+    for step in answer.plan.steps:
+        s = g.actions[g.action_index[(step.action, step.args)]].effect.apply(s)
+        path.append(s)
+        names.append(step.action)
+    return path, names
+
+
+def _without_visibility(system: System, atoms) -> frozenset[m.Atom]:
+    vis = set(system.authored.visibility_predicates)
+    return frozenset(a for a in atoms if a.predicate not in vis)
+
+
+def _end_state(system: System, choice: ActionChoice, start: frozenset[m.Atom], answer: Answer) -> frozenset[m.Atom]:
+    path, _ = _path(system, choice, start, answer)
+    return _without_visibility(system, system.ground.full_state(path[-1]))
+
+
+def _before(system: System, v: frozenset[str], key: tuple) -> bool:
+    return (len(v), system.support_cost(v), sorted(v)) < key
+
+
+def _key(system: System, u: frozenset[str]) -> tuple:
+    return (len(u), system.support_cost(u), sorted(u))
+
+
+def planner_robust(system: System, timeout: float | None = None, budget: int = 64) -> Unlock:
+    """The robust unlock set from fewest-hidden robust plans, verified and refuted by the planner."""
+    candidates = system.unlockable()
+    top = system.choice(frozenset(candidates))
+    starts = _starts(system, top, timeout)
+    all_exact = len(starts) == len(system.missions) and all(e for _, _, e in starts)
+    calls = 0
+
+    def robust_plan(choice: ActionChoice, i: int, start: frozenset[m.Atom]) -> Answer:
+        nonlocal calls
+        calls += 1
+        ms = system.missions[i]
+        return ask(compiled(system, choice, start, ms.goal, avoid=hazards_of(system, ms.hazards)),
+                   PROVING, timeout)
+
+    union: set[str] = set()
+    for i, start, exact_start in starts:
+        a = robust_plan(top, i, start)
+        name = system.missions[i].name
+        if a.exists is False:
+            return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, None, exact_start, False, calls, None,
+                           f"mission '{name}' has no robust plan even with every hidden action (proven)")
+        if a.exists is None:
+            return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, None, False, False, calls, None,
+                           f"the planner gave no answer for mission '{name}' ({a.status.value})")
+        union |= a.hidden
+
+    def robust_under(u: frozenset[str]) -> bool | None:
+        unknown = False
+        for i, start, _ in starts:
+            a = robust_plan(system.choice(u), i, start)
+            if a.exists is False:
+                return False
+            unknown |= a.exists is None
+        return None if unknown else True
+
+    best = frozenset(union)
+    verified = robust_under(best) is True
+    proven = all_exact and verified
+    checked = 1
+    for v in order(system, candidates):
+        if not _before(system, v, _key(system, best)):
+            break
+        if checked >= budget:
+            proven = False
+            break
+        checked += 1
+        r = robust_under(v)
+        if r is True:
+            best, verified = v, True
+            break
+        if r is None:
+            proven = False
+    note = f"{calls} planner calls"
+    if not all_exact:
+        note += "; missions without a start were planned from where the previous plan ended"
+    if not verified:
+        return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, None, False, False, checked, None,
+                       note + "; no candidate set verified")
+    return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, best, proven, True, checked, None, note)
+
+
+def planner_resilient(system: System, limit: int | None, timeout: float | None = None,
+                      rounds: int = 4, budget: int = 64,
+                      cache: dict[frozenset[str], Evaluation] | None = None) -> Unlock:
+    """The resilient unlock set from fewest-hidden plans and recovery plans (see the module doc)."""
+    cache = {} if cache is None else cache
+    candidates = system.unlockable()
+    top = system.choice(frozenset(candidates))
+    starts = _starts(system, top, timeout)
+    all_exact = len(starts) == len(system.missions) and all(e for _, _, e in starts)
+    g = system.ground
+    union: set[str] = set()
+    recover: list[tuple[int, int]] = []  # (mission index, hazard consequence) to plan recoveries from
+    for i, start, _ in starts:
+        ms = system.missions[i]
+        a = ask(compiled(system, top, start, ms.goal), PROVING, timeout)
+        if not a.exists:
+            return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None,
+                           a.exists is False and all_exact, False, 0, None,
+                           f"mission '{ms.name}' has no plan even with every hidden action")
+        union |= a.hidden
+        path, names = _path(system, top, start, a)
+        for pos, st in enumerate(path):
+            nxt = names[pos] if pos < len(names) else None
+            recover += [(i, h.effect.apply(st)) for h in g.hazards
+                        if h.schema in ms.hazards and h.source.holds(st)
+                        and (h.triggers is None or (nxt is not None and nxt in h.triggers))]
+
+    def ev(u: frozenset[str]) -> Evaluation | None:
+        if u not in cache:
+            cache[u] = evaluate(system, system.choice(u), limit)
+        return cache[u] if cache[u].complete else None
+
+    verified = False
+    for _ in range(rounds):
+        for i, t in dict.fromkeys(recover):
+            ms = system.missions[i]
+            start = _without_visibility(system, g.full_state(t))
+            a = ask(compiled(system, top, start, ms.goal, visibility=visibility_of_state(system, t)),
+                    PROVING, timeout)
+            if a.exists:
+                union |= a.hidden
+        e = ev(frozenset(union))
+        if e is None:
+            return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, False, False, 1, None,
+                           f"candidate {sorted(union)} from plans and recovery plans; the state graph "
+                           "is too large to verify that every plan is resilient")
+        if e.result.properties.resilient:
+            verified = True
+            break
+        recover = [(i, g_id) for i, r in enumerate(e.result.missions) for g_id in
+                   (w.consequence for w in r.witnesses if w.consequence is not None and w.recoverable is False)]
+        if not recover:
+            break
+    if not verified:
+        return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, False, False, 1, None,
+                       f"the candidate {sorted(union)} from plans and recovery plans is not resilient")
+    best = frozenset(union)
+    proven = all_exact
+    checked = 1
+    for v in order(system, candidates):
+        if not _before(system, v, _key(system, best)):
+            break
+        if checked >= budget:
+            proven = False
+            break
+        checked += 1
+        ev_v = ev(v)
+        if ev_v is None:
+            proven = False
+        elif ev_v.result.properties.resilient:
+            best = v
+            break
+    return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, best, proven, True, checked,
+                   cache[best].result.properties, "verified and refuted on the exact state graph")
