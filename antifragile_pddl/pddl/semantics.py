@@ -95,7 +95,7 @@ class Semantics:
         are tried (a hazard with six parameters has 300,000 groundings on the
         robot grid, of which a handful match).
         """
-        binding = dict(binding or {})
+        binding = {k: v for k, v in (binding or {}).items() if all(k != p.name for p in params)}  # shadowing
         index = self._index(state)
         wanted = {p.name: p.type for p in params}
         atoms = [c for c in m.conjuncts(body) if isinstance(c, m.Atom) and c.predicate != "="]
