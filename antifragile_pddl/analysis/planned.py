@@ -30,6 +30,9 @@ from ..planning.results import PlanStatus
 from .system import ActionChoice, System
 
 PROVING = "optimal"  # A* with LM-cut: complete, so "unsolvable" is a proof, and cost-optimal
+# Avoiding hazard sources compiles to negated existentials, which Fast Downward turns into
+# axioms; LM-cut does not support them, blind A* does (and is just as complete and optimal).
+PROVING_AVOID = "astar(blind())"
 FINDING = "lama-first"
 
 
@@ -57,7 +60,10 @@ def compiled(system: System, choice: ActionChoice, start: frozenset[m.Atom], goa
                    hidden_actions=task.hidden_actions & choice.actions)
 
 
-def ask(task: CompiledTask, config: str = PROVING, timeout: float | None = None) -> Answer:
+def ask(task: CompiledTask, config: str | None = None, timeout: float | None = None) -> Answer:
+    """Plan for ``task`` (by default completely and cost-optimally, so a failure is a proof)."""
+    if config is None:
+        config = PROVING_AVOID if _has_negated_quantifiers(task) else PROVING
     r = plan(task, PlanRequest(config=config, route=Route.DRIVER, timeout=timeout))
     if r.status is PlanStatus.SOLVED and r.plan is not None:
         used = frozenset(s.action for s in r.plan.steps if s.action in task.hidden_actions)
@@ -65,17 +71,32 @@ def ask(task: CompiledTask, config: str = PROVING, timeout: float | None = None)
     return Answer(False if r.status is PlanStatus.UNSOLVABLE else None, None, frozenset(), r.status)
 
 
+def _has_negated_quantifiers(task: CompiledTask) -> bool:
+    def walk(f, negated: bool) -> bool:
+        if isinstance(f, m.Not):
+            return walk(f.arg, not negated)
+        if isinstance(f, (m.Exists, m.Forall)):
+            return True
+        if isinstance(f, (m.And, m.Or)):
+            return any(walk(p, negated) for p in f.parts)
+        if isinstance(f, m.Imply):
+            return walk(f.antecedent, not negated) or walk(f.consequent, negated)
+        return False
+
+    return any(walk(a.precondition, False) for a in task.domain.actions) or walk(task.problem.goal, False)
+
+
 def hazards_of(system: System, names: frozenset[str]) -> tuple[HazardSchema, ...]:
     return tuple(h for h in system.authored.hazards if h.name in names)
 
 
 def plan_exists(system: System, choice: ActionChoice, start: frozenset[m.Atom], goal: m.Formula,
-                config: str = PROVING, timeout: float | None = None) -> Answer:
+                config: str | None = None, timeout: float | None = None) -> Answer:
     return ask(compiled(system, choice, start, goal), config, timeout)
 
 
 def robust_plan_exists(system: System, choice: ActionChoice, start: frozenset[m.Atom], goal: m.Formula,
-                       hazards: frozenset[str], config: str = PROVING,
+                       hazards: frozenset[str], config: str | None = None,
                        timeout: float | None = None) -> Answer:
     return ask(compiled(system, choice, start, goal, avoid=hazards_of(system, hazards)), config, timeout)
 

@@ -42,7 +42,7 @@ from typing import Callable, Iterator
 from ..pddl import model as m
 from .classify import Properties, Verdict
 from .evaluate import Evaluation, evaluate
-from .planned import FINDING, PROVING, Answer, ask, compiled, hazards_of, visibility_of_state
+from .planned import FINDING, Answer, ask, compiled, hazards_of, visibility_of_state
 from .system import ActionChoice, System
 
 
@@ -235,7 +235,7 @@ def planner_robust(system: System, timeout: float | None = None, budget: int = 6
         calls += 1
         ms = system.missions[i]
         return ask(compiled(system, choice, start, ms.goal, avoid=hazards_of(system, ms.hazards)),
-                   PROVING, timeout)
+                   timeout=timeout)
 
     union: set[str] = set()
     for i, start, exact_start in starts:
@@ -298,7 +298,7 @@ def planner_resilient(system: System, limit: int | None, timeout: float | None =
     recover: list[tuple[int, int]] = []  # (mission index, hazard consequence) to plan recoveries from
     for i, start, _ in starts:
         ms = system.missions[i]
-        a = ask(compiled(system, top, start, ms.goal), PROVING, timeout)
+        a = ask(compiled(system, top, start, ms.goal), timeout=timeout)
         if not a.exists:
             return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None,
                            a.exists is False and all_exact, False, 0, None,
@@ -322,7 +322,7 @@ def planner_resilient(system: System, limit: int | None, timeout: float | None =
             ms = system.missions[i]
             start = _without_visibility(system, g.full_state(t))
             a = ask(compiled(system, top, start, ms.goal, visibility=visibility_of_state(system, t)),
-                    PROVING, timeout)
+                    timeout=timeout)
             if a.exists:
                 union |= a.hidden
         e = ev(frozenset(union))
@@ -337,14 +337,13 @@ def planner_resilient(system: System, limit: int | None, timeout: float | None =
                    (w.consequence for w in r.witnesses if w.consequence is not None and w.recoverable is False)]
         if not recover:
             break
-    if not verified:
-        return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, False, False, 1, None,
-                       f"the candidate {sorted(union)} from plans and recovery plans is not resilient")
-    best = frozenset(union)
+    # The candidate bounds the scan: every set before it in the order is refuted on the exact
+    # graph (or is the answer); an unverified candidate bounds nothing, so every set is scanned.
+    best = frozenset(union) if verified else None
     proven = all_exact
     checked = 1
     for v in order(system, candidates):
-        if not _before(system, v, _key(system, best)):
+        if best is not None and not _before(system, v, _key(system, best)):
             break
         if checked >= budget:
             proven = False
@@ -356,5 +355,9 @@ def planner_resilient(system: System, limit: int | None, timeout: float | None =
         elif ev_v.result.properties.resilient:
             best = v
             break
+    if best is None:
+        return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, proven, False, checked, None,
+                       f"the candidate {sorted(union)} from plans and recovery plans is not resilient, "
+                       "nor is any set (refuted on the exact state graph)")
     return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, best, proven, True, checked,
                    cache[best].result.properties, "verified and refuted on the exact state graph")

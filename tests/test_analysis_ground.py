@@ -1,0 +1,105 @@
+"""Grounding and the successor generator against the lifted interpreter (pddl/semantics.py).
+
+On real domains -- the warehouse, the robot case study with its slip hazards, and
+the classical benchmark instances -- every state of a breadth-first prefix of the
+state space must have exactly the successors, and the hazard consequences, that
+the interpreter computes from the lifted actions and hazard schemas.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from antifragile_pddl.analysis.graph import explore
+from antifragile_pddl.analysis.ground import action_generator, hazard_generator
+from antifragile_pddl.analysis.system import Knowledge, System, from_problem, from_scenario
+from antifragile_pddl.authoring.declarations import read_authored
+from antifragile_pddl.pddl.reader import read_problem
+from antifragile_pddl.pddl.semantics import Semantics
+from antifragile_pddl.scenario import read_scenario
+from conftest import ROOT, require_benchmarks
+
+# (instance, states compared): the interpreter is slow on grid, whose actions have few fluent atoms
+CLASSICAL = [("blocks/probBLOCKS-4-0.pddl", 30), ("blocks-strips-typed/instance-1.pddl", 30),
+             ("gripper/prob01.pddl", 30), ("logistics00/probLOGISTICS-4-0.pddl", 30),
+             ("visitall-opt11-strips/problem02-full.pddl", 30), ("grid/prob01.pddl", 3),
+             ("elevators-opt08-strips/p01.pddl", 30), ("termes-opt18-strips/p01.pddl", 30)]
+
+
+def reference(system: System, state: frozenset, actions: frozenset[str]) -> dict:
+    """(action, args) -> next state, by the interpreter on the compiled task."""
+    task = system.task
+    sem = Semantics(task.domain, task.problem)
+    out = {}
+    for a in task.domain.actions:
+        if a.name not in actions:
+            continue
+        for b in sem.satisfying(a.parameters, a.precondition, state):
+            args = tuple(b[p.name] for p in a.parameters)
+            out[(a.name, args)] = sem.apply_effect(a.effect, state, b).state
+    return out
+
+
+def reference_hazards(system: System, state: frozenset) -> set:
+    sem = Semantics(system.task.domain, system.task.problem)
+    out = set()
+    for h in system.hazards:
+        for b in sem.satisfying(h.parameters, h.source, state):
+            out.add((h.name, sem.apply_effect(h.effect, state, b).state))
+    return out
+
+
+def check_prefix(system: System, states: int = 40) -> int:
+    g = system.ground
+    choice = system.everything()
+    start = system.start_state(system.missions[0], choice)
+    graph = explore(g, choice.actions, [start], frozenset(h.name for h in system.hazards), limit=states)
+    succ = action_generator(g, choice.actions)
+    hz = hazard_generator(g, frozenset(h.name for h in system.hazards))
+    checked = 0
+    for s in graph.states[:states]:
+        full = g.full_state(s)
+        mine = {(g.actions[a].schema, g.actions[a].args): g.full_state(t) for a, t in succ(s)}
+        assert mine == reference(system, full, choice.actions)
+        assert {(g.hazards[h].schema, g.full_state(t)) for h, t in hz(s)} == reference_hazards(system, full)
+        checked += 1
+    return checked
+
+
+def test_warehouse_successors_and_hazards():
+    authored = read_authored(ROOT / "domains/warehouse/domain.pddl")
+    problem = read_problem(ROOT / "problems/warehouse/p01.pddl", authored.domain)
+    assert check_prefix(from_problem(authored, problem, "p01")) > 10
+
+
+@pytest.mark.parametrize("knowledge", list(Knowledge))
+def test_robot_successors_and_slips(knowledge):
+    scenario = ROOT / "problems/robot/scenario.toml"
+    if not scenario.is_file():
+        pytest.skip("the robot scenario is not written yet")
+    system = from_scenario(read_scenario(scenario), knowledge)
+    assert check_prefix(system, 60) == 60
+    if knowledge is Knowledge.ALL:
+        assert system.ground.hazards  # the oil spills of the true world
+
+
+@pytest.mark.parametrize("instance,states", CLASSICAL)
+def test_classical_successors(instance, states):
+    root = require_benchmarks() / "classical"
+    path = root / instance
+    authored = read_authored(path.parent / "domain.pddl")
+    problem = read_problem(path, authored.domain)
+    assert check_prefix(from_problem(authored, problem, str(path)), states) >= 1
+
+
+def test_static_atoms_are_folded_and_unreachable_bindings_dropped():
+    authored = read_authored(ROOT / "domains/warehouse/domain.pddl")
+    problem = read_problem(ROOT / "problems/warehouse/p01.pddl", authored.domain)
+    g = from_problem(authored, problem, "p01").ground
+    assert not any(p in ("road", "aisle", "door", "wet") for p, _ in g.atoms)  # static: folded away
+    moves = [a for a in g.actions if a.schema == "move"]
+    assert len(moves) == sum(1 for a in problem.init if a.predicate == "road")  # one per road, not per pair
+    assert {h.schema for h in g.hazards} == {"skid"}
+    assert Path(ROOT / "domains/warehouse/domain.pddl").is_file()
