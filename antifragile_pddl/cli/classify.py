@@ -39,6 +39,7 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
 
     Example:
 
+    \b
         afplan classify domains/warehouse/domain.pddl --problem problems/warehouse/p01.pddl
     """
     from ..analysis import analyze as an
