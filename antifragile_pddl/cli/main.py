@@ -48,9 +48,9 @@ def main() -> None:
 
 
 def _register() -> None:
-    from . import check, compile, plan
+    from . import check, classify, compile, plan
 
-    for module in (check, compile, plan):
+    for module in (check, compile, plan, classify):
         main.add_command(module.command)
 
 
