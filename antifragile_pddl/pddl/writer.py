@@ -25,6 +25,25 @@ def _typed(items: tuple[m.Typed, ...], typed: bool) -> str:
     return " ".join(out)
 
 
+def _distinct(params: tuple[m.Typed, ...]) -> tuple[m.Typed, ...]:
+    """Predicate parameters with distinct names.
+
+    Their names mean nothing, and real files repeat them (logistics declares
+    ``(in ?obj ?obj)``), which unified-planning reads as a predicate of arity 1.
+    """
+    if len({p.name for p in params}) == len(params):
+        return params
+    taken = {p.name for p in params}
+    out: list[m.Typed] = []
+    for p in params:
+        name, k = p.name, 1
+        while any(q.name == name for q in out) or (name != p.name and name in taken):
+            k += 1
+            name = f"{p.name}{k}"
+        out.append(p if name == p.name else m.Typed(name, p.type, p.loc))
+    return tuple(out)
+
+
 class _Writer:
     def __init__(self, typed: bool):
         self.typed = typed
@@ -84,12 +103,12 @@ def write_domain(d: m.Domain) -> str:
         out.append(f"  (:constants {_typed(d.constants, typed)})")
     out.append("  (:predicates")
     for p in d.predicates:
-        args = _typed(p.parameters, typed)
+        args = _typed(_distinct(p.parameters), typed)
         out.append(f"    ({p.name}{' ' + args if args else ''})")
     out.append("  )")
     if d.functions:
         fs = " ".join(
-            f"({f.name}{' ' + _typed(f.parameters, typed) if f.parameters else ''}) - {f.type}"
+            f"({f.name}{' ' + _typed(_distinct(f.parameters), typed) if f.parameters else ''}) - {f.type}"
             for f in d.functions)
         out.append(f"  (:functions {fs})")
     for a in d.actions:
