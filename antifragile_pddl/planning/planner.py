@@ -84,7 +84,7 @@ def plan(task: CompiledTask, request: PlanRequest = PlanRequest()) -> PlanResult
         result = unified.solve(domain_text, problem_text, request.planner, engine_config, request.timeout)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
         return result
-    return checked(task, result, up_check=route is Route.UP,
+    return checked(task, result, up_check=route is Route.UP and _quantifiers_affordable(task),
                    texts=(domain_text, problem_text))
 
 
@@ -130,3 +130,32 @@ def _without_costs(task: CompiledTask) -> tuple[str, str]:
     problem = replace(task.problem, metric=None,
                       numeric_init=tuple((t, v) for t, v in task.problem.numeric_init if t.name != "total-cost"))
     return write_domain(domain), write_problem(problem, domain)
+
+
+UP_QUANTIFIER_LIMIT = 10_000
+
+
+def _quantifiers_affordable(task: CompiledTask) -> bool:
+    """Can unified-planning's validator afford the task's quantifiers?
+
+    Its state evaluator expands every quantifier over all objects: "not in the
+    source of a six-parameter hazard" is a million terms on the robot grid, and
+    takes minutes.  Our simulator joins such formulas against the state instead.
+    """
+    from ..pddl.semantics import Semantics
+
+    sem = Semantics(task.domain, task.problem)
+
+    def size(f) -> int:
+        if isinstance(f, (m.Exists, m.Forall)):
+            return prod(len(sem.objects_of.get(p.type, ())) for p in f.parameters) * max(1, size(f.body))
+        if isinstance(f, m.Not):
+            return size(f.arg)
+        if isinstance(f, (m.And, m.Or)):
+            return max((size(p) for p in f.parts), default=0)
+        if isinstance(f, m.Imply):
+            return max(size(f.antecedent), size(f.consequent))
+        return 0
+
+    formulas = [task.problem.goal] + [a.precondition for a in task.domain.actions]
+    return max(size(f) for f in formulas) <= UP_QUANTIFIER_LIMIT
