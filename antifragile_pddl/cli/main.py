@@ -48,9 +48,9 @@ def main() -> None:
 
 
 def _register() -> None:
-    from . import check, classify, compile, plan
+    from . import check, classify, compile, plan, run
 
-    for module in (check, compile, plan, classify):
+    for module in (check, compile, plan, run, classify):
         main.add_command(module.command)
 
 

@@ -8,13 +8,15 @@
 ; eight around it, named by compass point.
 ;
 ; Hazards (environment actions): on a slippery surface -- oil, ice or sand --
-; a MOVE or TURN makes the robot slide into a free neighbouring cell, where it
-; comes to rest off-centre on the edge it slid in by.  MOVE needs the robot
+; a MOVE or TURN makes the robot skid sideways (at right angles to its
+; heading) into a free neighbouring cell, where it comes to rest off-centre on
+; the edge it slid in by.  MOVE needs the robot
 ; centred, so the coarse actions alone cannot recover; the small actions can.
 ; Small steps do not slip (they are slow and careful).
 ;
-; Costs: a coarse move costs 2 for a whole cell; a small step costs 1 for a
-; third of one, so crossing a cell with small steps costs 3.
+; Costs: a coarse move costs 2 for a whole cell, a small step 6 for a third of
+; one (slow and careful): crossing a cell with small steps costs 18, nine times
+; as much.  Turns cost 1.
 ;
 ; The ";@" lines are afplan declarations; other PDDL tools ignore them.
 
@@ -23,21 +25,24 @@
 ;@ (:empowering (enable-fine-sensors :makes-visible (small-move small-turn) :cost 2))
 ;@
 ;@ (:hazard oil-slip
-;@   :parameters (?c ?n - cell ?d - dir ?o ?no - offset)
+;@   :parameters (?c ?n - cell ?h ?d - dir ?o ?no - offset)
 ;@   :triggers (move turn)
-;@   :source (and (at ?c) (oil ?c) (fine-pos ?o) (adj ?c ?n ?d) (free ?n) (landing ?d ?no))
+;@   :source (and (at ?c) (oil ?c) (facing ?h) (rotate ?h ?d) (adj ?c ?n ?d) (free ?n)
+;@                (fine-pos ?o) (landing ?d ?no))
 ;@   :effect (and (not (at ?c)) (at ?n) (not (fine-pos ?o)) (fine-pos ?no))
 ;@   :class slippery)
 ;@ (:hazard ice-slip
-;@   :parameters (?c ?n - cell ?d - dir ?o ?no - offset)
+;@   :parameters (?c ?n - cell ?h ?d - dir ?o ?no - offset)
 ;@   :triggers (move turn)
-;@   :source (and (at ?c) (ice ?c) (fine-pos ?o) (adj ?c ?n ?d) (free ?n) (landing ?d ?no))
+;@   :source (and (at ?c) (ice ?c) (facing ?h) (rotate ?h ?d) (adj ?c ?n ?d) (free ?n)
+;@                (fine-pos ?o) (landing ?d ?no))
 ;@   :effect (and (not (at ?c)) (at ?n) (not (fine-pos ?o)) (fine-pos ?no))
 ;@   :class slippery)
 ;@ (:hazard sand-slip
-;@   :parameters (?c ?n - cell ?d - dir ?o ?no - offset)
+;@   :parameters (?c ?n - cell ?h ?d - dir ?o ?no - offset)
 ;@   :triggers (move turn)
-;@   :source (and (at ?c) (sand ?c) (fine-pos ?o) (adj ?c ?n ?d) (free ?n) (landing ?d ?no))
+;@   :source (and (at ?c) (sand ?c) (facing ?h) (rotate ?h ?d) (adj ?c ?n ?d) (free ?n)
+;@                (fine-pos ?o) (landing ?d ?no))
 ;@   :effect (and (not (at ?c)) (at ?n) (not (fine-pos ?o)) (fine-pos ?no))
 ;@   :class slippery)
 
@@ -79,7 +84,7 @@
                            (and (adj ?from ?to ?d) (free ?to) (cross ?o ?no ?d))))
     :effect (and (not (fine-pos ?o)) (fine-pos ?no)
                  (when (not (= ?from ?to)) (and (not (at ?from)) (at ?to)))
-                 (increase (total-cost) 1)))
+                 (increase (total-cost) 6)))
 
   (:action small-turn
     :parameters (?d ?nd - dir)

@@ -1,0 +1,75 @@
+"""One game, end to end: scenario, environment, the MAPE-K agent, the trace."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from ..environment import Environment
+from ..errors import ExitCode, InputError, Loc
+from ..planning.planner import PlanRequest
+from ..scenario import Scenario, read_scenario
+from ..trace import Trace
+from .manager import Design, Manager, PlannerError, RunOptions, RunSummary
+from .messages import Recommendation
+
+
+@dataclass(frozen=True)
+class RunResult:
+    summary: RunSummary | None
+    exit_code: ExitCode
+    trace: Trace
+    elapsed_s: float
+
+
+def default_scenario(domain: str | Path) -> Path:
+    """``problems/<name>/scenario.toml`` for ``domains/<name>/domain.pddl`` (or beside the domain)."""
+    d = Path(domain)
+    for candidate in (d.parent / "scenario.toml", d.parent.parent.parent / "problems" / d.parent.name / "scenario.toml"):
+        if candidate.is_file():
+            return candidate
+    raise InputError("no scenario given and none found (looked for scenario.toml beside the domain "
+                     f"and in problems/{d.parent.name}/): pass --scenario", Loc(str(domain)))
+
+
+def options_for(scenario: Scenario, design: Design, strategy=None, when=None, duration=None,
+                mode=None) -> RunOptions:
+    """The run options: the scenario's, with any command-line override applied to every hazard."""
+
+    def over(rec: Recommendation) -> Recommendation:
+        return replace(rec, when=when or rec.when, duration=duration or rec.duration, mode=mode or rec.mode)
+
+    overrides = {h.schema: over(h.recommendation) for h in scenario.hazards if h.recommendation}
+    return RunOptions(design, strategy or scenario.strategy, over(scenario.recommendation), overrides)
+
+
+def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
+             trace_path: str | Path | None = None) -> RunResult:
+    """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event."""
+    trace = Trace(trace_path)
+    start = time.perf_counter()
+    env = Environment(scenario, seed)
+    trace.emit("run", scenario=scenario.path, seed=env.seed, design=options.design.value,
+               strategy=options.strategy.value, recommendation=str(options.recommendation),
+               overrides={k: str(v) for k, v in sorted(options.overrides.items())})
+    try:
+        summary = Manager(scenario, env, options, trace, request).run()
+    except PlannerError as e:
+        trace.emit("stopped", reason=f"planner failure: {e}", elapsed_s=time.perf_counter() - start)
+        trace.close()
+        return RunResult(None, ExitCode.PLANNER_FAILURE, trace, time.perf_counter() - start)
+    except BaseException as e:
+        trace.emit("stopped", reason=f"{type(e).__name__}: {e}", elapsed_s=time.perf_counter() - start)
+        trace.close()
+        raise
+    code = ExitCode.SUCCESS if summary.all_achieved else ExitCode.NOT_ACHIEVED
+    trace.emit("end", achieved=sum(o.achieved for o in summary.missions), missions=len(summary.missions),
+               visible=list(summary.visible), exit=int(code), elapsed_s=time.perf_counter() - start)
+    trace.close()
+    return RunResult(summary, code, trace, time.perf_counter() - start)
+
+
+def load(domain: str, scenario_path: str | None) -> Scenario:
+    path = Path(scenario_path) if scenario_path else default_scenario(domain)
+    return read_scenario(path, domain)

@@ -1,0 +1,81 @@
+"""``afplan run``: play a scenario with the MAPE-K agent and tell what happened."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..agent.manager import Design
+from ..agent.messages import Duration, Mode, Strategy, When
+from ..errors import ExitCode, InputError, Loc
+from ..planning.planner import FAST_DOWNWARD, PlanRequest, Route
+from .common import emit_json, note
+
+
+def _enum(cls):
+    return click.Choice([e.value for e in cls])
+
+
+@click.command("run")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.option("--scenario", type=click.Path(dir_okay=False),
+              help="Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
+@click.option("--seed", type=int, help="Seed of the environment (default: the scenario's).")
+@click.option("--trace", "trace_path", type=click.Path(dir_okay=False), help="Write the trace here (JSON Lines).")
+@click.option("--figures", "figures_dir", type=click.Path(file_okay=False), help="Draw the figures (PNG) here.")
+@click.option("--json", "as_json", is_flag=True, help="A JSON summary on stdout instead of the account.")
+@click.option("--design", type=_enum(Design), default=Design.ANTIFRAGILE.value, show_default=True,
+              help="antifragile: the paper's agent; visible-only: replans with the visible actions only; "
+                   "all-visible: every action visible from the start.")
+@click.option("--strategy", type=_enum(Strategy), help="Recovery after a hazard (default: the scenario's).")
+@click.option("--when", type=_enum(When), help="Override W of every recommendation.")
+@click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")
+@click.option("--mode", type=_enum(Mode), help="Override M of every recommendation.")
+@click.option("--planner", default=FAST_DOWNWARD, show_default=True, help="unified-planning engine.")
+@click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
+@click.option("--route", type=click.Choice([r.value for r in Route]), default="auto", show_default=True)
+def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
+            mode, planner, config, route) -> None:
+    """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
+
+    With no option, runs the paper's robot case study: the oil spill met on the
+    first goal sequence, the second sequence that avoids known spills, crosses a
+    known one with the small actions and handles a new one at once, and an ice
+    patch handled as the same hazard class.
+
+    Example:
+
+        afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
+    """
+    from ..agent.run import load, options_for, run_game
+    from ..render.account import account
+
+    sc = load(domain, scenario)
+    given = Path(domain).resolve()
+    used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
+    if used != given:
+        raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
+    for path in (trace_path,):
+        if path and not Path(path).resolve().parent.is_dir():
+            raise InputError("cannot write: the directory does not exist", Loc(path))
+    opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
+                       When(when) if when else None, Duration(duration) if duration else None,
+                       Mode(mode) if mode else None)
+    result = run_game(sc, opts, PlanRequest(planner, config, Route(route)), seed, trace_path)
+    if figures_dir:
+        from ..render.figures import draw_figures
+
+        for f in draw_figures(sc, result.trace.events, figures_dir):
+            note(f"wrote {f}")
+    if as_json:
+        s = result.summary
+        emit_json({"exit": int(result.exit_code), "seed": result.trace.events[0]["seed"],
+                   "missions": [o.__dict__ for o in s.missions] if s else None,
+                   "visible": list(s.visible) if s else None,
+                   "hazards": len([e for e in result.trace.events if e["type"] == "hazard"]),
+                   "elapsed_s": round(result.elapsed_s, 3)})
+    else:
+        click.echo("\n".join(account(result.trace.events)))
+    if result.exit_code is not ExitCode.SUCCESS:
+        raise SystemExit(int(result.exit_code))

@@ -1,0 +1,167 @@
+"""The environment of the game: the true world, the missions it issues, the hazards it fires.
+
+It knows what the agent does not (every oil spill: the scenario's world facts).
+It applies the agent's actions to the true world; when the agent executes an
+action that triggers an active hazard whose source holds, the hazard strikes
+instead (the consequence is the state overridden by the hazard's effect), and
+hazards without triggers may strike after any step.  Which hazard strikes,
+among those that can, is drawn from a random generator seeded by the
+scenario: the same seed gives the same game.
+
+Visibility predicates are the agent's, not the world's: a hazard effect that
+sets one is reported to the agent as an opportunistic gain.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+
+from .authoring.declarations import AuthoredDomain, HazardSchema
+from .pddl import model as m
+from .pddl.semantics import Semantics, State
+from .planning.plan import Step
+from .scenario import Scenario, Waypoint, override
+
+
+@dataclass(frozen=True)
+class Strike:
+    """A hazard that struck: where (source), what it left (consequence), and why."""
+
+    hazard: str
+    binding: tuple[tuple[str, str], ...]
+    source: State
+    consequence: State
+    visibility: tuple[tuple[str, bool], ...] = ()  # visibility predicates it set or cleared
+    trigger: Step | None = None
+
+
+@dataclass(frozen=True)
+class EnvironmentOptions:
+    hazard_probability: float = 1.0
+    camera: tuple[str, ...] = ()  # predicates the camera can see (e.g. oil, ice, sand)
+    camera_near: str | None = None  # a static relation (?a ?b ...) whose neighbours it also sees
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario) -> "EnvironmentOptions":
+        env = scenario.extra.get("environment", {})
+        return cls(float(env.get("hazard_probability", 1.0)), tuple(env.get("camera", ())),
+                   env.get("camera_near"))
+
+
+class Environment:
+    """One game: create it from a scenario, then let the agent play the missions."""
+
+    def __init__(self, scenario: Scenario, seed: int | None = None,
+                 options: EnvironmentOptions | None = None):
+        self.scenario = scenario
+        self.authored: AuthoredDomain = scenario.authored
+        self.options = options or EnvironmentOptions.from_scenario(scenario)
+        self.seed = scenario.seed if seed is None else seed
+        self.rng = random.Random(self.seed)
+        self.semantics = Semantics(self.authored.domain, scenario.problem)
+        self.state: State = scenario.true_state()
+        self.mission_number = 0
+        self.vis_preds = set(self.authored.visibility_predicates)
+
+    # ---------------------------------------------------------------- missions
+
+    def missions(self):
+        """The missions in order; each starts where the last ended unless it names a start."""
+        for i, mission in enumerate(self.scenario.missions, 1):
+            self.mission_number = i
+            if mission.start is not None:
+                self.state = self.scenario.start_state(mission, self.state)
+            yield i, mission
+
+    def achieved(self, goal: m.Formula) -> bool:
+        return self.semantics.holds(goal, self.state, {})
+
+    def active_hazards(self) -> list[HazardSchema]:
+        if not self.scenario.hazards:
+            return list(self.authored.hazards)
+        names = {h.schema for h in self.scenario.hazards if h.active_from <= self.mission_number}
+        return [h for h in self.authored.hazards if h.name in names]
+
+    # ---------------------------------------------------------------- acting
+
+    def execute(self, step: Step) -> Strike | None:
+        """Carry out one agent action in the true world; return the hazard that struck, if any."""
+        strike = self._strike(step)
+        if strike is not None:
+            self.state = strike.consequence
+            return strike
+        if self.semantics.applicable(step.action, step.args, self.state):
+            self.state = self.semantics.apply(step.action, step.args, self.state).state
+        # An inapplicable action does nothing; the Monitor will see the world is not as expected.
+        return self._strike(None)
+
+    def _strike(self, step: Step | None) -> Strike | None:
+        candidates = []
+        for h in self.active_hazards():
+            if (h.triggers is None) != (step is None):
+                continue
+            if step is not None and step.action not in h.triggers:
+                continue
+            for b in self.semantics.satisfying(h.parameters, h.source, self.state):
+                candidates.append((h, b))
+        # Sets iterate in hash order, which differs between processes: sort for the seed's sake.
+        candidates.sort(key=lambda hb: (hb[0].name, sorted(hb[1].items())))
+        if not candidates or self.rng.random() >= self.options.hazard_probability:
+            return None
+        h, b = candidates[self.rng.randrange(len(candidates))]
+        outcome = self.semantics.apply_effect(h.effect, self.state, b)
+        world = State(a for a in outcome.state if a.predicate not in self.vis_preds)
+        gained = sorted({a.predicate for a in outcome.state if a.predicate in self.vis_preds})
+        lost = sorted({x.atom.predicate for x in _deletes(h.effect) if x.atom.predicate in self.vis_preds})
+        vis = tuple((p, True) for p in gained) + tuple((p, False) for p in lost if p not in gained)
+        return Strike(h.name, tuple(sorted(b.items())), self.state, world, vis, step)
+
+    def reset(self, waypoint: str | None = None) -> Waypoint | None:
+        """The reset action: the robot is taken to a waypoint (the scenario's reset one by default).
+
+        Returns the waypoint, or None when the scenario has none and the problem's
+        initial state stands in for it."""
+        name = waypoint or self.scenario.reset or (self.scenario.waypoints[0].name
+                                                   if self.scenario.waypoints else None)
+        if name is None:
+            self.state = override(self.state, tuple(self.scenario.problem.init))
+            return None
+        wp = self.scenario.waypoint(name)
+        self.state = override(self.state, wp.facts)
+        return wp
+
+    # ---------------------------------------------------------------- sensing
+
+    def camera(self, places: set[str]) -> frozenset[m.Atom]:
+        """What the camera shows around ``places``: atoms of the camera predicates.
+
+        It sees the places, their neighbours (by the ``camera_near`` relation) and,
+        through neighbours, the whole of any patch it sees part of (a spill's extent).
+        """
+        if not self.options.camera:
+            return frozenset()
+        seen = {a for a in self.state if a.predicate in self.options.camera}
+        covered = {x for a in seen for x in a.args}
+        near: dict[str, set[str]] = {}
+        if self.options.camera_near:
+            for a in self.state:
+                if a.predicate == self.options.camera_near and len(a.args) >= 2:
+                    near.setdefault(a.args[0], set()).add(a.args[1])
+        visible, frontier = set(places), list(places)
+        while frontier:
+            p = frontier.pop()
+            for q in near.get(p, ()):
+                if q not in visible:
+                    visible.add(q)
+                    if q in covered:  # part of a patch: look further along it
+                        frontier.append(q)
+        return frozenset(a for a in seen if any(x in visible for x in a.args))
+
+
+def _deletes(e: m.Effect):
+    for part in m.effect_parts(e):
+        if isinstance(part, m.Delete):
+            yield part
+        elif isinstance(part, (m.When, m.ForallEffect)):
+            yield from _deletes(part.effect)
