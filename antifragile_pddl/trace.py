@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Callable
 
 from .pddl import model as m
 
@@ -24,9 +24,11 @@ def atoms(state, keep=None) -> list[str]:
 class Trace:
     """Collects events; writes them as JSON Lines as they come when given a file."""
 
-    def __init__(self, path: str | Path | None = None):
+    def __init__(self, path: str | Path | None = None,
+                 listener: Callable[[dict[str, Any]], None] | None = None):
         self.events: list[dict[str, Any]] = []
         self._file: IO[str] | None = open(path, "w") if path else None
+        self._listener = listener  # e.g. the CLI printing the account as the run goes
 
     def emit(self, type_: str, **fields: Any) -> dict[str, Any]:
         event = {"type": type_, **fields}
@@ -34,6 +36,8 @@ class Trace:
         if self._file:
             self._file.write(json.dumps(event, sort_keys=False) + "\n")
             self._file.flush()
+        if self._listener:
+            self._listener(event)
         return event
 
     def close(self) -> None:

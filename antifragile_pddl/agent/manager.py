@@ -257,6 +257,7 @@ class Manager:
         self.trace.emit("hazard", mission=number, step=record.step, action=str(record.action),
                         expected=atoms(record.expected, self.fluents), actual=atoms(self.env.state, self.fluents),
                         observed=atoms(ex.observation.atoms, self.fluents), hazard=schema,
+                        hazard_class=hclass, class_known=bool(schema and k.learned_class(schema)),
                         source=atoms(ex.before, self.fluents), camera=atoms(camera))
         if antifragile and schema:
             k = k.plan_around(schema)  # a known hazard source from now on

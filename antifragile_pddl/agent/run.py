@@ -45,9 +45,9 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
-             trace_path: str | Path | None = None) -> RunResult:
+             trace_path: str | Path | None = None, listener=None) -> RunResult:
     """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event."""
-    trace = Trace(trace_path)
+    trace = Trace(trace_path, listener)
     start = time.perf_counter()
     env = Environment(scenario, seed)
     trace.emit("run", scenario=scenario.path, seed=env.seed, design=options.design.value,

@@ -49,7 +49,7 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
     """
     from ..agent.run import load, options_for, run_game
-    from ..render.account import account
+    from ..render.account import lines
 
     sc = load(domain, scenario)
     given = Path(domain).resolve()
@@ -62,12 +62,11 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
     opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
                        When(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None)
-    result = run_game(sc, opts, PlanRequest(planner, config, Route(route)), seed, trace_path)
+    request = PlanRequest(planner, config, Route(route))
+    listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
+    result = run_game(sc, opts, request, seed, trace_path, listener)
     if figures_dir:
-        from ..render.figures import draw_figures
-
-        for f in draw_figures(sc, result.trace.events, figures_dir):
-            note(f"wrote {f}")
+        _figures(sc, opts, request, seed, result, figures_dir)
     if as_json:
         s = result.summary
         emit_json({"exit": int(result.exit_code), "seed": result.trace.events[0]["seed"],
@@ -75,7 +74,22 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
                    "visible": list(s.visible) if s else None,
                    "hazards": len([e for e in result.trace.events if e["type"] == "hazard"]),
                    "elapsed_s": round(result.elapsed_s, 3)})
-    else:
-        click.echo("\n".join(account(result.trace.events)))
     if result.exit_code is not ExitCode.SUCCESS:
         raise SystemExit(int(result.exit_code))
+
+
+def _figures(sc, opts, request, seed, result, figures_dir) -> None:
+    """Fig. 3b shows all three ways back: replay the first mission with the other strategies."""
+    from dataclasses import replace
+
+    from ..agent.run import run_game
+    from ..render.figures import draw_figures
+
+    runs = {opts.strategy.value: result.trace.events}
+    first = replace(sc, missions=sc.missions[:1])
+    for strategy in Strategy:
+        if strategy is not opts.strategy:
+            note(f"replaying the first mission with strategy {strategy.value} for Fig. 3b")
+            runs[strategy.value] = run_game(first, replace(opts, strategy=strategy), request, seed).trace.events
+    for f in draw_figures(sc, result.trace.events, figures_dir, runs):
+        note(f"wrote {f}")
