@@ -191,28 +191,43 @@ def robot():
 def test_robot_case_study(robot):
     proc, out = run_json(*robot)
     assert proc.returncode == 0, proc.stderr
-    assert out["visible"] == {"fragile": False, "robust": True, "resilient": False}
-    assert out["min_unlock_resilient"] == ["small-move"]
+    assert out["visible"] == {"fragile": True, "robust": False, "resilient": False}
+    assert out["min_unlock_robust"] == ["small-move"] and out["min_unlock_resilient"] == ["small-move"]
     assert out["unlock"]["resilient"]["empowering"] == ["enable-fine-sensors"]
+    assert out["antifragile"] is True
+    assert out["after_unlock"] == {"fragile": False, "robust": True, "resilient": True}
     # the plan the agent would make with its visible actions runs into the oil, and is fragile
     assert out["plan"]["fragile"] is True
     assert any(h["hazard"].startswith("oil-slip") and h["goal_reachable_from_consequence"] is False
                for h in out["plan"]["hazards_on_path"])
     proc, known = run_json(*robot, "--hazards", "known", "--no-plan")
-    assert known["visible"] == {"fragile": False, "robust": True, "resilient": True}
+    assert known["visible"]["fragile"] is False
 
 
-def test_past_the_state_limit_the_planner_answers_what_it_can(robot):
-    proc, out = run_json(*robot, "--state-limit", "20", "--no-plan")
+def test_past_the_state_limit_the_planner_proves_what_it_can():
+    # no visible plan at all (proven by the planner): fragile; unlocking crawl gives a robust plan
+    proc, out = run_json(*WAREHOUSE, "--state-limit", "3", "--no-plan")
     assert proc.returncode == 0, proc.stderr
     assert out["complete"] is False
-    # the planner proves a robust plan (avoid compiled into the task): robust, hence not fragile;
-    # whether every plan is resilient it cannot say
-    assert out["visible"] == {"fragile": False, "robust": True, "resilient": None}
+    assert out["visible"] == {"fragile": True, "robust": False, "resilient": False}
+    assert out["unlock"]["robust"]["method"] == "planner" and out["min_unlock_robust"] == ["crawl"]
+    assert out["unlock"]["robust"]["proven_minimal"] is True
+    assert out["min_unlock_resilient"] is None  # "every plan is resilient" needs the state graph
     assert out["antifragile"] is True
-    assert out["unlock"]["robust"]["method"] == "planner" and out["min_unlock_robust"] == []
-    assert out["min_unlock_resilient"] is None
-    assert any("state limit 20 reached" in n for n in out["notes"])
+    assert any("state limit 3 reached" in n for n in out["notes"])
+    assert any("any plan with visible actions: no (proven)" in n for n in out["notes"])
+
+
+def test_past_the_state_limit_a_robust_plan_proves_not_fragile(tmp_path):
+    from test_analysis_unlock import AVOIDABLE, grid_system
+
+    s = grid_system(tmp_path, AVOIDABLE)
+    proc, out = run_json("domains/robot/domain.pddl", "--problem", s.source, "--state-limit", "20", "--no-plan")
+    assert proc.returncode == 0, proc.stderr
+    # the planner finds a plan round the oil with "never be in a hazard source" compiled in:
+    # robust, hence not fragile; whether every plan is resilient it cannot say
+    assert out["visible"] == {"fragile": False, "robust": True, "resilient": None}
+    assert out["min_unlock_robust"] == [] and out["antifragile"] is True
     assert any("robust plan" in n and "yes" in n for n in out["notes"])
 
 

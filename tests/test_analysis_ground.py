@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.analysis.graph import explore
-from antifragile_pddl.analysis.ground import action_generator, hazard_generator
+from antifragile_pddl.analysis.successors import action_generator, hazard_generator
 from antifragile_pddl.analysis.system import Knowledge, System, from_problem, from_scenario
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from antifragile_pddl.analysis import oracle
 from antifragile_pddl.analysis.classify import Properties, WitnessKind, can_reach, classify_plan
 from antifragile_pddl.analysis.evaluate import evaluate
-from antifragile_pddl.analysis.ground import hazard_generator
+from antifragile_pddl.analysis.successors import hazard_generator
 from antifragile_pddl.analysis.system import MissionSpec, System, from_problem
 from antifragile_pddl.authoring.declarations import parse_authored
 from antifragile_pddl.pddl import model as m

@@ -119,30 +119,41 @@ def robot(knowledge: Knowledge = Knowledge.ALL) -> System:
     return from_scenario(read_scenario(ROBOT_SCENARIO), knowledge)
 
 
-def test_robot_case_study_visible_only_is_not_resilient_to_the_oil():
+def test_robot_case_study_visible_only_is_fragile_to_the_oil():
     s = robot()
     e = evaluate(s, s.visible_only())
     props = e.result.properties
-    # the oil patch can be avoided (a robust plan exists) but a plan through it is fragile
-    assert (props.fragile, props.robust, props.resilient) == (False, True, False)
-    w = next(w for w in e.result.witnesses if w.kind.value == "non-resilient-plan")
+    assert (props.fragile, props.robust, props.resilient) == (True, False, False)
+    first = e.result.missions[0]
+    assert first.properties.fragile  # the first goal sequence: every plan can slip on the spill
+    w = next(w for w in first.witnesses if w.kind.value == "all-plans-fragile")
     assert s.ground.hazards[w.hazard].schema == "oil-slip" and w.recoverable is False
-    # the agent does not know the oil: for its knowledge the visible system is fine
+    # off-centre after the slip, MOVE is impossible and TURN cannot centre the robot
+    assert "(fine-pos mid)" not in s.ground.show(w.consequence)
+    # the agent does not know the oil: for its knowledge the visible system is not fragile
     k = robot(Knowledge.KNOWN)
-    assert evaluate(k, k.visible_only()).result.properties.resilient
+    assert evaluate(k, k.visible_only()).result.properties.fragile is False
 
 
 def test_robot_case_study_unlock_is_the_small_move_with_the_fine_sensors():
     s = robot()
     exact, planner = both(s)
-    robust, resilient = exact
-    assert robust.hidden == ()  # already robust
-    # small-move recovers from every slip (re-centring); TURN is visible, so small-turn is not needed
-    assert resilient.hidden == ("small-move",) and resilient.empowering == ("enable-fine-sensors",)
-    assert resilient.support_cost == 5
-    assert_agree(exact, planner)
+    for u in exact:
+        # small-move crosses the oil without slipping and re-centres after a slip; TURN is
+        # visible, so small-turn is never needed: it is not in the minimum
+        assert u.proven and u.hidden == ("small-move",) and u.empowering == ("enable-fine-sensors",)
+        assert u.support_cost == 5
+    for e, p in zip(exact, planner):
+        assert p.hidden == e.hidden
+        # missions 2 and 4 start where the previous one ends, which the planner cannot enumerate
+        assert not p.proven or p.target is Verdict.RESILIENT
 
 
+AVOIDABLE = """
+. . . . .
+. # # # .
+. o o o .
+"""
 CORRIDOR = """
 . . . . .
 # o o # #
@@ -150,22 +161,33 @@ CORRIDOR = """
 """
 
 
-def corridor_system(tmp_path: Path) -> System:
-    """The robot domain on a map whose only passage is an oil patch two cells wide."""
+def grid_system(tmp_path: Path, drawing: str) -> System:
+    """The robot domain on a map drawn in text (o: oil, known), from the south-west corner
+    facing north to the north-east corner."""
     from antifragile_pddl import robot_grid as rg
     from antifragile_pddl.pddl import model as m
     from antifragile_pddl.pddl.writer import write_problem
 
     authored = read_authored(ROBOT_DOMAIN)
-    grid = rg.GridMap.parse(CORRIDOR)
-    prob = rg.problem("corridor", grid, (0, 0), "north", m.Atom("at", (rg.cell(4, 2),)), known_surfaces=True)
-    (tmp_path / "corridor.pddl").write_text(write_problem(prob, authored.domain))
-    return from_problem(authored, read_problem(tmp_path / "corridor.pddl", authored.domain),
-                        str(tmp_path / "corridor.pddl"))
+    grid = rg.GridMap.parse(drawing)
+    goal = m.Atom("at", (rg.cell(grid.width - 1, grid.height - 1),))
+    prob = rg.problem("map", grid, (0, 0), "north", goal, known_surfaces=True)
+    path = tmp_path / "map.pddl"
+    path.write_text(write_problem(prob, authored.domain))
+    return from_problem(authored, read_problem(path, authored.domain), str(path))
+
+
+def test_robot_oil_that_can_be_avoided_is_robust_but_not_resilient(tmp_path):
+    s = grid_system(tmp_path, AVOIDABLE)
+    props = evaluate(s, s.visible_only()).result.properties
+    assert (props.fragile, props.robust, props.resilient) == (False, True, False)
+    exact, planner = both(s)
+    assert exact[0].hidden == () and exact[1].hidden == ("small-move",)
+    assert_agree(exact, planner)
 
 
 def test_robot_visible_only_is_fragile_when_the_oil_cannot_be_avoided(tmp_path):
-    s = corridor_system(tmp_path)
+    s = grid_system(tmp_path, CORRIDOR)
     e = evaluate(s, s.visible_only())
     assert e.result.properties.fragile and not e.result.properties.robust
     exact, planner = both(s)

@@ -25,7 +25,7 @@ from ..planning.validate import validate
 from . import unlock as ul
 from .classify import PlanClassification, Properties, Verdict, can_reach, classify_plan
 from .evaluate import Evaluation, evaluate
-from .ground import hazard_generator
+from .successors import hazard_generator
 from .graph import Progress
 from .planned import FINDING, compiled, plan_exists, robust_plan_exists, visibility_of_state
 from .system import ActionChoice, System

@@ -52,7 +52,8 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from .ground import Condition, GroundTask
+from .encoding import Condition
+from .ground import GroundTask
 from .graph import StateGraph
 
 
@@ -187,11 +188,11 @@ def _forward(graph: StateGraph, starts: Sequence[int]) -> tuple[bytearray, list[
 
 def goal_states(graph: StateGraph, goal: Condition) -> bytearray:
     out = bytearray(len(graph))
-    pos, neg, rest, never = goal.pos, goal.neg, goal.rest, goal.never
+    mask, value, neg, rest, never = goal.mask, goal.value, goal.neg, goal.rest, goal.never
     if never:
         return out
     for i, s in enumerate(graph.states):
-        if s & pos == pos and not s & neg and (rest is None or rest(s)):
+        if s & mask == value and not s & neg and (rest is None or rest(s)):
             out[i] = 1
     return out
 

@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Callable, Iterable
 
-from .ground import GroundTask, action_generator, hazard_generator
+from .ground import GroundTask
+from .successors import action_generator, hazard_generator
 
 Progress = Callable[[int, int], None]  # (states expanded, states found)
 
@@ -144,6 +145,7 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
     succ = action_generator(task, actions)
     hazard_gen = hazard_generator(task, hazard_schemas)
     act_schema = [a.schema for a in task.actions]
+    true_atoms = task.encoding.true_atoms
     hz = task.hazards
     states: list[int] = []
     ids: dict[int, int] = {}
@@ -163,7 +165,8 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
             break
         s = states[i]
         names = set()
-        for a, t in succ(s):
+        true = true_atoms(s)
+        for a, t in succ(s, true):
             j = ids.get(t)
             if j is None:
                 j = ids[t] = len(states)
@@ -172,7 +175,7 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
             e_tgt.append(j)
             names.add(act_schema[a])
         e_off.append(len(e_tgt))
-        found = hazard_gen(s)
+        found = hazard_gen(s, true)
         if found:
             seen = set()
             for h, t in found:

@@ -1,63 +1,34 @@
 """Ground a compiled task and its hazard schemas into integer-encoded actions and hazards.
 
-A state is a Python int: bit i is set when fluent atom i holds.  Fluent atoms
-are those of predicates some action or hazard changes (plus every visibility
-predicate, and predicates on which the start states disagree); all other atoms
-are static and are evaluated away while grounding, so a ground action keeps only
-its fluent precondition.  Parameters are bound by joining the static atoms of a
-precondition (or hazard source) against the static facts, so a move on a 40x40
-grid grounds to the few thousand moves between adjacent cells, not to all pairs.
+Fluent atoms are those of predicates some action or hazard changes (plus every
+visibility predicate, and predicates on which the start states disagree); all
+other atoms are static and are evaluated away while grounding, so a ground
+action keeps only its fluent precondition.  Parameters are bound by joining the
+static atoms of a precondition (or hazard source) against the static facts, the
+most selective atom first, so a move on a 40x40 grid grounds to the few thousand
+moves between adjacent cells, not to all pairs.
 
-Formulas that are not conjunctions of literals (``or``, ``imply``, quantifiers,
-negated conjunctions) keep a compiled remainder that is evaluated on the state;
-conditional and universal effects are kept as conditional parts.  The semantics
-are the interpreter's (``pddl/semantics.py``): deletes first, then adds, effect
-conditions evaluated in the old state.
+States are Python ints (``encoding.py``: packed fields for predicates that hold
+for exactly one object, single bits for the rest).  Formulas that are not
+conjunctions of literals (``or``, ``imply``, quantifiers, negated conjunctions)
+keep a compiled remainder; conditional and universal effects are kept as
+conditional parts.  The semantics are the interpreter's (``pddl/semantics.py``):
+deletes first, then adds, effect conditions evaluated in the old state.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import product
-from typing import Callable, Iterable, Iterator
+from typing import Iterable, Iterator
 
 from ..authoring.declarations import HazardSchema
 from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.semantics import Semantics
+from .encoding import Condition, Encoding, GroundEffect, RawEffect, Tree, exactly_one_groups, make_encoding
 
-Tree = object  # True | False | ("L", bit, positive) | ("A", parts) | ("O", parts)
-
-
-@dataclass(frozen=True)
-class Condition:
-    """A ground formula over fluent atoms: literals as two masks, plus a compiled remainder."""
-
-    pos: int = 0
-    neg: int = 0
-    rest: Callable[[int], bool] | None = None
-    never: bool = False  # statically false
-
-    def holds(self, state: int) -> bool:
-        return (not self.never and state & self.pos == self.pos and not state & self.neg
-                and (self.rest is None or self.rest(state)))
-
-
-@dataclass(frozen=True)
-class GroundEffect:
-    """Adds and deletes, and conditional parts ``(condition, add, delete)``."""
-
-    add: int = 0
-    delete: int = 0
-    conditional: tuple[tuple[Condition, int, int], ...] = ()
-
-    def apply(self, state: int) -> int:
-        add, delete = self.add, self.delete
-        for cond, a, d in self.conditional:
-            if cond.holds(state):
-                add |= a
-                delete |= d
-        return (state & ~delete) | add
+AtomKey = tuple[str, tuple[str, ...]]
 
 
 @dataclass(frozen=True)
@@ -88,10 +59,11 @@ class GroundHazard:
 
 @dataclass(frozen=True)
 class GroundTask:
-    """Every ground action and hazard of a task, over one numbering of its fluent atoms."""
+    """Every ground action and hazard of a task, over one encoding of its fluent atoms."""
 
-    atoms: tuple[tuple[str, tuple[str, ...]], ...]  # fluent atom of each bit
-    index: dict[tuple[str, tuple[str, ...]], int]
+    atoms: tuple[AtomKey, ...]  # the fluent atoms, by number
+    index: dict[AtomKey, int]
+    encoding: Encoding
     static: frozenset[m.Atom]
     actions: tuple[GroundAction, ...]
     hazards: tuple[GroundHazard, ...]
@@ -99,25 +71,13 @@ class GroundTask:
     grounder: "Grounder"
 
     def encode(self, atoms: Iterable[m.Atom]) -> int:
-        """The state of a set of atoms (static atoms are checked against the task's)."""
-        s = 0
-        for a in atoms:
-            bit = self.index.get((a.predicate, a.args))
-            if bit is not None:
-                s |= 1 << bit
-        return s
+        """The state of a set of atoms (static atoms and atoms no state can hold are ignored)."""
+        ids = (self.index.get((a.predicate, a.args)) for a in atoms)
+        return self.encoding.encode(i for i in ids if i is not None)
 
     def fluents(self, state: int) -> tuple[m.Atom, ...]:
-        """The fluent atoms true in ``state``, in bit order."""
-        out = []
-        i = 0
-        while state:
-            if state & 1:
-                p, args = self.atoms[i]
-                out.append(m.Atom(p, args))
-            state >>= 1
-            i += 1
-        return tuple(out)
+        """The fluent atoms true in ``state``."""
+        return tuple(m.Atom(*self.atoms[i]) for i in self.encoding.true_atoms(state))
 
     def full_state(self, state: int) -> frozenset[m.Atom]:
         """The state as the interpreter sees it: fluent and static atoms."""
@@ -125,7 +85,7 @@ class GroundTask:
 
     def condition(self, formula: m.Formula) -> Condition:
         """A closed formula (a goal) as a condition on states."""
-        return self.grounder.condition(formula, {})
+        return self.encoding.condition(self.grounder.tree(formula, {}))
 
     def show(self, state: int) -> list[str]:
         return sorted(str(a) for a in self.fluents(state))
@@ -136,8 +96,9 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
     """Ground every action of ``domain`` and every hazard schema over ``problem``'s objects.
 
     ``starts`` are the explicit start states (full atom sets): their atoms are
-    numbered, and a predicate on whose atoms they disagree is fluent.
-    ``extra_fluents`` names predicates to keep fluent even if nothing changes them.
+    numbered, a predicate on whose atoms they disagree is fluent, and they decide
+    which predicates may be packed.  ``extra_fluents`` names predicates to keep
+    fluent even if nothing changes them.
     """
     starts = [frozenset(s) for s in starts] or [frozenset(problem.init)]
     changed = {a.predicate for act in domain.actions for a in _effect_atoms(act.effect)}
@@ -146,32 +107,39 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
     for s in starts[1:]:
         changed |= {a.predicate for a in s ^ starts[0]}
     g = Grounder(domain, problem, changed, starts[0])
-    for s in starts:
-        for a in s:
-            if a.predicate in changed:
-                g.bit((a.predicate, a.args))
-    actions, action_index = [], {}
+    start_ids = [{g.bit((a.predicate, a.args)) for a in s if a.predicate in changed} for s in starts]
+    raw_actions = []
     for act in domain.actions:
         for b in g.bindings(act.parameters, act.precondition):
-            pre = g.condition(act.precondition, b)
-            if pre.never:
-                continue
-            args = tuple(b[p.name] for p in act.parameters)
-            action_index[(act.name, args)] = len(actions)
-            actions.append(GroundAction(act.name, args, pre, g.effect(act.effect, b)))
-    ground_hazards = []
+            pre = g.tree(act.precondition, b)
+            if pre is not False:
+                raw_actions.append((act.name, tuple(b[p.name] for p in act.parameters), pre,
+                                    g.effect(act.effect, b)))
+    raw_hazards = []
     for h in hazards:
-        triggers = frozenset(h.triggers) if h.triggers is not None else None
         for b in g.bindings(h.parameters, h.source):
-            src = g.condition(h.source, b)
-            if src.never:
-                continue
-            args = tuple(b[p.name] for p in h.parameters)
-            ground_hazards.append(GroundHazard(h.name, args, src, g.effect(h.effect, b), triggers,
-                                               h.hazard_class))
+            src = g.tree(h.source, b)
+            if src is not False:
+                raw_hazards.append((h, tuple(b[p.name] for p in h.parameters), src, g.effect(h.effect, b)))
     g.frozen = True
+    items = [(pre, eff) for _, _, pre, eff in raw_actions] + [(src, eff) for _, _, src, eff in raw_hazards]
+    enc = make_encoding(len(g.atoms), exactly_one_groups(g.atoms, items, start_ids))
+    actions, action_index = [], {}
+    for name, args, pre, eff in raw_actions:
+        cond = enc.condition(pre)
+        if cond.never:
+            continue
+        action_index[(name, args)] = len(actions)
+        actions.append(GroundAction(name, args, cond, enc.effect(eff)))
+    ground_hazards = []
+    for h, args, src, eff in raw_hazards:
+        cond = enc.condition(src)
+        if not cond.never:
+            ground_hazards.append(GroundHazard(h.name, args, cond, enc.effect(eff),
+                                               frozenset(h.triggers) if h.triggers is not None else None,
+                                               h.hazard_class))
     static = frozenset(a for a in starts[0] if a.predicate not in changed)
-    return GroundTask(tuple(g.atoms), g.index, static, tuple(actions), tuple(ground_hazards),
+    return GroundTask(tuple(g.atoms), g.index, enc, static, tuple(actions), tuple(ground_hazards),
                       action_index, g)
 
 
@@ -239,11 +207,11 @@ class Grounder:
         pool_sets = {k: set(v) for k, v in pools.items()}
         joins = [c for c in conj if isinstance(c, m.Atom) and c.predicate != "="
                  and c.predicate not in self.fluent]
-        joins.sort(key=lambda a: len(self.facts.get(a.predicate, ())))
         equal = [c.args for c in conj if isinstance(c, m.Atom) and c.predicate == "="]
         names = [p.name for p in params]
 
         def finish(b: dict[str, str]) -> Iterator[dict[str, str]]:
+            """Bind what the equalities determine, then the rest from the type pools."""
             b = dict(b)
             changed = True
             while changed:
@@ -262,18 +230,30 @@ class Grounder:
                         if vy not in pool_sets[x]:
                             return
                         b[x], changed = vy, True
+            for x, y in equal:
+                if x in pool_sets and y in pool_sets and x not in b and y not in b:
+                    for v in pools[x]:  # both free: one value for the two
+                        if v in pool_sets[y]:
+                            yield from finish({**b, x: v, y: v})
+                    return
             free = [n for n in names if n not in b]
             for values in product(*(pools[n] for n in free)):
                 yield {**b, **dict(zip(free, values))}
 
-        def rec(i: int, b: dict[str, str]) -> Iterator[dict[str, str]]:
-            if i == len(joins):
-                yield from finish(b)
-                return
-            atom = joins[i]
+        def candidates(atom: m.Atom, b: dict[str, str]) -> list[tuple[str, ...]]:
             positions = tuple(j for j, x in enumerate(atom.args) if x in b or not x.startswith("?"))
             key = tuple(b.get(atom.args[j], atom.args[j]) for j in positions)
-            for fact in self._index(atom.predicate, positions).get(key, ()):
+            return self._index(atom.predicate, positions).get(key, [])
+
+        def rec(remaining: tuple[m.Atom, ...], b: dict[str, str]) -> Iterator[dict[str, str]]:
+            if not remaining:
+                yield from finish(b)
+                return
+            # join next the atom with the fewest facts matching what is bound so far
+            options = [(candidates(a, b), k) for k, a in enumerate(remaining)]
+            facts, k = min(options, key=lambda o: len(o[0]))
+            atom, rest = remaining[k], remaining[:k] + remaining[k + 1:]
+            for fact in facts:
                 nb = dict(b)
                 for x, v in zip(atom.args, fact):
                     if not x.startswith("?"):
@@ -286,9 +266,9 @@ class Grounder:
                     else:
                         nb[x] = v
                 else:
-                    yield from rec(i + 1, nb)
+                    yield from rec(rest, nb)
 
-        yield from rec(0, {})
+        yield from rec(tuple(joins), {})
 
     def _index(self, pred: str, positions: tuple[int, ...]) -> dict[tuple[str, ...], list[tuple[str, ...]]]:
         idx = self._indexes.get((pred, positions))
@@ -330,28 +310,20 @@ class Grounder:
                                    for qb in self.sem.bindings(f.parameters)))
         raise TypeError(f"not a formula: {f!r}")
 
-    def condition(self, f: m.Formula, b: dict[str, str]) -> Condition:
-        return _condition(self.tree(f, b))
-
     # ------------------------------------------------------------ effects
 
-    def effect(self, e: m.Effect, b: dict[str, str]) -> GroundEffect:
-        parts: list[tuple[Tree, int, int]] = []
+    def effect(self, e: m.Effect, b: dict[str, str]) -> RawEffect:
+        """``(condition, added atoms, deleted atoms)`` parts, the unconditional ones merged."""
+        parts: list[tuple[Tree, tuple[int, ...], tuple[int, ...]]] = []
         self._effect(e, b, True, parts)
-        add = delete = 0
-        conditional = []
-        for cond, a, d in parts:
-            if cond is True:
-                add |= a
-                delete |= d
-            elif cond is not False:
-                conditional.append((_condition(cond), a, d))
-        return GroundEffect(add, delete, tuple(conditional))
+        adds = tuple(a for c, x, _ in parts if c is True for a in x)
+        dels = tuple(d for c, _, y in parts if c is True for d in y)
+        return [(True, adds, dels)] + [p for p in parts if p[0] is not True]
 
     def _effect(self, e: m.Effect, b: dict[str, str], cond: Tree, out: list) -> None:
         if isinstance(e, (m.Add, m.Delete)):
-            bit = 1 << self.bit((e.atom.predicate, tuple(b.get(x, x) for x in e.atom.args)))
-            out.append((cond, bit, 0) if isinstance(e, m.Add) else (cond, 0, bit))
+            atom = self.bit((e.atom.predicate, tuple(b.get(x, x) for x in e.atom.args)))
+            out.append((cond, (atom,), ()) if isinstance(e, m.Add) else (cond, (), (atom,)))
         elif isinstance(e, m.AndEffect):
             for p in e.parts:
                 self._effect(p, b, cond, out)
@@ -402,92 +374,3 @@ def _combine(conj: bool, parts: Iterator[Tree]) -> Tree:
     if not out:
         return unit
     return out[0] if len(out) == 1 else (tag, tuple(out))
-
-
-def _condition(t: Tree) -> Condition:
-    if t is True:
-        return Condition()
-    if t is False:
-        return Condition(never=True)
-    parts = t[1] if t[0] == "A" else (t,)
-    pos = neg = 0
-    rest = []
-    for p in parts:
-        if p[0] == "L":
-            if p[2]:
-                pos |= 1 << p[1]
-            else:
-                neg |= 1 << p[1]
-        else:
-            rest.append(p)
-    if pos & neg:
-        return Condition(never=True)
-    return Condition(pos, neg, _evaluator(("A", tuple(rest))) if rest else None)
-
-
-def _evaluator(t: Tree) -> Callable[[int], bool]:
-    if t[0] == "L":
-        mask, positive = 1 << t[1], t[2]
-        return (lambda s: bool(s & mask)) if positive else (lambda s: not s & mask)
-    subs = [_evaluator(p) for p in t[1]]
-    if t[0] == "A":
-        return lambda s: all(f(s) for f in subs)
-    return lambda s: any(f(s) for f in subs)
-
-
-class SuccessorGenerator:
-    """The applicable members of a set of ground operators in a state, and where each leads.
-
-    Operators are indexed by one positive fluent atom of their precondition (the
-    one of the predicate with the most atoms, which is the least often true), so
-    a state only looks at the operators keyed by the atoms true in it.
-    """
-
-    def __init__(self, task: GroundTask, operators: Iterable[tuple[int, Condition, GroundEffect]]):
-        per_predicate: dict[str, int] = {}
-        for p, _ in task.atoms:
-            per_predicate[p] = per_predicate.get(p, 0) + 1
-        weight = [per_predicate[p] for p, _ in task.atoms]
-        self.by_key: dict[int, list[tuple]] = {}
-        self.unkeyed: list[tuple] = []
-        for idx, cond, eff in operators:
-            if cond.never:
-                continue
-            keep = None if eff.conditional else ~eff.delete
-            entry = (cond.pos, cond.neg, cond.rest, eff.add, keep, eff, idx)
-            if cond.pos:
-                bits = [i for i in range(cond.pos.bit_length()) if cond.pos >> i & 1]
-                key = max(bits, key=lambda i: (weight[i], -i))
-                self.by_key.setdefault(1 << key, []).append(entry)
-            else:
-                self.unkeyed.append(entry)
-
-    def __call__(self, s: int) -> list[tuple[int, int]]:
-        """``(operator index, next state)`` for every operator applicable in ``s``."""
-        out = []
-        get = self.by_key.get
-        x = s
-        while x:
-            low = x & -x
-            entries = get(low)
-            if entries is not None:
-                for pos, neg, rest, add, keep, eff, idx in entries:
-                    if s & pos == pos and not s & neg and (rest is None or rest(s)):
-                        out.append((idx, (s & keep) | add if keep is not None else eff.apply(s)))
-            x ^= low
-        for pos, neg, rest, add, keep, eff, idx in self.unkeyed:
-            if s & pos == pos and not s & neg and (rest is None or rest(s)):
-                out.append((idx, (s & keep) | add if keep is not None else eff.apply(s)))
-        return out
-
-
-def action_generator(task: GroundTask, schemas: frozenset[str]) -> SuccessorGenerator:
-    """Successors by the ground actions of the named action schemas."""
-    return SuccessorGenerator(task, ((i, a.pre, a.effect) for i, a in enumerate(task.actions)
-                                     if a.schema in schemas))
-
-
-def hazard_generator(task: GroundTask, schemas: frozenset[str]) -> SuccessorGenerator:
-    """Hazard transitions (source state to consequence) of the named hazard schemas."""
-    return SuccessorGenerator(task, ((i, h.source, h.effect) for i, h in enumerate(task.hazards)
-                                     if h.schema in schemas))

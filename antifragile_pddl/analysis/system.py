@@ -147,7 +147,7 @@ class System:
         if mission.start is None:
             return None
         g = self.ground
-        return g.encode(mission.start) | g.encode(m.Atom(v) for v in choice.visibility)
+        return g.encode(mission.start | {m.Atom(v) for v in choice.visibility})
 
     def mission_loc(self, i: int) -> Loc | None:
         ms = self.missions[i]

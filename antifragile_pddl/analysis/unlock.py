@@ -195,7 +195,7 @@ def _path(system: System, choice: ActionChoice, start: frozenset[m.Atom],
           answer: Answer) -> tuple[list[int], list[str]]:
     """The encoded states a planned path visits, and the action schemas it takes."""
     g = system.ground
-    s = g.encode(start) | g.encode(m.Atom(v) for v in choice.visibility)
+    s = g.encode(start | {m.Atom(v) for v in choice.visibility})
     path, names = [s], []
     for step in answer.plan.steps:
         s = g.actions[g.action_index[(step.action, step.args)]].effect.apply(s)
