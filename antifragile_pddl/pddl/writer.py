@@ -114,8 +114,9 @@ def write_domain(d: m.Domain) -> str:
     for a in d.actions:
         out.append(f"  (:action {a.name}")
         out.append(f"    :parameters ({_typed(a.parameters, typed)})")
-        if a.precondition != m.TRUE:
-            out.append(f"    :precondition {w.formula(a.precondition)}")
+        # Always written, as "(and)" when empty: the PDDL rules let it be left out,
+        # but the ``pddl`` package 0.5.1 fails on an action without it (a TypeError).
+        out.append(f"    :precondition {w.formula(a.precondition)}")
         out.append(f"    :effect {w.effect(a.effect)})")
     out.append(")")
     return "\n".join(out) + "\n"
