@@ -56,6 +56,7 @@ def command(domain, problem, planner, config, hidden, plan_file, timeout, route,
             "unit_cost": result.plan.unit_cost if solved else None,
             "hidden_steps": result.hidden_steps if solved else None,
             "valid": solved, "planner_s": round(result.planner_s, 4),
+            "reason": result.reason or None,
         })
     if solved:
         text = result.plan.to_ipc()
@@ -72,7 +73,8 @@ def command(domain, problem, planner, config, hidden, plan_file, timeout, route,
         proof = "proven" if result.status is PlanStatus.UNSOLVABLE else "the search found none"
         note(f"{what} ({proof}; {result.engine}, {result.planner_s:.2f} s)")
         raise SystemExit(int(ExitCode.NOT_ACHIEVED))
-    detail = result.log.strip().splitlines()[-1] if result.log.strip() else ""
-    limit = f" after {timeout:g} s" if result.status is PlanStatus.TIMEOUT and timeout else ""
+    timed_out = result.status is PlanStatus.TIMEOUT
+    detail = "" if timed_out else result.reason or (result.log.strip().splitlines() or [""])[-1]
+    limit = f" after {timeout:g} s" if timed_out and timeout else ""
     note(f"planner {result.status.value}{limit} ({result.engine})" + (f": {detail}" if detail else ""))
     raise SystemExit(int(ExitCode.PLANNER_FAILURE))

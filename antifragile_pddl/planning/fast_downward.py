@@ -11,6 +11,7 @@ share ``output.sas``.
 from __future__ import annotations
 
 import importlib.util
+import math
 import os
 import signal
 import subprocess
@@ -21,14 +22,24 @@ from pathlib import Path
 
 from ..errors import PlannerFailure
 from .plan import Plan, parse_plan
-from .results import PlanResult, PlanStatus, SearchConfig
+from .results import PlanResult, PlanStatus, SearchConfig, failure_reason
 
+# The driver's exit codes (driver/returncodes.py).  A translator input error is
+# Fast Downward refusing PDDL that afplan's reader accepted (oneof, numeric
+# fluents): the task is unsupported.  A component killed on its CPU limit
+# (SIGXCPU) makes the driver exit with 256 - 24.
 _EXIT = {
     0: PlanStatus.SOLVED, 1: PlanStatus.SOLVED, 2: PlanStatus.SOLVED, 3: PlanStatus.SOLVED,
     10: PlanStatus.UNSOLVABLE, 11: PlanStatus.UNSOLVABLE, 12: PlanStatus.NOT_FOUND,
     13: PlanStatus.NOT_FOUND, 20: PlanStatus.MEMOUT, 21: PlanStatus.TIMEOUT,
     22: PlanStatus.MEMOUT, 23: PlanStatus.TIMEOUT, 24: PlanStatus.MEMOUT,
-    34: PlanStatus.UNSUPPORTED, 37: PlanStatus.UNSUPPORTED,
+    31: PlanStatus.UNSUPPORTED, 34: PlanStatus.UNSUPPORTED, 37: PlanStatus.UNSUPPORTED,
+    232: PlanStatus.TIMEOUT, -24: PlanStatus.TIMEOUT,
+}
+_EXIT_NAMES = {
+    30: "translator critical error", 31: "translator input error", 32: "search critical error",
+    33: "search input error", 34: "search unsupported", 35: "driver critical error",
+    36: "driver input error", 37: "driver unsupported",
 }
 
 
@@ -53,7 +64,11 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         (work / "problem.pddl").write_text(problem_text)
         cmd = [sys.executable, str(driver_path()), "--plan-file", "sas_plan"]
         if timeout is not None:
-            cmd += ["--overall-time-limit", f"{max(1, int(timeout + 0.999))}s"]
+            # The driver's limits are CPU seconds per component, rounded down to whole
+            # seconds: a 1 s overall limit gives the translator 0 s and it dies at once.
+            # afplan keeps the wall-clock limit itself; the driver's, a second longer,
+            # only stops a planner whose caller has gone.
+            cmd += ["--overall-time-limit", f"{math.ceil(timeout) + 1}s"]
         if config.args[0] == "--alias":  # driver options come before the task files
             cmd += [*config.args, "domain.pddl", "problem.pddl"]
         else:
@@ -62,7 +77,7 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 text=True, start_new_session=True)
         try:
-            log, _ = proc.communicate(timeout=None if timeout is None else timeout + 5)
+            log, _ = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             log, _ = proc.communicate()
@@ -74,14 +89,23 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         seconds = time.perf_counter() - start
         status = _EXIT.get(proc.returncode, PlanStatus.ERROR)
         plan = _read_plan(work) if status is PlanStatus.SOLVED else None
+        reason = "" if status is PlanStatus.SOLVED else _reason(proc.returncode, log)
         if status is PlanStatus.SOLVED and plan is None:
-            status = PlanStatus.ERROR
+            status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"
         if keep_dir is not None:
             keep_dir.mkdir(parents=True, exist_ok=True)
             (keep_dir / "fast-downward.log").write_text(log)
-        if status is PlanStatus.ERROR:
-            log = f"Fast Downward exited with code {proc.returncode}\n{log}"
-        return PlanResult(status, plan, engine, seconds, log)
+        return PlanResult(status, plan, engine, seconds, log, reason=reason)
+
+
+def _reason(code: int, log: str) -> str:
+    what = _EXIT_NAMES.get(code, f"exit code {code}")
+    if code in _EXIT_NAMES:
+        what += f" (exit code {code})"
+    elif code < 0 or code > 128:
+        what = f"killed by signal {256 - code if code > 0 else -code}"
+    detail = failure_reason(log)
+    return f"Fast Downward {what}" + (f": {detail}" if detail else "")
 
 
 def _read_plan(work: Path) -> Plan | None:

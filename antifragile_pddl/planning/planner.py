@@ -94,16 +94,17 @@ def checked(task: CompiledTask, result: PlanResult, up_check: bool = False,
     assert result.plan is not None
     v = validate(task.domain, task.problem, result.plan)
     if not v.valid:
-        return replace(result, status=PlanStatus.ERROR, plan=None,
-                       log=f"the planner returned an invalid plan: {v.message}\n{result.log}")
+        reason = f"the planner returned an invalid plan: {v.message}"
+        return replace(result, status=PlanStatus.ERROR, plan=None, reason=reason,
+                       log=f"{reason}\n{result.log}")
     if up_check and texts is not None:
         from . import unified
 
         ok, reason = unified.validate(*texts, result.plan)
         if not ok:
-            return replace(result, status=PlanStatus.ERROR, plan=None,
-                           log=f"unified-planning's validator rejects the plan afplan accepted: "
-                               f"{reason}\n{result.log}")
+            reason = f"unified-planning's validator rejects the plan afplan accepted: {reason}"
+            return replace(result, status=PlanStatus.ERROR, plan=None, reason=reason,
+                           log=f"{reason}\n{result.log}")
     hidden = sum(1 for s in result.plan.steps if s.action in task.hidden_actions)
     own = v.cost - task.penalty * hidden
     plan = Plan(result.plan.steps, int(own) if own == int(own) else own, task.unit_cost)

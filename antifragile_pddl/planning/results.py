@@ -61,3 +61,15 @@ class PlanResult:
     planner_s: float
     log: str = ""
     hidden_steps: int = 0  # steps that are hidden actions (validated plans only)
+    reason: str = ""  # why the planner failed, in one line (failures only)
+
+
+def failure_reason(log: str) -> str:
+    """The line of a planner log that best says why it failed (the last line otherwise)."""
+    lines = [ln.strip() for ln in log.splitlines() if ln.strip() and not ln.startswith("INFO")]
+    for words in (("Reason:", "No feature", "Unsupported", "unsupported", "not supported"),
+                  ("Error", "error")):
+        for ln in lines:
+            if any(w in ln for w in words) and ln != "Usage error occurred.":
+                return ln
+    return lines[-1] if lines else ""

@@ -32,7 +32,7 @@ from typing import Any, Iterator
 
 from ..errors import InputError
 from .plan import Plan, Step
-from .results import PlanResult, PlanStatus, SearchConfig
+from .results import PlanResult, PlanStatus, SearchConfig, failure_reason
 
 ISOLATED = {
     "fast-downward": "IsolatedFastDownward",
@@ -116,7 +116,12 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
         if engine not in installed:
             raise InputError(f"unknown planner '{engine}' (installed: {', '.join(installed)})")
         start = time.perf_counter()
-        problem = _read_task(env, domain_text, problem_text)
+        label = f"{engine} (unified-planning{', ' + config.name if config and engine == 'fast-downward' else ''})"
+        try:
+            problem = _read_task(env, domain_text, problem_text)
+        except Exception as e:  # its reader refuses what afplan's accepted (oneof, say)
+            return PlanResult(PlanStatus.UNSUPPORTED, None, label, time.perf_counter() - start, str(e),
+                              reason=f"unified-planning cannot read the task: {_one_line(e)}")
         name, params = engine, {}
         if engine in ISOLATED:
             name = f"afplan-{engine}"
@@ -137,8 +142,13 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
             plan = Plan(tuple(Step(ai.action.name, tuple(str(p) for p in ai.actual_parameters))
                               for ai in result.plan.actions))
     log = "\n".join(m.message for m in result.log_messages or [])
-    label = f"{engine} (unified-planning{', ' + config.name if config and engine == 'fast-downward' else ''})"
-    return PlanResult(status, plan, label, seconds, log)
+    reason = failure_reason(log) if status.is_failure else ""
+    return PlanResult(status, plan, label, seconds, log, reason=reason)
+
+
+def _one_line(e: Exception) -> str:
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__
 
 
 def validate(domain_text: str, problem_text: str, plan: Plan) -> tuple[bool, str]:
