@@ -13,8 +13,11 @@ Not a timed test.  Cases:
 - the classical instances in ``../shared/benchmarks/classical`` (no hazards), every
   action visible, up to the state limit.
 
-Every case runs in a fresh process, so its peak RSS is its own.  Times are CPU
-seconds of that process (the machine is shared; wall seconds are reported too).
+Every case runs in a fresh process, so its peak RSS is its own (measured after the
+classification, and again after building the networkx view of S_Act, which is
+optional and much larger).  Times are CPU seconds of that process (the machine
+is shared; wall seconds are reported too).  "ground" includes generating or
+reading the problem and compiling it.
 Prints a table and writes ``bench/results/analysis.json``.
 
     .venv/bin/python bench/analysis.py              # everything (a few minutes)
@@ -85,17 +88,18 @@ def run_case(spec: str) -> dict:
         actions = "all"
         name = f"{Path(rest).parent.name}/{Path(rest).stem}"
     task = system.ground
-    c1, w1 = time.process_time(), time.perf_counter()
+    c1 = time.process_time()
     choice = system.everything() if actions == "all" else system.visible_only()
     ms = system.missions[0]
     start = system.start_state(ms, choice)
     graph = explore(task, choice.actions, [start], ms.hazards, limit=STATE_LIMIT)
-    c2, w2 = time.process_time(), time.perf_counter()
+    c2 = time.process_time()
     verdicts = None
     if graph.complete:
         result = classify_system(graph, [(ms.name, task.condition(ms.goal), [graph.ids[start]], ms.hazards)])
         verdicts = result.properties.as_dict()
     c3, w3 = time.process_time(), time.perf_counter()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     nx_s = None
     if kind == "robot" and graph.complete:
         graph.digraph()
@@ -107,7 +111,8 @@ def run_case(spec: str) -> dict:
         "ground_s": round(c1 - c0, 3), "explore_s": round(c2 - c1, 3),
         "states_per_s": round(len(graph) / max(c2 - c1, 1e-9)), "classify_s": round(c3 - c2, 3),
         "total_s": round(c3 - c0, 3), "total_wall_s": round(w3 - w0, 3), "networkx_s": nx_s,
-        "verdicts": verdicts, "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+        "verdicts": verdicts, "peak_rss_mb": round(rss, 1),
+        "peak_rss_with_networkx_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
     }
 
 
@@ -123,7 +128,7 @@ def specs(quick: bool) -> list[str]:
 
 def table(rows: list[dict]) -> str:
     head = ["case", "states", "edges", "hazards", "ground s", "explore s", "states/s", "classify s",
-            "total s", "wall s", "nx s", "RSS MB", "fragile/robust/resilient"]
+            "total s", "wall s", "RSS MB", "nx s", "+nx MB", "frag/rob/res"]
     lines = [head]
     for r in rows:
         if "error" in r:
@@ -134,8 +139,9 @@ def table(rows: list[dict]) -> str:
         lines.append([r["case"], f"{r['states']:,}" + ("" if r["complete"] else "+"), f"{r['edges']:,}",
                       f"{r['hazards']:,}", f"{r['ground_s']:.2f}", f"{r['explore_s']:.2f}",
                       f"{r['states_per_s']:,}", f"{r['classify_s']:.2f}", f"{r['total_s']:.2f}",
-                      f"{r['total_wall_s']:.2f}", "" if r["networkx_s"] is None else f"{r['networkx_s']:.2f}",
-                      f"{r['peak_rss_mb']:.0f}", verdict])
+                      f"{r['total_wall_s']:.2f}", f"{r['peak_rss_mb']:.0f}",
+                      "" if r["networkx_s"] is None else f"{r['networkx_s']:.2f}",
+                      "" if r["networkx_s"] is None else f"{r['peak_rss_with_networkx_mb']:.0f}", verdict])
     widths = [max(len(str(x)) for x in col) for col in zip(*lines)]
     return "\n".join("  ".join(str(x).rjust(wd) if i else str(x).ljust(wd) for i, (x, wd) in
                                enumerate(zip(line, widths))) for line in lines)

@@ -103,3 +103,29 @@ def test_static_atoms_are_folded_and_unreachable_bindings_dropped():
     assert len(moves) == sum(1 for a in problem.init if a.predicate == "road")  # one per road, not per pair
     assert {h.schema for h in g.hazards} == {"skid"}
     assert Path(ROOT / "domains/warehouse/domain.pddl").is_file()
+
+
+def test_exactly_one_groups_are_packed_only_when_proven():
+    from test_analysis_classify import system_of
+
+    robot = ROOT / "problems/robot/scenario.toml"
+    if robot.is_file():
+        g = from_scenario(read_scenario(robot), Knowledge.ALL).ground
+        assert {grp.predicate for grp in g.encoding.groups} == {"at", "facing", "fine-pos"}
+        assert max(g.encoding.place[i][1] for i in range(len(g.atoms))) < 62  # a machine-word state
+    s = system_of("(road start mid) (road mid goal)")
+    assert [grp.predicate for grp in s.ground.encoding.groups] == ["at"]
+    # an action that adds a place without requiring one could make two true: not packed
+    teleport = """{declarations}
+(define (domain places) (:requirements :strips :typing) (:types place)
+  (:predicates (at ?p - place) (road ?a ?b - place) (lane ?a ?b - place) (risky ?p - place)
+               (pit ?a ?b - place))
+  (:action move :parameters (?a ?b - place)
+    :precondition (and (at ?a) (road ?a ?b)) :effect (and (not (at ?a)) (at ?b)))
+  (:action beam :parameters (?b - place) :precondition (risky ?b) :effect (at ?b)))"""
+    t = system_of("(road start mid) (risky goal)", declarations="", domain=teleport)
+    assert t.ground.encoding.groups == ()
+    assert check_prefix(t) >= 2
+    start = t.start_state(t.missions[0], t.visible_only())
+    both = [t.ground.show(x) for _, x in action_generator(t.ground, frozenset({"beam"}))(start)]
+    assert both == [["(at goal)", "(at start)", "(visible-beam)", "(visible-move)"]]

@@ -12,7 +12,7 @@ import pytest
 
 from antifragile_pddl.analysis import unlock as ul
 from antifragile_pddl.analysis.classify import Verdict
-from antifragile_pddl.analysis.evaluate import evaluate
+from antifragile_pddl.analysis.evaluate import Evaluations, evaluate
 from antifragile_pddl.analysis.system import Knowledge, System, from_problem, from_scenario
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem
@@ -59,7 +59,7 @@ def warehouse() -> System:
 
 def both(system: System) -> tuple[tuple[ul.Unlock, ul.Unlock], tuple[ul.Unlock, ul.Unlock]]:
     exact = ul.exact(system)
-    planner = (ul.planner_robust(system), ul.planner_resilient(system, None))
+    planner = (ul.planner_robust(system), ul.planner_resilient(system))
     return exact, planner
 
 
@@ -205,4 +205,4 @@ def test_exact_search_gives_up_past_its_budget_without_claiming_a_minimum():
 
 
 def test_exact_search_stops_at_the_state_limit():
-    assert ul.exact(warehouse(), limit=3) is None
+    assert ul.exact(warehouse(), Evaluations(warehouse(), limit=3)) is None

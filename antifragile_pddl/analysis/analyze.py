@@ -24,7 +24,7 @@ from ..planning.plan import Plan, check_plan_names
 from ..planning.validate import validate
 from . import unlock as ul
 from .classify import PlanClassification, Properties, Verdict, can_reach, classify_plan
-from .evaluate import Evaluation, evaluate
+from .evaluate import Evaluation, Evaluations
 from .successors import hazard_generator
 from .graph import Progress
 from .planned import FINDING, compiled, plan_exists, robust_plan_exists, visibility_of_state
@@ -78,16 +78,8 @@ def analyze(system: System, *, plan: Plan | None = None, plan_source: str = "", 
             unlock: UnlockChoice = UnlockChoice.AUTO, timeout: float | None = 60.0,
             progress: Progress | None = None, say: Say | None = None) -> Analysis:
     say = say or (lambda _msg: None)
-    cache: dict[frozenset[str], Evaluation] = {}
     notes: list[str] = []
-
-    def ev(choice: ActionChoice) -> Evaluation:
-        # keyed like the unlock search's cache: by the unlocked set, for sets system.choice builds
-        key = choice.unlocked if choice == system.choice(choice.unlocked) else (choice.actions, choice.visibility)
-        if key not in cache:
-            say(f"exploring the state graph of {choice.label}")
-            cache[key] = evaluate(system, choice, state_limit, progress)
-        return cache[key]
+    ev = Evaluations(system, state_limit, progress, say)
 
     visible = ev(system.visible_only())
     _reject_impossible(system, ev(system.everything()), timeout)
@@ -97,7 +89,7 @@ def analyze(system: System, *, plan: Plan | None = None, plan_source: str = "", 
         props = _planner_properties(system, system.visible_only(), timeout, notes)
         notes.insert(0, f"state limit {state_limit} reached: {visible.graph.expanded} states expanded, "
                         f"{len(visible.graph)} found, from the starts of the missions with a start")
-    robust_u, resilient_u = _unlocks(system, unlock, visible.complete, state_limit, timeout, cache, say)
+    robust_u, resilient_u = _unlocks(system, unlock, visible.complete, ev, timeout, say)
     after_set, after = _after(system, robust_u, resilient_u, ev)
     antifragile = _antifragile(props, robust_u, resilient_u)
     report = _plan_report(system, plan, plan_source, plan_mission, fresh_plan, ev, timeout)
@@ -164,16 +156,16 @@ def _yes_no(b: bool | None) -> str:
     return {True: "yes", False: "no (proven)", None: "no answer"}[b]
 
 
-def _unlocks(system: System, method: UnlockChoice, visible_complete: bool, limit: int,
-             timeout: float | None, cache: dict, say: Say) -> tuple[ul.Unlock, ul.Unlock]:
+def _unlocks(system: System, method: UnlockChoice, visible_complete: bool, ev: Evaluations,
+             timeout: float | None, say: Say) -> tuple[ul.Unlock, ul.Unlock]:
     small = visible_complete and len(system.unlockable()) <= EXACT_UNLOCK_MAX
     if method is UnlockChoice.EXACT or (method is UnlockChoice.AUTO and small):
-        found = ul.exact(system, limit, cache=cache, progress=say)
+        found = ul.exact(system, ev)
         if found is not None:
             return found
         say("a state graph of the unlock search exceeds the state limit: using the planner-based method")
     say("planner-based unlock search")
-    return ul.planner_robust(system, timeout), ul.planner_resilient(system, limit, timeout, cache=cache)
+    return ul.planner_robust(system, timeout), ul.planner_resilient(system, ev, timeout)
 
 
 def _after(system: System, robust_u: ul.Unlock, resilient_u: ul.Unlock,

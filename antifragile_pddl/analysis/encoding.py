@@ -200,45 +200,37 @@ def exactly_one_groups(atoms: Sequence[tuple[str, tuple[str, ...]]], items: Iter
     by_pred: dict[str, list[int]] = {}
     for i, (p, _) in enumerate(atoms):
         by_pred.setdefault(p, []).append(i)
-    member = {}
-    cands: dict[str, set[int]] = {}
+    member: list[str | None] = [None] * len(atoms)
+    alive: set[str] = set()
     for p, ids in by_pred.items():
         if len(ids) >= 2 and all(len(s.intersection(ids)) == 1 for s in starts):
-            cands[p] = set(ids)
-            member.update((i, p) for i in ids)
+            alive.add(p)
+            for i in ids:
+                member[i] = p
     for pre, parts in items:
-        if not cands:
+        if not alive:
             break
-        touched: dict[str, tuple[set[int], set[int]]] = {}
-        for cond, adds, dels in parts:
-            for a in (*adds, *dels):
-                p = member.get(a)
-                if p in cands and cond is not True:
-                    cands.pop(p)
-            if cond is True:
-                for a in adds:
-                    if member.get(a) in cands:
-                        touched.setdefault(member[a], (set(), set()))[0].add(a)
-                for a in dels:
-                    if member.get(a) in cands:
-                        touched.setdefault(member[a], (set(), set()))[1].add(a)
-        if not touched:
+        (_, adds, dels), conditional = parts[0], parts[1:]
+        for _, cadds, cdels in conditional:
+            for a in (*cadds, *cdels):
+                alive.discard(member[a])
+        if not adds and not dels:
             continue
         lits = pre[1] if isinstance(pre, tuple) and pre[0] == "A" else (pre,)
         required = [x[1] for x in lits if isinstance(x, tuple) and x[0] == "L" and x[2]]
-        for p, (A, D) in touched.items():
-            if p not in cands:
-                continue
-            P = {a for a in required if member.get(a) == p}
+        for p in {member[a] for a in (*adds, *dels)} & alive:
+            A = {a for a in adds if member[a] == p}
+            P = {a for a in required if member[a] == p}
             if len(P) > 1:
                 continue  # never applicable
             if len(A) > 1 or len(P) != 1:
-                cands.pop(p)
+                alive.discard(p)
                 continue
             (x,) = P
+            D = [a for a in dels if member[a] == p]
             if (A and not (x in A or x in D)) or (not A and x in D):
-                cands.pop(p)
-    return [(p, tuple(by_pred[p])) for p in by_pred if p in cands]
+                alive.discard(p)
+    return [(p, tuple(by_pred[p])) for p in by_pred if p in alive]
 
 
 def make_encoding(n_atoms: int, groups: list[tuple[str, tuple[int, ...]]]) -> Encoding:

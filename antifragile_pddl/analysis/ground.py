@@ -175,6 +175,8 @@ class Grounder:
         # Grounding numbers every atom an effect or a start state mentions; after it an
         # atom without a number is false in every state the task can reach.
         self.frozen = False
+        self._cache: dict[tuple[int, bool | None], object] = {}
+        self._keep: list[object] = []
 
     def bit(self, key: tuple[str, tuple[str, ...]]) -> int | None:
         """The bit of a fluent atom; once grounding is done, None for an atom no state can hold."""
@@ -280,67 +282,127 @@ class Grounder:
         return idx
 
     # ------------------------------------------------------------ formulas
+    #
+    # Each formula and effect of the domain is compiled once into a function of the
+    # binding (grounding calls them for every binding of every schema).
 
     def tree(self, f: m.Formula, b: dict[str, str], positive: bool = True) -> Tree:
         """``f`` (or its negation) under ``b`` as a tree with literals at the leaves."""
+        return self._compiled(f, positive)(b)
+
+    def _compiled(self, f: m.Formula, positive: bool):
+        key = (id(f), positive)
+        fn = self._cache.get(key)
+        if fn is None:
+            fn = self._cache[key] = self._compile(f, positive)
+            self._keep.append(f)  # ids stay valid while the formula lives
+        return fn
+
+    def _compile(self, f: m.Formula, positive: bool):
         if isinstance(f, m.Atom):
-            args = tuple(b.get(x, x) for x in f.args)
-            if f.predicate == "=":
-                value = args[0] == args[1]
-            elif f.predicate not in self.fluent:
-                value = (f.predicate, args) in self.static_true
-            else:
-                bit = self.bit((f.predicate, args))
-                if bit is not None:
-                    return ("L", bit, positive)
-                value = False
-            return value if positive else not value
+            pred, args = f.predicate, f.args
+            if pred == "=":
+                x, y = args
+                return lambda b: (b.get(x, x) == b.get(y, y)) == positive
+            if pred not in self.fluent:
+                static = self.static_true
+                if positive:
+                    return lambda b: (pred, tuple(map(b.get, args, args))) in static
+                return lambda b: (pred, tuple(map(b.get, args, args))) not in static
+            bit = self.bit
+
+            def fluent(b: dict[str, str]) -> Tree:
+                i = bit((pred, tuple(map(b.get, args, args))))
+                return ("L", i, positive) if i is not None else not positive
+            return fluent
         if isinstance(f, m.Not):
-            return self.tree(f.arg, b, not positive)
+            return self._compiled(f.arg, not positive)
         if isinstance(f, (m.And, m.Or)):
-            conj = isinstance(f, m.And) == positive
-            return _combine(conj, (self.tree(p, b, positive) for p in f.parts))
+            return _combiner(isinstance(f, m.And) == positive, [self._compiled(p, positive) for p in f.parts])
         if isinstance(f, m.Imply):
             # a -> c is (not a) or c; its negation is a and (not c)
-            parts = (self.tree(f.antecedent, b, not positive), self.tree(f.consequent, b, positive))
-            return _combine(not positive, iter(parts))
+            return _combiner(not positive, [self._compiled(f.antecedent, not positive),
+                                            self._compiled(f.consequent, positive)])
         if isinstance(f, (m.Exists, m.Forall)):
             conj = isinstance(f, m.Forall) == positive
-            return _combine(conj, (self.tree(f.body, {**b, **qb}, positive)
-                                   for qb in self.sem.bindings(f.parameters)))
+            body = self._compiled(f.body, positive)
+            params = f.parameters
+            sem = self.sem
+            return lambda b: _combine(conj, (body({**b, **qb}) for qb in sem.bindings(params)))
         raise TypeError(f"not a formula: {f!r}")
 
     # ------------------------------------------------------------ effects
 
     def effect(self, e: m.Effect, b: dict[str, str]) -> RawEffect:
         """``(condition, added atoms, deleted atoms)`` parts, the unconditional ones merged."""
+        fn = self._cache.get((id(e), None))
+        if fn is None:
+            fn = self._cache[(id(e), None)] = self._compile_effect(e)
+            self._keep.append(e)
         parts: list[tuple[Tree, tuple[int, ...], tuple[int, ...]]] = []
-        self._effect(e, b, True, parts)
+        fn(b, True, parts)
         adds = tuple(a for c, x, _ in parts if c is True for a in x)
         dels = tuple(d for c, _, y in parts if c is True for d in y)
         return [(True, adds, dels)] + [p for p in parts if p[0] is not True]
 
-    def _effect(self, e: m.Effect, b: dict[str, str], cond: Tree, out: list) -> None:
+    def _compile_effect(self, e: m.Effect):
         if isinstance(e, (m.Add, m.Delete)):
-            atom = self.bit((e.atom.predicate, tuple(b.get(x, x) for x in e.atom.args)))
-            out.append((cond, (atom,), ()) if isinstance(e, m.Add) else (cond, (), (atom,)))
-        elif isinstance(e, m.AndEffect):
-            for p in e.parts:
-                self._effect(p, b, cond, out)
-        elif isinstance(e, m.When):
-            inner = _combine(True, iter((cond, self.tree(e.condition, b))))
-            if inner is not False:
-                self._effect(e.effect, b, inner, out)
-        elif isinstance(e, m.ForallEffect):
-            for qb in self.sem.bindings(e.parameters):
-                self._effect(e.effect, {**b, **qb}, cond, out)
-        elif isinstance(e, m.Increase):
-            pass  # costs label plans; they do not change the state
-        elif isinstance(e, (m.OneOf, m.Probabilistic)):
+            pred, args, bit, add = e.atom.predicate, e.atom.args, self.bit, isinstance(e, m.Add)
+
+            def literal(b, cond, out):
+                atom = bit((pred, tuple(map(b.get, args, args))))
+                out.append((cond, (atom,), ()) if add else (cond, (), (atom,)))
+            return literal
+        if isinstance(e, m.AndEffect):
+            subs = [self._compile_effect(p) for p in e.parts]
+
+            def conj(b, cond, out):
+                for sub in subs:
+                    sub(b, cond, out)
+            return conj
+        if isinstance(e, m.When):
+            test, inner = self._compiled(e.condition, True), self._compile_effect(e.effect)
+
+            def when(b, cond, out):
+                c = _combine(True, iter((cond, test(b))))
+                if c is not False:
+                    inner(b, c, out)
+            return when
+        if isinstance(e, m.ForallEffect):
+            inner, params, sem = self._compile_effect(e.effect), e.parameters, self.sem
+
+            def forall(b, cond, out):
+                for qb in sem.bindings(params):
+                    inner({**b, **qb}, cond, out)
+            return forall
+        if isinstance(e, m.Increase):
+            return lambda b, cond, out: None  # costs label plans; they do not change the state
+        if isinstance(e, (m.OneOf, m.Probabilistic)):
             raise InputError("a non-deterministic effect cannot be analysed as a deterministic action "
                              "(read the domain with the FOND bridge)", e.loc)
-        else:
-            raise TypeError(f"not an effect: {e!r}")
+        raise TypeError(f"not an effect: {e!r}")
+
+
+def _combiner(conj: bool, subs: list):
+    """A function of the binding: the conjunction (disjunction) of ``subs``, constants folded."""
+    unit, zero, tag = (True, False, "A") if conj else (False, True, "O")
+
+    def combined(b: dict[str, str]) -> Tree:
+        out = []
+        for sub in subs:
+            t = sub(b)
+            if t is zero:
+                return zero
+            if t is unit:
+                continue
+            if t[0] == tag:
+                out.extend(t[1])
+            else:
+                out.append(t)
+        if not out:
+            return unit
+        return out[0] if len(out) == 1 else (tag, tuple(out))
+    return combined
 
 
 def _alternatives(conj: tuple[m.Formula, ...], cap: int = 64) -> list[list[m.Formula]]:

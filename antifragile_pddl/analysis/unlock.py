@@ -37,11 +37,11 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 from itertools import combinations
-from typing import Callable, Iterator
+from typing import Iterator
 
 from ..pddl import model as m
 from .classify import Properties, Verdict
-from .evaluate import Evaluation, evaluate
+from .evaluate import Evaluation, Evaluations
 from .planned import FINDING, Answer, ask, compiled, hazards_of, visibility_of_state
 from .system import ActionChoice, System
 
@@ -98,22 +98,14 @@ def _passes(props: Properties, target: Verdict) -> bool:
     return bool(props.robust if target is Verdict.ROBUST else props.resilient)
 
 
-def exact(system: System, limit: int | None = None, budget: int = 4096,
-          cache: dict[frozenset[str], Evaluation] | None = None,
-          progress: Callable[[str], None] | None = None) -> tuple[Unlock, Unlock] | None:
+def exact(system: System, evaluations: Evaluations | None = None,
+          budget: int = 4096) -> tuple[Unlock, Unlock] | None:
     """The minimum unlock sets for robustness and resilience by exact subset search.
 
-    Returns None when a state graph exceeds ``limit`` (nothing is then proven);
+    Returns None when a state graph exceeds the state limit (nothing is then proven);
     past ``budget`` subsets the answers say so and are not proven.
     """
-    cache = {} if cache is None else cache
-
-    def ev(u: frozenset[str]) -> Evaluation | None:
-        if u not in cache:
-            if progress is not None:
-                progress(f"exact unlock search: classifying {system.choice(u).label}")
-            cache[u] = evaluate(system, system.choice(u), limit)
-        return cache[u] if cache[u].complete else None
+    ev = (evaluations or Evaluations(system)).complete
 
     candidates = system.unlockable()
     everything = frozenset(candidates)
@@ -161,7 +153,7 @@ def exact(system: System, limit: int | None = None, budget: int = 4096,
     out = []
     for t in (Verdict.ROBUST, Verdict.RESILIENT):
         u = found.get(t)
-        props = cache[u].result.properties if u is not None else None
+        props = ev(u).result.properties if u is not None else None
         if u is None and not exhausted and t not in impossible:
             out.append(_answer(system, t, UnlockMethod.EXACT, None, False, False, checked, None,
                                f"gave up after {budget} subsets"))
@@ -284,11 +276,10 @@ def planner_robust(system: System, timeout: float | None = None, budget: int = 6
     return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, best, proven, True, checked, None, note)
 
 
-def planner_resilient(system: System, limit: int | None, timeout: float | None = None,
-                      rounds: int = 4, budget: int = 64,
-                      cache: dict[frozenset[str], Evaluation] | None = None) -> Unlock:
+def planner_resilient(system: System, evaluations: Evaluations | None = None, timeout: float | None = None,
+                      rounds: int = 4, budget: int = 64) -> Unlock:
     """The resilient unlock set from fewest-hidden plans and recovery plans (see the module doc)."""
-    cache = {} if cache is None else cache
+    ev = (evaluations or Evaluations(system)).complete
     candidates = system.unlockable()
     top = system.choice(frozenset(candidates))
     starts = _starts(system, top, timeout)
@@ -310,11 +301,6 @@ def planner_resilient(system: System, limit: int | None, timeout: float | None =
             recover += [(i, h.effect.apply(st)) for h in g.hazards
                         if h.schema in ms.hazards and h.source.holds(st)
                         and (h.triggers is None or (nxt is not None and nxt in h.triggers))]
-
-    def ev(u: frozenset[str]) -> Evaluation | None:
-        if u not in cache:
-            cache[u] = evaluate(system, system.choice(u), limit)
-        return cache[u] if cache[u].complete else None
 
     verified = False
     for _ in range(rounds):
@@ -360,4 +346,4 @@ def planner_resilient(system: System, limit: int | None, timeout: float | None =
                        f"the candidate {sorted(union)} from plans and recovery plans is not resilient, "
                        "nor is any set (refuted on the exact state graph)")
     return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, best, proven, True, checked,
-                   cache[best].result.properties, "verified and refuted on the exact state graph")
+                   ev(best).result.properties, "verified and refuted on the exact state graph")
