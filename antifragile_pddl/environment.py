@@ -36,27 +36,13 @@ class Strike:
     trigger: Step | None = None
 
 
-@dataclass(frozen=True)
-class EnvironmentOptions:
-    hazard_probability: float = 1.0
-    camera: tuple[str, ...] = ()  # predicates the camera can see (e.g. oil, ice, sand)
-    camera_near: str | None = None  # a static relation (?a ?b ...) whose neighbours it also sees
-
-    @classmethod
-    def from_scenario(cls, scenario: Scenario) -> "EnvironmentOptions":
-        env = scenario.extra.get("environment", {})
-        return cls(float(env.get("hazard_probability", 1.0)), tuple(env.get("camera", ())),
-                   env.get("camera_near"))
-
-
 class Environment:
     """One game: create it from a scenario, then let the agent play the missions."""
 
-    def __init__(self, scenario: Scenario, seed: int | None = None,
-                 options: EnvironmentOptions | None = None):
+    def __init__(self, scenario: Scenario, seed: int | None = None):
         self.scenario = scenario
         self.authored: AuthoredDomain = scenario.authored
-        self.options = options or EnvironmentOptions.from_scenario(scenario)
+        self.options = scenario.environment
         self.seed = scenario.seed if seed is None else seed
         self.rng = random.Random(self.seed)
         self.semantics = Semantics(self.authored.domain, scenario.problem)

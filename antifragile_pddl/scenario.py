@@ -30,6 +30,16 @@ One schema serves the agent (``afplan run``) and the analyses (``afplan classify
     active_from = 1                # the first mission in which it can strike
     recommendation = { when = "later" }   # overrides the default, field by field
 
+    [agent]
+    visible = ["move", "turn"]     # the actions visible at the start (default: the domain's)
+
+    [environment]
+    hazard_probability = 1.0       # how often a hazard whose source holds strikes
+    camera = ["oil", "ice"]        # what the camera recognises near the robot after a hazard
+    camera_near = "adj"            # the relation that says what is near
+
+Without [[hazard]] tables every hazard the domain declares is active from the start.
+
 A ``state`` or ``start`` list overrides the problem's initial state predicate by
 predicate: every atom of a predicate it mentions is replaced by the ones it gives.
 Errors name the scenario file, line and column.
@@ -75,6 +85,15 @@ class HazardActivation:
 
 
 @dataclass(frozen=True)
+class EnvironmentSettings:
+    """How the environment plays: how often hazards strike, what its camera shows."""
+
+    hazard_probability: float = 1.0
+    camera: tuple[str, ...] = ()  # predicates the camera recognises (e.g. oil, ice, sand)
+    camera_near: str | None = None  # a static relation (?a ?b ...): the camera also sees b near a
+
+
+@dataclass(frozen=True)
 class Scenario:
     path: str
     authored: AuthoredDomain
@@ -87,6 +106,8 @@ class Scenario:
     strategy: Strategy = Strategy.REJOIN
     seed: int = 0
     reset: str | None = None
+    visible: frozenset[str] | None = None  # visibility predicates true at the start ([agent] visible)
+    environment: EnvironmentSettings = EnvironmentSettings()
     extra: dict[str, Any] = field(default_factory=dict, compare=False)  # tables other parts read
 
     def waypoint(self, name: str) -> Waypoint:
@@ -126,9 +147,9 @@ def override(state: frozenset[m.Atom], facts: tuple[m.Atom, ...]) -> frozenset[m
 # ---------------------------------------------------------------- reading
 
 _TOP = {"domain", "problem", "seed", "strategy", "reset", "recommendation", "waypoint", "mission",
-        "world", "hazard"}
-# Tables a later part of afplan reads (agent, environment, batch options) pass through to `extra`.
-EXTRA_TABLES = {"agent", "environment", "figures"}
+        "world", "hazard", "agent", "environment"}
+# Tables a later part of afplan reads (batch options, say) pass through to `extra`.
+EXTRA_TABLES = {"figures", "batch"}
 
 
 def read_scenario(path: str | Path, domain_path: str | Path | None = None) -> Scenario:
@@ -149,14 +170,15 @@ class _Reader:
 
     # ---- locations
 
-    def loc_of(self, table: str | None, index: int | None, key: str | None) -> Loc:
-        """Where ``key`` of the ``index``-th ``[[table]]`` (or ``[table]``, or the top) is written."""
+    def loc_of(self, table: str | None, index: int | None, key: str | None, at_key: bool = False) -> Loc:
+        """Where the value of ``key`` of the ``index``-th ``[[table]]`` (or ``[table]``, or the
+        top) is written; with ``at_key``, where the key itself is."""
         line = self._find(table, index, key)
         if line is None:
             return Loc(str(self.path), 1, 1)
         text = self.lines[line]
-        col = 1
-        if key is not None:
+        col = len(text) - len(text.lstrip()) + 1
+        if key is not None and not at_key:
             m_ = re.match(rf"\s*{re.escape(key)}\s*=\s*", text)
             col = (m_.end() + 1) if m_ else len(text) - len(text.lstrip()) + 1
         return Loc(str(self.path), line + 1, col)
@@ -181,8 +203,8 @@ class _Reader:
         return header_line
 
     def error(self, message: str, table: str | None = None, index: int | None = None,
-              key: str | None = None) -> InputError:
-        return InputError(message, self.loc_of(table, index, key))
+              key: str | None = None, at_key: bool = False) -> InputError:
+        return InputError(message, self.loc_of(table, index, key, at_key))
 
     # ---- the file
 
@@ -198,7 +220,7 @@ class _Reader:
             if k not in _TOP and k not in EXTRA_TABLES:
                 raise self.error(f"unknown key '{k}' (known: {', '.join(sorted(_TOP | EXTRA_TABLES))})",
                                  key=k if not isinstance(data[k], (dict, list)) else None,
-                                 table=k if isinstance(data[k], (dict, list)) else None)
+                                 table=k if isinstance(data[k], (dict, list)) else None, at_key=True)
         if "problem" not in data:
             raise self.error("the scenario names no 'problem' file")
         domain_file = self._path(data, "domain") if "domain" in data else self.domain_path
@@ -230,9 +252,50 @@ class _Reader:
         reset = data.get("reset")
         if reset is not None and reset not in names:
             raise self.error(f"'reset' names an unknown waypoint '{reset}'", key="reset")
+        visible = self.agent(data.get("agent", {}))
+        environment = self.environment(data.get("environment", {}))
         extra = {k: data[k] for k in EXTRA_TABLES if k in data}
         return Scenario(str(self.path), authored, problem, missions, waypoints, facts, hazards,
-                        recommendation, strategy, seed, reset, extra)
+                        recommendation, strategy, seed, reset, visible, environment, extra)
+
+    def agent(self, table: Any) -> frozenset[str] | None:
+        if not isinstance(table, dict):
+            raise self.error("[agent] must be a table", "agent")
+        self._keys(table, {"visible"}, "agent", None)
+        if "visible" not in table:
+            return None
+        names = table["visible"]
+        roles = {r.action: r for r in self.authored.roles}
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            raise self.error("'visible' must be a list of action names", "agent", None, "visible")
+        for n in names:
+            if n not in roles:
+                raise self.error(f"unknown action '{n}' (the domain has: {', '.join(roles)})",
+                                 "agent", None, "visible")
+            if roles[n].visibility is None:
+                raise self.error(f"'{n}' is an empowering action: it has no visibility",
+                                 "agent", None, "visible")
+        return frozenset(roles[n].visibility for n in names)
+
+    def environment(self, table: Any) -> EnvironmentSettings:
+        if not isinstance(table, dict):
+            raise self.error("[environment] must be a table", "environment")
+        self._keys(table, {"hazard_probability", "camera", "camera_near"}, "environment", None)
+        p = table.get("hazard_probability", 1.0)
+        if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0 <= p <= 1:
+            raise self.error("'hazard_probability' must be a number from 0 to 1",
+                             "environment", None, "hazard_probability")
+        preds = {q.name for q in self.authored.domain.predicates}
+        camera = table.get("camera", [])
+        if not isinstance(camera, list) or not all(isinstance(c, str) for c in camera):
+            raise self.error("'camera' must be a list of predicate names", "environment", None, "camera")
+        for c in camera:
+            if c not in preds:
+                raise self.error(f"unknown predicate '{c}' in 'camera'", "environment", None, "camera")
+        near = table.get("camera_near")
+        if near is not None and near not in preds:
+            raise self.error(f"unknown predicate '{near}' in 'camera_near'", "environment", None, "camera_near")
+        return EnvironmentSettings(float(p), tuple(camera), near)
 
     def _path(self, data: dict, key: str) -> str:
         value = data[key]
@@ -253,14 +316,15 @@ class _Reader:
         for k in table:
             if k not in allowed:
                 raise self.error(f"unknown key '{k}' in [{name}] (known: {', '.join(sorted(allowed))})",
-                                 name, index, k)
+                                 name, index, k, at_key=True)
 
-    def _enum(self, enum_cls, value, table, index, key):
+    def _enum(self, enum_cls, value, table, index, key, field_name: str | None = None):
         try:
             return enum_cls(value)
         except ValueError:
             known = " | ".join(e.value for e in enum_cls)
-            raise self.error(f"'{key}' must be one of {known}, not {value!r}", table, index, key) from None
+            raise self.error(f"'{field_name or key}' must be one of {known}, not {value!r}",
+                             table, index, key) from None
 
     def recommendation(self, value: Any, base: Recommendation, table: str, index: int | None,
                        key: str | None = None) -> Recommendation:
@@ -272,12 +336,11 @@ class _Reader:
                 raise self.error(f"unknown key '{k}' in a recommendation (known: when, duration, mode)",
                                  *where)
         out = base
-        if "when" in value:
-            out = replace(out, when=self._enum(When, value["when"], *where))
-        if "duration" in value:
-            out = replace(out, duration=self._enum(Duration, value["duration"], *where))
-        if "mode" in value:
-            out = replace(out, mode=self._enum(Mode, value["mode"], *where))
+        for name, cls in (("when", When), ("duration", Duration), ("mode", Mode)):
+            if name in value:
+                # a [recommendation] table: point at the field; an inline one: at its key
+                at = (table, index, key or name)
+                out = replace(out, **{name: self._enum(cls, value[name], *at, field_name=name)})
         return out
 
     def waypoint(self, w: dict, i: int) -> Waypoint:

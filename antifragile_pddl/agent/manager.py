@@ -83,6 +83,10 @@ class RunSummary:
 class _Reset(Exception):
     """W = Later: the mission is interrupted by a reset; it is issued again later."""
 
+    def __init__(self, knowledge: Knowledge, progress: tuple[int, float, int]):
+        super().__init__("reset")
+        self.knowledge, self.progress = knowledge, progress
+
 
 class _Failed(Exception):
     def __init__(self, reason: str):
@@ -109,7 +113,7 @@ class Manager:
 
     def run(self) -> RunSummary:
         authored = self.scenario.authored
-        visible = authored.initially_visible()
+        visible = self.scenario.visible if self.scenario.visible is not None else authored.initially_visible()
         if self.options.design is Design.ALL_VISIBLE:
             visible = frozenset(authored.visibility_predicates)
         k = Knowledge.initial(authored, self.scenario.problem, frozenset(), visible)
@@ -121,7 +125,7 @@ class Manager:
                 attempts, steps, cost, hazards = 0, 0, 0.0, 0
                 while True:
                     attempts += 1
-                    k = self._between_missions(k, number)
+                    k = self._sync_hazard_area(self._between_missions(k, number))
                     self.trace.emit("mission", number=number, name=mission.name, attempt=attempts,
                                     goal=formula_text(mission.goal), start=atoms(self.env.state, self.fluents),
                                     visible=list(k.visible_actions()))
@@ -131,7 +135,8 @@ class Manager:
                         outcomes.append(MissionOutcome(number, mission.name, True, attempts, steps, cost, hazards))
                         break
                     except _Reset as r:
-                        s, c, h = r.args
+                        k = r.knowledge  # what the hazard taught stays learned
+                        s, c, h = r.progress
                         steps, cost, hazards = steps + s, cost + c, hazards + h
                         if attempts < self.options.max_attempts:
                             continue
@@ -310,11 +315,12 @@ class Manager:
             self._pending.append((future, ",".join(sorted(needed))))
             if rec.duration is Duration.CURRENT:
                 self._switch_off |= needed
-            raise _Reset(*progress)
+            raise _Reset(snapshot, progress)
         if needed:
+            before = k.visible
             k = self._empower(k, number, needed)
-            if rec.duration is Duration.CURRENT:
-                self._switch_off |= needed
+            if rec.duration is Duration.CURRENT:  # everything the empowering made visible
+                self._switch_off |= needed | (k.visible - before)
         k = self._sync_hazard_area(k)
         planned = self.planner.plan(k, k.belief, target, rec.mode)
         self._planner_failure(planned)
@@ -345,8 +351,11 @@ class Manager:
             if not planned.found:
                 continue
             self._emit_plan(number, "empower", planned, k, note=f"prepared concurrently for {what}")
+            before = k.visible
             ex = self.executor.run(planned.plan, k, number, None, self._visibility)
             k = ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+            if self._switch_off & k.visible:  # D = Current for a capability gained later
+                self._switch_off |= k.visible - before
         return k
 
     def _goal_achieved(self, k: Knowledge) -> Knowledge:

@@ -73,3 +73,24 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
 def load(domain: str, scenario_path: str | None) -> Scenario:
     path = Path(scenario_path) if scenario_path else default_scenario(domain)
     return read_scenario(path, domain)
+
+
+def check_reachable(scenario: Scenario, request: PlanRequest) -> None:
+    """Every waypoint (and every mission start given as facts) must be reachable from the
+    initial state with the agent's whole action set; else the scenario is in error."""
+    from ..authoring.compiler import ActionSet, compile_task
+    from ..pddl import model as m
+    from ..planning.planner import plan
+    from ..planning.results import PlanStatus
+
+    places = [(f"waypoint '{w.name}'", w.facts, w.loc) for w in scenario.waypoints]
+    places += [(f"the start of mission '{x.name}'", x.start, x.loc) for x in scenario.missions
+               if isinstance(x.start, tuple)]
+    for what, facts, loc in places:
+        task = compile_task(scenario.authored, scenario.problem, ActionSet.ALL, init=scenario.true_state(),
+                            goal=m.conjoin(*facts))
+        result = plan(task, replace(request, config="lama-first"))
+        if result.status in (PlanStatus.UNSOLVABLE, PlanStatus.NOT_FOUND):
+            raise InputError(f"{what} cannot be reached from the initial state with any action", loc)
+        if result.status.is_failure:
+            raise PlannerError(f"checking {what}: planner {result.status.value}")

@@ -8,7 +8,7 @@ import click
 
 from ..agent.manager import Design
 from ..agent.messages import Duration, Mode, Strategy, When
-from ..errors import ExitCode, InputError, Loc
+from ..errors import ExitCode, InputError, Loc, PlannerFailure
 from ..planning.planner import FAST_DOWNWARD, PlanRequest, Route
 from .common import emit_json, note
 
@@ -34,9 +34,11 @@ def _enum(cls):
 @click.option("--mode", type=_enum(Mode), help="Override M of every recommendation.")
 @click.option("--planner", default=FAST_DOWNWARD, show_default=True, help="unified-planning engine.")
 @click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
-@click.option("--route", type=click.Choice([r.value for r in Route]), default="auto", show_default=True)
+@click.option("--route", type=click.Choice([r.value for r in Route]), default="auto", show_default=True,
+              help="up: through unified-planning; driver: Fast Downward's driver; auto: by task size.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
 def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
-            mode, planner, config, route) -> None:
+            mode, planner, config, route, timeout) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
     With no option, runs the paper's robot case study: the oil spill met on the
@@ -48,7 +50,8 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
 
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
     """
-    from ..agent.run import load, options_for, run_game
+    from ..agent.manager import PlannerError
+    from ..agent.run import check_reachable, load, options_for, run_game
     from ..render.account import lines
 
     sc = load(domain, scenario)
@@ -56,13 +59,19 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
     if used != given:
         raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
-    for path in (trace_path,):
-        if path and not Path(path).resolve().parent.is_dir():
-            raise InputError("cannot write: the directory does not exist", Loc(path))
+    if trace_path:
+        try:
+            Path(trace_path).resolve().parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise InputError(f"cannot write the trace: {e.strerror}", Loc(trace_path)) from None
     opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
                        When(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None)
-    request = PlanRequest(planner, config, Route(route))
+    request = PlanRequest(planner, config, Route(route), timeout)
+    try:
+        check_reachable(sc, request)
+    except PlannerError as e:
+        raise PlannerFailure(str(e)) from None
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     result = run_game(sc, opts, request, seed, trace_path, listener)
     if figures_dir:
@@ -74,6 +83,8 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
                    "visible": list(s.visible) if s else None,
                    "hazards": len([e for e in result.trace.events if e["type"] == "hazard"]),
                    "elapsed_s": round(result.elapsed_s, 3)})
+    if result.exit_code is ExitCode.PLANNER_FAILURE:
+        note(result.trace.events[-1]["reason"])
     if result.exit_code is not ExitCode.SUCCESS:
         raise SystemExit(int(result.exit_code))
 
