@@ -14,8 +14,9 @@ $(STAMP): pyproject.toml requirements.lock
 
 install: $(STAMP)
 
+# The paper's case study: the account on stdout, the trace and the three figures in out/demo.
 demo: $(STAMP)
-	$(BIN)/afplan plan domains/warehouse/domain.pddl problems/warehouse/p01.pddl --hidden minimize
+	$(BIN)/afplan run domains/robot/domain.pddl --trace out/demo/trace.jsonl --figures out/demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
