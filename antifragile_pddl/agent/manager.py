@@ -301,7 +301,9 @@ class Manager:
             self._planner_failure(found)
             if not found.found:
                 raise _Failed("external support needed: no plan even with every hidden action")
-            self._emit_plan(number, "fewest-hidden", found, k, note="not executed: it names Pred_v(h)")
+            pred_v, scope = self._for_all_missions(k, pred_v, rec)
+            self._emit_plan(number, "fewest-hidden", found, k,
+                            note=f"not executed: it names Pred_v(h) = {', '.join(sorted(pred_v))} ({scope})")
         if analysis is not None and analysis.identified is not None:
             k = k.learn_class(LearnedClass(analysis.hazard_class or analysis.identified.schema,
                                            frozenset(analysis.handle), rec, frozenset(pred_v)))
@@ -328,6 +330,27 @@ class Manager:
             raise _Failed("external support needed: no plan after making hidden actions visible")
         self._emit_plan(number, f"recovery:{todo[0].purpose if todo else 'goal'}", planned, k)
         return k, planned
+
+    def _for_all_missions(self, k: Knowledge, pred_v: frozenset[str], rec: Recommendation):
+        """Pred_v(h) that serves every mission so far, falling back to the current mission.
+
+        The earlier missions are planned again from where they started, with what is
+        known now; the visibility their fewest-hidden plans need is added.  If one of
+        them has no plan even so, the current mission's Pred_v(h) stands alone.
+        """
+        earlier = k.missions_seen[:-1]
+        if not earlier:
+            return pred_v, "the current mission"
+        union = set(pred_v)
+        learned = frozenset(a for a in k.belief if a.predicate not in self.fluents)
+        for start, goal in earlier:
+            state = frozenset(a for a in start if a.predicate in self.fluents) | learned
+            found, more = self.planner.fewest_hidden(k, state, goal, rec.mode)
+            self._planner_failure(found)
+            if not found.found:
+                return pred_v, "the current mission: not every earlier mission can be served"
+            union |= more
+        return frozenset(union), f"all {len(earlier) + 1} missions so far"
 
     def _empower(self, k: Knowledge, number: int, needed: frozenset[str]) -> Knowledge:
         planned = self.planner.empower(k, k.belief, needed)
