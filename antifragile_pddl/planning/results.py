@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import re
 from dataclasses import dataclass
 
 from .plan import Plan
@@ -72,4 +73,9 @@ def failure_reason(log: str) -> str:
         for ln in lines:
             if any(w in ln for w in words) and ln != "Usage error occurred.":
                 return ln
+    # Fast Downward's own account of a component that died: "search exit code: -11".
+    died = [ln for ln in lines if re.fullmatch(r"(translate|search) exit code: -?[1-9]\d*", ln)]
+    if died:
+        code = int(died[-1].rsplit(" ", 1)[1])
+        return died[-1] + (f" (killed by signal {-code})" if code < 0 else "")
     return lines[-1] if lines else ""
