@@ -169,10 +169,11 @@ def main() -> None:
     print(table(rows))
     big = [r for r in rows if "error" not in r and r["states"] >= 100_000 and r["complete"]]
     if big:
-        b = max(big, key=lambda r: r["states"])
-        print(f"\n10^5-state target: {b['case']}: {b['states']:,} states classified in {b['total_s']:.2f} s CPU "
-              f"({b['total_wall_s']:.2f} s wall: ground {b['ground_s']:.2f} + explore {b['explore_s']:.2f} + "
-              f"classify {b['classify_s']:.2f}), peak RSS {b['peak_rss_mb']:.0f} MB; target < 10 s: "
+        print("\n10^5-state target (< 10 s to classify 10^5 reachable states):")
+    for b in big:
+        print(f"  {b['case']}: {b['states']:,} states classified in {b['total_s']:.2f} s CPU "
+              f"({b['total_wall_s']:.2f} s wall; ground {b['ground_s']:.2f} + explore {b['explore_s']:.2f} + "
+              f"classify {b['classify_s']:.2f}), peak RSS {b['peak_rss_mb']:.0f} MB: "
               f"{'met' if b['total_s'] < 10 else 'MISSED'}")
     RESULTS.mkdir(parents=True, exist_ok=True)
     out = RESULTS / "analysis.json"

@@ -32,6 +32,7 @@ from .system import ActionChoice, System
 
 DEFAULT_STATE_LIMIT = 300_000
 EXACT_UNLOCK_MAX = 10  # hidden actions up to which the exact subset search runs by default
+EXACT_UNLOCK_WORK = 4_000_000  # ... and (subsets x states with every action) up to which it does
 
 
 class UnlockChoice(enum.Enum):
@@ -82,14 +83,16 @@ def analyze(system: System, *, plan: Plan | None = None, plan_source: str = "", 
     ev = Evaluations(system, state_limit, progress, say)
 
     visible = ev(system.visible_only())
-    _reject_impossible(system, ev(system.everything()), timeout)
+    everything = ev(system.everything())
+    _reject_impossible(system, everything, timeout)
     if visible.complete:
         props = visible.result.properties
     else:
         props = _planner_properties(system, system.visible_only(), timeout, notes)
         notes.insert(0, f"state limit {state_limit} reached: {visible.graph.expanded} states expanded, "
                         f"{len(visible.graph)} found, from the starts of the missions with a start")
-    robust_u, resilient_u = _unlocks(system, unlock, visible.complete, ev, timeout, say)
+    work = 2 ** len(system.unlockable()) * len(everything.graph) if everything.complete else None
+    robust_u, resilient_u = _unlocks(system, unlock, visible.complete, work, ev, timeout, say)
     after_set, after = _after(system, robust_u, resilient_u, ev)
     antifragile = _antifragile(props, robust_u, resilient_u)
     report = _plan_report(system, plan, plan_source, plan_mission, fresh_plan, ev, timeout)
@@ -156,9 +159,10 @@ def _yes_no(b: bool | None) -> str:
     return {True: "yes", False: "no (proven)", None: "no answer"}[b]
 
 
-def _unlocks(system: System, method: UnlockChoice, visible_complete: bool, ev: Evaluations,
-             timeout: float | None, say: Say) -> tuple[ul.Unlock, ul.Unlock]:
-    small = visible_complete and len(system.unlockable()) <= EXACT_UNLOCK_MAX
+def _unlocks(system: System, method: UnlockChoice, visible_complete: bool, work: int | None,
+             ev: Evaluations, timeout: float | None, say: Say) -> tuple[ul.Unlock, ul.Unlock]:
+    small = (visible_complete and len(system.unlockable()) <= EXACT_UNLOCK_MAX and work is not None
+             and work <= EXACT_UNLOCK_WORK)
     if method is UnlockChoice.EXACT or (method is UnlockChoice.AUTO and small):
         found = ul.exact(system, ev)
         if found is not None:
