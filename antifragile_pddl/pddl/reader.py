@@ -395,7 +395,8 @@ def read_problem(path: str | Path, domain: m.Domain) -> m.Problem:
 
 
 def parse_problem(src: Source, domain: m.Domain) -> m.Problem:
-    name, sections = _sections(src, parse(src), "problem")
+    nodes = parse(src)
+    name, sections = _sections(src, nodes, "problem")
     dname = ""
     reqs: tuple[str, ...] = ()
     objects: tuple[m.Typed, ...] = ()
@@ -428,14 +429,19 @@ def parse_problem(src: Source, domain: m.Domain) -> m.Problem:
         else:
             raise src.error(sec[0], f"unknown problem section '{key}'")
     if goal_node is None:
-        raise src.error(0, "the problem has no ':goal' section")
+        raise src.error(nodes[0], "the problem has no ':goal' section")
     type_names = {"object"} | {t.name for t in domain.types}
-    names = {c.name for c in domain.constants}
+    constants = {c.name for c in domain.constants}
+    names = set(constants)
     for o in objects:
         if o.type not in type_names:
             raise InputError(f"unknown type '{o.type}'", o.loc)
+        if o.name in constants:
+            raise InputError(f"object '{o.name}' is already a constant of domain '{domain.name}'", o.loc)
         if o.name in names:
-            raise InputError(f"object '{o.name}' is declared twice (or is a domain constant)", o.loc)
+            first = next(x for x in objects if x.name == o.name).loc
+            raise InputError(f"object '{o.name}' is declared twice (first at {first.line}:{first.col})",
+                             o.loc)
         names.add(o.name)
     scope = Scope(src, {p.name: p.arity for p in domain.predicates}, names,
                   {f.name: len(f.parameters) for f in domain.functions}, what_names="object")
@@ -479,6 +485,9 @@ def _init(src: Source, scope: Scope, sec: SList | None):
         args = tuple(a.lower() if isinstance(a, Sym) else a for a in it[1:])
         # The fast path: a declared predicate of the right arity over known objects.
         if preds.get(head) != len(args) or not all(isinstance(a, str) and a in names for a in args):
+            for a in it[1:]:
+                if isinstance(a, Sym) and a.startswith("?"):
+                    raise src.error(a, f"expected an object in ':init', found the variable '{a}'")
             scope.atom(it)  # raises the precise error
             raise src.error(it, "expected a ground atom in ':init'")
         atoms.append(m.Atom(head, args))

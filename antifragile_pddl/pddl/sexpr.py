@@ -85,14 +85,22 @@ def parse(source: Source, text: str | None = None) -> list[Node]:
     text = source.text if text is None else text
     stack: list[SList] = []
     top: list[Node] = []
+    first_close = -1  # where the first top-level list (define) closed: where a stray ')' comes from
     for m in _TOKEN.finditer(text):
         tok = m.group()
         if tok == "(":
             stack.append(SList(m.start()))
         elif tok == ")":
             if not stack:
-                raise source.error(m.start(), "unbalanced ')': no '(' is open here")
+                hint = ""
+                if first_close >= 0:
+                    opened, closed = source.loc(top[0]), source.loc(first_close)
+                    hint = (f" (the list opened at {opened.line}:{opened.col} was closed at "
+                            f"{closed.line}:{closed.col})")
+                raise source.error(m.start(), "unbalanced ')': no '(' is open here" + hint)
             done = stack.pop()
+            if not stack and first_close < 0:
+                first_close = m.start()
             (stack[-1] if stack else top).append(done)
         elif tok[0] == ";":
             continue
