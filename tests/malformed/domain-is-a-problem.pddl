@@ -1,0 +1,6 @@
+; A problem file given where a domain is expected.
+(define (problem move-one)
+  (:domain depot)
+  (:objects a b - place c1 - crate)
+  (:init (robot-at a) (at c1 b) (free))
+  (:goal (holding c1)))

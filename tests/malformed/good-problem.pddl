@@ -1,0 +1,6 @@
+; The valid problem every malformed domain here is planned with.
+(define (problem move-one)
+  (:domain depot)
+  (:objects a b - place c1 - crate)
+  (:init (robot-at a) (at c1 b) (free))
+  (:goal (holding c1)))

@@ -1,0 +1,6 @@
+; No :goal section.
+(define (problem move-one)
+  (:domain depot)
+  (:objects a b - place c1 - crate)
+  (:init (robot-at a) (at c1 b) (free))
+)

@@ -1,0 +1,6 @@
+; The same object twice.
+(define (problem move-one)
+  (:domain depot)
+  (:objects a b a - place c1 - crate)
+  (:init (robot-at a) (at c1 b) (free))
+  (:goal (holding c1)))
