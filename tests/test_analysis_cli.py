@@ -215,6 +215,7 @@ def test_past_the_state_limit_the_planner_proves_what_it_can():
     assert out["min_unlock_resilient"] is None  # "every plan is resilient" needs the state graph
     assert out["antifragile"] is True
     assert any("state limit 3 reached" in n for n in out["notes"])
+    assert "state limit 3 reached" in proc.stderr
     assert any("any plan with visible actions: no (proven)" in n for n in out["notes"])
 
 

@@ -89,8 +89,9 @@ def _verdicts(p: Properties) -> str:
 def to_text(a: Analysis) -> str:
     task = a.system.ground
     g = a.visible.graph
-    lines = [f"visible actions: {_verdicts(a.properties)} "
-             f"({len(g)} states, {g.n_hazards} hazard transitions, hazards {a.system.knowledge.value})"]
+    size = (f"{len(g)} states, {g.n_hazards} hazard transitions" if g.complete else
+            f"state limit reached after {len(g)} states: verdicts from the planner")
+    lines = [f"visible actions: {_verdicts(a.properties)} ({size}, hazards {a.system.knowledge.value})"]
     for r in (a.visible.result.missions if a.visible.result else ()):
         extra = f", {r.without_plan} without any plan" if r.without_plan else ""
         lines.append(f"  mission '{r.name}' ({len(r.starts)} start state{'s' * (len(r.starts) != 1)}{extra}): "

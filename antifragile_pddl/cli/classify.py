@@ -67,6 +67,8 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
         emit_json(to_json(result))
     else:
         click.echo(to_text(result))
+    if not result.visible.complete:
+        note(result.notes[0] + "; the planner answered what the notes say")
     if result.pathological:
         raise SystemExit(int(ExitCode.NOT_ACHIEVED))
     if result.properties.fragile is None or (result.properties.fragile and result.antifragile is None):
