@@ -23,6 +23,7 @@ def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> No
 
     Example:
 
+    \b
         afplan check domains/warehouse/domain.pddl problems/warehouse/p01.pddl
     """
     _, findings = lint(domain, problem)

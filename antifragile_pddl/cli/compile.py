@@ -29,6 +29,7 @@ def command(domain: str, problem: str, outdir: str, action_set: str, penalty: in
 
     Example:
 
+    \b
         afplan compile domains/warehouse/domain.pddl problems/warehouse/p01.pddl -o out/warehouse
     """
     authored, prob = load(domain, problem)

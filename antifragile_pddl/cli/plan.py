@@ -39,6 +39,7 @@ def command(domain, problem, planner, config, hidden, plan_file, timeout, route,
 
     Example:
 
+    \b
         afplan plan domains/warehouse/domain.pddl problems/warehouse/p01.pddl --hidden minimize
     """
     authored, prob = load(domain, problem)
