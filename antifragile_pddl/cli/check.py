@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import click
 
-from ..authoring.declarations import Severity
-from ..authoring.lint import lint
 from ..errors import ExitCode
 from .common import emit_json, note
 
@@ -26,6 +24,9 @@ def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> No
     \b
         afplan check domains/warehouse/domain.pddl problems/warehouse/p01.pddl
     """
+    from ..authoring.declarations import Severity
+    from ..authoring.lint import lint
+
     _, findings = lint(domain, problem)
     errors = sum(f.severity is Severity.ERROR for f in findings)
     warnings = len(findings) - errors

@@ -6,17 +6,23 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from ..authoring.declarations import AuthoredDomain, read_authored
 from ..errors import InputError, Loc
-from ..pddl.model import Problem
-from ..pddl.reader import read_problem
+
+if TYPE_CHECKING:
+    from ..authoring.declarations import AuthoredDomain
+    from ..pddl.model import Problem
 
 
 def load(domain: str, problem: str | None) -> tuple[AuthoredDomain, Problem | None]:
+    # Imported here: every command module imports this one, and `afplan --help` must not
+    # pay for the PDDL machinery.
+    from ..authoring.declarations import read_authored
+    from ..pddl.reader import read_problem
+
     authored = read_authored(domain)
     return authored, (read_problem(problem, authored.domain) if problem else None)
 
