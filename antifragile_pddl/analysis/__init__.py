@@ -4,13 +4,16 @@ The pipeline, one module per stage:
 
 - ``system``: what is analysed -- the missions T_G, the hazards H, the action set
   under consideration (visible only, visible plus unlocked hidden actions, all);
-- ``ground``: the compiled task and the hazard schemas as integer-encoded ground
-  actions and hazards, with a fast successor generator;
+- ``ground``: the compiled task and the hazard schemas as ground actions and hazards;
+- ``encoding``: states as ints (packed fields for exactly-one predicates, bits for the rest);
+- ``successors``: the fast successor generator;
 - ``graph``: the reachable state graph S_Act and the ground hazard transitions H;
 - ``classify``: plan and system classification, exactly per the definitions, with witnesses;
+- ``evaluate``: one action set of one system, explored and classified;
 - ``unlock``: minimal unlock sets (the paper's open problem), exact and planner-based;
 - ``planned``: what the planner still answers when the state space is too large;
 - ``analyze``: the whole analysis of one system, as ``afplan classify`` runs it;
+- ``report``: the analysis as JSON and as text;
 - ``oracle``: the brute-force oracle straight from the definitions (for tests).
 
 See docs/analysis.md for the conventions and their reasons.
