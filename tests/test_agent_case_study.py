@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.manager import Design
+from antifragile_pddl.agent.messages import Design
 from antifragile_pddl.agent.messages import Mode, Strategy
 from antifragile_pddl.agent.planner import Planner
 from antifragile_pddl.agent.run import options_for, run_game

@@ -12,7 +12,7 @@ from itertools import product
 
 import pytest
 
-from antifragile_pddl.agent.manager import Design
+from antifragile_pddl.agent.messages import Design
 from antifragile_pddl.agent.messages import Duration, Mode, When
 from antifragile_pddl.agent.run import options_for, run_game
 from antifragile_pddl.planning.planner import PlanRequest, Route

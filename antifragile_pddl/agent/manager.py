@@ -19,8 +19,6 @@ When no action set helps, the mission fails: external support is needed.
 
 from __future__ import annotations
 
-import enum
-import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -34,18 +32,10 @@ from ..trace import Trace, atoms, formula_text
 from .analyzer import Analyzer
 from .executor import Execution, Executor, InvalidPlan
 from .knowledge import Knowledge, LearnedClass
-from .messages import Duration, Mode, Recommendation, Strategy, When
+from .messages import Design, Duration, Mode, Recommendation, Strategy, When
 from .monitor import Monitor
 from .planner import Guarantee, Planned, Planner
 from .strategy import EarlierPlan, Leg, in_hazard_area, legs
-
-
-class Design(enum.Enum):
-    """Agent designs: the paper's antifragile agent and the baselines it is compared with."""
-
-    ANTIFRAGILE = "antifragile"
-    VISIBLE_ONLY = "visible-only"  # replans on deviation with the visible actions, never improves
-    ALL_VISIBLE = "all-visible"  # every action visible from the start (no hiding, no support cost saved)
 
 
 @dataclass(frozen=True)

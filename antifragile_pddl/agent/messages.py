@@ -47,3 +47,11 @@ class Strategy(enum.Enum):
     REJOIN = "rejoin"  # back to a known state on the earlier plan (red)
     LEAVE_FIRST = "leave-first"  # out of the hazard's area first, then rejoin (yellow)
     DIRECT = "direct"  # straight to the goal, abandoning the plan
+
+
+class Design(enum.Enum):
+    """Agent designs: the paper's antifragile agent and the baselines it is compared with."""
+
+    ANTIFRAGILE = "antifragile"
+    VISIBLE_ONLY = "visible-only"  # replans on deviation with the visible actions, never improves
+    ALL_VISIBLE = "all-visible"  # every action visible from the start (no hiding, no support cost saved)

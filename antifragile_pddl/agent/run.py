@@ -11,7 +11,8 @@ from ..errors import ExitCode, InputError, Loc
 from ..planning.planner import PlanRequest
 from ..scenario import Scenario, read_scenario
 from ..trace import Trace
-from .manager import Design, Manager, PlannerError, RunOptions, RunSummary
+from .manager import Manager, PlannerError, RunOptions, RunSummary
+from .messages import Design
 from .messages import Recommendation
 
 

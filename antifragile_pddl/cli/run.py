@@ -6,10 +6,8 @@ from pathlib import Path
 
 import click
 
-from ..agent.manager import Design
-from ..agent.messages import Duration, Mode, Strategy, When
+from ..agent.messages import Design, Duration, Mode, Strategy, When
 from ..errors import ExitCode, InputError, Loc, PlannerFailure
-from ..planning.planner import FAST_DOWNWARD, PlanRequest, Route
 from .common import emit_json, note
 
 
@@ -32,9 +30,9 @@ def _enum(cls):
 @click.option("--when", type=_enum(When), help="Override W of every recommendation.")
 @click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")
 @click.option("--mode", type=_enum(Mode), help="Override M of every recommendation.")
-@click.option("--planner", default=FAST_DOWNWARD, show_default=True, help="unified-planning engine.")
+@click.option("--planner", default="fast-downward", show_default=True, help="unified-planning engine.")
 @click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
-@click.option("--route", type=click.Choice([r.value for r in Route]), default="auto", show_default=True,
+@click.option("--route", type=click.Choice(["auto", "up", "driver"]), default="auto", show_default=True,
               help="up: through unified-planning; driver: Fast Downward's driver; auto: by task size.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
 def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
@@ -52,6 +50,7 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
     """
     from ..agent.manager import PlannerError
     from ..agent.run import check_reachable, load, options_for, run_game
+    from ..planning.planner import PlanRequest, Route
     from ..render.account import lines
 
     sc = load(domain, scenario)
