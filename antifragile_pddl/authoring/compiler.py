@@ -202,13 +202,41 @@ def _all_effects(e: m.Effect):
         yield from _all_effects(e.effect)
 
 
-def hazard_source_at(h: HazardSchema) -> m.Formula:
-    """The condition "the current state is a source of ``h``" (parameters quantified)."""
-    return m.Exists(h.parameters, h.source) if h.parameters else h.source
+def hazard_source_at(h: HazardSchema, taken: frozenset[str] = frozenset()) -> m.Formula:
+    """The condition "the current state is a source of ``h``" (parameters quantified).
+
+    Parameters named like a variable in ``taken`` (an action's parameters) are
+    renamed, so that no reader need get shadowing right.
+    """
+    if not h.parameters:
+        return h.source
+    mapping, params = {}, []
+    for p in h.parameters:
+        name, k = p.name, 1
+        while name in taken or name in mapping.values():
+            k += 1
+            name = f"{p.name}-{k}"
+        mapping[p.name] = name
+        params.append(replace(p, name=name))
+    return m.Exists(tuple(params), _renamed(h.source, mapping))
+
+
+def _renamed(f: m.Formula, mapping: dict[str, str]) -> m.Formula:
+    if isinstance(f, m.Atom):
+        return replace(f, args=tuple(mapping.get(a, a) for a in f.args))
+    if isinstance(f, m.Not):
+        return replace(f, arg=_renamed(f.arg, mapping))
+    if isinstance(f, (m.And, m.Or)):
+        return replace(f, parts=tuple(_renamed(p, mapping) for p in f.parts))
+    if isinstance(f, m.Imply):
+        return replace(f, antecedent=_renamed(f.antecedent, mapping), consequent=_renamed(f.consequent, mapping))
+    inner = {k: v for k, v in mapping.items() if k not in {p.name for p in f.parameters}}
+    return replace(f, body=_renamed(f.body, inner))
 
 
 def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
-    guards = [m.Not(hazard_source_at(h)) for h in avoid if h.triggers is None or a.name in h.triggers]
+    taken = frozenset(p.name for p in a.parameters)
+    guards = [m.Not(hazard_source_at(h, taken)) for h in avoid if h.triggers is None or a.name in h.triggers]
     return replace(a, precondition=m.conjoin(a.precondition, *guards)) if guards else a
 
 
