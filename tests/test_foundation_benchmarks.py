@@ -6,8 +6,13 @@ unified-planning's engine interface for tasks this small) and ``afplan compile``
 the first instance of each domain the driver also runs on the compiled files (on
 every instance it would double the planning time for no new code path: the writer is
 deterministic).  All must report the same cost, and afplan's plan must be valid for
-the raw task.  The instances run two at a time in the background (two cores), in the
-order the tests ask for them; each test checks its own.
+the raw task.
+
+The instances run in the background in two worker processes (two cores), in the
+order the tests ask for them; each test checks its own.  The workers run the afplan
+commands in-process through click's runner (our whole command, error handling
+included), so unified-planning is imported twice, not once per instance: that
+import is most of a small task's time.  Other tests run afplan as a real process.
 
 The configuration is lama-first, the default of ``afplan plan``: deterministic, and the
 fastest over these instances (ff takes minutes on grid/prob05, A* on termes).  With it
@@ -18,20 +23,22 @@ although unified-planning rewrites the task before Fast Downward sees it.
 from __future__ import annotations
 
 import json
+import multiprocessing
 import re
 import subprocess
 import sys
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 
+from antifragile_pddl.cli.main import main
 from antifragile_pddl.pddl.reader import read_domain, read_problem
 from antifragile_pddl.planning.fast_downward import driver_path
 from antifragile_pddl.planning.plan import read_plan
 from antifragile_pddl.planning.validate import validate
-from conftest import BENCHMARKS, ROOT, require_benchmarks
+from conftest import BENCHMARKS, require_benchmarks
 
 CONFIG = "lama-first"
 TIMEOUT = 300
@@ -57,11 +64,20 @@ class Case:
 
 
 @dataclass(frozen=True)
+class Run:
+    """One afplan command as the worker ran it."""
+
+    code: int
+    stdout: str
+    stderr: str
+
+
+@dataclass(frozen=True)
 class Outcome:
     raw_cost: int
-    plan: subprocess.CompletedProcess
+    plan: Run
     plan_file: Path
-    compile: subprocess.CompletedProcess
+    compile: Run
     compiled: Path
     compiled_cost: int | None
 
@@ -91,9 +107,9 @@ def _driver_cost(domain: Path, problem: Path, work: Path) -> int:
     return int(match.group(1))
 
 
-def _afplan(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "antifragile_pddl.cli.main", *args], cwd=ROOT,
-                          capture_output=True, text=True, timeout=TIMEOUT)
+def _afplan(*args: str) -> Run:
+    result = CliRunner().invoke(main, list(args), catch_exceptions=False)
+    return Run(result.exit_code, result.stdout, result.stderr)
 
 
 def _run(case: Case, work: Path) -> Outcome:
@@ -104,30 +120,32 @@ def _run(case: Case, work: Path) -> Outcome:
     compiled = work / "compiled"
     done = _afplan("compile", str(case.domain), str(case.problem), "-o", str(compiled))
     compiled_cost = None
-    if case.first and done.returncode == 0:
+    if case.first and done.code == 0:
         compiled_cost = _driver_cost(compiled / "domain.pddl", compiled / "problem.pddl", work / "fd")
     return Outcome(raw_cost, plan, plan_file, done, compiled, compiled_cost)
 
 
 @pytest.fixture(scope="module")
-def outcomes(request, tmp_path_factory) -> dict[str, Future]:
-    """Every selected instance, submitted at once to two workers."""
+def outcomes(request, tmp_path_factory):
+    """Every selected instance, submitted at once to two worker processes."""
     cases = [item.callspec.params["case"] for item in request.session.items
              if item.module is sys.modules[__name__] and hasattr(item, "callspec")
              and isinstance(item.callspec.params.get("case"), Case)]
-    pool = ThreadPoolExecutor(max_workers=2)
-    futures = {c.name: pool.submit(_run, c, tmp_path_factory.mktemp(c.name.replace("/", "-")))
+    # Forked, so the workers start with what this process has imported.
+    pool = multiprocessing.get_context("fork").Pool(processes=2)
+    futures = {c.name: pool.apply_async(_run, (c, tmp_path_factory.mktemp(c.name.replace("/", "-"))))
                for c in cases}
     yield futures
-    pool.shutdown(wait=True, cancel_futures=True)
+    pool.terminate()
+    pool.join()
 
 
 @pytest.mark.parametrize("case", _cases())
 def test_compile_and_plan_agree_with_the_driver(case, outcomes):
     require_benchmarks()
-    out = outcomes[case.name].result()
-    assert out.plan.returncode == 0, out.plan.stderr
-    assert out.compile.returncode == 0, out.compile.stderr
+    out = outcomes[case.name].get(timeout=900)
+    assert out.plan.code == 0, out.plan.stderr
+    assert out.compile.code == 0, out.compile.stderr
     result = json.loads(out.plan.stdout)
     assert result["status"] == "solved" and result["valid"]
     assert "unified-planning" in result["engine"]  # auto picks the engine interface for these
