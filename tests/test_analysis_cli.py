@@ -145,19 +145,19 @@ facts = ["(wet c4)"]
 
 
 def test_an_impossible_mission_is_bad_input_at_its_scenario_entry(tmp_path):
-    # from the dock no road leads back: no action set reaches the bay (the door is one-way)
+    # the robot cannot be in two places at once: no action set achieves the second goal
     path = scenario(tmp_path, """
 [[mission]]
 name = "to the dock"
 goal = "(at dock)"
 
 [[mission]]
-name = "back to the bay"
-goal = "(at bay)"
+name = "in two places at once"
+goal = "(and (at bay) (at dock))"
 """)
     proc = afplan("classify", "domains/warehouse/domain.pddl", "--scenario", str(path))
     assert proc.returncode == 2
-    assert f"{path}:12:1: mission 'back to the bay' cannot be achieved" in proc.stderr
+    assert f"{path}:12:1: mission 'in two places at once' cannot be achieved" in proc.stderr
 
 
 def test_missions_without_a_start_start_where_the_previous_can_end(tmp_path):
