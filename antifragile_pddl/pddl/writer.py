@@ -117,7 +117,9 @@ def write_domain(d: m.Domain) -> str:
         # Always written, as "(and)" when empty: the PDDL rules let it be left out,
         # but the ``pddl`` package 0.5.1 fails on an action without it (a TypeError).
         out.append(f"    :precondition {w.formula(a.precondition)}")
-        out.append(f"    :effect {w.effect(a.effect)})")
+        # Fast Downward's translator crashes on a bare (increase ...) effect: give it a conjunction.
+        effect = m.AndEffect((a.effect,)) if isinstance(a.effect, m.Increase) else a.effect
+        out.append(f"    :effect {w.effect(effect)})")
     out.append(")")
     return "\n".join(out) + "\n"
 
