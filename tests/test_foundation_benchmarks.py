@@ -133,6 +133,9 @@ def outcomes(request, tmp_path_factory):
              and isinstance(item.callspec.params.get("case"), Case)]
     # Forked, so the workers start with what this process has imported.
     pool = multiprocessing.get_context("fork").Pool(processes=2)
+    # Largest first, so that the two workers finish together rather than one waiting
+    # for the other's termes/p05 at the end.
+    cases.sort(key=lambda c: -c.problem.stat().st_size)
     futures = {c.name: pool.apply_async(_run, (c, tmp_path_factory.mktemp(c.name.replace("/", "-"))))
                for c in cases}
     yield futures
