@@ -142,7 +142,7 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
             plan = Plan(tuple(Step(ai.action.name, tuple(str(p) for p in ai.actual_parameters))
                               for ai in result.plan.actions))
     log = "\n".join(m.message for m in result.log_messages or [])
-    reason = failure_reason(log) if status.is_failure else ""
+    reason = failure_reason(log) if status.is_failure and status is not PlanStatus.TIMEOUT else ""
     return PlanResult(status, plan, label, seconds, log, reason=reason)
 
 
