@@ -36,11 +36,11 @@ HELP_TARGET_S = 0.3
 RATIO_TARGET = 1.5
 
 
-def timed(cmd: list[str], cwd: Path) -> tuple[float, float, int, str]:
+def timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, float, int, str]:
     """Wall seconds, CPU seconds of the process and everything it waited for, exit code, output."""
     with tempfile.TemporaryFile("w+") as out:
         start = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT, env=env)
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - start
         out.seek(0)
@@ -58,13 +58,23 @@ def stats(samples: list[float]) -> dict:
 
 
 def bench_help(reps: int, work: Path) -> dict:
-    runs = {"afplan --help": afplan_command() + ["--help"], "python -c pass": [sys.executable, "-c", "pass"]}
+    """``afplan --help`` in this environment, and with a bytecode cache as a normal install has.
+
+    This machine sets PYTHONDONTWRITEBYTECODE, so an editable install recompiles afplan's
+    modules on every start; the cached variant keeps its bytecode under a private
+    PYTHONPYCACHEPREFIX (nothing written into the repository), filled by the warm-up run.
+    """
+    cached = {**os.environ, "PYTHONPYCACHEPREFIX": str(work / "pycache")}
+    cached.pop("PYTHONDONTWRITEBYTECODE", None)
+    runs = {"afplan --help": (afplan_command() + ["--help"], None),
+            "afplan --help, bytecode cached": (afplan_command() + ["--help"], cached),
+            "python -c pass": ([sys.executable, "-c", "pass"], None)}
     wall: dict[str, list[float]] = {k: [] for k in runs}
     for rep in range(reps + 1):
-        for name, cmd in runs.items():
-            seconds, _, code, out = timed(cmd, work)
+        for name, (cmd, env) in runs.items():
+            seconds, _, code, out = timed(cmd, work, env)
             assert code == 0, out
-            if rep:  # the first round warms the file cache
+            if rep:  # the first round warms the file cache (and fills the bytecode cache)
                 wall[name].append(seconds)
     return {name: stats(s) for name, s in wall.items()}
 
@@ -122,8 +132,11 @@ def bench_grid(reps: int, work: Path) -> dict:
 
 
 def breakdown(domain: Path, problem: Path, plan_file: Path, reps: int = 5) -> dict:
-    """afplan's own work on the task, in-process, median seconds of each stage."""
-    start = time.perf_counter()
+    """afplan's own work on the task, median seconds of each stage (in this process, but the
+    import of the command, which is timed in fresh ones)."""
+    probe = "import time; t = time.perf_counter(); import antifragile_pddl.cli.main; print(time.perf_counter() - t)"
+    imports = statistics.median(float(subprocess.run([sys.executable, "-c", probe], capture_output=True,
+                                                     text=True, check=True).stdout) for _ in range(reps))
     from antifragile_pddl.authoring.compiler import compile_task
     from antifragile_pddl.authoring.declarations import read_authored
     from antifragile_pddl.planning.plan import read_plan
@@ -139,7 +152,6 @@ def breakdown(domain: Path, problem: Path, plan_file: Path, reps: int = 5) -> di
         stages.setdefault(name, []).append(time.perf_counter() - t)
         return value
 
-    imports = time.perf_counter() - start
     plan = read_plan(plan_file)
     for _ in range(reps):
         authored = stage("read domain", lambda: read_authored(domain))
@@ -150,7 +162,7 @@ def breakdown(domain: Path, problem: Path, plan_file: Path, reps: int = 5) -> di
         v = stage("validate plan", lambda: validate(task.domain, task.problem, plan))
         assert v.valid, v.message
     out = {name: statistics.median(s) for name, s in stages.items()}
-    out["imports (in this process)"] = imports
+    out["import afplan"] = imports
     return out
 
 
@@ -167,6 +179,7 @@ def main() -> int:
         "generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "python": platform.python_version(),
         "cpus": os.cpu_count(), "load_average_before": load_before, "load_average_after": os.getloadavg(),
         "PYTHONDONTWRITEBYTECODE": os.environ.get("PYTHONDONTWRITEBYTECODE"),
+        "afplan": afplan_command(),
         "reps": args.reps, "help": help_, "grid_40x40": grid,
         "targets": {"help_s": HELP_TARGET_S, "ratio": RATIO_TARGET},
     }
@@ -187,6 +200,8 @@ def report(r: dict) -> None:
     hm = h["afplan --help"]
     print(f"| afplan --help (s) | {hm['median']:.3f} | {hm['min']:.3f} | {hm['max']:.3f} | "
           f"< {r['targets']['help_s']} s: {ok(hm['median'] < r['targets']['help_s'])} |")
+    cm = h["afplan --help, bytecode cached"]
+    print(f"| afplan --help, bytecode cached (s) | {cm['median']:.3f} | {cm['min']:.3f} | {cm['max']:.3f} | |")
     pm = h["python -c pass"]
     print(f"| python -c pass (s) | {pm['median']:.3f} | {pm['min']:.3f} | {pm['max']:.3f} | |")
     for name in ("driver", "afplan"):
