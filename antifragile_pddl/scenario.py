@@ -40,8 +40,11 @@ One schema serves the agent (``afplan run``) and the analyses (``afplan classify
 
 Without [[hazard]] tables every hazard the domain declares is active from the start.
 
-A ``state`` or ``start`` list overrides the problem's initial state predicate by
-predicate: every atom of a predicate it mentions is replaced by the ones it gives.
+A ``state`` or ``start`` list overrides a state predicate by predicate: every atom
+of a predicate it mentions is replaced by the ones it gives.  The analyses
+(``afplan classify``) apply it to the problem's initial state; the game (``afplan
+run``) to the world as the previous mission left it, so what the list does not
+mention (the fine sensors switched on, say) stays as it was.
 Errors name the scenario file, line and column.
 """
 

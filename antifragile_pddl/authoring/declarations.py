@@ -230,10 +230,22 @@ class _Declarations:
             else:
                 vis = opts.get(":visibility")
                 pred = vis.lower() if isinstance(vis, Sym) else visibility_name(a.name)
+                if vis is None and head is None:
+                    # An undeclared action gets a name of its own, so plain PDDL -- afplan's
+                    # own compiled output among it -- reads as an all-visible domain.
+                    pred = self.fresh(pred)
                 if vis is not None and not isinstance(vis, Sym):
                     self.finding(vis, Severity.ERROR, "':visibility' takes a predicate name")
                 roles.append(ActionRole(a.name, part, cost, pred, (), loc))
         return tuple(roles)
+
+    def fresh(self, name: str) -> str:
+        taken = {p.name for p in self.domain.predicates}
+        k, candidate = 1, name
+        while candidate in taken:
+            k += 1
+            candidate = f"{name}-{k}"
+        return candidate
 
     def cost(self, node: Node | None) -> int:
         if node is None:
