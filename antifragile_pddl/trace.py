@@ -63,6 +63,6 @@ def read_trace(path: str | Path) -> list[dict[str, Any]]:
 
 
 def formula_text(f: m.Formula) -> str:
-    from .pddl.writer import _Writer
+    from .pddl.writer import write_formula
 
-    return _Writer(True).formula(f)
+    return write_formula(f)

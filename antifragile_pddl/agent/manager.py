@@ -79,9 +79,9 @@ class _Reset(Exception):
 
 
 class _Failed(Exception):
-    def __init__(self, reason: str):
+    def __init__(self, reason: str, knowledge: Knowledge | None = None):
         super().__init__(reason)
-        self.reason = reason
+        self.reason, self.knowledge = reason, knowledge
 
 
 class Manager:
@@ -98,6 +98,7 @@ class Manager:
         self._pending: list[tuple[Future, str]] = []
         self._hidden_here: set[str] = set()  # visibility predicates hidden by domain knowledge
         self._switch_off: set[str] = set()  # D = Current: visibility to drop at the goal
+        self._last_knowledge: Knowledge | None = None  # kept when a mission fails part-way
 
     # ================================================================ the game
 
@@ -133,6 +134,7 @@ class Manager:
                         reason = f"reset {attempts} times"
                     except _Failed as f:
                         reason = f.reason
+                        k = f.knowledge or k  # what the mission taught, up to where it failed
                     self.trace.emit("mission_failed", mission=number, reason=reason)
                     outcomes.append(MissionOutcome(number, mission.name, False, attempts, steps, cost,
                                                    hazards, reason))
@@ -153,8 +155,14 @@ class Manager:
     # ================================================================ 1. a new goal
 
     def _pursue(self, k: Knowledge, number: int, mission: Mission):
+        try:
+            return self._pursue_goal(k.saw_mission(k.belief, mission.goal), number, mission)
+        except _Failed as f:
+            raise _Failed(f.reason, f.knowledge or self._last_knowledge) from None
+
+    def _pursue_goal(self, k: Knowledge, number: int, mission: Mission):
         goal = mission.goal
-        k = k.saw_mission(k.belief, goal)
+        self._last_knowledge = k
         steps, cost, hazards = 0, 0.0, 0
         planned = self.planner.plan(k, k.belief, goal, self._mode(k))
         if not planned.found:
@@ -172,7 +180,7 @@ class Manager:
             leg = todo[0]
             ex = self.executor.run(leg.plan, k, number, leg.target if leg.purpose != "continue" else None,
                                    self._visibility, self._left_hazard_area)
-            k = ex.knowledge
+            k = self._last_knowledge = ex.knowledge
             steps += ex.steps
             cost += self._cost(leg.plan, ex.steps)
             if on_earlier:

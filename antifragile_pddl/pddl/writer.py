@@ -88,6 +88,11 @@ class _Writer:
         raise TypeError(f"not an effect: {e!r}")
 
 
+def write_formula(f: m.Formula) -> str:
+    """A formula as PDDL text, e.g. ``(and (at c1) (not (oil c1)))``."""
+    return _Writer(True).formula(f)
+
+
 def write_domain(d: m.Domain) -> str:
     typed = bool(d.types) or ":typing" in d.requirements
     w = _Writer(typed)
