@@ -28,8 +28,11 @@ def lines(e: dict[str, Any]) -> list[str]:
     elif t == "plan":
         note = f"; {e['note']}" if e.get("note") else ""
         mode = f", {e['mode']}" if e.get("mode") else ""
-        out.append(f"  plan ({e['purpose']}{mode}{note}): {len(e['actions'])} steps, cost {e['cost']}, "
-                   f"{e['hidden_steps']} hidden, with {' '.join(e['visible'])}")
+        n, hidden = len(e["actions"]), e["hidden_steps"]
+        visible = " ".join(e["visible"]) or "no action visible (empowering actions only)"
+        of_hidden = f", {hidden} of hidden actions" if hidden else ""
+        out.append(f"  plan ({e['purpose']}{mode}{note}): {n} step{'s' * (n != 1)}{of_hidden}, "
+                   f"cost {e['cost']:g}; visible: {visible}")
         out.append("    " + " ".join(e["actions"]))
     elif t == "hazard":
         what = e["hazard"] or "an unexplained change"
@@ -49,7 +52,8 @@ def lines(e: dict[str, Any]) -> list[str]:
     elif t == "reset":
         out.append(f"  reset to waypoint {e['waypoint']}: {_state(e['state'])}")
     elif t == "goal_achieved":
-        out.append(f"  goal achieved: {e['steps']} steps, cost {e['cost']:g}, {e['hazards']} hazard(s)")
+        n = e["hazards"]
+        out.append(f"  goal achieved: {e['steps']} steps, cost {e['cost']:g}, {n} hazard{'s' * (n != 1)}")
     elif t == "mission_failed":
         out.append(f"  MISSION FAILED: {e['reason']}")
     elif t == "end":
