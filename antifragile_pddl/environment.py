@@ -80,7 +80,10 @@ class Environment:
         if self.semantics.applicable(step.action, step.args, self.state):
             self.state = self.semantics.apply(step.action, step.args, self.state).state
         # An inapplicable action does nothing; the Monitor will see the world is not as expected.
-        return self._strike(None)
+        after = self._strike(None)  # a hazard without triggers may strike after any step
+        if after is not None:
+            self.state = after.consequence
+        return after
 
     def _strike(self, step: Step | None) -> Strike | None:
         candidates = []

@@ -54,14 +54,22 @@ class Analyzer:
         self.recommendations = recommendations
         self.default = default
 
-    def identify(self, before: State, action: Step | None, observation: Observation) -> Identified | None:
-        """The hazard that explains the observation, if a declared schema does."""
+    def identify(self, before: State, action: Step | None, observation: Observation,
+                 after: State | None = None) -> Identified | None:
+        """The hazard that explains the observation, if a declared schema does.
+
+        A hazard with triggers strikes instead of the action, in the state ``before``
+        it; one without strikes after the step, in the state the step led to (``after``).
+        """
         found = []
         for h in self.authored.hazards:
             if h.triggers is not None and (action is None or action.action not in h.triggers):
                 continue
-            for b in self.semantics.satisfying(h.parameters, h.source, before):
-                t = self.semantics.apply_effect(h.effect, before, b).state
+            s = before if h.triggers is not None else after
+            if s is None:
+                continue
+            for b in self.semantics.satisfying(h.parameters, h.source, s):
+                t = self.semantics.apply_effect(h.effect, s, b).state
                 seen = State(a for a in t if observation.covers(a))
                 if seen == observation.atoms:
                     found.append(Identified(h.name, tuple(sorted(b.items())), t))

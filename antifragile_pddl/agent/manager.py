@@ -171,7 +171,8 @@ class Manager:
                 raise _Failed("no plan with the visible actions")
             k, planned = self._improve(k, number, goal, None, self.options.recommendation,
                                        "no plan with the visible actions for a new goal")
-        self._emit_plan(number, "mission", planned, k)
+        else:
+            self._emit_plan(number, "mission", planned, k)
         earlier = EarlierPlan(planned.plan, tuple(self.planner.path(k.belief, planned.plan)))
         todo = [Leg("goal", goal, planned.plan)]
         reached = 0  # the last index of the earlier plan the robot has been on
@@ -248,7 +249,8 @@ class Manager:
             places = {x for a in (*ex.before, *record.actual) if a.predicate in self.fluents for x in a.args}
             camera = self.env.camera(places)
             k = k.learn_facts(camera)
-            identified = self.analyzer.identify(ex.before | camera, record.action, ex.observation)
+            identified = self.analyzer.identify(ex.before | camera, record.action, ex.observation,
+                                                record.expected | camera)
         if identified:  # the consequence tells what the Monitor cannot see yet
             belief = _fluent_atoms(identified.consequence, self.fluents) | \
                 (k.belief - _fluent_atoms(k.belief, self.fluents))
@@ -326,7 +328,7 @@ class Manager:
         self._planner_failure(planned)
         if not planned.found:
             raise _Failed("external support needed: no plan after making hidden actions visible")
-        self._emit_plan(number, f"recovery:{todo[0].purpose if todo else 'goal'}", planned, k)
+        self._emit_plan(number, f"recovery:{todo[0].purpose}" if todo else "mission", planned, k)
         return k, planned
 
     def _for_all_missions(self, k: Knowledge, pred_v: frozenset[str], rec: Recommendation):
