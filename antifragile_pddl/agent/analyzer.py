@@ -83,15 +83,21 @@ class Analyzer:
         return tuple(h.name for h in self.authored.hazards
                      if h.hazard_class == schema.hazard_class and _pattern(h) == _pattern(schema))
 
+    def recommend(self, knowledge: Knowledge, schema: str | None) -> Recommendation:
+        """<W, D, M> for a hazard: its learned class's, else the scenario's for it, else the default."""
+        learned = knowledge.learned_class(schema) if schema else None
+        if learned is not None:
+            return learned.recommendation
+        return self.recommendations.get(schema, self.default) if schema else self.default
+
     def analyse(self, knowledge: Knowledge, identified: Identified | None) -> Analysis:
         if identified is None:
             return Analysis(None, None, (), self.default, True, None)
         schema = self.authored.hazard(identified.schema)
         learned = knowledge.learned_class(schema.name)
-        rec = self.recommendations.get(schema.name, self.default)
+        rec = self.recommend(knowledge, schema.name)
         if learned is not None:
-            return Analysis(identified, learned.name, tuple(sorted(learned.schemas)),
-                            learned.recommendation, False, learned)
+            return Analysis(identified, learned.name, tuple(sorted(learned.schemas)), rec, False, learned)
         return Analysis(identified, schema.hazard_class, self.same_class(schema), rec, True, None)
 
 

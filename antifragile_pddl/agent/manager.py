@@ -26,6 +26,7 @@ from ..authoring.declarations import Partition
 from ..environment import Environment
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
+from ..planning.plan import Plan
 from ..planning.planner import PlanRequest
 from ..scenario import Mission, Scenario
 from ..trace import Trace, atoms, formula_text
@@ -93,7 +94,7 @@ class Manager:
         self.fluents = _fluent_predicates(authored)
         self.monitor = Monitor(authored, self.semantics)
         self.analyzer = Analyzer(authored, self.semantics, options.overrides, options.recommendation)
-        self.planner = Planner(request, self.semantics)
+        self.planner = Planner(request, self.semantics, unit_cost=scenario.problem.metric is None)
         self.executor = Executor(environment, self.monitor, self.semantics, trace, self.fluents)
         self._pending: list[tuple[Future, str]] = []
         self._hidden_here: set[str] = set()  # visibility predicates hidden by domain knowledge
@@ -179,11 +180,12 @@ class Manager:
         on_earlier = True
         while todo:
             leg = todo[0]
+            before = k.belief
             ex = self.executor.run(leg.plan, k, number, leg.target if leg.purpose != "continue" else None,
                                    self._visibility, self._left_hazard_area)
             k = self._last_knowledge = ex.knowledge
             steps += ex.steps
-            cost += self._cost(leg.plan, ex.steps)
+            cost += self.planner.cost(before, Plan(leg.plan.steps[:ex.steps]))
             if on_earlier:
                 reached += ex.steps
             if ex.completed:
@@ -214,28 +216,10 @@ class Manager:
         k = self._goal_achieved(k)
         return k, steps, cost, hazards
 
-    def _recommendation(self, k: Knowledge, schema: str | None) -> Recommendation:
-        learned = k.learned_class(schema) if schema else None
-        if learned is not None:
-            return learned.recommendation
-        return self.options.overrides.get(schema, self.options.recommendation) if schema \
-            else self.options.recommendation
-
     def _mode(self, k: Knowledge) -> Mode | None:
         if not k.classes:
             return None
         return Mode.ROBUST if any(c.recommendation.mode is Mode.ROBUST for c in k.classes) else Mode.RESILIENT
-
-    def _cost(self, plan, n: int) -> float:
-        return float(sum(self._step_cost(s) for s in plan.steps[:n]))
-
-    def _step_cost(self, step) -> float:
-        action = self.semantics.actions[step.action]
-        eff = [e for e in m.effect_parts(action.effect) if isinstance(e, m.Increase)]
-        if not eff:
-            return 1.0
-        b = {p.name: a for p, a in zip(action.parameters, step.args)}
-        return float(sum(self.semantics.value(e.amount, b) for e in eff))
 
     # ================================================================ 2. a hazard
 
@@ -271,7 +255,7 @@ class Manager:
         todo = legs(strategy, goal, earlier, reached, k.hazards_to_avoid(), self.semantics, self.fluents, k.belief)
         # First: a plan within the current visible actions that copes, robust first
         # when the hazard's recommendation asks for it (robust implies resilient).
-        mode = self._recommendation(k, schema).mode
+        mode = self.analyzer.recommend(k, schema).mode
         planned = self.planner.plan(k, k.belief, todo[0].target, mode)
         if planned.found and (planned.guarantee is not Guarantee.BEST_EFFORT or not antifragile):
             self._emit_plan(number, f"recovery:{todo[0].purpose}", planned, k, note="within the visible actions")
@@ -426,7 +410,7 @@ class Manager:
             try:
                 self.executor.check(leg.plan, k, None)
                 self.trace.emit("plan", mission=number, purpose="continue", actions=[str(s) for s in leg.plan.steps],
-                                visible=list(k.visible_actions()), mode="earlier plan", cost=self._cost(leg.plan, len(leg.plan)),
+                                visible=list(k.visible_actions()), mode="earlier plan", cost=self.planner.cost(k.belief, leg.plan),
                                 hidden_steps=0, engine="", note="the rest of the earlier plan", planner_s=0.0)
                 return leg
             except InvalidPlan:  # the world moved on (new capabilities, new knowledge): plan afresh

@@ -56,9 +56,10 @@ class Planned:
 
 
 class Planner:
-    def __init__(self, request: PlanRequest, semantics: Semantics):
+    def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False):
         self.request = request
         self.semantics = semantics
+        self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self._exists_cache: dict[tuple, bool] = {}
 
     # ---------------------------------------------------------------- one call
@@ -166,6 +167,16 @@ class Planner:
         for step in plan.steps:
             out.append(self.semantics.apply(step.action, step.args, out[-1]).state)
         return out
+
+    def cost(self, state: State, plan: Plan) -> float:
+        """What ``plan`` costs from ``state``: its total-cost, or its length for a task without a metric."""
+        if self.unit_cost:
+            return float(len(plan))
+        total, s = 0.0, state
+        for step in plan.steps:
+            out = self.semantics.apply(step.action, step.args, s)
+            total, s = total + out.cost, out.state
+        return total
 
     def consequences(self, knowledge: Knowledge, s: State, next_action: str | None) -> list[State]:
         out = []
