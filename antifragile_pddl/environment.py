@@ -21,7 +21,7 @@ from .authoring.declarations import AuthoredDomain, HazardSchema
 from .pddl import model as m
 from .pddl.semantics import Semantics, State
 from .planning.plan import Step
-from .scenario import Scenario, Waypoint, override
+from .authoring.scenario import Scenario, Waypoint, override
 
 
 @dataclass(frozen=True)

@@ -11,14 +11,14 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.messages import Design
-from antifragile_pddl.agent.messages import Mode, Strategy
+from antifragile_pddl.agent.design import Design
+from antifragile_pddl.authoring.policy import Mode, Strategy
 from antifragile_pddl.agent.planner import Planner
-from antifragile_pddl.agent.run import options_for, run_game
+from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.semantics import Semantics
-from antifragile_pddl.planning.planner import PlanRequest, Route
-from antifragile_pddl.scenario import read_scenario
+from antifragile_pddl.planning.solve import PlanRequest, Route
+from antifragile_pddl.authoring.scenario import read_scenario
 
 from conftest import ROOT
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.trace import read_trace, without_timings
+from antifragile_pddl.agent.trace import read_trace, without_timings
 
 from conftest import ROOT, afplan
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from antifragile_pddl.agent.messages import Design
-from antifragile_pddl.agent.run import options_for, run_game
-from antifragile_pddl.planning.planner import PlanRequest, Route
-from antifragile_pddl.scenario import read_scenario
+from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.planning.solve import PlanRequest, Route
+from antifragile_pddl.authoring.scenario import read_scenario
 
 from conftest import ROOT
 

@@ -12,11 +12,11 @@ from itertools import product
 
 import pytest
 
-from antifragile_pddl.agent.messages import Design
-from antifragile_pddl.agent.messages import Duration, Mode, When
-from antifragile_pddl.agent.run import options_for, run_game
-from antifragile_pddl.planning.planner import PlanRequest, Route
-from antifragile_pddl.scenario import read_scenario
+from antifragile_pddl.agent.design import Design
+from antifragile_pddl.authoring.policy import Duration, Mode, When
+from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.planning.solve import PlanRequest, Route
+from antifragile_pddl.authoring.scenario import read_scenario
 
 from conftest import ROOT
 

@@ -9,14 +9,14 @@ import pytest
 from antifragile_pddl.agent.analyzer import Analyzer
 from antifragile_pddl.agent.executor import Executor, InvalidPlan
 from antifragile_pddl.agent.knowledge import Knowledge
-from antifragile_pddl.agent.messages import Recommendation
+from antifragile_pddl.authoring.policy import Recommendation
 from antifragile_pddl.agent.monitor import Monitor
 from antifragile_pddl.environment import Environment
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.semantics import Semantics
 from antifragile_pddl.planning.plan import Plan, Step
-from antifragile_pddl.scenario import EnvironmentSettings, read_scenario
-from antifragile_pddl.trace import Trace
+from antifragile_pddl.authoring.scenario import EnvironmentSettings, read_scenario
+from antifragile_pddl.agent.trace import Trace
 
 from conftest import ROOT
 

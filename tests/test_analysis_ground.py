@@ -14,11 +14,11 @@ import pytest
 
 from antifragile_pddl.analysis.graph import explore
 from antifragile_pddl.analysis.successors import action_generator, hazard_generator
-from antifragile_pddl.analysis.system import Knowledge, System, from_problem, from_scenario
+from antifragile_pddl.analysis.system import HazardKnowledge, System, from_problem, from_scenario
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem
 from antifragile_pddl.pddl.semantics import Semantics
-from antifragile_pddl.scenario import read_scenario
+from antifragile_pddl.authoring.scenario import read_scenario
 from conftest import ROOT, require_benchmarks
 
 # (instance, states compared): the interpreter is slow on grid, whose actions have few fluent atoms
@@ -74,14 +74,14 @@ def test_warehouse_successors_and_hazards():
     assert check_prefix(from_problem(authored, problem, "p01")) > 10
 
 
-@pytest.mark.parametrize("knowledge", list(Knowledge))
+@pytest.mark.parametrize("knowledge", list(HazardKnowledge))
 def test_robot_successors_and_slips(knowledge):
     scenario = ROOT / "problems/robot/scenario.toml"
     if not scenario.is_file():
         pytest.skip("the robot scenario is not written yet")
     system = from_scenario(read_scenario(scenario), knowledge)
     assert check_prefix(system, 60) == 60
-    if knowledge is Knowledge.ALL:
+    if knowledge is HazardKnowledge.ALL:
         assert system.ground.hazards  # the oil spills of the true world
 
 
@@ -110,7 +110,7 @@ def test_exactly_one_groups_are_packed_only_when_proven():
 
     robot = ROOT / "problems/robot/scenario.toml"
     if robot.is_file():
-        g = from_scenario(read_scenario(robot), Knowledge.ALL).ground
+        g = from_scenario(read_scenario(robot), HazardKnowledge.ALL).ground
         assert {grp.predicate for grp in g.encoding.groups} == {"at", "facing", "fine-pos"}
         assert max(g.encoding.place[i][1] for i in range(len(g.atoms))) < 62  # a machine-word state
     s = system_of("(road start mid) (road mid goal)")

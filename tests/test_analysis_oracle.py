@@ -23,7 +23,7 @@ from antifragile_pddl.authoring.declarations import parse_authored
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.reader import parse_problem
 from antifragile_pddl.pddl.sexpr import Source
-from antifragile_pddl.scenario import override
+from antifragile_pddl.authoring.scenario import override
 
 ACTIONS = ("a", "b", "c")
 

@@ -13,10 +13,10 @@ import pytest
 from antifragile_pddl.analysis import unlock as ul
 from antifragile_pddl.analysis.classify import Verdict
 from antifragile_pddl.analysis.evaluate import Evaluations, evaluate
-from antifragile_pddl.analysis.system import Knowledge, System, from_problem, from_scenario
+from antifragile_pddl.analysis.system import HazardKnowledge, System, from_problem, from_scenario
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem
-from antifragile_pddl.scenario import read_scenario
+from antifragile_pddl.authoring.scenario import read_scenario
 from conftest import ROOT
 from test_analysis_classify import system_of
 
@@ -113,7 +113,7 @@ def test_cardinality_first_then_support_cost():
     assert_agree(exact, planner)
 
 
-def robot(knowledge: Knowledge = Knowledge.ALL) -> System:
+def robot(knowledge: HazardKnowledge = HazardKnowledge.ALL) -> System:
     if not ROBOT_SCENARIO.is_file():
         pytest.skip("the robot scenario is not written yet")
     return from_scenario(read_scenario(ROBOT_SCENARIO), knowledge)
@@ -131,7 +131,7 @@ def test_robot_case_study_visible_only_is_fragile_to_the_oil():
     # off-centre after the slip, MOVE is impossible and TURN cannot centre the robot
     assert "(fine-pos mid)" not in s.ground.show(w.consequence)
     # the agent does not know the oil: for its knowledge the visible system is not fragile
-    k = robot(Knowledge.KNOWN)
+    k = robot(HazardKnowledge.KNOWN)
     assert evaluate(k, k.visible_only()).result.properties.fragile is False
 
 
@@ -164,7 +164,7 @@ CORRIDOR = """
 def grid_system(tmp_path: Path, drawing: str) -> System:
     """The robot domain on a map drawn in text (o: oil, known), from the south-west corner
     facing north to the north-east corner."""
-    from antifragile_pddl import robot_grid as rg
+    from antifragile_pddl.render import robot_grid as rg
     from antifragile_pddl.pddl import model as m
     from antifragile_pddl.pddl.writer import write_problem
 

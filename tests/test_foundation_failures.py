@@ -154,7 +154,7 @@ import json, sys, threading
 from antifragile_pddl.authoring.compiler import ActionSet, compile_task
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem
-from antifragile_pddl.planning.planner import PlanRequest, Route, plan
+from antifragile_pddl.planning.solve import PlanRequest, Route, plan
 
 cases = json.loads(sys.argv[1])
 tasks = []

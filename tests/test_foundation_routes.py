@@ -14,7 +14,7 @@ from antifragile_pddl.authoring.compiler import compile_task
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.errors import InputError
 from antifragile_pddl.pddl.reader import read_problem
-from antifragile_pddl.planning.planner import (UP_GROUNDINGS_LIMIT, PlanRequest, Route, choose_route,
+from antifragile_pddl.planning.solve import (UP_GROUNDINGS_LIMIT, PlanRequest, Route, choose_route,
                                                fluent_groundings)
 from conftest import ROOT, afplan
 

@@ -23,7 +23,7 @@ from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plan import Step
 from .knowledge import Knowledge, LearnedClass
-from .messages import Recommendation
+from ..authoring.policy import Recommendation
 from .monitor import Observation
 
 
@@ -37,7 +37,7 @@ class Identified:
 
 
 @dataclass(frozen=True)
-class Analysis:
+class Assessment:
     identified: Identified | None
     hazard_class: str | None
     handle: tuple[str, ...]  # H': the hazard schemas to handle (the identified one and its class)
@@ -90,15 +90,15 @@ class Analyzer:
             return learned.recommendation
         return self.recommendations.get(schema, self.default) if schema else self.default
 
-    def analyse(self, knowledge: Knowledge, identified: Identified | None) -> Analysis:
+    def analyse(self, knowledge: Knowledge, identified: Identified | None) -> Assessment:
         if identified is None:
-            return Analysis(None, None, (), self.default, True, None)
+            return Assessment(None, None, (), self.default, True, None)
         schema = self.authored.hazard(identified.schema)
         learned = knowledge.learned_class(schema.name)
         rec = self.recommend(knowledge, schema.name)
         if learned is not None:
-            return Analysis(identified, learned.name, tuple(sorted(learned.schemas)), rec, False, learned)
-        return Analysis(identified, schema.hazard_class, self.same_class(schema), rec, True, None)
+            return Assessment(identified, learned.name, tuple(sorted(learned.schemas)), rec, False, learned)
+        return Assessment(identified, schema.hazard_class, self.same_class(schema), rec, True, None)
 
 
 def _pattern(h: HazardSchema) -> tuple:

@@ -17,8 +17,8 @@ from ..environment import Environment, Strike
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plan import Plan
-from ..scenario import override
-from ..trace import Trace, atoms
+from ..authoring.scenario import override
+from .trace import Trace, atoms
 from .knowledge import HazardRecord, Knowledge
 from .monitor import Monitor, Observation
 

@@ -18,7 +18,7 @@ from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
 from ..pddl import model as m
 from ..pddl.semantics import State
 from ..planning.plan import Step
-from .messages import Recommendation
+from ..authoring.policy import Recommendation
 
 
 @dataclass(frozen=True)

@@ -27,13 +27,14 @@ from ..environment import Environment
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plan import Plan
-from ..planning.planner import PlanRequest
-from ..scenario import Mission, Scenario
-from ..trace import Trace, atoms, formula_text
+from ..planning.solve import PlanRequest
+from ..authoring.scenario import Mission, Scenario
+from .trace import Trace, atoms, formula_text
 from .analyzer import Analyzer
 from .executor import Execution, Executor, InvalidPlan
 from .knowledge import Knowledge, LearnedClass
-from .messages import Design, Duration, Mode, Recommendation, Strategy, When
+from .design import Design
+from ..authoring.policy import Duration, Mode, Recommendation, Strategy, When
 from .monitor import Monitor
 from .planner import Guarantee, Planned, Planner
 from .strategy import EarlierPlan, Leg, in_hazard_area, legs

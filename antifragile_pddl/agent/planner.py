@@ -22,10 +22,10 @@ from ..authoring.declarations import HazardSchema, Partition
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plan import Plan
-from ..planning.planner import PlanRequest, plan as run_planner
+from ..planning.solve import PlanRequest, plan as run_planner
 from ..planning.results import PlanStatus
 from .knowledge import Knowledge
-from .messages import Mode
+from ..authoring.policy import Mode
 
 
 BLIND = "astar(blind())"

@@ -15,7 +15,7 @@ from ..authoring.declarations import HazardSchema
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plan import Plan
-from .messages import Strategy
+from ..authoring.policy import Strategy
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 from ..authoring.compiler import ActionSet, CompiledTask, compile_task
 from ..authoring.declarations import HazardSchema
 from ..pddl import model as m
-from ..planning.planner import PlanRequest, Route, plan
+from ..planning.solve import PlanRequest, Route, plan
 from ..planning.plan import Plan
 from ..planning.results import PlanStatus
 from .system import ActionChoice, System

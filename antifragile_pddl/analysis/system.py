@@ -15,7 +15,7 @@ goal form the single mission.  Conventions (docs/analysis.md gives the reasons):
 - Hazards: with a scenario that lists ``[[hazard]]`` entries, a schema counts in the
   missions from its ``active_from`` on; with a scenario that lists none, or without a
   scenario, every declared schema counts in every mission.
-- Knowledge: ``known`` analyses the state the agent knows (the problem's ``:init``),
+- HazardKnowledge: ``known`` analyses the state the agent knows (the problem's ``:init``),
   ``all`` the true world (the scenario's ``[world] facts`` added).
 - Reset is not an action of plans: it abandons a mission (the paper's Manager
   resets when it gives up on the current goal), so a plan that needs it is no plan.
@@ -31,11 +31,11 @@ from ..authoring.compiler import ActionSet, CompiledTask, compile_task
 from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
 from ..errors import Loc
 from ..pddl import model as m
-from ..scenario import Scenario, override
+from ..authoring.scenario import Scenario, override
 from .ground import GroundTask, ground
 
 
-class Knowledge(enum.Enum):
+class HazardKnowledge(enum.Enum):
     KNOWN = "known"  # the agent's knowledge: the problem's initial state
     ALL = "all"  # the true world: the scenario's world facts added
 
@@ -83,7 +83,7 @@ class System:
     problem: m.Problem
     base: frozenset[m.Atom]  # the initial state under the chosen knowledge
     missions: tuple[MissionSpec, ...]
-    knowledge: Knowledge
+    knowledge: HazardKnowledge
     source: str  # the scenario or problem file
 
     @property
@@ -170,11 +170,11 @@ def from_problem(authored: AuthoredDomain, problem: m.Problem, source: str) -> S
     base = frozenset(problem.init)
     mission = MissionSpec(problem.name, problem.goal, base, frozenset(h.name for h in authored.hazards),
                           problem.goal.loc or problem.loc or Loc(source))
-    return System(authored, problem, base, (mission,), Knowledge.KNOWN, source)
+    return System(authored, problem, base, (mission,), HazardKnowledge.KNOWN, source)
 
 
-def from_scenario(scenario: Scenario, knowledge: Knowledge = Knowledge.ALL) -> System:
-    base = scenario.true_state() if knowledge is Knowledge.ALL else scenario.known_state()
+def from_scenario(scenario: Scenario, knowledge: HazardKnowledge = HazardKnowledge.ALL) -> System:
+    base = scenario.true_state() if knowledge is HazardKnowledge.ALL else scenario.known_state()
     declared = [h.name for h in scenario.authored.hazards]
     missions = []
     for k, ms in enumerate(scenario.missions, 1):

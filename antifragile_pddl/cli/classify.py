@@ -44,18 +44,18 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
     """
     from ..analysis import analyze as an
     from ..analysis.report import to_json, to_text
-    from ..analysis.system import Knowledge, from_problem, from_scenario
+    from ..analysis.system import HazardKnowledge, from_problem, from_scenario
     from ..authoring.declarations import read_authored
     from ..pddl.reader import read_problem
     from ..planning.plan import read_plan
-    from ..scenario import read_scenario
+    from ..authoring.scenario import read_scenario
 
     if (problem is None) == (scenario is None):
         raise InputError("give exactly one of --problem and --scenario")
     if plan_file and no_plan:
         raise InputError("--plan and --no-plan exclude each other")
     if scenario:
-        system = from_scenario(read_scenario(scenario, domain), Knowledge(hazards))
+        system = from_scenario(read_scenario(scenario, domain), HazardKnowledge(hazards))
     else:
         authored = read_authored(domain)
         system = from_problem(authored, read_problem(problem, authored.domain), problem)

@@ -6,7 +6,7 @@ import click
 
 from ..authoring.compiler import ActionSet, compile_task
 from ..errors import ExitCode
-from ..planning.planner import FAST_DOWNWARD, PlanRequest, Route, plan
+from ..planning.solve import FAST_DOWNWARD, PlanRequest, Route, plan
 from ..planning.results import COST_CONFIG, DEFAULT_CONFIG, PlanStatus
 from .common import atomic_write, emit_json, load, note
 

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from ..agent.messages import Design, Duration, Mode, Strategy, When
+from ..agent.design import Design
+from ..authoring.policy import Duration, Mode, Strategy, When
 from ..errors import ExitCode, InputError, Loc, PlannerFailure
 from .common import emit_json, note
 
@@ -49,8 +50,8 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
     """
     from ..agent.manager import PlannerError
-    from ..agent.run import check_reachable, load, options_for, run_game
-    from ..planning.planner import PlanRequest, Route
+    from ..agent.episode import check_reachable, load, options_for, run_game
+    from ..planning.solve import PlanRequest, Route
     from ..render.account import lines
 
     sc = load(domain, scenario)
@@ -92,7 +93,7 @@ def _figures(sc, opts, request, seed, result, figures_dir) -> None:
     """Fig. 3b shows all three ways back: replay the first mission with the other strategies."""
     from dataclasses import replace
 
-    from ..agent.run import run_game
+    from ..agent.episode import run_game
     from ..render.figures import draw_figures
 
     runs = {opts.strategy.value: result.trace.events}

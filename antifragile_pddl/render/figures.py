@@ -16,8 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..robot_grid import OFFSETS, SURFACES, coords
-from ..scenario import Scenario
+from .robot_grid import OFFSETS, SURFACES, coords
+from ..authoring.scenario import Scenario
 
 Events = list[dict[str, Any]]
 STRATEGY_COLOURS = {"rejoin": "#d62728", "leave-first": "#e6b800", "direct": "#2ca02c"}

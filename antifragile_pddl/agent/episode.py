@@ -8,12 +8,12 @@ from pathlib import Path
 
 from ..environment import Environment
 from ..errors import ExitCode, InputError, Loc
-from ..planning.planner import PlanRequest
-from ..scenario import Scenario, read_scenario
-from ..trace import Trace
+from ..planning.solve import PlanRequest
+from ..authoring.scenario import Scenario, read_scenario
+from .trace import Trace
 from .manager import Manager, PlannerError, RunOptions, RunSummary
-from .messages import Design
-from .messages import Recommendation
+from .design import Design
+from ..authoring.policy import Recommendation
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,7 @@ def check_reachable(scenario: Scenario, request: PlanRequest) -> None:
     initial state with the agent's whole action set; else the scenario is in error."""
     from ..authoring.compiler import ActionSet, compile_task
     from ..pddl import model as m
-    from ..planning.planner import plan
+    from ..planning.solve import plan
     from ..planning.results import PlanStatus
 
     places = [(f"waypoint '{w.name}'", w.facts, w.loc) for w in scenario.waypoints]

@@ -56,12 +56,12 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from .agent.messages import Duration, Mode, Recommendation, Strategy, When
-from .authoring.declarations import AuthoredDomain, read_authored
-from .errors import InputError, Loc
-from .pddl import model as m
-from .pddl.reader import Scope, formula, read_problem
-from .pddl.sexpr import SList, Source, parse
+from .policy import Duration, Mode, Recommendation, Strategy, When
+from .declarations import AuthoredDomain, read_authored
+from ..errors import InputError, Loc
+from ..pddl import model as m
+from ..pddl.reader import Scope, formula, read_problem
+from ..pddl.sexpr import SList, Source, parse
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 from typing import IO, Any, Callable
 
-from .pddl import model as m
+from ..pddl import model as m
 
 
 def atoms(state, keep=None) -> list[str]:
@@ -63,6 +63,6 @@ def read_trace(path: str | Path) -> list[dict[str, Any]]:
 
 
 def formula_text(f: m.Formula) -> str:
-    from .pddl.writer import write_formula
+    from ..pddl.writer import write_formula
 
     return write_formula(f)

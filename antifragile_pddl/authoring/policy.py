@@ -1,7 +1,8 @@
-"""What flows between the MAPE-K components: enums and frozen dataclasses.
+"""The designer's policy for hazards: the paper's <W, D, M> and the recovery strategies.
 
-The Analyzer's recommendation for a hazard is the paper's triple <W, D, M>:
-when to improve, for how long, and in which mode to handle the hazard.
+The Analyzer recommends a triple <W, D, M> for each hazard: when to improve,
+for how long, and in which mode to handle it.  Scenarios declare the default
+and per-hazard overrides, so the policy lives with what authors write.
 """
 
 from __future__ import annotations
@@ -47,11 +48,3 @@ class Strategy(enum.Enum):
     REJOIN = "rejoin"  # back to a known state on the earlier plan (red)
     LEAVE_FIRST = "leave-first"  # out of the hazard's area first, then rejoin (yellow)
     DIRECT = "direct"  # straight to the goal, abandoning the plan
-
-
-class Design(enum.Enum):
-    """Agent designs: the paper's antifragile agent and the baselines it is compared with."""
-
-    ANTIFRAGILE = "antifragile"
-    VISIBLE_ONLY = "visible-only"  # replans on deviation with the visible actions, never improves
-    ALL_VISIBLE = "all-visible"  # every action visible from the start (no hiding, no support cost saved)
