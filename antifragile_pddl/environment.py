@@ -88,9 +88,10 @@ class Environment:
     def _strike(self, step: Step | None) -> Strike | None:
         candidates = []
         for h in self.active_hazards():
-            if (h.triggers is None) != (step is None):
-                continue
-            if step is not None and step.action not in h.triggers:
+            if step is None:  # after the step: the unrestricted hazards
+                if not h.strikes_after_steps:
+                    continue
+            elif h.strikes_after_steps or not h.counts_at(step.action):
                 continue
             for b in self.semantics.satisfying(h.parameters, h.source, self.state):
                 candidates.append((h, b))

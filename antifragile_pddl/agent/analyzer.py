@@ -63,9 +63,12 @@ class Analyzer:
         """
         found = []
         for h in self.authored.hazards:
-            if h.triggers is not None and (action is None or action.action not in h.triggers):
+            if h.strikes_after_steps:
+                s = after
+            elif h.counts_at(action.action if action else None):
+                s = before
+            else:
                 continue
-            s = before if h.triggers is not None else after
             if s is None:
                 continue
             for b in self.semantics.satisfying(h.parameters, h.source, s):

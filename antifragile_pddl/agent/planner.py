@@ -147,10 +147,7 @@ class Planner:
 
     def resilient(self, knowledge: Knowledge, state: State, goal: m.Formula, plan: Plan) -> tuple[bool, float]:
         """Does every known hazard source on the plan's path leave a plan to the goal?
-
-        A hazard with triggers counts at a state only when the plan's next action
-        there is one of them; one without triggers counts at every state.
-        """
+        (Which hazards count where: ``HazardSchema.counts_at``.)"""
         seconds = 0.0
         for i, s in enumerate(self.path(state, plan)):
             nxt = plan.steps[i] if i < len(plan.steps) else None
@@ -181,7 +178,7 @@ class Planner:
     def consequences(self, knowledge: Knowledge, s: State, next_action: str | None) -> list[State]:
         out = []
         for h in knowledge.hazards_to_avoid():
-            if h.triggers is not None and next_action not in h.triggers:
+            if not h.counts_at(next_action):
                 continue
             for b in self.semantics.satisfying(h.parameters, h.source, s):
                 out.append(self.semantics.apply_effect(h.effect, s, b).state)

@@ -34,7 +34,7 @@ class EarlierPlan:
 
 
 def in_hazard_area(semantics: Semantics, hazards: tuple[HazardSchema, ...], state: State) -> bool:
-    return any(semantics.holds(hazard_source_at(h), state, {}) for h in hazards if h.triggers)
+    return any(semantics.holds(hazard_source_at(h), state, {}) for h in hazards if not h.strikes_after_steps)
 
 
 def legs(strategy: Strategy, goal: m.Formula, earlier: EarlierPlan | None, reached: int,
@@ -60,7 +60,7 @@ def legs(strategy: Strategy, goal: m.Formula, earlier: EarlierPlan | None, reach
 
 def leave_target(hazards: tuple[HazardSchema, ...]) -> m.Formula:
     """Anywhere that is not the source of a known hazard with triggers."""
-    return m.conjoin(*(m.Not(hazard_source_at(h)) for h in hazards if h.triggers))
+    return m.conjoin(*(m.Not(hazard_source_at(h)) for h in hazards if not h.strikes_after_steps))
 
 
 def _fluents(state: State, fluents: set[str]) -> State:

@@ -227,12 +227,12 @@ class _Mission:
                 t = graph.hazard_target[k]
                 fatal = not cor[t]
                 self.at.setdefault(i, []).append((graph.hazard_index[k], t, fatal))
-                if h.triggers is None:
+                if h.counts_at(None):
                     self.hazardous[i] = 1
                     if fatal:
                         self.bad[i] = 1
                 else:
-                    names = h.triggers & graph.actions
+                    names = {a for a in graph.actions if h.counts_at(a)}
                     self.hazard_steps.setdefault(i, set()).update(names)
                     if fatal:
                         self.bad_steps.setdefault(i, set()).update(names)
@@ -241,7 +241,7 @@ class _Mission:
         """The hazards counting at state ``i`` when the plan's next action is ``next_schema``."""
         hz = self.graph.task.hazards
         return [(h, t, fatal) for h, t, fatal in self.at.get(i, ())
-                if hz[h].triggers is None or (next_schema is not None and next_schema in hz[h].triggers)]
+                if hz[h].counts_at(next_schema)]
 
     def plan_to_goal(self, u: int, toward: list[int]) -> list[int]:
         """Edges of the walk ``toward`` gives from ``u`` to a goal state."""
@@ -369,7 +369,7 @@ def _ends(ms: _Mission, starts: Sequence[int]) -> list[int]:
         names = {g.edge_schema[k] for k in steps}
         nxt = [g.edge_target[k] for k in steps]
         for h, t, fatal in ms.at.get(u, ()):
-            if not fatal and (hz[h].triggers is None or hz[h].triggers & names):
+            if not fatal and hz[h].counts_before_any(names):
                 nxt.append(t)
         for v in nxt:
             if not seen[v]:
@@ -427,7 +427,7 @@ def classify_plan(task: GroundTask, start: int, steps: Sequence[int], goal: Cond
             hazard = task.hazards[h]
             if hazard.schema not in active:
                 continue
-            if hazard.triggers is not None and (nxt is None or nxt not in hazard.triggers):
+            if not hazard.counts_at(nxt):
                 continue
             if (pos, hazard.schema, t) in seen:
                 continue

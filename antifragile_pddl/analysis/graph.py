@@ -179,8 +179,7 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
         if found:
             seen = set()
             for h, t in found:
-                trig = hz[h].triggers
-                if trig is not None and not (trig & names):
+                if not hz[h].counts_before_any(names):
                     continue
                 key = (hz[h].schema, t)
                 if key in seen:

@@ -18,7 +18,7 @@ deletes first, then adds, effect conditions evaluated in the old state.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import product
 from typing import Iterable, Iterator
 
@@ -52,9 +52,19 @@ class GroundHazard:
     effect: GroundEffect
     triggers: frozenset[str] | None  # None: unrestricted
     hazard_class: str | None = None
+    declared: HazardSchema | None = field(default=None, compare=False, repr=False)
 
     def __str__(self) -> str:
         return f"{self.schema}({' '.join(self.args)})"
+
+    def counts_at(self, next_action: str | None) -> bool:
+        """The hazard-trigger convention: the declared schema's (``HazardSchema.counts_at``)."""
+        assert self.declared is not None
+        return self.declared.counts_at(next_action)
+
+    def counts_before_any(self, actions) -> bool:
+        assert self.declared is not None
+        return self.declared.counts_before_any(actions)
 
 
 @dataclass(frozen=True)
@@ -137,7 +147,7 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
         if not cond.never:
             ground_hazards.append(GroundHazard(h.name, args, cond, enc.effect(eff),
                                                frozenset(h.triggers) if h.triggers is not None else None,
-                                               h.hazard_class))
+                                               h.hazard_class, h))
     static = frozenset(a for a in starts[0] if a.predicate not in changed)
     return GroundTask(tuple(g.atoms), g.index, enc, static, tuple(actions), tuple(ground_hazards),
                       action_index, g)

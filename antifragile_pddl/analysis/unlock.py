@@ -300,7 +300,7 @@ def planner_resilient(system: System, evaluations: Evaluations | None = None, ti
             nxt = names[pos] if pos < len(names) else None
             recover += [(i, h.effect.apply(st)) for h in g.hazards
                         if h.schema in ms.hazards and h.source.holds(st)
-                        and (h.triggers is None or (nxt is not None and nxt in h.triggers))]
+                        and h.counts_at(nxt)]
 
     verified = False
     for _ in range(rounds):

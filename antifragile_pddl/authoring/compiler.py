@@ -236,10 +236,10 @@ def _renamed(f: m.Formula, mapping: dict[str, str]) -> m.Formula:
 
 def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
     taken = frozenset(p.name for p in a.parameters)
-    guards = [m.Not(hazard_source_at(h, taken)) for h in avoid if h.triggers is None or a.name in h.triggers]
+    guards = [m.Not(hazard_source_at(h, taken)) for h in avoid if h.counts_at(a.name)]
     return replace(a, precondition=m.conjoin(a.precondition, *guards)) if guards else a
 
 
 def _goal_avoiding(goal: m.Formula, avoid: tuple[HazardSchema, ...]) -> m.Formula:
-    guards = [m.Not(hazard_source_at(h)) for h in avoid if h.triggers is None]
+    guards = [m.Not(hazard_source_at(h)) for h in avoid if h.counts_at(None)]
     return m.conjoin(goal, *guards) if guards else goal

@@ -82,6 +82,27 @@ class HazardSchema:
     hazard_class: str | None = None
     loc: Loc | None = field(default=None, compare=False)
 
+    def counts_at(self, next_action: str | None) -> bool:
+        """The hazard-trigger convention, in its one home (README, SPEC section 1).
+
+        Does this hazard count at a state whose next action is ``next_action``
+        (None: the path ends there, or the agent waits)?  A hazard with triggers
+        counts only before one of them; an unrestricted one counts at every state,
+        the goal state included.  The environment, the agent and the analyses all
+        ask this method; none restates the rule.
+        """
+        return self.triggers is None or next_action in self.triggers
+
+    def counts_before_any(self, actions) -> bool:
+        """Does it count at a state some of whose possible next ``actions`` it concerns?"""
+        return self.counts_at(None) or any(self.counts_at(a) for a in actions)
+
+    @property
+    def strikes_after_steps(self) -> bool:
+        """An unrestricted hazard strikes after a step, in the state it led to; a
+        triggered one instead of its trigger, in the state before it."""
+        return self.counts_at(None)
+
 
 @dataclass(frozen=True)
 class AuthoredDomain:
