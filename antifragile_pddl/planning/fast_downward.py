@@ -4,23 +4,20 @@ This is the planning path for tasks too large for unified-planning's model
 (which enumerates every grounding of every fluent).  The driver and planner
 binary are the ones up-fast-downward ships; they are found without importing
 up_fast_downward, which would import unified-planning (over a second).
-Each call runs in a temporary directory of its own, so parallel calls never
-share ``output.sas``.
+Each call runs in a temporary directory and a process group of its own (see
+``_process``), so parallel calls never share ``output.sas`` and a timeout, a
+Ctrl-C or a crash leaves no planner process and no file behind.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import math
-import os
-import signal
-import subprocess
 import sys
-import tempfile
-import time
 from pathlib import Path
 
 from ..errors import PlannerFailure
+from . import _process
 from .plan import Plan, parse_plan
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason
 
@@ -55,47 +52,38 @@ def driver_path() -> Path:
 
 
 def run(domain_text: str, problem_text: str, config: SearchConfig,
-        timeout: float | None = None, keep_dir: Path | None = None) -> PlanResult:
+        timeout: float | None = None, memory_mb: int | None = None) -> PlanResult:
     """Plan with the driver; the plan is returned unvalidated."""
     engine = f"fast-downward (driver, {config.name})"
-    with tempfile.TemporaryDirectory(prefix="afplan-fd-") as tmp:
-        work = Path(tmp)
+    deadline = _process.deadline_after(timeout)
+    with _process.workdir("fd") as work:
         (work / "domain.pddl").write_text(domain_text)
         (work / "problem.pddl").write_text(problem_text)
-        cmd = [sys.executable, str(driver_path()), "--plan-file", "sas_plan"]
-        if timeout is not None:
-            # The driver's limits are CPU seconds per component, rounded down to whole
-            # seconds: a 1 s overall limit gives the translator 0 s and it dies at once.
-            # afplan keeps the wall-clock limit itself; the driver's, a second longer,
-            # only stops a planner whose caller has gone.
-            cmd += ["--overall-time-limit", f"{math.ceil(timeout) + 1}s"]
-        if config.args[0] == "--alias":  # driver options come before the task files
-            cmd += [*config.args, "domain.pddl", "problem.pddl"]
-        else:
-            cmd += ["domain.pddl", "problem.pddl", *config.args]
-        start = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True, start_new_session=True)
-        try:
-            log, _ = proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            log, _ = proc.communicate()
-            return PlanResult(PlanStatus.TIMEOUT, None, engine, time.perf_counter() - start, log)
-        except BaseException:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            raise
-        seconds = time.perf_counter() - start
-        status = _EXIT.get(proc.returncode, PlanStatus.ERROR)
+        done = _process.run(command(config, timeout, memory_mb), work, deadline)
+        if done.returncode is None:
+            return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log)
+        status = _EXIT.get(done.returncode, PlanStatus.ERROR)
         plan = _read_plan(work) if status is PlanStatus.SOLVED else None
-        reason = "" if status is PlanStatus.SOLVED else _reason(proc.returncode, log)
-        if status is PlanStatus.SOLVED and plan is None:
-            status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"
-        if keep_dir is not None:
-            keep_dir.mkdir(parents=True, exist_ok=True)
-            (keep_dir / "fast-downward.log").write_text(log)
-        return PlanResult(status, plan, engine, seconds, log, reason=reason)
+    reason = "" if status is PlanStatus.SOLVED else _reason(done.returncode, done.log)
+    if status is PlanStatus.SOLVED and plan is None:
+        status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"
+    return PlanResult(status, plan, engine, done.seconds, done.log, reason=reason)
+
+
+def command(config: SearchConfig, timeout: float | None, memory_mb: int | None) -> list[str]:
+    """The driver's command line, run in a directory holding domain.pddl and problem.pddl."""
+    cmd = [sys.executable, str(driver_path()), "--plan-file", "sas_plan"]
+    if timeout is not None:
+        # The driver's limits are CPU seconds per component, rounded down to whole
+        # seconds: a 1 s overall limit gives the translator 0 s and it dies at once.
+        # afplan keeps the wall-clock limit itself; the driver's, a second longer,
+        # only stops a planner whose caller has gone.
+        cmd += ["--overall-time-limit", f"{math.ceil(timeout) + 1}s"]
+    if memory_mb is not None:
+        cmd += ["--overall-memory-limit", f"{memory_mb}M"]
+    if config.args[0] == "--alias":  # driver options come before the task files
+        return cmd + [*config.args, "domain.pddl", "problem.pddl"]
+    return cmd + ["domain.pddl", "problem.pddl", *config.args]
 
 
 def _reason(code: int, log: str) -> str:

@@ -1,26 +1,29 @@
-"""The planner wrapper: one entry point from a compiled task to a validated plan.
+"""The planner wrapper: one entry point from a planning task to a validated plan.
 
 Small tasks go through unified-planning's engine interface (any installed
 engine by name, Fast Downward by default).  unified-planning's model holds
 every grounding of every fluent, so past ``UP_GROUNDINGS_LIMIT`` groundings
 Fast Downward is run through its own driver on the PDDL afplan wrote (the
-route ``auto`` picks; ``up`` and ``driver`` force one).  Whatever ran, the plan
-is validated against the compiled task before it is returned.
+route ``auto`` picks; ``up`` and ``driver`` force one).  Either way the
+planner runs in a child process that the request's timeout and memory limit
+bound and a Ctrl-C stops.  Whatever ran, the plan is validated against the
+task before it is returned.
 """
 
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass, replace
 from math import prod
 
-from ..authoring.compiler import CompiledTask
 from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.writer import write_domain, write_problem
 from . import fast_downward
 from .plan import Plan
 from .results import DEFAULT_CONFIG, PlanResult, PlanStatus, SearchConfig, search_config
+from .task import PlanningTask
 from .validate import validate
 
 UP_GROUNDINGS_LIMIT = 50_000
@@ -38,7 +41,8 @@ class PlanRequest:
     planner: str = FAST_DOWNWARD
     config: str = DEFAULT_CONFIG  # a name in results.CONFIGS or a Fast Downward search string
     route: Route = Route.AUTO
-    timeout: float | None = None
+    timeout: float | None = None  # wall-clock seconds for the whole call
+    memory_mb: int | None = None  # the planner's memory, in MiB
 
 
 def fluent_groundings(domain: m.Domain, problem: m.Problem) -> int:
@@ -50,7 +54,7 @@ def fluent_groundings(domain: m.Domain, problem: m.Problem) -> int:
                for pred in (*domain.predicates, *domain.functions))
 
 
-def choose_route(task: CompiledTask, request: PlanRequest) -> Route:
+def choose_route(task: PlanningTask, request: PlanRequest) -> Route:
     if request.route is not Route.AUTO:
         if request.route is Route.DRIVER and request.planner != FAST_DOWNWARD:
             raise InputError(f"the driver route runs Fast Downward only, not '{request.planner}'")
@@ -61,67 +65,83 @@ def choose_route(task: CompiledTask, request: PlanRequest) -> Route:
     return Route.DRIVER if big else Route.UP
 
 
-def plan(task: CompiledTask, request: PlanRequest = PlanRequest()) -> PlanResult:
-    """Plan for ``task``; a SOLVED result carries a plan valid for the task, with its own cost."""
+def plan(task: PlanningTask, request: PlanRequest = PlanRequest()) -> PlanResult:
+    """Plan for ``task``; a SOLVED result carries a plan valid for the task, with its own cost.
+
+    The request's timeout bounds the whole call; a timeout is a TIMEOUT result.
+    """
+    deadline = None if request.timeout is None else time.time() + request.timeout
     try:
         config: SearchConfig | None = search_config(request.config)
     except KeyError:
         raise InputError(f"unknown Fast Downward configuration '{request.config}'") from None
-    domain_text = write_domain(task.domain)
-    problem_text = write_problem(task.problem, task.domain)
-    route = choose_route(task, request)
-    if route is Route.DRIVER:
-        result = fast_downward.run(domain_text, problem_text, config, request.timeout)
+    texts = write_domain(task.domain), write_problem(task.problem, task.domain)
+    if choose_route(task, request) is Route.DRIVER:
+        result = fast_downward.run(*texts, config, _left(deadline), request.memory_mb)
+        verdict = None
     else:
-        from . import unified
-
-        if _all_unit_costs(task):
-            # unified-planning 1.3.0's PDDL reader crashes (UnboundLocalError on
-            # use_plan_length) when every action costs exactly 1, or there is no
-            # action at all; plan length is the same objective.
-            domain_text, problem_text = _without_costs(task)
-        engine_config = config if request.planner == FAST_DOWNWARD else None
-        result = unified.solve(domain_text, problem_text, request.planner, engine_config, request.timeout)
+        result, verdict = _through_unified(task, request, config, texts, deadline)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
         return result
-    return checked(task, result, up_check=route is Route.UP and _quantifiers_affordable(task),
-                   texts=(domain_text, problem_text))
+    return checked(task, result, verdict)
 
 
-def checked(task: CompiledTask, result: PlanResult, up_check: bool = False,
-            texts: tuple[str, str] | None = None) -> PlanResult:
-    """Validate the plan of ``result`` against the task; report its own cost and hidden steps."""
+def _left(deadline: float | None) -> float | None:
+    return None if deadline is None else max(0.0, deadline - time.time())
+
+
+def _through_unified(task: PlanningTask, request: PlanRequest, config: SearchConfig,
+                     texts: tuple[str, str], deadline: float | None):
+    """unified-planning's answer, and its validator's verdict on the plan when affordable."""
+    from . import unified
+
+    solve_texts = texts
+    if _all_unit_costs(task):
+        # unified-planning 1.3.0's PDDL reader crashes (UnboundLocalError on
+        # use_plan_length) when every action costs exactly 1, or there is no
+        # action at all; plan length is the same objective.
+        solve_texts = _without_costs(task)
+    engine_config = config if request.planner == FAST_DOWNWARD else None
+    check = texts if _quantifiers_affordable(task) else None
+    return unified.run(unified.Job(*solve_texts, request.planner, engine_config, deadline,
+                                   request.memory_mb, check))
+
+
+def checked(task: PlanningTask, result: PlanResult,
+            up_verdict: tuple[bool, str] | None = None) -> PlanResult:
+    """Validate the plan of ``result`` against the task; report its own cost and hidden steps.
+
+    ``up_verdict`` is unified-planning's validator's on the same plan, when it ran.
+    """
     assert result.plan is not None
     v = validate(task.domain, task.problem, result.plan)
     if not v.valid:
-        reason = f"the planner returned an invalid plan: {v.message}"
-        return replace(result, status=PlanStatus.ERROR, plan=None, reason=reason,
-                       log=f"{reason}\n{result.log}")
-    if up_check and texts is not None:
-        from . import unified
-
-        ok, reason = unified.validate(*texts, result.plan)
-        if not ok:
-            reason = f"unified-planning's validator rejects the plan afplan accepted: {reason}"
-            return replace(result, status=PlanStatus.ERROR, plan=None, reason=reason,
-                           log=f"{reason}\n{result.log}")
+        return _invalid(result, f"the planner returned an invalid plan: {v.message}")
+    if up_verdict is not None and not up_verdict[0]:
+        return _invalid(result, "unified-planning's validator rejects the plan afplan accepted: "
+                                f"{up_verdict[1]}")
     hidden = sum(1 for s in result.plan.steps if s.action in task.hidden_actions)
     own = v.cost - task.penalty * hidden
     plan = Plan(result.plan.steps, int(own) if own == int(own) else own, task.unit_cost)
     return replace(result, plan=plan, hidden_steps=hidden)
 
 
+def _invalid(result: PlanResult, reason: str) -> PlanResult:
+    return replace(result, status=PlanStatus.ERROR, plan=None, reason=reason,
+                   log=f"{reason}\n{result.log}")
+
+
 def _cost_effects(action: m.Action) -> list[m.Increase]:
     return [e for e in m.effect_parts(action.effect) if isinstance(e, m.Increase)]
 
 
-def _all_unit_costs(task: CompiledTask) -> bool:
+def _all_unit_costs(task: PlanningTask) -> bool:
     if task.problem.metric is None:
         return False
     return all([e.amount for e in _cost_effects(a)] == [1] for a in task.domain.actions)
 
 
-def _without_costs(task: CompiledTask) -> tuple[str, str]:
+def _without_costs(task: PlanningTask) -> tuple[str, str]:
     actions = tuple(replace(a, effect=m.combine_effects(*(e for e in m.effect_parts(a.effect)
                                                             if not isinstance(e, m.Increase))))
                     for a in task.domain.actions)
@@ -136,7 +156,7 @@ def _without_costs(task: CompiledTask) -> tuple[str, str]:
 UP_QUANTIFIER_LIMIT = 10_000
 
 
-def _quantifiers_affordable(task: CompiledTask) -> bool:
+def _quantifiers_affordable(task: PlanningTask) -> bool:
     """Can unified-planning's validator afford the task's quantifiers?
 
     Its state evaluator expands every quantifier over all objects: "not in the

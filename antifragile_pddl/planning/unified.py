@@ -16,21 +16,32 @@ with "Expression has a different environment of the expression manager" unless
 the two are one; and the global environment is not thread-safe (created
 lazily without a lock, its hash-consed expressions shared by every caller).
 A fresh environment also keeps memory flat over many calls: an environment
-never frees the expressions it has built.  Parallel calls through this route
-therefore wait for one another; the driver route and separate processes plan
-in parallel.
+never frees the expressions it has built.  Calls in one process therefore wait
+for one another.
+
+Planning goes through ``run``, which does all of that in a child process
+(``_up_worker``) in a temporary directory of its own: building the model is
+unbounded (minutes and gigabytes on a large grid) and pure Python that a
+Ctrl-C reaches only late, so the child is killed at the deadline or on the
+interrupt instead, with Fast Downward under it.  Calls through ``run`` also
+plan in parallel, one process each.
 """
 
 from __future__ import annotations
 
 import io
+import pickle
+import sys
 import threading
 import time
 import warnings
 from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Iterator
 
 from ..errors import InputError
+from . import _process
 from .plan import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason
 
@@ -41,6 +52,62 @@ ISOLATED = {
 
 # Guards unified-planning's process-wide global environment (see the module docstring).
 _SESSION_LOCK = threading.Lock()
+
+JOB, ANSWER = "job.pickle", "answer.pickle"
+WORKER = "antifragile_pddl.planning._up_worker"
+
+
+@dataclass(frozen=True)
+class Job:
+    """What the child process plans: ``solve``'s arguments, and the task to check a plan on."""
+
+    domain_text: str
+    problem_text: str
+    engine: str
+    config: SearchConfig | None
+    deadline: float | None  # time.time(), which the child shares with the parent
+    memory_mb: int | None
+    check: tuple[str, str] | None  # (domain, problem) texts for unified-planning's validator
+
+
+Verdict = tuple[bool, str]  # unified-planning's validator: valid, and why not
+
+
+def run(job: Job) -> tuple[PlanResult, Verdict | None]:
+    """``solve`` (and ``validate`` on a plan, given ``job.check``) in a child process.
+
+    Bounded by ``job.deadline``; a timeout, a crash of the child or a Ctrl-C
+    leaves no process and no file behind.  An InputError in the child is raised here.
+    """
+    label = engine_label(job.engine, job.config)
+    deadline = None if job.deadline is None else time.monotonic() + job.deadline - time.time()
+    with _process.workdir("up") as work:
+        (work / JOB).write_bytes(pickle.dumps(job))
+        done = _process.run([sys.executable, "-m", WORKER], work, deadline)
+        answer = _answer(work / ANSWER)
+    if done.returncode is None:
+        return PlanResult(PlanStatus.TIMEOUT, None, label, done.seconds, done.log), None
+    if answer is None:
+        return _died(job, label, done), None
+    if isinstance(answer, BaseException):
+        raise answer
+    return answer
+
+
+def _answer(path: Path) -> Any:
+    # Written under a temporary name and renamed: a file here is complete.
+    return pickle.loads(path.read_bytes()) if path.exists() else None
+
+
+def _died(job: Job, label: str, done: _process.Finished) -> PlanResult:
+    """The result of a child that exited without an answer."""
+    out_of_memory = job.memory_mb is not None and "MemoryError" in done.log
+    status = PlanStatus.MEMOUT if out_of_memory else PlanStatus.ERROR
+    code = done.returncode or 0
+    how = f"killed by signal {-code}" if code < 0 else f"exit code {code}"
+    detail = failure_reason(done.log)
+    reason = f"unified-planning's process died ({how})" + (f": {detail}" if detail else "")
+    return PlanResult(status, None, label, done.seconds, done.log, reason=reason)
 
 
 def environment() -> Any:
@@ -85,12 +152,6 @@ def _planner_names(env: Any) -> list[str]:
     return names
 
 
-def planner_names() -> list[str]:
-    """The names of every installed unified-planning engine that can plan one-shot."""
-    with session() as env:
-        return _planner_names(env)
-
-
 def _read_task(env: Any, domain_text: str, problem_text: str) -> Any:
     from unified_planning.io import PDDLReader
 
@@ -110,29 +171,23 @@ def _status(up_status: Any) -> PlanStatus:
 
 def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig | None,
           timeout: float | None = None) -> PlanResult:
-    """Read the task with unified-planning's PDDL reader and solve it with ``engine``."""
+    """Read the task with unified-planning's PDDL reader and solve it with ``engine``, here.
+
+    Unbounded while the model is built: callers that need a deadline or Ctrl-C
+    use ``run``, which calls this in a child process.
+    """
     with session() as env:
         installed = _planner_names(env)
         if engine not in installed:
             raise InputError(f"unknown planner '{engine}' (installed: {', '.join(installed)})")
         start = time.perf_counter()
-        label = f"{engine} (unified-planning{', ' + config.name if config and engine == 'fast-downward' else ''})"
+        label = engine_label(engine, config)
         try:
             problem = _read_task(env, domain_text, problem_text)
         except Exception as e:  # its reader refuses what afplan's accepted (oneof, say)
             return PlanResult(PlanStatus.UNSUPPORTED, None, label, time.perf_counter() - start, str(e),
                               reason=f"unified-planning cannot read the task: {_one_line(e)}")
-        name, params = engine, {}
-        if engine in ISOLATED:
-            name = f"afplan-{engine}"
-            if engine == "fast-downward" and config is not None:
-                if config.args[0] == "--alias":
-                    params = {"fast_downward_alias": config.args[1]}
-                else:
-                    # up-fast-downward splits a search string at whitespace into separate
-                    # arguments, which Fast Downward rejects; its option syntax ignores
-                    # whitespace, so none is passed.
-                    params = {"fast_downward_search_config": "".join(config.args[1].split())}
+        name, params = _engine_choice(engine, config)
         with env.factory.OneshotPlanner(name=name, params=params) as planner:
             result = planner.solve(problem, timeout=timeout, output_stream=io.StringIO())
         seconds = time.perf_counter() - start
@@ -144,6 +199,24 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
     log = "\n".join(m.message for m in result.log_messages or [])
     reason = failure_reason(log) if status.is_failure and status is not PlanStatus.TIMEOUT else ""
     return PlanResult(status, plan, label, seconds, log, reason=reason)
+
+
+def engine_label(engine: str, config: SearchConfig | None) -> str:
+    named = f", {config.name}" if config and engine == "fast-downward" else ""
+    return f"{engine} (unified-planning{named})"
+
+
+def _engine_choice(engine: str, config: SearchConfig | None) -> tuple[str, dict[str, str]]:
+    """The factory name and parameters for ``engine``: afplan's isolated variant if there is one."""
+    if engine not in ISOLATED:
+        return engine, {}
+    if engine != "fast-downward" or config is None:
+        return f"afplan-{engine}", {}
+    if config.args[0] == "--alias":
+        return f"afplan-{engine}", {"fast_downward_alias": config.args[1]}
+    # up-fast-downward splits a search string at whitespace into separate arguments,
+    # which Fast Downward rejects; its option syntax ignores whitespace, so none is passed.
+    return f"afplan-{engine}", {"fast_downward_search_config": "".join(config.args[1].split())}
 
 
 def _one_line(e: Exception) -> str:

@@ -1,0 +1,44 @@
+"""The child process of the unified-planning route: ``python -m antifragile_pddl.planning._up_worker``.
+
+Run by ``unified.run`` in a fresh directory holding ``job.pickle``; leaves its
+answer in ``answer.pickle``: the result and the validator's verdict, or the
+InputError to raise in the parent.  A memory limit is the address-space
+limit of this process, which Fast Downward's processes under it inherit.
+"""
+
+from __future__ import annotations
+
+import pickle
+import resource
+import time
+from pathlib import Path
+
+from ..errors import InputError
+from .results import PlanStatus
+from .unified import ANSWER, JOB, Job, solve, validate
+
+
+def main() -> None:
+    job: Job = pickle.loads(Path(JOB).read_bytes())
+    if job.memory_mb is not None:
+        limit = job.memory_mb * 1024 * 1024
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    try:
+        answer: object = _work(job)
+    except InputError as e:
+        answer = e
+    part = Path(ANSWER + ".part")
+    part.write_bytes(pickle.dumps(answer))
+    part.replace(ANSWER)
+
+
+def _work(job: Job):
+    timeout = None if job.deadline is None else max(0.01, job.deadline - time.time())
+    result = solve(job.domain_text, job.problem_text, job.engine, job.config, timeout)
+    if job.check is None or result.status is not PlanStatus.SOLVED or result.plan is None:
+        return result, None
+    return result, validate(*job.check, result.plan)
+
+
+if __name__ == "__main__":
+    main()
