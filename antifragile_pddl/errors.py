@@ -57,3 +57,9 @@ class PlannerFailure(AfplanError):
     """The planner timed out, crashed, ran out of memory or refused the task."""
 
     exit_code = ExitCode.PLANNER_FAILURE
+
+
+class InternalError(AfplanError):
+    """afplan itself went wrong (a plan its own validator refuses, say): a bug to report."""
+
+    exit_code = ExitCode.PLANNER_FAILURE

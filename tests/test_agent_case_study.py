@@ -53,7 +53,7 @@ def first_mission_runs(scenario):
 
 
 def test_every_mission_is_achieved(case_study):
-    assert case_study.exit_code == 0
+    assert case_study.all_achieved
     assert [e["mission"] for e in _events(case_study, "goal_achieved")] == [1, 2, 3, 4]
     assert case_study.trace.events[-1]["type"] == "end"
 
@@ -102,7 +102,7 @@ def test_empowering_comes_before_any_small_action(case_study):
 def test_each_recovery_strategy_reaches_the_goal_by_its_own_route(first_mission_runs):
     routes = {}
     for strategy, run in first_mission_runs.items():
-        assert run.exit_code == 0, strategy
+        assert run.all_achieved, strategy
         hazard_at = run.trace.events.index(_events(run, "hazard")[0])
         routes[strategy] = [_cell(e["state"]) for e in run.trace.events[hazard_at:] if e["type"] == "step"]
     assert len({tuple(r) for r in routes.values()}) == 3  # three different ways back

@@ -48,7 +48,7 @@ def test_a_fragile_visible_only_agent_fails_where_the_antifragile_one_succeeds(t
     events = read_trace(path)
     failed = [e for e in events if e["type"] == "mission_failed"]
     assert failed and failed[0]["mission"] == 1 and "visible actions" in failed[0]["reason"]
-    assert events[-1]["type"] == "end" and events[-1]["exit"] == 1
+    assert events[-1]["type"] == "end" and events[-1]["achieved"] < events[-1]["missions"]
     assert not any(e["type"] == "step" and "small" in e["action"] for e in events)
 
 

@@ -14,7 +14,7 @@ def test_a_jolt_that_makes_crawling_visible_is_used_without_empowering():
     scenario = read_scenario(ROOT / "tests/domains/jolt/scenario.toml")
     run = run_game(scenario, options_for(scenario, Design.ANTIFRAGILE),
                    PlanRequest(config="optimal", route=Route.DRIVER))
-    assert run.exit_code == 0
+    assert run.all_achieved
     events = run.trace.events
     gained = [e for e in events if e["type"] == "visibility" and e["predicate"] == "visible-crawl"]
     assert gained and gained[0]["on"] and gained[0]["cause"] == "hazard"

@@ -40,7 +40,7 @@ def _of(run, type_, **match):
 @pytest.mark.parametrize("w,d,mode", COMBINATIONS, ids=lambda v: v.value)
 def test_combination(runs, w, d, mode):
     run = runs[(w, d, mode)]
-    assert run.exit_code == 0, run.trace.events[-3:]
+    assert run.all_achieved, run.trace.events[-3:]
     events = run.trace.events
     analysis = _of(run, "analysis", mission=1)[0]
     assert (analysis["when"], analysis["duration"], analysis["mode"]) == (w.value, d.value, mode.value)

@@ -46,18 +46,38 @@ def test_the_monitor_sees_only_what_the_visible_actions_mention(scenario, sem):
     assert A("(fine-pos n)") in fine.atoms
 
 
+def _observation(monitor, sem, before, world, step):
+    expected = sem.apply(step.action, step.args, before).state
+    return monitor.after_step(world, ("move", "turn"), before, step, expected, None)
+
+
 def test_the_analyzer_explains_a_slip_and_refines_the_belief(scenario, sem):
-    analyzer = Analyzer(scenario.authored, sem, {}, Recommendation())
+    analyzer = Analyzer(scenario.authored, sem, {}, Recommendation(), camera=("oil", "ice", "sand"),
+                        told=scenario.problem.init)
     monitor = Monitor(scenario.authored, sem)
     before = frozenset(scenario.problem.init) - {A("(at c0_1)")} | {A("(at c1_1)"), A("(oil c1_1)"), A("(oil c1_0)")}
     world = before - {A("(at c1_1)"), A("(fine-pos mid)")} | {A("(at c1_0)"), A("(fine-pos n)")}
-    seen = monitor.observe(world, ("move", "turn"))
-    found = analyzer.identify(before, Step("move", ("c1_1", "c2_1", "east")), seen)
-    assert found is not None and found.schema == "oil-slip"
+    move = Step("move", ("c1_1", "c2_1", "east"))
+    found = analyzer.identify(_observation(monitor, sem, before, world, move), frozenset())
+    assert found is not None and found.schema == "oil-slip" and not found.inferred
     assert A("(fine-pos n)") in found.consequence  # what the Monitor could not see
     # a turn in place explains nothing: no schema moves the robot that way
-    assert analyzer.identify(before, Step("small-turn", ("east", "north")), seen) is None
+    turn = Step("small-turn", ("east", "north"))
+    assert analyzer.identify(_observation(monitor, sem, before, world, turn), frozenset()) is None
     assert set(analyzer.same_class(scenario.authored.hazard("ice-slip"))) == {"oil-slip", "ice-slip", "sand-slip"}
+
+
+def test_without_a_camera_the_analyzer_infers_the_source_from_the_deviation(scenario, sem):
+    """No camera: the oil under the robot is not known, but the slip can only be explained by it."""
+    analyzer = Analyzer(scenario.authored, sem, {}, Recommendation(), told=scenario.problem.init)
+    monitor = Monitor(scenario.authored, sem)
+    before = frozenset(scenario.problem.init) - {A("(at c0_1)")} | {A("(at c1_1)")}
+    world = before - {A("(at c1_1)"), A("(fine-pos mid)")} | {A("(at c1_0)"), A("(fine-pos n)")}
+    found = analyzer.identify(_observation(monitor, sem, before, world, Step("move", ("c1_1", "c2_1", "east"))),
+                              frozenset())
+    assert found is not None and found.schema.endswith("-slip")
+    surface = found.schema.split("-")[0]
+    assert found.inferred == found.source_facts == frozenset({A(f"({surface} c1_1)")})
 
 
 def test_the_executor_refuses_a_plan_that_does_not_hold(scenario, sem, tmp_path):

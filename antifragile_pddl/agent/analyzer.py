@@ -1,29 +1,36 @@
 """Analyzer (A of MAPE-K): what the hazard was, which hazards to handle, and how.
 
-Identification matches the Monitor's (e, c) against the declared hazard
-schemas: a schema explains the hazard when it could strike in the state before
-the step (with the facts the camera shows, e.g. oil under the robot), its
-triggers include the action taken, and its consequence agrees with what the
-Monitor observed.  The consequence then refines the belief (the robot's fine
-position, which it cannot see yet, is where the slide left it).
+Identification matches the Monitor's observation -- the state before, the
+action, the state expected and the atoms observed -- against the declared
+hazard schemas: a schema explains the deviation when it counts for that action
+(``HazardSchema.counts_at``), its source can hold in the state before, and its
+consequence agrees with what the Monitor observed.  The source may need world
+facts the agent cannot sense (oil under the robot, a gusty cell): predicates
+that only hazard sources mention and of which the problem gives no atom.
+Unless the camera shows them, the Analyzer
+assumes any of them may hold and prefers the explanation that needs the fewest
+such assumptions; what the explanation needs is then learned as a known hazard
+source.  The consequence also refines the belief (the robot's fine position,
+which it cannot see yet, is where the slide left it).
 
 Generalisation: schemas with the same class (shared surface property, such as
 ``slippery``) and the same effect (consequence pattern) are one class; a
 hazard of a class the agent has handled before is handled as that class was,
 without fresh analysis.  The recommendation <W, D, M> comes from the scenario
-(default and per-hazard overrides) -- the designer's policy the paper leaves open.
+(default and per-hazard overrides) -- the designer's policy the paper leaves
+open -- and is escalated when a hazard strikes again at a source the agent
+already knew: resilient, then robust, then unlocking hidden actions.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..authoring.declarations import AuthoredDomain, HazardSchema
+from ..authoring.policy import Mode, Recommendation
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.plan import Step
-from .knowledge import Knowledge, LearnedClass
-from ..authoring.policy import Recommendation
+from .knowledge import Knowledge, LearnedClass, Response
 from .monitor import Observation
 
 
@@ -34,50 +41,105 @@ class Identified:
     schema: str
     binding: tuple[tuple[str, str], ...]
     consequence: State
+    source_facts: frozenset[m.Atom] = frozenset()  # the world facts of its source
+    inferred: frozenset[m.Atom] = frozenset()  # those of them neither known nor seen: assumed
 
 
 @dataclass(frozen=True)
 class Assessment:
+    """The Analyzer's one answer for one observation."""
+
     identified: Identified | None
     hazard_class: str | None
     handle: tuple[str, ...]  # H': the hazard schemas to handle (the identified one and its class)
-    recommendation: Recommendation
+    recommendation: Recommendation  # <W, D, M>, with M escalated to robust when the hazard recurs
     fresh: bool  # False when a learned class is reused without fresh analysis
     learned: LearnedClass | None
+    belief: State  # the belief after the hazard
+    recurring: bool = False  # struck again at a source the agent already knew
+    response: Response = Response.RECOMMENDED
+
+    @property
+    def schema(self) -> str | None:
+        return self.identified.schema if self.identified else None
 
 
 class Analyzer:
     def __init__(self, authored: AuthoredDomain, semantics: Semantics,
-                 recommendations: dict[str, Recommendation], default: Recommendation):
+                 recommendations: dict[str, Recommendation], default: Recommendation,
+                 camera: tuple[str, ...] = (), told: tuple[m.Atom, ...] = ()):
         self.authored = authored
         self.semantics = semantics
         self.recommendations = recommendations
         self.default = default
+        self.unsensed = _unsensed_predicates(authored) - {a.predicate for a in told}
+        self.assumable = self.unsensed - set(camera)  # the camera shows the others
 
-    def identify(self, before: State, action: Step | None, observation: Observation,
-                 after: State | None = None) -> Identified | None:
+    # ---------------------------------------------------------------- one observation
+
+    def assess(self, knowledge: Knowledge, observation: Observation, fluents: set[str]) -> Assessment:
+        """Identify the hazard, refine the belief, generalise it, recommend <W, D, M>."""
+        known = knowledge.belief | observation.camera
+        identified = self.identify(observation, known)
+        if identified is None:
+            return Assessment(None, None, (), self.default, True, None, observation.actual | observation.camera)
+        belief = State(a for a in identified.consequence if a.predicate in fluents) | \
+            State(a for a in known if a.predicate not in fluents) | identified.source_facts
+        schema = self.authored.hazard(identified.schema)
+        learned = knowledge.learned_class(schema.name)
+        hazard_class = learned.name if learned else (schema.hazard_class or schema.name)
+        handle = tuple(sorted(learned.schemas)) if learned else self.same_class(schema)
+        recurring = schema.name in knowledge.avoid and identified.source_facts <= knowledge.belief
+        response = knowledge.response(hazard_class)
+        if recurring:
+            response = Response(min(response + 1, Response.UNLOCK))
+        rec = self.recommend(knowledge, schema.name)
+        if response >= Response.ROBUST:
+            rec = replace(rec, mode=Mode.ROBUST)
+        return Assessment(identified, hazard_class, handle, rec, learned is None, learned, belief,
+                          recurring, response)
+
+    def identify(self, observation: Observation, known: State) -> Identified | None:
         """The hazard that explains the observation, if a declared schema does.
 
-        A hazard with triggers strikes instead of the action, in the state ``before``
-        it; one without strikes after the step, in the state the step led to (``after``).
+        A hazard with triggers strikes instead of the action, in the state before
+        it; one without strikes after the step, in the state the step led to.
         """
+        action = observation.action.action if observation.action else None
         found = []
         for h in self.authored.hazards:
             if h.strikes_after_steps:
-                s = after
-            elif h.counts_at(action.action if action else None):
-                s = before
+                s = observation.expected
+            elif h.counts_at(action):
+                s = observation.before
             else:
                 continue
-            if s is None:
-                continue
-            for b in self.semantics.satisfying(h.parameters, h.source, s):
-                t = self.semantics.apply_effect(h.effect, s, b).state
-                seen = State(a for a in t if observation.covers(a))
-                if seen == observation.atoms:
-                    found.append(Identified(h.name, tuple(sorted(b.items())), t))
-        found.sort(key=lambda i: (i.schema, i.binding))
+            found += self._explanations(h, s | known, observation)
+        found.sort(key=lambda i: (len(i.inferred), i.schema, i.binding))
         return found[0] if found else None
+
+    def _explanations(self, h: HazardSchema, state: State, observation: Observation) -> list[Identified]:
+        assumed = self._assumable_atoms(h) - state
+        out = []
+        for b in self.semantics.satisfying(h.parameters, h.source, state | assumed):
+            t = self.semantics.apply_effect(h.effect, state, b).state
+            if State(a for a in t if observation.covers(a)) != observation.atoms:
+                continue
+            facts = frozenset(a.ground(b) for a in m.atoms_of(h.source)
+                              if a.predicate in self.unsensed)
+            out.append(Identified(h.name, tuple(sorted(b.items())), t - assumed, facts, facts & assumed))
+        return out
+
+    def _assumable_atoms(self, h: HazardSchema) -> State:
+        preds = {a.predicate for a in m.atoms_of(h.source)} & self.assumable
+        out = set()
+        for name in preds:
+            decl = self.authored.domain.predicate(name)
+            for b in self.semantics.bindings(decl.parameters):
+                out.add(m.Atom(name, tuple(b[p.name] for p in decl.parameters)))
+        return State(out)
+
+    # ---------------------------------------------------------------- classes and policy
 
     def same_class(self, schema: HazardSchema) -> tuple[str, ...]:
         """The schemas generalising ``schema``: same class, same consequence pattern."""
@@ -93,15 +155,17 @@ class Analyzer:
             return learned.recommendation
         return self.recommendations.get(schema, self.default) if schema else self.default
 
-    def analyse(self, knowledge: Knowledge, identified: Identified | None) -> Assessment:
-        if identified is None:
-            return Assessment(None, None, (), self.default, True, None)
-        schema = self.authored.hazard(identified.schema)
-        learned = knowledge.learned_class(schema.name)
-        rec = self.recommend(knowledge, schema.name)
-        if learned is not None:
-            return Assessment(identified, learned.name, tuple(sorted(learned.schemas)), rec, False, learned)
-        return Assessment(identified, schema.hazard_class, self.same_class(schema), rec, True, None)
+
+def _unsensed_predicates(authored: AuthoredDomain) -> set[str]:
+    """Predicates only hazard sources mention: world facts no action senses (oil, gusts).
+
+    Those the problem gives atoms of are known to the agent (closed world) and are
+    taken off by the caller."""
+    in_actions = {a.predicate for act in authored.domain.actions
+                  for a in (*m.atoms_of(act.precondition), *m.atoms_of(act.effect))}
+    changed = {a.predicate for h in authored.hazards for a in m.atoms_of(h.effect)}
+    in_sources = {a.predicate for h in authored.hazards for a in m.atoms_of(h.source)}
+    return in_sources - in_actions - changed - set(authored.visibility_predicates)
 
 
 def _pattern(h: HazardSchema) -> tuple:

@@ -7,21 +7,27 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..environment import Environment
-from ..errors import ExitCode, InputError, Loc
+from ..errors import InputError, Loc, PlannerFailure
 from ..planning.solve import PlanRequest
 from ..authoring.scenario import Scenario, read_scenario
 from .trace import Trace
-from .manager import Manager, PlannerError, RunOptions, RunSummary
+from .manager import Manager, RunOptions, RunSummary
 from .design import Design
 from ..authoring.policy import Recommendation
 
 
 @dataclass(frozen=True)
 class RunResult:
+    """One game played: the summary, or why it stopped (a planner failure); the CLI picks the exit code."""
+
     summary: RunSummary | None
-    exit_code: ExitCode
+    stopped: str | None
     trace: Trace
     elapsed_s: float
+
+    @property
+    def all_achieved(self) -> bool:
+        return self.summary is not None and self.summary.all_achieved
 
 
 def default_scenario(domain: str | Path) -> Path:
@@ -42,7 +48,8 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
         return replace(rec, when=when or rec.when, duration=duration or rec.duration, mode=mode or rec.mode)
 
     overrides = {h.schema: over(h.recommendation) for h in scenario.hazards if h.recommendation}
-    return RunOptions(design, strategy or scenario.strategy, over(scenario.recommendation), overrides)
+    return RunOptions(design, strategy or scenario.strategy, over(scenario.recommendation), overrides,
+                      max_hazards=getattr(scenario, "max_hazards", RunOptions.max_hazards))
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
@@ -50,25 +57,31 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event."""
     trace = Trace(trace_path, listener)
     start = time.perf_counter()
-    env = Environment(scenario, seed)
-    trace.emit("run", scenario=scenario.path, seed=env.seed, design=options.design.value,
-               strategy=options.strategy.value, recommendation=str(options.recommendation),
-               overrides={k: str(v) for k, v in sorted(options.overrides.items())})
     try:
+        env = Environment(scenario, seed)
+        trace.emit("run", scenario=scenario.path, domain=_source(scenario), problem=scenario.problem.loc.file if scenario.problem.loc else None,
+                   seed=env.seed, design=options.design.value, strategy=options.strategy.value,
+                   recommendation=str(options.recommendation), max_hazards=options.max_hazards,
+                   overrides={k: str(v) for k, v in sorted(options.overrides.items())})
         summary = Manager(scenario, env, options, trace, request).run()
-    except PlannerError as e:
+    except PlannerFailure as e:
         trace.emit("stopped", reason=f"planner failure: {e}", elapsed_s=time.perf_counter() - start)
         trace.close()
-        return RunResult(None, ExitCode.PLANNER_FAILURE, trace, time.perf_counter() - start)
+        return RunResult(None, str(e), trace, time.perf_counter() - start)
     except BaseException as e:
-        trace.emit("stopped", reason=f"{type(e).__name__}: {e}", elapsed_s=time.perf_counter() - start)
+        reason = "interrupted (Ctrl-C)" if isinstance(e, KeyboardInterrupt) else f"{type(e).__name__}: {e}"
+        trace.emit("stopped", reason=reason, elapsed_s=time.perf_counter() - start)
         trace.close()
         raise
-    code = ExitCode.SUCCESS if summary.all_achieved else ExitCode.NOT_ACHIEVED
     trace.emit("end", achieved=sum(o.achieved for o in summary.missions), missions=len(summary.missions),
-               visible=list(summary.visible), exit=int(code), elapsed_s=time.perf_counter() - start)
+               visible=list(summary.visible), elapsed_s=time.perf_counter() - start)
     trace.close()
-    return RunResult(summary, code, trace, time.perf_counter() - start)
+    return RunResult(summary, None, trace, time.perf_counter() - start)
+
+
+def _source(scenario: Scenario) -> str | None:
+    src = scenario.authored.source
+    return src.name if src is not None else None
 
 
 def load(domain: str, scenario_path: str | None) -> Scenario:
@@ -94,4 +107,4 @@ def check_reachable(scenario: Scenario, request: PlanRequest) -> None:
         if result.status in (PlanStatus.UNSOLVABLE, PlanStatus.NOT_FOUND):
             raise InputError(f"{what} cannot be reached from the initial state with any action", loc)
         if result.status.is_failure:
-            raise PlannerError(f"checking {what}: planner {result.status.value}")
+            raise PlannerFailure(f"checking {what}: planner {result.status.value}")

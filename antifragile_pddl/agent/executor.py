@@ -1,9 +1,11 @@
 """Executor (E of MAPE-K): runs a plan step by step with the Monitor.
 
-A plan is validated against the agent's model before its first step.  Before
-each action the Monitor checks the world; on a hazard the Executor halts and
-returns it to the Manager, who appends it to the history.  The Manager may
-also ask it to stop early (``interrupt``), e.g. when the robot has left a
+A plan is validated before its first step, by the validator ``afplan plan``
+uses, against the compiled task of the agent's model (every action gated by its
+visibility predicate, the belief as initial state).  After each action the
+Monitor checks the world; on a hazard the Executor halts, appends the hazard to
+the history and returns the Monitor's observation to the Manager.  The Manager
+may also ask it to stop early (``interrupt``), e.g. when the robot has left a
 spill and MOVE and TURN can be used again.  It also executes *reset*.
 """
 
@@ -12,29 +14,38 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from ..authoring.compiler import ActionSet, compile_task
 from ..authoring.declarations import Partition
-from ..environment import Environment, Strike
-from ..pddl import model as m
-from ..pddl.semantics import Semantics, State
-from ..planning.plan import Plan
 from ..authoring.scenario import override
-from .trace import Trace, atoms
+from ..environment import Environment, Strike
+from ..errors import InternalError
+from ..pddl import model as m
+from ..pddl.semantics import Semantics
+from ..planning.plan import Plan
+from ..planning.validate import Validation, validate
 from .knowledge import HazardRecord, Knowledge
-from .monitor import Monitor, Observation
+from .monitor import Monitor, Observation, merge
+from .trace import Trace, atoms
+
+OnVisibility = Callable[[Knowledge, str, bool, str, str], Knowledge]
 
 
 @dataclass(frozen=True)
 class Execution:
+    """The outcome of running a plan: how far it got, and why it stopped."""
+
     knowledge: Knowledge
     steps: int  # steps carried out
     completed: bool  # every step done and the goal (if any) observed to hold
-    hazard: HazardRecord | None = None
-    before: State | None = None  # the belief just before the step whose outcome was unexpected
-    observation: Observation | None = None
+    observation: Observation | None = None  # the deviation, when a hazard halted the plan
     interrupted: bool = False
 
+    @property
+    def hazard(self) -> HazardRecord | None:
+        return self.knowledge.history[-1] if self.observation is not None else None
 
-class InvalidPlan(Exception):
+
+class InvalidPlan(InternalError):
     """A plan that does not hold in the agent's model: never executed."""
 
 
@@ -49,55 +60,44 @@ class Executor:
 
     def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> None:
         """Validate ``plan`` from the belief: each step visible (or empowering) and applicable."""
-        roles = {r.action: r for r in knowledge.authored.roles}
-        state = knowledge.belief
-        visible = set(knowledge.visible)
-        for i, step in enumerate(plan.steps):
-            role = roles.get(step.action)
-            if role is None:
-                raise InvalidPlan(f"step {i + 1} {step}: unknown action")
-            if role.partition is not Partition.EMPOWERING and role.visibility not in visible:
-                raise InvalidPlan(f"step {i + 1} {step}: '{step.action}' is not visible")
-            if not self.semantics.applicable(step.action, step.args, state):
-                raise InvalidPlan(f"step {i + 1} {step}: precondition does not hold")
-            state = self.semantics.apply(step.action, step.args, state).state
-            if role.partition is Partition.EMPOWERING:
-                visible |= {roles[t].visibility for t in role.makes_visible}
-        if goal is not None and not self.semantics.holds(goal, state, {}):
-            raise InvalidPlan("the goal does not hold after the plan")
+        task = compile_task(knowledge.authored, knowledge.problem, ActionSet.ALL, visible=knowledge.visible,
+                            init=knowledge.belief, goal=m.TRUE if goal is None else goal, project=False)
+        found = validate(task.domain, task.problem, plan)
+        if not found.valid:
+            raise InvalidPlan(_wording(found, plan, knowledge))
 
     def run(self, plan: Plan, knowledge: Knowledge, mission: int, goal: m.Formula | None,
-            on_visibility: Callable[[Knowledge, str, bool, str, str], Knowledge],
-            interrupt: Callable[[Knowledge], bool] | None = None) -> Execution:
+            on_visibility: OnVisibility, interrupt: Callable[[Knowledge], bool] | None = None) -> Execution:
         self.check(plan, knowledge, goal)
-        roles = {r.action: r for r in knowledge.authored.roles}
         for i, step in enumerate(plan.steps):
             before = knowledge.belief
             expected = self.semantics.apply(step.action, step.args, before).state
             strike = self.env.execute(step)
             self.trace.emit("step", mission=mission, index=i, action=str(step),
                             state=atoms(self.env.state, self.fluents))
-            role = roles[step.action]
-            if role.partition is Partition.EMPOWERING:
-                for t in role.makes_visible:
-                    knowledge = on_visibility(knowledge, roles[t].visibility, True, "empowering",
-                                              f"executed {step}")
-            if strike is not None:
-                knowledge = self._gains(knowledge, strike, on_visibility)
-            observation = self.monitor.observe(self.env.state, knowledge.visible_actions())
+            knowledge = self._visibility_of_step(knowledge, step, strike, on_visibility)
             nxt = plan.steps[i + 1] if i + 1 < len(plan.steps) else None
-            if not self.monitor.consistent(expected, observation, nxt):
-                record = HazardRecord(expected, Monitor.merge(expected, observation), i, step, mission)
-                return Execution(knowledge.record(record), i + 1, False, record, before, observation)
-            knowledge = knowledge.with_belief(Monitor.merge(expected, observation))
+            seen = self.monitor.after_step(self.env.state, knowledge.visible_actions(), before, step,
+                                           expected, nxt)
+            if seen.deviation:
+                record = HazardRecord(expected, seen.actual, i, step, mission)
+                return Execution(knowledge.record(record), i + 1, False, seen)
+            knowledge = knowledge.with_belief(seen.actual)
             if interrupt is not None and nxt is not None and interrupt(knowledge):
                 return Execution(knowledge, i + 1, False, interrupted=True)
         done = goal is None or self.semantics.holds(goal, knowledge.belief, {})
         return Execution(knowledge, len(plan.steps), done)
 
-    def _gains(self, knowledge: Knowledge, strike: Strike, on_visibility) -> Knowledge:
-        """Opportunistic gain: visibility a hazard itself set or cleared."""
-        for pred, on in strike.visibility:
+    @staticmethod
+    def _visibility_of_step(knowledge: Knowledge, step, strike: Strike | None,
+                            on_visibility: OnVisibility) -> Knowledge:
+        """What an empowering step made visible, and what a hazard set or cleared (opportunistic gain)."""
+        role = knowledge.authored.role(step.action)
+        if role.partition is Partition.EMPOWERING:
+            for t in role.makes_visible:
+                knowledge = on_visibility(knowledge, knowledge.authored.role(t).visibility, True,
+                                          "empowering", f"executed {step}")
+        for pred, on in (strike.visibility if strike is not None else ()):
             knowledge = on_visibility(knowledge, pred, on, "hazard", f"{strike.hazard} struck")
         return knowledge
 
@@ -106,5 +106,20 @@ class Executor:
         wp = self.env.reset(waypoint)
         facts = wp.facts if wp is not None else tuple(self.env.scenario.problem.init)
         observation = self.monitor.observe(self.env.state, knowledge.visible_actions())
-        belief = Monitor.merge(override(knowledge.belief, facts), observation)
+        belief = merge(override(knowledge.belief, facts), observation)
         return knowledge.with_belief(belief), (wp.name if wp is not None else None)
+
+
+def _wording(found: Validation, plan: Plan, knowledge: Knowledge) -> str:
+    """The validator's finding, said in the agent's terms: a gated step is "not visible"."""
+    i = found.failed_step
+    if i is None:
+        return found.message
+    step = plan.steps[i]
+    try:
+        role = knowledge.authored.role(step.action)
+    except KeyError:
+        return f"step {i + 1} {step}: unknown action"
+    if role.visibility and m.Atom(role.visibility) not in found.path[i]:
+        return f"step {i + 1} {step}: '{step.action}' is not visible"
+    return found.message

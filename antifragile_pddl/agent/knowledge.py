@@ -1,24 +1,36 @@
-"""Knowledge (K of MAPE-K): what the agent knows, as an immutable value.
+"""Knowledge (K of MAPE-K): everything the agent knows, as one immutable value.
 
 It holds the action partition and which visibility predicates are true, the
 agent's belief of the current state (fluents it observes or predicts, and the
 static facts it has learned, such as where oil is), the history of hazards as
 (expected, actual) pairs with step, action and mission, the internal goals
-(visibility predicates worth achieving), the learned hazard classes, and the
-hazards it plans around.  Components get it passed in and return a new one;
-nothing is shared or mutated, so the Manager's concurrent task can read a
-snapshot safely.
+(visibility predicates worth achieving), the learned hazard classes, the hazards
+it plans around, how far it has escalated against each class, and the
+capabilities it holds only for now (hidden here by domain knowledge, or to be
+switched off when the goal is achieved).  Components get it passed in and return
+a new one; nothing is shared or mutated, so the Manager's concurrent task can
+read a snapshot safely.  ``to_json``/``from_json`` save and load it.
 """
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
+from ..authoring.policy import Duration, Mode, Recommendation, When
 from ..pddl import model as m
 from ..pddl.semantics import State
 from ..planning.plan import Step
-from ..authoring.policy import Recommendation
+
+
+class Response(enum.IntEnum):
+    """How hard the agent pushes back against a hazard class met again at a known source."""
+
+    RECOMMENDED = 0  # as the recommendation says (resilient plans may cross the source)
+    ROBUST = 1  # only plans that avoid its known sources
+    UNLOCK = 2  # make the minimal set of hidden actions visible and avoid it with them
 
 
 @dataclass(frozen=True)
@@ -27,11 +39,12 @@ class HazardRecord:
 
     expected: State
     actual: State
-    step: int  # index of the plan step whose outcome was not the expected one
+    step: int  # 0-based index of the plan step whose outcome was not the expected one
     action: Step | None
     mission: int
     hazard: str | None = None  # the hazard schema the Analyzer identified
     hazard_class: str | None = None
+    source_facts: frozenset[m.Atom] = frozenset()  # the world facts of its source (e.g. the oil)
 
 
 @dataclass(frozen=True)
@@ -54,6 +67,9 @@ class Knowledge:
     internal_goals: frozenset[str] = frozenset()
     classes: tuple[LearnedClass, ...] = ()
     avoid: frozenset[str] = frozenset()  # hazard schemas the agent knows of and plans around
+    escalation: tuple[tuple[str, Response], ...] = ()  # per hazard class
+    hidden_here: frozenset[str] = frozenset()  # visibility hidden by domain knowledge in a hazard area
+    switch_off: frozenset[str] = frozenset()  # D = Current: visibility to drop at the goal
     missions_seen: tuple[tuple[State, m.Formula], ...] = field(default=(), compare=False)
 
     @classmethod
@@ -77,6 +93,9 @@ class Knowledge:
                 return c
         return None
 
+    def response(self, hazard_class: str) -> Response:
+        return dict(self.escalation).get(hazard_class, Response.RECOMMENDED)
+
     # ---------------------------------------------------------------- updates
 
     def with_belief(self, belief: State) -> "Knowledge":
@@ -92,12 +111,6 @@ class Knowledge:
     def record(self, hazard: HazardRecord) -> "Knowledge":
         return replace(self, history=self.history + (hazard,))
 
-    def identify_last(self, schema: str | None, hazard_class: str | None) -> "Knowledge":
-        if not self.history:
-            return self
-        last = replace(self.history[-1], hazard=schema, hazard_class=hazard_class)
-        return replace(self, history=self.history[:-1] + (last,))
-
     def with_internal_goals(self, goals: frozenset[str]) -> "Knowledge":
         return replace(self, internal_goals=frozenset(goals))
 
@@ -108,5 +121,94 @@ class Knowledge:
         others = tuple(c for c in self.classes if c.name != learned.name)
         return replace(self, classes=others + (learned,), avoid=self.avoid | learned.schemas)
 
+    def escalate(self, hazard_class: str, response: Response) -> "Knowledge":
+        others = tuple(e for e in self.escalation if e[0] != hazard_class)
+        return replace(self, escalation=others + ((hazard_class, response),))
+
+    def with_hidden_here(self, preds: frozenset[str]) -> "Knowledge":
+        return replace(self, hidden_here=frozenset(preds))
+
+    def with_switch_off(self, preds: frozenset[str]) -> "Knowledge":
+        return replace(self, switch_off=frozenset(preds))
+
     def saw_mission(self, start: State, goal: m.Formula) -> "Knowledge":
         return replace(self, missions_seen=self.missions_seen + ((start, goal),))
+
+    # ---------------------------------------------------------------- saving
+
+    def to_json(self) -> dict[str, Any]:
+        """What the agent learned, as plain JSON (the domain and problem are not included)."""
+        from ..pddl.writer import write_formula
+
+        return {
+            "belief": _atoms(self.belief), "visible": sorted(self.visible),
+            "history": [_record_json(r) for r in self.history],
+            "internal_goals": sorted(self.internal_goals),
+            "classes": [{"name": c.name, "schemas": sorted(c.schemas), "visibility": sorted(c.visibility),
+                         "recommendation": _rec_json(c.recommendation)} for c in self.classes],
+            "avoid": sorted(self.avoid),
+            "escalation": [[c, r.name.lower()] for c, r in self.escalation],
+            "hidden_here": sorted(self.hidden_here), "switch_off": sorted(self.switch_off),
+            "missions_seen": [[_atoms(s), write_formula(g)] for s, g in self.missions_seen],
+        }
+
+    @classmethod
+    def from_json(cls, authored: AuthoredDomain, problem: m.Problem, data: dict[str, Any]) -> "Knowledge":
+        """The inverse of ``to_json`` for the same domain and problem."""
+        from ..pddl.reader import Scope, formula
+        from ..pddl.sexpr import Source, parse
+
+        def goal(text: str) -> m.Formula:
+            src = Source("<knowledge>", text)
+            d = authored.domain
+            scope = Scope(src, {p.name: p.arity for p in d.predicates},
+                          {o.name for o in problem.objects} | {c.name for c in d.constants},
+                          {f.name: len(f.parameters) for f in d.functions}, what_names="object")
+            return formula(scope, parse(src)[0])
+
+        return cls(
+            authored, problem, _state(data["belief"]), frozenset(data["visible"]),
+            tuple(_record(r) for r in data["history"]), frozenset(data["internal_goals"]),
+            tuple(LearnedClass(c["name"], frozenset(c["schemas"]), _rec(c["recommendation"]),
+                               frozenset(c["visibility"])) for c in data["classes"]),
+            frozenset(data["avoid"]),
+            tuple((c, Response[r.upper()]) for c, r in data["escalation"]),
+            frozenset(data["hidden_here"]), frozenset(data["switch_off"]),
+            tuple((_state(s), goal(g)) for s, g in data["missions_seen"]))
+
+
+def _atoms(state) -> list[str]:
+    return sorted(str(a) for a in state)
+
+
+def _atom(text: str) -> m.Atom:
+    words = text.strip("()").split()
+    return m.Atom(words[0], tuple(words[1:]))
+
+
+def _state(texts: list[str]) -> State:
+    return State(_atom(t) for t in texts)
+
+
+def _rec_json(r: Recommendation) -> dict[str, str]:
+    return {"when": r.when.value, "duration": r.duration.value, "mode": r.mode.value}
+
+
+def _rec(d: dict[str, str]) -> Recommendation:
+    return Recommendation(When(d["when"]), Duration(d["duration"]), Mode(d["mode"]))
+
+
+def _record_json(r: HazardRecord) -> dict[str, Any]:
+    return {"expected": _atoms(r.expected), "actual": _atoms(r.actual), "step": r.step,
+            "action": str(r.action) if r.action else None, "mission": r.mission, "hazard": r.hazard,
+            "hazard_class": r.hazard_class, "source_facts": _atoms(r.source_facts)}
+
+
+def _record(d: dict[str, Any]) -> HazardRecord:
+    action = None
+    if d["action"]:
+        words = d["action"].strip("()").split()
+        action = Step(words[0], tuple(words[1:]))
+    return HazardRecord(_state(d["expected"]), _state(d["actual"]), d["step"], action, d["mission"],
+                        d["hazard"], d["hazard_class"], frozenset(_state(d["source_facts"])))
+

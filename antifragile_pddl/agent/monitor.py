@@ -7,15 +7,18 @@ Monitor sees its cell, its heading and whether it is centred (MOVE asks for
 visible it sees the fine position too.  Sensing is part of what supporting an
 action costs.
 
-Before each action it compares what it observes with what the plan expected
-and with the action's precondition; a difference is a hazard, recorded as the
-pair (e, c) of expected and actual state.
+After each action it compares what it observes with what the plan expected
+and with the next action's precondition; a difference is a hazard, handed to
+the Manager as one Observation: the state before, the action, the expected
+state e, the observed atoms (hence the actual state c) and what the camera, if
+the scenario gives the agent one, recognises around it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Callable
 
 from ..authoring.declarations import AuthoredDomain
 from ..pddl import model as m
@@ -23,15 +26,33 @@ from ..pddl.semantics import Semantics, State
 from ..planning.plan import Step
 
 Pattern = tuple[str, tuple[str | None, ...]]  # predicate, then a constant or None per argument
+Camera = Callable[[set[str]], State]  # places -> the camera predicates' atoms seen around them
 
 
 @dataclass(frozen=True)
 class Observation:
+    """What the Monitor saw: the sensed atoms and, after a step, the step's context."""
+
     atoms: State  # the observed atoms
     patterns: frozenset[Pattern]  # what could be observed
+    before: State = frozenset()  # the belief just before the step
+    action: Step | None = None  # the step taken
+    expected: State = frozenset()  # e: the state the plan predicted
+    deviation: bool = False  # the world is not as expected, or the next step cannot be taken
+    camera: State = frozenset()  # what the camera recognised around the agent after a deviation
 
     def covers(self, atom: m.Atom) -> bool:
         return _matches(atom, self.patterns)
+
+    @property
+    def actual(self) -> State:
+        """c: the expected state with what was observed in place of what was predicted of it."""
+        return merge(self.expected, self)
+
+
+def merge(expected: State, observation: Observation) -> State:
+    """The belief after observing: observed atoms replace what was predicted of them."""
+    return State(a for a in expected if not observation.covers(a)) | observation.atoms
 
 
 def _matches(atom: m.Atom, patterns: frozenset[Pattern]) -> bool:
@@ -43,9 +64,12 @@ def _matches(atom: m.Atom, patterns: frozenset[Pattern]) -> bool:
 
 
 class Monitor:
-    def __init__(self, authored: AuthoredDomain, semantics: Semantics):
+    def __init__(self, authored: AuthoredDomain, semantics: Semantics, fluents: frozenset[str] = frozenset(),
+                 camera: Camera | None = None):
         self.authored = authored
         self.semantics = semantics
+        self.fluents = fluents
+        self.camera = camera
         self._patterns = lru_cache(maxsize=64)(self._compute_patterns)
 
     def _compute_patterns(self, actions: tuple[str, ...]) -> frozenset[Pattern]:
@@ -61,13 +85,23 @@ class Monitor:
         return self._patterns(tuple(sorted(visible_actions)))
 
     def observe(self, world: State, visible_actions: tuple[str, ...]) -> Observation:
+        """What the sensors of the visible actions show of ``world``."""
         patterns = self.patterns(visible_actions)
         return Observation(State(a for a in world if _matches(a, patterns)), patterns)
 
-    @staticmethod
-    def merge(expected: State, observation: Observation) -> State:
-        """The belief after observing: observed atoms replace what was predicted of them."""
-        return State(a for a in expected if not observation.covers(a)) | observation.atoms
+    def after_step(self, world: State, visible_actions: tuple[str, ...], before: State, step: Step,
+                   expected: State, next_step: Step | None) -> Observation:
+        """Observe after ``step``: a deviation when the world is not as expected or the next
+        step cannot be taken; the camera looks around the agent only then."""
+        seen = self.observe(world, visible_actions)
+        o = Observation(seen.atoms, seen.patterns, before, step, expected)
+        if self.consistent(expected, o, next_step):
+            return o
+        camera = frozenset()
+        if self.camera is not None:
+            places = {x for a in (*before, *o.actual) if a.predicate in self.fluents for x in a.args}
+            camera = self.camera(places)
+        return Observation(o.atoms, o.patterns, before, step, expected, True, camera)
 
     def consistent(self, expected: State, observation: Observation, next_step: Step | None) -> bool:
         """Is the world as the plan expected, and can the next action be taken?"""
@@ -76,7 +110,7 @@ class Monitor:
             return False
         if next_step is None:
             return True
-        belief = self.merge(expected, observation)
+        belief = merge(expected, observation)
         action = self.semantics.actions.get(next_step.action)
         binding = self.semantics.binding(action, next_step.args) if action else None
         return binding is not None and self.semantics.holds(action.precondition, belief, binding)

@@ -86,40 +86,42 @@ class Planner:
 
     # ---------------------------------------------------------------- missions
 
-    def plan(self, knowledge: Knowledge, state: State, goal: m.Formula, mode: Mode | None) -> Planned:
-        """A plan with the visible actions: robust or resilient w.r.t. the known hazards, with fallbacks."""
+    def plan(self, knowledge: Knowledge, state: State, goal: m.Formula, mode: Mode | None,
+             fallback: bool = True) -> Planned:
+        """A plan with the visible actions: robust or resilient w.r.t. the known hazards.
+
+        With ``fallback``, robust falls back to resilient (and resilient to robust),
+        then to best effort; without it, only the mode asked for will do."""
         hazards = knowledge.hazards_to_avoid()
-        total = 0.0
         if not hazards:
             _, r = self._call(knowledge, state, goal, ActionSet.VISIBLE)
             return self._planned(knowledge, r, Guarantee.NONE_NEEDED)
         order = [Guarantee.ROBUST, Guarantee.RESILIENT] if mode is Mode.ROBUST else \
             [Guarantee.RESILIENT, Guarantee.ROBUST]
-        plain = None
-        for g in order:
+        spent, plain = 0.0, None
+        for g in order if fallback else order[:1]:
             if g is Guarantee.ROBUST:
                 _, r = self._call(knowledge, state, goal, ActionSet.VISIBLE, avoid=hazards)
-                total += r.planner_s
-                if r.status.is_failure:
-                    return replace(self._planned(knowledge, r, g), planner_s=total)
-                if r.status is PlanStatus.SOLVED:
-                    return replace(self._planned(knowledge, r, g), planner_s=total)
+                found = r if r.status is PlanStatus.SOLVED or r.status.is_failure else None
             else:
                 if plain is None:
                     _, plain = self._call(knowledge, state, goal, ActionSet.VISIBLE)
-                    total += plain.planner_s
+                    spent += plain.planner_s
+                r, found = plain, None
                 if plain.status.is_failure:
-                    return replace(self._planned(knowledge, plain, g), planner_s=total)
-                if plain.status is not PlanStatus.SOLVED:
+                    found = plain
+                elif plain.status is PlanStatus.SOLVED:
+                    ok, seconds = self.resilient(knowledge, state, goal, plain.plan)
+                    spent += seconds
+                    found = plain if ok else None
+                else:
                     break  # no plan at all: robust cannot exist either
-                ok, seconds = self.resilient(knowledge, state, goal, plain.plan)
-                total += seconds
-                if ok:
-                    return replace(self._planned(knowledge, plain, g), planner_s=total)
-        if plain is not None and plain.status is PlanStatus.SOLVED:
-            return replace(self._planned(knowledge, plain, Guarantee.BEST_EFFORT), planner_s=total)
-        return Planned(None, None, knowledge.visible_actions(), total,
-                       failure=None)
+            spent += r.planner_s if r is not plain else 0.0
+            if found is not None:
+                return replace(self._planned(knowledge, found, g), planner_s=spent)
+        if fallback and plain is not None and plain.status is PlanStatus.SOLVED:
+            return replace(self._planned(knowledge, plain, Guarantee.BEST_EFFORT), planner_s=spent)
+        return Planned(None, None, knowledge.visible_actions(), spent)
 
     def fewest_hidden(self, knowledge: Knowledge, state: State, goal: m.Formula,
                       mode: Mode | None) -> tuple[Planned, frozenset[str]]:
