@@ -19,6 +19,7 @@ demo: $(STAMP)
 	$(BIN)/afplan run domains/robot/domain.pddl --trace out/demo/trace.jsonl --figures out/demo
 
 test: $(STAMP)
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
