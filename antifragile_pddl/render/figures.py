@@ -1,14 +1,26 @@
-"""The paper's figures for the robot case study, drawn from run traces (PNG).
+"""Figures of a run, drawn from its trace alone (PNG, matplotlib's Agg backend).
 
-- Fig. 3a: the originally planned path of the first goal sequence.
-- Fig. 3b: hazard mode: the spill, the hazard point (1), and the three ways back
-  -- to a known state on the earlier plan (red), out of the spill first (yellow),
-  straight to the goal (direct).
-- Fig. 4: the second goal sequence: the plan that avoids the known spill, the new
-  spill met on the way and handled with the small actions (red curve 4), and the
-  path through that spill once it is known, when cheaper (blue line 5).
+``draw_figures(events, scenario, out_dir)`` writes, for any domain:
 
-The paper's image slots are empty; these are drawn from what the agent did.
+- ``timeline.png`` always: missions on a time axis of steps with hazards,
+  replans, escalations and unlocks, the executed cost of each mission, and the
+  visible set over time (``timeline.py``).
+
+and, when the problem has a grid (``layout.find_grid``), the paper's figures:
+
+- ``fig3a-planned-path.png``: the first mission's plan as it was planned;
+- ``fig3b-hazard-mode.png`` (when a hazard struck): the followed path, the
+  hazard point (1), where the hazard threw the agent, and the way the agent
+  actually took from there, coloured by its recovery strategy.  Only the way
+  taken is drawn: the figures never re-run missions to show the others;
+- ``fig4-second-sequence.png`` (with two missions or more): the second mission's
+  plan, the hazard cells known by then and those still unknown, what happened on
+  the way (4), and the third mission's path if there is one (5).
+
+Hazard names and classes are the domain's (from the trace and the declarations);
+hazard cells are the problem's and scenario's [world] facts that make a hazard's
+source (``Scene.hazard_cells``).  The goal marker is where the goal puts the
+agent, so a failed mission's marker stays at its goal.
 """
 
 from __future__ import annotations
@@ -16,251 +28,209 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .robot_grid import OFFSETS, SURFACES, coords
+from .canvas import HAZARD_COLOURS, Canvas
+from .layout import find_grid
+from .scene import Events, Scene
+from .timeline import draw_timeline
 from ..authoring.scenario import Scenario
 
-Events = list[dict[str, Any]]
-STRATEGY_COLOURS = {"rejoin": "#d62728", "leave-first": "#e6b800", "direct": "#2ca02c"}
-STRATEGY_LABELS = {"rejoin": "back to the earlier plan (red)", "leave-first": "out of the spill first (yellow)",
-                   "direct": "straight to the goal"}
-SURFACE_COLOURS = {"oil": "#151515", "ice": "#6baed6", "sand": "#e0c068"}
-SHELF_COLOUR = "#b9a48a"
+STRATEGY_COLOURS = {"rejoin": "#d62728", "leave-first": "#e6b800", "direct": "#2ca02c", "goal": "#2ca02c"}
+STRATEGY_WORDS = {"rejoin": "back to the earlier plan", "leave-first": "out of the hazard area first",
+                  "direct": "straight to the goal", "goal": "straight to the goal"}
 
 
-def _parse_atom(text: str) -> tuple[str, list[str]]:
-    words = text.strip("()").split()
-    return words[0], words[1:]
+def hazard_label(event: dict[str, Any], declared: list[str] = ()) -> str:
+    """A hazard event in words: the domain's hazard name and class (an unidentified one
+    with the hazards the domain declares, which the agent did not match it to)."""
+    if not event.get("hazard"):
+        return "an unexplained change" + (f" (the domain declares {', '.join(declared)})" if declared else "")
+    name = event["hazard"]
+    return f"{name} (class {event['hazard_class']})" if event.get("hazard_class") else name
 
 
-def position(atoms: list[str]) -> tuple[float, float] | None:
-    """The robot's position in cell units from a state's atom strings."""
-    at = off = None
-    for a in atoms:
-        pred, args = _parse_atom(a)
-        if pred == "at":
-            at = args[0]
-        elif pred == "fine-pos":
-            off = args[0]
-    if at is None:
-        return None
-    x, y = coords(at)
-    ox, oy = OFFSETS.get(off or "mid", (0, 0))
-    return x + ox / 3, y + oy / 3
+def fig3b_title(event: dict[str, Any], declared: list[str] = ()) -> str:
+    return f"Fig. 3b  Hazard mode: {hazard_label(event, declared)}, mission {event['mission']}"
 
 
-def planned_path(start: tuple[float, float], actions: list[str]) -> list[tuple[float, float]]:
-    """Where a plan of MOVE / small-move steps would take the robot."""
-    pts = [start]
-    for act in actions:
-        name, args = _parse_atom(act)
-        if name == "move":
-            pts.append(tuple(float(v) for v in coords(args[1])))
-        elif name == "small-move":
-            x, y = coords(args[1])
-            ox, oy = OFFSETS[args[3]]
-            pts.append((x + ox / 3, y + oy / 3))
-    return pts
+def hazard_cell_labels(schema: str, preds: set[str], when: str = "at the start") -> tuple[str, str]:
+    """Legend labels for a hazard's source cells: (known ``when``, unknown ``when``)."""
+    what = "/".join(sorted(preds)) or "source"
+    return (f"{what}: source of {schema} (known {when})", f"{what}: source of {schema} (unknown {when})")
 
 
-def mission_steps(events: Events, mission: int) -> list[dict[str, Any]]:
-    return [e for e in events if e["type"] == "step" and e["mission"] == mission]
-
-
-def executed_path(events: Events, mission: int, after: int | None = None) -> list[tuple[float, float]]:
-    """The robot's true positions during a mission (from the step after event index ``after``)."""
-    start = next(e for e in events if e["type"] == "mission" and e["number"] == mission)
-    pts = [position(start["start"])] if after is None else []
-    for i, e in enumerate(events):
-        if e["type"] == "step" and e["mission"] == mission and (after is None or i > after):
-            pts.append(position(e["state"]))
-    return [p for p in pts if p is not None]
-
-
-def _first(events: Events, type_: str, **match) -> tuple[int, dict[str, Any]] | None:
-    for i, e in enumerate(events):
-        if e["type"] == type_ and all(e.get(k) == v for k, v in match.items()):
-            return i, e
+def recovery_strategy(scene: Scene, after: int) -> str | None:
+    """The strategy of the first recovery plan after event ``after``."""
+    for e in scene.events[after:]:
+        if e["type"] == "plan" and e["purpose"].startswith("recovery:"):
+            return e["purpose"].split(":", 1)[1]
+        if e["type"] in ("goal_achieved", "mission_failed", "mission"):
+            return None
     return None
 
 
-class _Axes:
-    def __init__(self, scenario: Scenario, title: str):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        self.plt = plt
-        cells = [o.name for o in scenario.problem.objects if o.type == "cell"]
-        xs = [coords(c)[0] for c in cells]
-        ys = [coords(c)[1] for c in cells]
-        self.w, self.h = max(xs) + 1, max(ys) + 1
-        self.fig, self.ax = plt.subplots(figsize=(1.3 * self.w + 1.2, 1.3 * self.h + 1.6))
-        free = {a.args[0] for a in scenario.problem.init if a.predicate == "free"}
-        shelf_label = "shelves (blocked)"
-        for c in cells:
-            x, y = coords(c)
-            blocked = c not in free
-            self.ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1,
-                                            facecolor=SHELF_COLOUR if blocked else "white",
-                                            hatch="//" if blocked else None, edgecolor="#bbbbbb",
-                                            linewidth=1, zorder=0, label=shelf_label if blocked else None))
-            if blocked:
-                shelf_label = None
-            for k in (-1 / 6, 1 / 6):  # the finer grid, faintly
-                self.ax.plot([x + k, x + k], [y - 0.5, y + 0.5], color="#eeeeee", linewidth=0.5, zorder=0.5)
-                self.ax.plot([x - 0.5, x + 0.5], [y + k, y + k], color="#eeeeee", linewidth=0.5, zorder=0.5)
-            self.ax.text(x - 0.45, y - 0.45, c, fontsize=6, color="#999999", zorder=1)
-        self.ax.set_xlim(-0.6, self.w - 0.4)
-        self.ax.set_ylim(-0.6, self.h - 0.4)
-        self.ax.set_aspect("equal")
-        self.ax.set_xticks([])
-        self.ax.set_yticks([])
-        self.ax.set_title(title, fontsize=10)
-
-    def surface(self, cells: set[str], kind: str, label: str, alpha: float = 0.55, edge: str | None = None):
-        for i, c in enumerate(sorted(cells)):
-            x, y = coords(c)
-            self.ax.add_patch(self.plt.Rectangle((x - 0.5, y - 0.5), 1, 1, facecolor=SURFACE_COLOURS[kind],
-                                                 alpha=alpha, edgecolor=edge or "none", linewidth=2,
-                                                 zorder=1, label=label if i == 0 else None))
-
-    def path(self, pts, colour: str, label: str, width: float = 2.5, style: str = "-", z: float = 3,
-             shift: tuple[float, float] = (0.0, 0.0)):
-        """A polyline through ``pts``; ``shift`` keeps paths that share cells apart."""
-        if len(pts) < 2:
-            return
-        self.ax.plot([p[0] + shift[0] for p in pts], [p[1] + shift[1] for p in pts], style, color=colour,
-                     linewidth=width, label=label, zorder=z, solid_capstyle="round")
-
-    def slip(self, source, landed, label: str):
-        self.ax.annotate("", landed, xytext=source, zorder=7,
-                         arrowprops=dict(arrowstyle="-|>", linestyle="--", color="black", linewidth=1.6))
-        self.ax.plot([], [], "--", color="black", label=label)
-
-    def mark(self, p, text: str, colour: str = "black", marker: str = "o", size: float = 9):
-        self.ax.plot([p[0]], [p[1]], marker, color=colour, markersize=size, zorder=5)
-        self.ax.annotate(text, p, xytext=(6, 6), textcoords="offset points", fontsize=9, weight="bold",
-                         color=colour, zorder=6)
-
-    def save(self, path: Path) -> Path:
-        self.ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=2, fontsize=8, frameon=False)
-        self.fig.tight_layout()
-        self.fig.savefig(path, dpi=130)
-        self.plt.close(self.fig)
-        return path
+def _hazard_colour(scene: Scene, schema: str) -> str:
+    names = [h.name for h in scene.authored.hazards]
+    return HAZARD_COLOURS[names.index(schema) % len(HAZARD_COLOURS)] if schema in names else "#7f7f7f"
 
 
-def _surfaces(scenario: Scenario) -> dict[str, set[str]]:
-    out: dict[str, set[str]] = {s: set() for s in SURFACES}
-    for a in scenario.world_facts:
-        if a.predicate in out:
-            out[a.predicate].add(a.args[0])
-    return out
+def _shade_hazards(c: Canvas, scene: Scene, schemas: list[str], known_extra: set[str] | None = None) -> None:
+    """Each hazard's source cells: solid where known, faint and edged in red where not yet."""
+    when = "at the start" if known_extra is None else "by now"
+    known_extra = known_extra or set()
+    for schema in dict.fromkeys(schemas):
+        known, unknown = scene.hazard_cells(schema)
+        labels = hazard_cell_labels(schema, scene.hazard_predicates(schema), when)
+        colour = _hazard_colour(scene, schema)
+        c.cells(known | (unknown & known_extra), colour, labels[0])
+        c.cells(unknown - known_extra, colour, labels[1], alpha=0.3, edge="#d62728")
 
 
-def _spill_at(cells: set[str], start: str) -> set[str]:
-    """The connected patch of ``cells`` containing ``start``."""
-    patch, todo = set(), [start]
-    while todo:
-        c = todo.pop()
-        if c in patch or c not in cells:
-            continue
-        patch.add(c)
-        x, y = coords(c)
-        todo += [f"c{x + dx}_{y + dy}" for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))]
-    return patch
+def _schemas(scene: Scene) -> list[str]:
+    return [h.name for h in scene.authored.hazards]
 
 
-def fig3a(scenario: Scenario, events: Events, out: Path) -> Path:
-    ax = _Axes(scenario, "Fig. 3a  Originally planned path (first goal sequence)")
-    mission = next(e for e in events if e["type"] == "mission" and e["number"] == 1)
-    plan = next(e for e in events if e["type"] == "plan" and e["mission"] == 1 and e["purpose"] == "mission")
-    start = position(mission["start"])
-    pts = planned_path(start, plan["actions"])
-    ax.path(pts, "#1f77b4", "planned path (MOVE, TURN)")
-    ax.mark(start, "S")
-    ax.mark(pts[-1], "G1", marker="*", size=14)
-    return ax.save(out)
+def _mission_plan(scene: Scene, mission: int) -> int | None:
+    """The event index of the first plan the agent followed in ``mission``."""
+    found = scene.first("plan", mission=mission, purpose="mission")
+    return found[0] if found else None
 
 
-def fig3b(scenario: Scenario, runs: dict[str, Events], out: Path) -> Path:
-    ax = _Axes(scenario, "Fig. 3b  Hazard mode triggered by the oil spill")
-    events = next(iter(runs.values()))
-    found = _first(events, "hazard", mission=1)
-    surfaces = _surfaces(scenario)
+def _goal(c: Canvas, scene: Scene, mission: int, label: str) -> None:
+    goal = scene.goal_point(mission)
+    if goal is not None:
+        c.mark(goal, label, marker="*", size=14)
+
+
+def fig3a(scene: Scene, out: Path) -> Path:
+    m1 = scene.mission_event(1)
+    c = Canvas(scene.grid, f"Fig. 3a  Mission 1, the planned path: {m1['name']}")
+    _shade_hazards(c, scene, _schemas(scene))
+    plan = _mission_plan(scene, 1)
+    start = scene.position(m1["start"])
+    if plan is not None:
+        c.path(scene.planned(plan), "#1f77b4", f"planned path ({' '.join(scene.events[plan]['visible'])})")
+    if start is not None:
+        c.mark(start, "S")
+    _goal(c, scene, 1, "G1")
+    return c.save(out)
+
+
+def _slip(c: Canvas, scene: Scene, index: int, label: str, colour: str):
+    """The hazard of event ``index``: where it struck (marked ``label``) and where it led."""
+    hz = scene.events[index]
+    source, landed = scene.position(hz["source"] or hz["expected"]), scene.position(hz["actual"])
+    if source is not None and landed is not None:
+        c.slip(source, landed, f"thrown off by {hz.get('hazard') or 'the hazard'}")
+        c.mark(source, label, colour=colour, marker="X", size=11)
+    return landed
+
+
+def _hazard_mode(c: Canvas, scene: Scene, index: int, label: str, colour: str, shift=(0.0, 0.0)) -> None:
+    """The slip of the hazard at event ``index`` and the way the agent went from there."""
+    hz = scene.events[index]
+    landed = _slip(c, scene, index, label, colour)
+    strategy = recovery_strategy(scene, index)
+    after = ([landed] if landed else []) + scene.executed(hz["mission"], after=index)
+    words = STRATEGY_WORDS.get(strategy or "", "replanned")
+    c.path(after, STRATEGY_COLOURS.get(strategy or "", colour), f"{label.split()[0]} {words} ({strategy or 'replan'})",
+           width=2.3, z=4, shift=(shift[0] + 0.06, shift[1] - 0.06))  # beside the slip, not on it
+
+
+def _followed(scene: Scene, index: int) -> list:
+    """The mission's path up to where the hazard of event ``index`` struck (not where it led)."""
+    hz = scene.events[index]
+    source = scene.position(hz["source"] or [])
+    pts = scene.executed(hz["mission"], until=index)[:-1]
+    return pts + [source] if source else pts
+
+
+def _later_hazards(scene: Scene, index: int) -> tuple[list[tuple[int, int]], int]:
+    """The mission's hazards after event ``index``, one per distinct slip (first event, how many),
+    and how many repeated the slip of ``index`` itself."""
+    mission, first = scene.events[index]["mission"], scene.events[index]
+    slips: dict[tuple, list[int]] = {}
+    for i, e in enumerate(scene.events):
+        if i > index and e["type"] == "hazard" and e["mission"] == mission:
+            slips.setdefault((tuple(e["source"] or []), tuple(e["actual"])), []).append(i)
+    again = slips.pop((tuple(first["source"] or []), tuple(first["actual"])), [])
+    return [(ii[0], len(ii)) for ii in slips.values()], len(again)
+
+
+def fig3b(scene: Scene, out: Path) -> Path | None:
+    found = scene.first("hazard")
     if found is None:
-        return ax.save(out)
-    h_index, hazard = found
-    source = position(hazard["source"])
-    src_cell = next(_parse_atom(a)[1][0] for a in hazard["source"] if a.startswith("(at "))
-    ax.surface(_spill_at(surfaces["oil"], src_cell), "oil", "oil spill (unknown when planned)")
-    before = executed_path(events, 1)[: hazard["step"] + 2]
-    ax.path(before, "#555555", "followed plan", width=2)
-    landed = position(hazard["actual"])
-    ax.slip(source, landed, "thrown off the path by the slip")
-    ax.mark(source, "(1)", colour="black", marker="X", size=11)
-    for strategy, ev in runs.items():
-        hz = _first(ev, "hazard", mission=1)
-        if hz is None:
-            continue
-        ax.path([landed] + executed_path(ev, 1, after=hz[0]), STRATEGY_COLOURS[strategy],
-                STRATEGY_LABELS[strategy], width=2.2, z=4 if strategy == "rejoin" else 3)
-    goal = executed_path(events, 1)[-1]
-    ax.mark(goal, "G1", marker="*", size=14)
-    return ax.save(out)
+        return None
+    index, hz = found
+    c = Canvas(scene.grid, fig3b_title(hz, _schemas(scene)))
+    _shade_hazards(c, scene, [hz["hazard"]] if hz.get("hazard") else _schemas(scene))
+    c.path(_followed(scene, index), "#555555", "followed plan", width=2, shift=(-0.06, 0.06))
+    later, again = _later_hazards(scene, index)
+    _hazard_mode(c, scene, index, "(1)" + (f" x{again + 1}" if again else ""), "black")
+    for k, (i, n) in enumerate(later, start=2):  # the same mission's, on the way drawn
+        _slip(c, scene, i, f"({k})" + (f" x{n}" if n > 1 else ""), "black")
+    _goal(c, scene, hz["mission"], f"G{hz['mission']}")
+    return c.save(out)
 
 
-def fig4(scenario: Scenario, events: Events, out: Path) -> Path:
-    ax = _Axes(scenario, "Fig. 4  Second goal sequence")
-    surfaces = _surfaces(scenario)
-    known_before = set()
-    first = _first(events, "hazard", mission=1)
-    if first is not None:
-        src = next(_parse_atom(a)[1][0] for a in first[1]["source"] if a.startswith("(at "))
-        known_before = _spill_at(surfaces["oil"], src)
-        ax.surface(known_before, "oil", "known oil spill (from the first sequence)")
-    second = _first(events, "hazard", mission=2)
-    if second is not None:
-        src = next(_parse_atom(a)[1][0] for a in second[1]["source"] if a.startswith("(at "))
-        new = _spill_at(surfaces["oil"], src) - known_before
-        ax.surface(new, "oil", "new oil spill, unknown at plan time", alpha=0.35, edge="#d62728")
-    m2 = next(e for e in events if e["type"] == "mission" and e["number"] == 2)
-    plan2 = next(e for e in events if e["type"] == "plan" and e["mission"] == 2 and e["purpose"] == "mission")
-    start2 = position(m2["start"])
-    up = (0.0, 0.07)  # the second sequence's first run, drawn a little above the repeat
-    ax.path(planned_path(start2, plan2["actions"]), "#555555", "plan avoiding the known spill",
-            width=1.6, style=":", shift=up)
-    if second is not None:
-        h_index, hz = second
-        path2 = executed_path(events, 2)
-        ax.path(path2[: hz["step"] + 2], "#555555", "followed plan", width=2, shift=up)
-        source, landed = position(hz["source"]), position(hz["actual"])
-        ax.slip(source, landed, "thrown off by the new spill")
-        ax.path([landed] + executed_path(events, 2, after=h_index), "#d62728",
-                "(4) handled at once with the small actions", width=2.4, z=4, shift=up)
-        ax.mark(source, "(4)", colour="#d62728", marker="X", size=10)
-    m3 = _first(events, "mission", number=3)
-    if m3 is not None and second is not None:
-        path3 = executed_path(events, 3)
-        down = (0.0, -0.07)
-        ax.path(path3, "#1f77b4", "(5) next time: through the known spill, cheaper", width=2.4, z=5,
-                shift=down)
-        inside = [p for p in path3 if f"c{round(p[0])}_{round(p[1])}" in new]
-        if inside:
-            p = inside[len(inside) // 2]
-            ax.mark((p[0], p[1] - 0.07), "(5)", colour="#1f77b4", marker="o", size=6)
-    ax.mark(start2, "G1")
-    ax.mark(executed_path(events, 2)[-1], "G2", marker="*", size=14)
-    return ax.save(out)
+def _known_before(scene: Scene, index: int) -> set[str]:
+    """Cells the agent had learnt of before event ``index``: where hazards struck and the camera saw."""
+    known = set()
+    for e in scene.events[:index]:
+        if e["type"] == "hazard":
+            known |= {a.split()[1].rstrip(")") for a in e.get("camera", []) if len(a.split()) == 2}
+            cell = scene.cell_of(e["source"] or [])
+            known |= {cell} if cell else set()
+    return known
 
 
-def draw_figures(scenario: Scenario, events: Events, outdir: str | Path,
-                 strategy_runs: dict[str, Events] | None = None) -> list[Path]:
-    """Draw the three figures into ``outdir``; return the files written."""
-    d = Path(outdir)
+def fig4(scene: Scene, out: Path) -> Path | None:
+    m2 = scene.first("mission", number=2)
+    if m2 is None:
+        return None
+    c = Canvas(scene.grid, f"Fig. 4  Mission 2: {m2[1]['name']}")
+    _shade_hazards(c, scene, _schemas(scene), known_extra=_known_before(scene, m2[0]))
+    up, down = (0.0, 0.07), (0.0, -0.07)  # paths that share cells drawn a little apart
+    plan = _mission_plan(scene, 2)
+    if plan is not None:
+        c.path(scene.planned(plan), "#555555", "plan (avoiding what was known)", width=1.6, style=":", shift=up)
+    hazards = [i for i, e in enumerate(scene.events) if e["type"] == "hazard" and e["mission"] == 2]
+    followed = _followed(scene, hazards[0]) if hazards else scene.executed(2)
+    c.path(followed, "#555555", "followed plan", width=2, shift=up)
+    if hazards:
+        _hazard_mode(c, scene, hazards[0], "(4)", "#d62728", shift=up)
+    if scene.mission_event(3) is not None:
+        c.path(scene.executed(3), "#1f77b4", f"(5) mission 3: {scene.mission_event(3)['name']}",
+               width=2.4, z=5, shift=down)
+    start = scene.position(m2[1]["start"])
+    if start is not None:
+        c.mark(start, "S2")
+    _goal(c, scene, 2, "G2")
+    return c.save(out)
+
+
+def scene_of(events: Events, scenario: Scenario):
+    """The static world the figures draw on: the run's domain and problem when the trace
+    names them, the scenario's otherwise; and the problem's grid (None without one)."""
+    authored, problem = scenario.authored, scenario.problem
+    run = events[0] if events and events[0]["type"] == "run" else {}
+    if run.get("domain") and run.get("problem") and Path(run["problem"]).is_file():
+        from ..authoring.declarations import read_authored
+        from ..pddl.reader import read_problem
+
+        authored = read_authored(run["domain"])
+        problem = read_problem(run["problem"], authored.domain)
+    grid = find_grid(problem, authored.domain)
+    return (Scene(events, authored, problem, scenario.world_facts, grid) if grid else None), authored, problem
+
+
+def draw_figures(events: Events, scenario: Scenario, out_dir: str | Path) -> list[Path]:
+    """Draw the run's figures into ``out_dir`` from its trace; return the files written."""
+    d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
-    runs = strategy_runs or {"rejoin": events}
-    return [fig3a(scenario, events, d / "fig3a-planned-path.png"),
-            fig3b(scenario, runs, d / "fig3b-hazard-mode.png"),
-            fig4(scenario, events, d / "fig4-second-sequence.png")]
+    scene, authored, problem = scene_of(events, scenario)
+    files: list[Path | None] = []
+    if scene is not None and scene.mission_event(1) is not None:
+        files += [fig3a(scene, d / "fig3a-planned-path.png"), fig3b(scene, d / "fig3b-hazard-mode.png"),
+                  fig4(scene, d / "fig4-second-sequence.png")]
+    files.append(draw_timeline(events, authored, problem, d / "timeline.png"))
+    return [f for f in files if f is not None]

@@ -1,0 +1,240 @@
+"""The timeline of a run, for every domain (grid or not), from its trace.
+
+Time is counted in executed steps over the whole run: the k-th ``step`` event of
+the trace ends at time k, and whatever the trace records after it (a hazard, a
+replan, an escalation, a visibility change) is marked at time k.  The top panel
+holds one row per mission attempt with its executed cost; the bottom one the
+visible set: a bar for each action while it is visible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from .canvas import pyplot
+from .scene import Events, parse_atom
+from ..authoring.declarations import AuthoredDomain, Partition
+from ..pddl import model as m
+from ..pddl.semantics import Semantics
+
+HAZARD_PALETTE = ("#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+# kind: (marker, colour, offset from the row's centre -- marks at one time stay apart)
+MARKS = {"hazard": ("X", "#d62728", 0.0), "replan": ("D", "#1f77b4", 0.18), "escalation": ("^", "#ff7f0e", -0.25),
+         "unlock": ("v", "#2ca02c", 0.32), "reset": ("s", "#7f7f7f", 0.18)}
+
+
+@dataclass(frozen=True)
+class Span:
+    mission: int
+    attempt: int
+    name: str
+    start: int
+    end: int
+    achieved: bool | None  # None: the run stopped during it
+    cost: float
+
+
+@dataclass(frozen=True)
+class Mark:
+    time: int
+    kind: str  # a key of MARKS
+    label: str
+    mission: int | None
+
+
+def _visibility_names(authored: AuthoredDomain) -> dict[str, str]:
+    return {r.visibility: r.action for r in authored.roles if r.visibility}
+
+
+def marks(events: Events, authored: AuthoredDomain) -> list[Mark]:
+    """The events worth a marker, each at its time in steps."""
+    names, t, out, mission, fresh = _visibility_names(authored), 0, [], None, True
+    hidden = set(authored.actions_in(Partition.HIDDEN))
+    for e in events:
+        kind = e["type"]
+        if kind == "step":
+            t += 1
+        elif kind == "mission":
+            mission, fresh = e["number"], True
+        elif kind == "hazard":
+            out.append(Mark(t, "hazard", e.get("hazard") or "unexplained change", mission))
+        elif kind == "plan" and "not executed" not in (e.get("note") or "") and e["purpose"] != "continue":
+            if not fresh:
+                out.append(Mark(t, "replan", e["purpose"], mission))
+            fresh = fresh and e["purpose"] == "empower"  # the first mission plan may follow an empowering one
+        elif kind == "escalation":
+            out.append(Mark(t, "escalation", f"{e.get('from')} -> {e.get('to')}", mission))
+        elif kind == "visibility" and e["on"] and names.get(e["predicate"]) in hidden:
+            # an unlock: a hidden action made visible (not a visible one given back)
+            out.append(Mark(t, "unlock", names.get(e["predicate"], e["predicate"]), mission))
+        elif kind == "reset":
+            out.append(Mark(t, "reset", f"reset to {e['waypoint']}", mission))
+    return out
+
+
+def spans(events: Events, costs: dict[tuple[int, int], float]) -> list[Span]:
+    """Each mission attempt from its first step to its last (in steps)."""
+    out, t, open_ = [], 0, None
+    for e in events:
+        if e["type"] == "step":
+            t += 1
+        elif e["type"] == "mission":
+            if open_:
+                out.append(Span(*open_, t, False, costs.get(open_[:2], 0.0)))
+            open_ = (e["number"], e["attempt"], e["name"], t)
+        elif e["type"] in ("goal_achieved", "mission_failed") and open_:
+            cost = e["cost"] if e["type"] == "goal_achieved" else costs.get(open_[:2], 0.0)
+            out.append(Span(*open_, t, e["type"] == "goal_achieved", cost))
+            open_ = None
+    if open_:
+        out.append(Span(*open_, t, None, costs.get(open_[:2], 0.0)))
+    return out
+
+
+def executed_costs(events: Events, authored: AuthoredDomain, problem: m.Problem) -> dict[tuple[int, int], float]:
+    """The cost of the steps each mission attempt executed, by the domain's semantics
+    (for missions the trace gives no cost of: failed or stopped ones)."""
+    sem = Semantics(authored.domain, problem)
+    fluents = {parse_atom(a).predicate for e in events if e["type"] == "step" for a in e["state"]}
+    static = frozenset(a for a in problem.init if a.predicate not in fluents)
+    out: dict[tuple[int, int], float] = {}
+    key, state = None, frozenset()
+    for e in events:
+        if e["type"] in ("mission", "reset"):
+            key = (e["number"], e["attempt"]) if e["type"] == "mission" else key
+            state = static | frozenset(parse_atom(a) for a in e.get("start", e.get("state", [])))
+        elif e["type"] == "step" and key:
+            out[key] = out.get(key, 0.0) + _step_cost(sem, problem.metric is None, e["action"], state)
+            state = static | frozenset(parse_atom(a) for a in e["state"])
+    return out
+
+
+def _step_cost(sem: Semantics, unit: bool, action: str, state) -> float:
+    if unit:
+        return 1.0
+    a = parse_atom(action)
+    try:
+        return sem.apply(a.predicate, a.args, state).cost
+    except KeyError:  # an action the domain does not have (a hand-made trace): count it as one
+        return 1.0
+
+
+def visible_over_time(events: Events, authored: AuthoredDomain) -> dict[str, list[tuple[int, int]]]:
+    """For each visible or hidden action, the time intervals in which it was visible."""
+    names, t = _visibility_names(authored), 0
+    since: dict[str, int] = {}
+    out: dict[str, list[tuple[int, int]]] = {r.action: [] for r in authored.roles
+                                             if r.partition is not Partition.EMPOWERING}
+
+    def set_visible(action: str, on: bool) -> None:
+        if on and action not in since:
+            since[action] = t
+        elif not on and action in since:
+            out.setdefault(action, []).append((since.pop(action), t))
+
+    for e in events:
+        if e["type"] == "step":
+            t += 1
+        elif e["type"] == "mission":  # the mission event lists the whole visible set: resynchronise
+            for a in set(out) | set(e["visible"]):
+                set_visible(a, a in e["visible"])
+        elif e["type"] == "visibility":
+            set_visible(names.get(e["predicate"], e["predicate"]), e["on"])
+    for a in list(since):
+        set_visible(a, False)
+    return out
+
+
+def timeline_title(events: Events, authored: AuthoredDomain) -> str:
+    hazards: dict[str, int] = {}
+    for e in events:
+        if e["type"] == "hazard":
+            name = e.get("hazard") or "unexplained"
+            name += f" ({e['hazard_class']})" if e.get("hazard_class") else ""
+            hazards[name] = hazards.get(name, 0) + 1
+    end = next((e for e in reversed(events) if e["type"] in ("end", "stopped")), None)
+    result = (f"{end['achieved']}/{end['missions']} missions achieved" if end and end["type"] == "end"
+              else "run stopped")
+    met = ", ".join(f"{n} x{k}" for n, k in hazards.items()) or "none"
+    return f"{authored.domain.name}: {result}; hazards met: {met}"
+
+
+def draw_timeline(events: Events, authored: AuthoredDomain, problem: m.Problem, out: Path) -> Path:
+    plt = pyplot()
+    ss = spans(events, executed_costs(events, authored, problem))
+    vis = visible_over_time(events, authored)
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(11, 2.2 + 0.45 * (len(ss) + len(vis))),
+                                      gridspec_kw={"height_ratios": [max(len(ss), 1) + 1, max(len(vis), 1) + 1]})
+    _missions(top, ss, marks(events, authored))
+    _visible(bottom, vis)
+    top.set_title(timeline_title(events, authored), fontsize=10)
+    bottom.set_xlabel("time (executed steps, whole run)")
+    end = max([s.end for s in ss] + [1])
+    bottom.set_xlim(-0.5, end + max(2.0, 0.25 * end))  # room for the cost labels
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def _missions(ax, ss: list[Span], ms: list[Mark]) -> None:
+    colour = {True: "#98df8a", False: "#ff9896", None: "#dddddd"}
+    rows = {(s.mission, s.attempt): i for i, s in enumerate(ss)}
+    for i, s in enumerate(ss):
+        ax.broken_barh([(s.start, max(s.end - s.start, 0.3))], (i - 0.35, 0.7), facecolors=colour[s.achieved],
+                       edgecolor="#555555")
+        verdict = {True: "achieved", False: "FAILED", None: "stopped"}[s.achieved]
+        ax.annotate(f"cost {s.cost:g}, {verdict}", (s.end, i), xytext=(10, 0), textcoords="offset points",
+                    va="center", fontsize=8)
+    _marks(ax, ms, rows)
+    ax.set_yticks(range(len(ss)), [f"{s.mission}{'' if s.attempt == 1 else f' (try {s.attempt})'}: {s.name}"
+                                   for s in ss], fontsize=8)
+    ax.set_ylim(len(ss) - 0.4, -0.8)
+    if ms:
+        ax.legend(loc="upper right", fontsize=7, ncol=4, frameon=False)
+
+
+def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int]) -> None:
+    """The markers; hazards coloured by the domain's hazard name (in the legend: many hazards
+    close together would bury labels), escalations labelled above, unlocks below."""
+    hazard_names = list(dict.fromkeys(mk.label for mk in ms if mk.kind == "hazard"))
+    seen: set[str] = set()
+    count = _counts(ms, rows)
+    for mk in ms:
+        row = _row(mk, rows)
+        symbol, col, dy = MARKS[mk.kind]
+        legend = mk.kind
+        if mk.kind == "hazard":
+            col = HAZARD_PALETTE[hazard_names.index(mk.label) % len(HAZARD_PALETTE)]
+            legend = f"hazard: {mk.label}"
+        ax.plot([mk.time], [row + dy], symbol, color=col, markersize=9 if mk.kind == "hazard" else 6,
+                label=None if legend in seen else legend, zorder=3)
+        seen.add(legend)
+        n = count.pop((row, mk.kind, mk.label), 0)  # label the first of a kind on a row, with how many
+        if n and mk.kind in ("escalation", "unlock"):
+            ax.annotate(mk.label + (f" x{n}" if n > 1 else ""), (mk.time, row + dy),
+                        xytext=(4, 6 if mk.kind == "escalation" else -12), textcoords="offset points",
+                        fontsize=7, color=col)
+
+
+def _row(mk: Mark, rows: dict[tuple[int, int], int]) -> int:
+    """The row of the mission's latest attempt."""
+    return max((r for (n, _), r in rows.items() if n == mk.mission), default=0)
+
+
+def _counts(ms: list[Mark], rows: dict[tuple[int, int], int]) -> dict[tuple[int, str, str], int]:
+    out: dict[tuple[int, str, str], int] = {}
+    for mk in ms:
+        key = (_row(mk, rows), mk.kind, mk.label)
+        out[key] = out.get(key, 0) + 1
+    return out
+
+
+def _visible(ax, vis: dict[str, list[tuple[int, int]]]) -> None:
+    names = list(vis)
+    for i, a in enumerate(names):
+        ax.broken_barh([(t0, max(t1 - t0, 0.2)) for t0, t1 in vis[a]], (i - 0.3, 0.6), facecolors="#9ecae1")
+    ax.set_yticks(range(len(names)), names, fontsize=8)
+    ax.set_ylim(len(names) - 0.4, -0.8)
+    ax.set_ylabel("visible", fontsize=8)
