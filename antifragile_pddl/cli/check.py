@@ -16,8 +16,10 @@ from .common import emit_json, note
 def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> None:
     """Lint an authored domain (and a problem): partitions, hazards, requirements.
 
-    Each finding is printed as FILE:LINE:COL: SEVERITY: MESSAGE.  Exit 0 when
-    clean (or only warnings), 1 for warnings with --strict, 2 for errors.
+    Each finding is printed on stderr as FILE:LINE:COL: SEVERITY: MESSAGE;
+    with --json, the findings are data: a JSON list on stdout, nothing else
+    there.  Exit 0 when clean (or only warnings), 1 for warnings with
+    --strict, 2 for errors.
 
     Example:
 
@@ -34,9 +36,9 @@ def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> No
         emit_json([{"file": f.loc.file if f.loc else None, "line": f.loc.line if f.loc else None,
                     "col": f.loc.col if f.loc else None, "severity": f.severity.value,
                     "message": f.message} for f in findings])
-    else:
+    else:  # findings are diagnostics: stderr, like every other command's (stdout is for data)
         for f in findings:
-            click.echo(str(f))
+            click.echo(str(f), err=True)
     note(f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}")
     if errors:
         raise SystemExit(int(ExitCode.BAD_INPUT))

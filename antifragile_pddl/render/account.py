@@ -1,4 +1,10 @@
-"""A readable account of a run, written from its trace."""
+"""A readable account of a run, written from its trace.
+
+Step numbers are the trace's own, so a reader can find the line in the trace:
+0-based and counted within the plan being executed -- a step event's ``index``
+and a hazard event's ``step`` (the account does not print step events, but the
+numbers it gives are theirs).  Counts ("10 steps") are counts.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,15 @@ def _state(atoms: list[str]) -> str:
     return " ".join(atoms)
 
 
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}{'s' * (n != 1)}"
+
+
+def stop_reason(reason: str) -> str:
+    """Why a run stopped, in words (older traces wrote an interrupt as 'KeyboardInterrupt: ')."""
+    return "interrupted (Ctrl-C)" if reason.startswith("KeyboardInterrupt") else reason
+
+
 def account(events: Iterable[dict[str, Any]]) -> list[str]:
     """One line (or a few) per event that matters to a reader."""
     return [line for e in events for line in lines(e)]
@@ -16,49 +31,70 @@ def account(events: Iterable[dict[str, Any]]) -> list[str]:
 
 def lines(e: dict[str, Any]) -> list[str]:
     """The account of one event (empty for events a reader can skip, such as steps)."""
-    out: list[str] = []
-    t = e["type"]
-    if t == "run":
-        out.append(f"afplan run: {e['scenario']} -- seed {e['seed']}, {e['design']} agent, "
-                   f"strategy {e['strategy']}, recommendation {e['recommendation']}")
-    elif t == "mission":
-        again = f" (attempt {e['attempt']})" if e["attempt"] > 1 else ""
-        out.append(f"\nmission {e['number']}{again}: {e['name']} -- goal {e['goal']}")
-        out.append(f"  start: {_state(e['start'])}; visible: {' '.join(e['visible'])}")
-    elif t == "plan":
-        note = f"; {e['note']}" if e.get("note") else ""
-        mode = f", {e['mode']}" if e.get("mode") else ""
-        n, hidden = len(e["actions"]), e["hidden_steps"]
-        visible = " ".join(e["visible"]) or "no action visible (empowering actions only)"
-        of_hidden = f", {hidden} of hidden actions" if hidden else ""
-        out.append(f"  plan ({e['purpose']}{mode}{note}): {n} step{'s' * (n != 1)}{of_hidden}, "
-                   f"cost {e['cost']:g}; visible: {visible}")
-        out.append("    " + " ".join(e["actions"]))
-    elif t == "hazard":
-        what = e["hazard"] or "an unexplained change"
-        if e.get("class_known"):
-            what += f" -- of the known class '{e['hazard_class']}'"
-        out.append(f"  HAZARD at step {e['step'] + 1} {e['action']}: {what}")
-        out.append(f"    expected {_state(e['expected'])}")
-        out.append(f"    actual   {_state(e['actual'])}   (observed: {_state(e['observed'])})")
-        if e.get("camera"):
-            out.append(f"    camera: {_state(e['camera'])}")
-    elif t == "analysis":
-        fresh = "fresh analysis" if e["fresh"] else f"known class '{e['hazard_class']}', no fresh analysis"
-        out.append(f"  analysis: {e['hazard']} (class {e['hazard_class']}), handle {', '.join(e['handle'])}: "
-                   f"<{e['when']}, {e['duration']}, {e['mode']}>; {fresh}")
-    elif t == "visibility":
-        out.append(f"  visibility: {e['predicate']} {'on' if e['on'] else 'off'} ({e['cause']}: {e['reason']})")
-    elif t == "reset":
-        out.append(f"  reset to waypoint {e['waypoint']}: {_state(e['state'])}")
-    elif t == "goal_achieved":
-        n = e["hazards"]
-        out.append(f"  goal achieved: {e['steps']} steps, cost {e['cost']:g}, {n} hazard{'s' * (n != 1)}")
-    elif t == "mission_failed":
-        out.append(f"  MISSION FAILED: {e['reason']}")
-    elif t == "end":
-        out.append(f"\n{e['achieved']}/{e['missions']} missions achieved; visible at the end: "
-                   f"{' '.join(e['visible'])}; {e['elapsed_s']:.1f} s")
-    elif t == "stopped":
-        out.append(f"\nrun stopped: {e['reason']}")
+    write = _WRITERS.get(e["type"])
+    return write(e) if write else []
+
+
+def _run(e) -> list[str]:
+    files = f" ({e['domain']}, {e['problem']})" if e.get("domain") and e.get("problem") else ""
+    return [f"afplan run: {e['scenario']}{files} -- seed {e['seed']}, {e['design']} agent, "
+            f"strategy {e['strategy']}, recommendation {e['recommendation']}"]
+
+
+def _mission(e) -> list[str]:
+    again = f" (attempt {e['attempt']})" if e["attempt"] > 1 else ""
+    return [f"\nmission {e['number']}{again}: {e['name']} -- goal {e['goal']}",
+            f"  start: {_state(e['start'])}; visible: {' '.join(e['visible'])}"]
+
+
+def _plan(e) -> list[str]:
+    note = f"; {e['note']}" if e.get("note") else ""
+    mode = f", {e['mode']}" if e.get("mode") else ""
+    hidden = f", {plural(e['hidden_steps'], 'hidden step')}" if e["hidden_steps"] else ""
+    visible = " ".join(e["visible"]) or "no action visible (empowering actions only)"
+    return [f"  plan ({e['purpose']}{mode}{note}): {plural(len(e['actions']), 'step')}{hidden}, "
+            f"cost {e['cost']:g}; visible: {visible}", "    " + " ".join(e["actions"])]
+
+
+def _hazard(e) -> list[str]:
+    what = e["hazard"] or "an unexplained change"
+    if e.get("class_known"):
+        what += f" -- of the known class '{e['hazard_class']}'"
+    out = [f"  HAZARD at step {e['step']} of the plan, {e['action']}: {what}",
+           f"    expected {_state(e['expected'])}",
+           f"    actual   {_state(e['actual'])}   (observed: {_state(e['observed'])})"]
+    if e.get("camera"):
+        out.append(f"    camera: {_state(e['camera'])}")
     return out
+
+
+def _escalation(e) -> list[str]:
+    why = f" ({e['reason']})" if e.get("reason") else ""
+    return [f"  ESCALATION at step {e['step']} of the plan, {e['hazard']} again: "
+            f"{e['from']} -> {e['to']}{why}"]
+
+
+def _analysis(e) -> list[str]:
+    fresh = "fresh analysis" if e["fresh"] else f"known class '{e['hazard_class']}', no fresh analysis"
+    return [f"  analysis: {e['hazard']} (class {e['hazard_class']}), handle {', '.join(e['handle'])}: "
+            f"<{e['when']}, {e['duration']}, {e['mode']}>; {fresh}"]
+
+
+def _goal_achieved(e) -> list[str]:
+    return [f"  goal achieved: {plural(e['steps'], 'step')}, cost {e['cost']:g}, {plural(e['hazards'], 'hazard')}"]
+
+
+def _end(e) -> list[str]:
+    return [f"\n{e['achieved']}/{e['missions']} missions achieved; visible at the end: "
+            f"{' '.join(e['visible'])}; {e['elapsed_s']:.1f} s"]
+
+
+_WRITERS = {
+    "run": _run, "mission": _mission, "plan": _plan, "hazard": _hazard, "escalation": _escalation,
+    "analysis": _analysis, "goal_achieved": _goal_achieved, "end": _end,
+    "visibility": lambda e: [f"  visibility: {e['predicate']} {'on' if e['on'] else 'off'} "
+                             f"({e['cause']}: {e['reason']})"],
+    "reset": lambda e: [f"  reset to waypoint {e['waypoint']}: {_state(e['state'])}"],
+    "mission_failed": lambda e: [f"  MISSION FAILED: {e['reason']}"],
+    "stopped": lambda e: [f"\nrun stopped: {stop_reason(e['reason'])}"],
+}
