@@ -3,7 +3,9 @@
 Run by ``unified.run`` in a fresh directory holding ``job.pickle``; leaves its
 answer in ``answer.pickle``: the result and the validator's verdict, or the
 InputError to raise in the parent.  A memory limit is the address-space
-limit of this process, which Fast Downward's processes under it inherit.
+limit of this process, set once unified-planning is imported (a limit below
+what the import maps would fail the import, not the planning); Fast
+Downward's processes under it inherit it.
 """
 
 from __future__ import annotations
@@ -21,6 +23,11 @@ from .unified import ANSWER, JOB, Job, solve, validate
 def main() -> None:
     job: Job = pickle.loads(Path(JOB).read_bytes())
     if job.memory_mb is not None:
+        import unified_planning.engines  # noqa: F401
+        import unified_planning.io  # noqa: F401
+
+        from . import _up_engines  # noqa: F401
+
         limit = job.memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     try:

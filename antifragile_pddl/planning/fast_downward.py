@@ -19,7 +19,7 @@ from pathlib import Path
 from ..errors import PlannerFailure
 from . import _process
 from .plan import Plan, parse_plan
-from .results import PlanResult, PlanStatus, SearchConfig, failure_reason
+from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
 
 # The driver's exit codes (driver/returncodes.py).  A translator input error is
 # Fast Downward refusing PDDL that afplan's reader accepted (oneof, numeric
@@ -63,6 +63,8 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         if done.returncode is None:
             return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log)
         status = _EXIT.get(done.returncode, PlanStatus.ERROR)
+        if status is PlanStatus.ERROR and memory_mb is not None and out_of_memory(done.log):
+            status = PlanStatus.MEMOUT  # a component that died allocating, not on the limit's check
         plan = _read_plan(work) if status is PlanStatus.SOLVED else None
     reason = "" if status is PlanStatus.SOLVED else _reason(done.returncode, done.log)
     if status is PlanStatus.SOLVED and plan is None:

@@ -65,6 +65,16 @@ class PlanResult:
     reason: str = ""  # why the planner failed, in one line (failures only)
 
 
+# How a process out of memory says so: Python, the dynamic loader mapping a
+# library, C++ and the kernel's allocator.
+_OUT_OF_MEMORY = ("MemoryError", "failed to map segment", "bad_alloc", "Cannot allocate memory")
+
+
+def out_of_memory(log: str) -> bool:
+    """Does a failed planner's log show that it ran out of memory (under a memory limit)?"""
+    return any(sign in log for sign in _OUT_OF_MEMORY)
+
+
 def failure_reason(log: str) -> str:
     """The line of a planner log that best says why it failed (the last line otherwise)."""
     lines = [ln.strip() for ln in log.splitlines() if ln.strip() and not ln.startswith("INFO")]

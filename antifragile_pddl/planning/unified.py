@@ -36,14 +36,14 @@ import threading
 import time
 import warnings
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterator
 
 from ..errors import InputError
 from . import _process
 from .plan import Plan, Step
-from .results import PlanResult, PlanStatus, SearchConfig, failure_reason
+from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
 
 ISOLATED = {
     "fast-downward": "IsolatedFastDownward",
@@ -91,7 +91,10 @@ def run(job: Job) -> tuple[PlanResult, Verdict | None]:
         return _died(job, label, done), None
     if isinstance(answer, BaseException):
         raise answer
-    return answer
+    result, verdict = answer
+    if result.status is PlanStatus.ERROR and job.memory_mb is not None and out_of_memory(result.log):
+        result = replace(result, status=PlanStatus.MEMOUT)  # Fast Downward died allocating
+    return result, verdict
 
 
 def _answer(path: Path) -> Any:
@@ -101,8 +104,8 @@ def _answer(path: Path) -> Any:
 
 def _died(job: Job, label: str, done: _process.Finished) -> PlanResult:
     """The result of a child that exited without an answer."""
-    out_of_memory = job.memory_mb is not None and "MemoryError" in done.log
-    status = PlanStatus.MEMOUT if out_of_memory else PlanStatus.ERROR
+    memout = job.memory_mb is not None and out_of_memory(done.log)
+    status = PlanStatus.MEMOUT if memout else PlanStatus.ERROR
     code = done.returncode or 0
     how = f"killed by signal {-code}" if code < 0 else f"exit code {code}"
     detail = failure_reason(done.log)
