@@ -90,17 +90,8 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
 
 
 def _figures(sc, opts, request, seed, result, figures_dir) -> None:
-    """Fig. 3b shows all three ways back: replay the first mission with the other strategies."""
-    from dataclasses import replace
-
-    from ..agent.episode import run_game
+    """Draw the figures from the run's trace (nothing is re-run); name each file on stderr."""
     from ..render.figures import draw_figures
 
-    runs = {opts.strategy.value: result.trace.events}
-    first = replace(sc, missions=sc.missions[:1])
-    for strategy in Strategy:
-        if strategy is not opts.strategy:
-            note(f"replaying the first mission with strategy {strategy.value} for Fig. 3b")
-            runs[strategy.value] = run_game(first, replace(opts, strategy=strategy), request, seed).trace.events
-    for f in draw_figures(sc, result.trace.events, figures_dir, runs):
+    for f in draw_figures(result.trace.events, sc, figures_dir):
         note(f"wrote {f}")
