@@ -1,51 +1,10 @@
 """Scenario files (TOML): the missions, the true world and the hazards of one game.
 
-One schema serves the agent (``afplan run``) and the analyses (``afplan classify``)::
-
-    problem = "../../problems/robot/warehouse.pddl"   # relative to this file
-    domain = "../../domains/robot/domain.pddl"        # optional: the CLI's DOMAIN otherwise
-    seed = 1
-    strategy = "rejoin"            # rejoin | leave-first | direct
-    reset = "dock"                 # the waypoint that reset leads to (default: the first)
-
-    [recommendation]               # the default <W, D, M>
-    when = "now"                   # now | later
-    duration = "all"               # current | all
-    mode = "resilient"             # robust | resilient
-
-    [[waypoint]]
-    name = "dock"
-    state = ["(at c0_0)", "(facing north)"]
-
-    [[mission]]
-    name = "first goal sequence"
-    goal = "(at c4_5)"
-    start = "dock"                 # optional: a waypoint, or a list of facts
-
-    [world]                        # the true world: facts the agent does not know
-    facts = ["(oil c2_3)"]
-
-    [[hazard]]
-    schema = "oil-slip"            # a hazard the domain declares
-    active_from = 1                # the first mission in which it can strike
-    recommendation = { when = "later" }   # overrides the default, field by field
-
-    [agent]
-    visible = ["move", "turn"]     # the actions visible at the start (default: the domain's)
-
-    [environment]
-    hazard_probability = 1.0       # how often a hazard whose source holds strikes
-    camera = ["oil", "ice"]        # what the camera recognises near the robot after a hazard
-    camera_near = "adj"            # the relation that says what is near
-
-Without [[hazard]] tables every hazard the domain declares is active from the start.
-
-A ``state`` or ``start`` list overrides a state predicate by predicate: every atom
-of a predicate it mentions is replaced by the ones it gives.  The analyses
-(``afplan classify``) apply it to the problem's initial state; the game (``afplan
-run``) to the world as the previous mission left it, so what the list does not
-mention (the fine sensors switched on, say) stays as it was.
-Errors name the scenario file, line and column.
+One schema serves the agent (``afplan run``) and the analyses (``afplan classify``);
+README.md, section "Scenario files", documents every key with a complete example
+(``_TOP`` below lists the top-level keys).  Errors name the scenario file, line and
+column.  A waypoint or mission start naming two values of a single-valued predicate
+(``single_valued``: two positions of the robot, say) is an error of the file.
 """
 
 from __future__ import annotations
@@ -54,7 +13,7 @@ import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 from .policy import Duration, Mode, Recommendation, Strategy, When
 from .declarations import AuthoredDomain, read_authored
@@ -111,6 +70,7 @@ class Scenario:
     reset: str | None = None
     visible: frozenset[str] | None = None  # visibility predicates true at the start ([agent] visible)
     environment: EnvironmentSettings = EnvironmentSettings()
+    max_hazards: int = 12  # [agent] max_hazards: hazards per mission attempt before asking for help
     extra: dict[str, Any] = field(default_factory=dict, compare=False)  # tables other parts read
 
     def waypoint(self, name: str) -> Waypoint:
@@ -118,12 +78,6 @@ class Scenario:
             if w.name == name:
                 return w
         raise KeyError(name)
-
-    def recommendation_for(self, schema: str) -> Recommendation:
-        for h in self.hazards:
-            if h.schema == schema and h.recommendation is not None:
-                return h.recommendation
-        return self.recommendation
 
     def known_state(self) -> frozenset[m.Atom]:
         """What the agent knows at the start: the problem's initial state."""
@@ -147,6 +101,58 @@ def override(state: frozenset[m.Atom], facts: tuple[m.Atom, ...]) -> frozenset[m
     return frozenset(a for a in state if a.predicate not in preds) | frozenset(facts)
 
 
+def single_valued(authored: AuthoredDomain, initial: Iterable[m.Atom]) -> frozenset[str]:
+    """The predicates that hold for at most one object at a time in every reachable state.
+
+    A predicate with arguments is single-valued (a fluent with one value, such as the
+    robot's cell ``at`` or its heading ``facing``) when the initial state (of a scenario:
+    the true one, the problem's initial state and the world facts) holds exactly one atom
+    of it, and every action and hazard of the domain adds at most one
+    atom of it and, when it adds one, deletes an atom of it that it requires: a positive
+    conjunct of its precondition (a hazard's source) or of the ``when`` condition the add
+    sits under.  By induction no state the actions and hazards reach holds two, so a
+    waypoint or start listing two is a state no game can be in.  An add under ``forall``
+    or a non-deterministic effect makes the predicate not single-valued.  The rule is
+    sufficient, not necessary: a predicate it does not prove is simply not checked.
+    """
+    counts: dict[str, int] = {}
+    for a in set(initial):
+        counts[a.predicate] = counts.get(a.predicate, 0) + 1
+    arity = {p.name: p.arity for p in authored.domain.predicates}
+    alive = {p for p, n in counts.items() if n == 1 and arity.get(p, 0) > 0}
+    schemas = [(a.precondition, a.effect) for a in authored.domain.actions]
+    schemas += [(h.source, h.effect) for h in authored.hazards]
+    for pre, effect in schemas:
+        if not alive:
+            break
+        # every add and delete of the schema, with the conjuncts of the context it fires in
+        adds: dict[str, list[frozenset]] = {}
+        deletes: dict[str, list[tuple[m.Atom, frozenset]]] = {}
+        loose: set[str] = set()  # predicates changed under forall or a non-deterministic effect
+
+        def walk(e: m.Effect, context: frozenset) -> None:
+            for part in m.effect_parts(e):
+                if isinstance(part, m.Add):
+                    adds.setdefault(part.atom.predicate, []).append(context)
+                elif isinstance(part, m.Delete):
+                    deletes.setdefault(part.atom.predicate, []).append((part.atom, context))
+                elif isinstance(part, m.When):
+                    walk(part.effect, context | frozenset(m.conjuncts(part.condition)))
+                elif isinstance(part, (m.ForallEffect, m.OneOf, m.Probabilistic)):
+                    loose.update(a.predicate for a in m.atoms_of(part))
+
+        walk(effect, frozenset(m.conjuncts(pre)))
+        for p in list(alive):
+            if p in loose or len(adds.get(p, [])) > 1:
+                alive.discard(p)
+            elif p in adds:
+                (context,) = adds[p]
+                # a delete that fires whenever the add does, of an atom the add's context requires
+                if not any(atom in context and where <= context for atom, where in deletes.get(p, [])):
+                    alive.discard(p)
+    return frozenset(alive)
+
+
 # ---------------------------------------------------------------- reading
 
 _TOP = {"domain", "problem", "seed", "strategy", "reset", "recommendation", "waypoint", "mission",
@@ -163,9 +169,14 @@ class _Reader:
     def __init__(self, path: Path, domain_path: str | Path | None):
         self.path, self.domain_path = path, domain_path
         try:
-            self.text = path.read_text()
+            raw = path.read_bytes()
+        except FileNotFoundError:
+            raise InputError("no such scenario file", Loc(str(path))) from None
+        except IsADirectoryError:
+            raise InputError("is a directory, expected a scenario file (TOML)", Loc(str(path))) from None
         except OSError as e:
             raise InputError(f"cannot read scenario: {e.strerror}", Loc(str(path))) from None
+        self.text = _decode(raw, path)
         self.lines = self.text.splitlines(keepends=True)
         self.starts = [0]
         for ln in self.lines:
@@ -233,6 +244,12 @@ class _Reader:
         problem = read_problem(self._path(data, "problem"), authored.domain)
         self.authored, self.problem = authored, problem
         self.names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}
+        world = data.get("world", {})
+        if not isinstance(world, dict):
+            raise self.error("[world] must be a table", "world")
+        self._keys(world, {"facts"}, "world", None)
+        facts = tuple(self.facts(world.get("facts", []), "world", None, "facts"))
+        self.single = single_valued(authored, (*problem.init, *facts))
         recommendation = self.recommendation(data.get("recommendation", {}), Recommendation(),
                                              "recommendation", None)
         waypoints = tuple(self.waypoint(w, i) for i, w in enumerate(self._tables(data, "waypoint")))
@@ -243,9 +260,6 @@ class _Reader:
         missions = tuple(self.mission(x, i, set(names)) for i, x in enumerate(self._tables(data, "mission")))
         if not missions:
             raise self.error("the scenario has no [[mission]]")
-        world = data.get("world", {})
-        self._keys(world, {"facts"}, "world", None)
-        facts = tuple(self.facts(world.get("facts", []), "world", None, "facts"))
         hazards = tuple(self.hazard(h, i, recommendation, len(missions))
                         for i, h in enumerate(self._tables(data, "hazard")))
         strategy = self._enum(Strategy, data.get("strategy", "rejoin"), None, None, "strategy")
@@ -255,16 +269,25 @@ class _Reader:
         reset = data.get("reset")
         if reset is not None and reset not in names:
             raise self.error(f"'reset' names an unknown waypoint '{reset}'", key="reset")
-        visible = self.agent(data.get("agent", {}))
+        agent = data.get("agent", {})
+        visible, max_hazards = self.agent(agent), self.max_hazards(agent)
         environment = self.environment(data.get("environment", {}))
         extra = {k: data[k] for k in EXTRA_TABLES if k in data}
         return Scenario(str(self.path), authored, problem, missions, waypoints, facts, hazards,
-                        recommendation, strategy, seed, reset, visible, environment, extra)
+                        recommendation, strategy, seed, reset, visible, environment,
+                        max_hazards=max_hazards, extra=extra)
+
+    def max_hazards(self, table: dict) -> int:
+        n = table.get("max_hazards", Scenario.max_hazards)
+        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+            raise self.error(f"'max_hazards' must be an integer of at least 1, not {n!r}",
+                             "agent", None, "max_hazards")
+        return n
 
     def agent(self, table: Any) -> frozenset[str] | None:
         if not isinstance(table, dict):
             raise self.error("[agent] must be a table", "agent")
-        self._keys(table, {"visible"}, "agent", None)
+        self._keys(table, {"visible", "max_hazards"}, "agent", None)
         if "visible" not in table:
             return None
         names = table["visible"]
@@ -353,7 +376,8 @@ class _Reader:
                 raise self.error(f"[[waypoint]] number {i + 1} has no '{k}'", "waypoint", i)
         if not isinstance(w["name"], str):
             raise self.error("a waypoint's 'name' must be a string", "waypoint", i, "name")
-        return Waypoint(w["name"], tuple(self.facts(w["state"], "waypoint", i, "state")),
+        what = f"waypoint '{w['name']}'"
+        return Waypoint(w["name"], tuple(self.facts(w["state"], "waypoint", i, "state", what)),
                         self.loc_of("waypoint", i, None))
 
     def mission(self, x: dict, i: int, waypoints: set[str]) -> Mission:
@@ -365,9 +389,9 @@ class _Reader:
         if isinstance(start, str):
             if start not in waypoints:
                 raise self.error(f"'start' names an unknown waypoint '{start}'", "mission", i, "start")
-        elif start is not None:
-            start = tuple(self.facts(start, "mission", i, "start"))
         name = x.get("name", f"mission {i + 1}")
+        if start is not None and not isinstance(start, str):
+            start = tuple(self.facts(start, "mission", i, "start", f"the start of mission '{name}'"))
         return Mission(str(name), goal, start, self.loc_of("mission", i, None))
 
     def hazard(self, h: dict, i: int, default: Recommendation, n_missions: int) -> HazardActivation:
@@ -418,19 +442,46 @@ class _Reader:
             raise src.error(offset, f"'{key}' must be one PDDL formula such as (at c1)")
         return formula(self._scope(src), nodes[0])
 
-    def facts(self, value: Any, table: str, index: int | None, key: str) -> list[m.Atom]:
+    def facts(self, value: Any, table: str, index: int | None, key: str,
+              state: str | None = None) -> list[m.Atom]:
+        """The ground atoms of a list; with ``state`` (what the list describes), a state:
+        no two values of one single-valued predicate (see ``single_valued``)."""
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             raise self.error(f"'{key}' must be a list of ground atoms such as [\"(at c1)\"]", table, index, key)
         out: list[m.Atom] = []
         seen: dict[str, int] = {}
+        first: dict[str, m.Atom] = {}
         for v in value:
             src, offset = self.pddl_source(table, index, key, v, seen.get(v, 0))
             seen[v] = seen.get(v, 0) + 1
             nodes = parse(src)
             if len(nodes) != 1 or not isinstance(nodes[0], SList):
                 raise src.error(offset, f"expected one ground atom such as (at c1), found {v!r}")
-            out.append(m.Atom(*_atom_parts(self._scope(src).atom(nodes[0]))))
+            atom = m.Atom(*_atom_parts(self._scope(src).atom(nodes[0])))
+            p = atom.predicate
+            if state is not None and p in self.single and first.setdefault(p, atom) != atom:
+                raise src.error(offset, f"{state} names two values of '{p}', {first[p]} and {atom}: "
+                                        f"'{p}' holds for one object at a time (the initial state has "
+                                        "one, and every action and hazard that adds one deletes one)")
+            out.append(atom)
         return out
+
+
+def _decode(raw: bytes, path: Path) -> str:
+    """The text of a scenario file: UTF-8, with or without a byte-order mark."""
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if b"\x00" in raw:
+        raise InputError("not a text file (it holds NUL bytes; a scenario is a TOML text file)",
+                         Loc(str(path)))
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        before = raw[:e.start].decode("utf-8")
+        line = before.count("\n") + 1
+        col = len(before) - (before.rfind("\n") + 1) + 1
+        raise InputError(f"not valid UTF-8 (byte 0x{raw[e.start]:02x}); a scenario is a TOML text file",
+                         Loc(str(path), line, col)) from None
 
 
 def _atom_parts(a: m.Atom) -> tuple[str, tuple[str, ...]]:
