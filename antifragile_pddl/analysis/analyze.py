@@ -5,7 +5,8 @@
 3. Find the minimal unlock sets for robustness and resilience (exact for small
    systems, planner-based for large ones) and classify the system after unlocking.
 4. Decide antifragility: the visible-only system is fragile implies some unlock set
-   makes it robust or resilient.
+   *the agent can obtain itself* makes it robust or resilient (``antifragile``);
+   ``antifragile_by_design`` asks only that some set a designer grants does.
 5. Classify a plan: the one given, or a fresh one from the planner.
 
 Past the state limit nothing is concluded from the graph; the planner still
@@ -59,8 +60,10 @@ class Analysis:
     unlock_robust: ul.Unlock
     unlock_resilient: ul.Unlock
     after_set: tuple[str, ...] | None  # the unlock set the after-unlock verdicts are of
+    after_found: bool  # after_set is one of the unlock sets found (not every candidate)
     after: Properties
-    antifragile: bool | None
+    antifragile: bool | None  # by the sets the agent can obtain itself
+    antifragile_by_design: bool | None  # by the sets a designer may grant
     plan: PlanReport | None
     complete: bool  # every verdict decided on complete state graphs
     notes: tuple[str, ...]  # what the planner answered past the state limit, and other remarks
@@ -93,13 +96,14 @@ def analyze(system: System, *, plan: Plan | None = None, plan_source: str = "", 
                         f"{len(visible.graph)} found, from the starts of the missions with a start")
     work = 2 ** len(system.unlockable()) * len(everything.graph) if everything.complete else None
     robust_u, resilient_u = _unlocks(system, unlock, visible.complete, work, ev, timeout, say)
-    after_set, after = _after(system, robust_u, resilient_u, ev)
-    antifragile = _antifragile(props, robust_u, resilient_u)
+    after_set, after_found, after = _after(system, robust_u, resilient_u, ev)
+    antifragile = _antifragile(props, robust_u, resilient_u, obtained=True)
+    by_design = _antifragile(props, robust_u, resilient_u, obtained=False)
     report = _plan_report(system, plan, plan_source, plan_mission, fresh_plan, ev, timeout)
     complete = visible.complete and all(u.proven or u.hidden is not None for u in (robust_u, resilient_u)) \
         and None not in (props.fragile, props.robust, props.resilient)
-    return Analysis(system, visible, props, robust_u, resilient_u, after_set, after, antifragile, report,
-                    complete, tuple(notes))
+    return Analysis(system, visible, props, robust_u, resilient_u, after_set, after_found, after, antifragile,
+                    by_design, report, complete, tuple(notes))
 
 
 # ---------------------------------------------------------------- the steps
@@ -164,18 +168,19 @@ def _unlocks(system: System, method: UnlockChoice, visible_complete: bool, work:
     small = (visible_complete and len(system.unlockable()) <= EXACT_UNLOCK_MAX and work is not None
              and work <= EXACT_UNLOCK_WORK)
     if method is UnlockChoice.EXACT or (method is UnlockChoice.AUTO and small):
-        found = ul.exact(system, ev)
+        found = ul.exact(system, ev, timeout=timeout)
         if found is not None:
             return found
         say("a state graph of the unlock search exceeds the state limit: using the planner-based method")
     say("planner-based unlock search")
-    return ul.planner_robust(system, timeout), ul.planner_resilient(system, ev, timeout)
+    return (ul.with_obtainable(ul.planner_robust(system, timeout), system, ev, timeout),
+            ul.with_obtainable(ul.planner_resilient(system, ev, timeout), system, ev, timeout))
 
 
 def _after(system: System, robust_u: ul.Unlock, resilient_u: ul.Unlock,
-           ev: Callable[[ActionChoice], Evaluation]) -> tuple[tuple[str, ...] | None, Properties]:
+           ev: Callable[[ActionChoice], Evaluation]) -> tuple[tuple[str, ...], bool, Properties]:
     """The verdicts after the cheaper of the two unlock sets (robust on ties); with neither,
-    after unlocking every hidden action."""
+    after unlocking every hidden action (and ``found`` False)."""
     found = [u for u in (robust_u, resilient_u) if u.hidden is not None]
     if found:
         best = min(found, key=lambda u: (len(u.hidden), u.support_cost, u.target is not Verdict.ROBUST))
@@ -184,20 +189,27 @@ def _after(system: System, robust_u: ul.Unlock, resilient_u: ul.Unlock,
         best, chosen = None, frozenset(system.unlockable())
     e = ev(system.choice(chosen))
     if e.complete:
-        return tuple(sorted(chosen)), e.result.properties
+        return tuple(sorted(chosen)), bool(found), e.result.properties
     if best is not None and best.target is Verdict.ROBUST and best.verified:
-        return tuple(sorted(chosen)), Properties(False, True, None)
-    return tuple(sorted(chosen)), Properties(None, None, None)
+        return tuple(sorted(chosen)), True, Properties(False, True, None)
+    return tuple(sorted(chosen)), bool(found), Properties(None, None, None)
 
 
-def _antifragile(props: Properties, robust_u: ul.Unlock, resilient_u: ul.Unlock) -> bool | None:
-    """Fragile implies it can become robust or resilient by unlocking hidden actions."""
+def _antifragile(props: Properties, robust_u: ul.Unlock, resilient_u: ul.Unlock, obtained: bool) -> bool | None:
+    """Fragile implies it can become robust or resilient by unlocking hidden actions: sets the
+    agent can obtain itself (``obtained``), or any set a designer may grant."""
     if props.fragile is False:
         return True
-    helps = [u.hidden is not None and u.verified for u in (robust_u, resilient_u)]
-    if any(helps):
+    units = (robust_u, resilient_u)
+    if obtained:
+        helps = any(u.obtainable_hidden is not None for u in units)
+        none = all(u.obtainable_hidden is None and u.obtainable_proven for u in units)
+    else:
+        helps = any(u.hidden is not None and u.verified for u in units)
+        none = all(u.hidden is None and u.proven for u in units)
+    if helps:
         return True
-    if props.fragile and all(u.hidden is None and u.proven for u in (robust_u, resilient_u)):
+    if props.fragile and none:
         return False
     return None
 

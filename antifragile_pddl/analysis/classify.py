@@ -165,7 +165,7 @@ def _backward(graph: StateGraph, goal: bytearray, blocked: bytearray | None = No
     return mark, toward
 
 
-def _forward(graph: StateGraph, starts: Sequence[int]) -> tuple[bytearray, list[int]]:
+def forward(graph: StateGraph, starts: Sequence[int]) -> tuple[bytearray, list[int]]:
     """States reachable from ``starts`` by actions, and the edge each was first reached by."""
     mark = bytearray(len(graph))
     parent = [-1] * len(graph)
@@ -285,7 +285,7 @@ def classify_mission(graph: StateGraph, name: str, goal: Condition, starts: Sequ
     g = graph
     nonfragile, nf_toward = _backward(g, ms.goal, ms.bad, ms.bad_steps)
     robust_from, rb_toward = _backward(g, ms.goal, ms.hazardous, ms.hazard_steps)
-    reach, parent = _forward(g, starts)
+    reach, parent = forward(g, starts)
     witnesses: list[Witness] = []
     starts = tuple(dict.fromkeys(starts))
     without_plan = [c for c in starts if not ms.cor[c]]

@@ -11,8 +11,9 @@ Each question is one Fast Downward call on the task compiled for an action set
   definition of a robust plan;
 - from a hazard consequence t, does a plan for (t, g) exist?
 
-Only a proof of unsolvability counts as "no"; a search that gives up, times out
-or fails answers nothing.  Whether *every* plan is resilient is not a planning
+Only a proof of unsolvability counts as "no"; a search that gives up answers
+nothing, and a planner that times out or fails raises ``PlannerFailure`` (the
+analysis cannot go on without its answer; ``afplan classify`` exits 3).  Whether *every* plan is resilient is not a planning
 question (it quantifies over plans), so the planner never decides resilience
 of a system, only of the plans it is shown.
 """
@@ -23,10 +24,11 @@ from dataclasses import dataclass, replace
 
 from ..authoring.compiler import ActionSet, CompiledTask, compile_task
 from ..authoring.declarations import HazardSchema
+from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..planning.solve import PlanRequest, Route, plan
 from ..planning.plan import Plan
-from ..planning.results import PlanStatus
+from ..planning.results import PlanResult, PlanStatus
 from .system import ActionChoice, System
 
 PROVING = "optimal"  # A* with LM-cut: complete, so "unsolvable" is a proof, and cost-optimal
@@ -65,10 +67,21 @@ def ask(task: CompiledTask, config: str | None = None, timeout: float | None = N
     if config is None:
         config = PROVING_AVOID if _has_negated_quantifiers(task) else PROVING
     r = plan(task, PlanRequest(config=config, route=Route.DRIVER, timeout=timeout))
+    _raise_on_failure(r, timeout)
     if r.status is PlanStatus.SOLVED and r.plan is not None:
         used = frozenset(s.action for s in r.plan.steps if s.action in task.hidden_actions)
         return Answer(True, r.plan, used, r.status)
     return Answer(False if r.status is PlanStatus.UNSOLVABLE else None, None, frozenset(), r.status)
+
+
+def _raise_on_failure(result: PlanResult, timeout: float | None) -> None:
+    """A planner that fails answers nothing about the task: the analysis cannot go on."""
+    if result.status is PlanStatus.TIMEOUT:
+        within = f" within {timeout:g} s" if timeout is not None else ""
+        raise PlannerFailure(f"planner timeout: Fast Downward gave no answer{within} (raise --timeout)")
+    if result.status.is_failure:
+        why = f": {result.reason}" if result.reason else ""
+        raise PlannerFailure(f"planner failure: Fast Downward ended with '{result.status.value}'{why}")
 
 
 def _has_negated_quantifiers(task: CompiledTask) -> bool:
@@ -99,10 +112,6 @@ def robust_plan_exists(system: System, choice: ActionChoice, start: frozenset[m.
                        hazards: frozenset[str], config: str | None = None,
                        timeout: float | None = None) -> Answer:
     return ask(compiled(system, choice, start, goal, avoid=hazards_of(system, hazards)), config, timeout)
-
-
-def atoms_of_state(system: System, state: int) -> frozenset[m.Atom]:
-    return system.ground.full_state(state)
 
 
 def visibility_of_state(system: System, state: int) -> frozenset[str]:

@@ -19,12 +19,14 @@ def to_json(a: Analysis) -> dict[str, Any]:
         "complete": a.complete,
         "visible": a.properties.as_dict(),
         "antifragile": a.antifragile,
+        "antifragile_by_design": a.antifragile_by_design,
         "pathological": a.pathological,
         "min_unlock_robust": _names(a.unlock_robust),
         "min_unlock_resilient": _names(a.unlock_resilient),
         "unlock": {"robust": _unlock(a.unlock_robust), "resilient": _unlock(a.unlock_resilient)},
         "after_unlock": a.after.as_dict(),
         "after_unlock_set": list(a.after_set) if a.after_set is not None else None,
+        "after_unlock_found": a.after_found,
         "witnesses": [_witness(task, w) for w in (a.visible.result.witnesses if a.visible.result else ())],
         "missions": [{"name": r.name, "starts": len(r.starts), "ends": len(r.ends),
                       "without_plan": r.without_plan, **r.properties.as_dict()}
@@ -46,7 +48,10 @@ def _unlock(u: Unlock) -> dict[str, Any]:
     return {"hidden": list(u.hidden) if u.hidden is not None else None, "empowering": list(u.empowering),
             "support_cost": u.support_cost, "method": u.method.value, "proven_minimal": u.proven,
             "verified": u.verified, "sets_checked": u.checked,
-            "after": u.properties.as_dict() if u.properties else None, "note": u.note}
+            "after": u.properties.as_dict() if u.properties else None, "note": u.note,
+            "obtainable": u.obtainable,
+            "obtainable_hidden": list(u.obtainable_hidden) if u.obtainable_hidden is not None else None,
+            "obtainable_proven": u.obtainable_proven}
 
 
 def _witness(task: GroundTask, w: Witness) -> dict[str, Any]:
@@ -99,11 +104,9 @@ def to_text(a: Analysis) -> str:
     for w in (a.visible.result.witnesses if a.visible.result else ()):
         lines.append("  " + _witness_text(task, w))
     for u in (a.unlock_robust, a.unlock_resilient):
-        lines.append(_unlock_text(u))
-    lines.append(f"after unlocking {', '.join(a.after_set) if a.after_set else 'nothing'}: {_verdicts(a.after)}")
-    verdict = {True: "yes", False: "no: fragile and no unlock set helps (pathological: external support "
-                                   "needed)", None: "undecided"}[a.antifragile]
-    lines.append(f"antifragile: {verdict}")
+        lines += _unlock_text(u)
+    lines.append(_after_text(a))
+    lines.append(f"antifragile: {_antifragile_text(a)}")
     if a.plan is not None:
         p = a.plan
         if p.classification is None:
@@ -130,11 +133,41 @@ def _witness_text(task: GroundTask, w: Witness) -> str:
     return text + (f"; plan: {plan}" if plan and w.kind.value != "hazard" else "")
 
 
-def _unlock_text(u: Unlock) -> str:
+def _unlock_text(u: Unlock) -> list[str]:
     what = f"min unlock for {u.target.value} ({u.method.value}"
     what += ", proven minimal)" if u.proven and u.hidden is not None else (
         ", proven: none exists)" if u.proven else ", not proven)")
     if u.hidden is None:
-        return f"{what}: none found" + (f" ({u.note})" if u.note else "")
+        return [f"{what}: none found" + (f" ({u.note})" if u.note else "")]
     emp = f" with {', '.join(u.empowering)}" if u.empowering else ""
-    return f"{what}: {', '.join(u.hidden) or 'nothing (already ' + u.target.value + ')'}{emp}, support cost {u.support_cost}"
+    head = f"{what}: {', '.join(u.hidden) or 'nothing (already ' + u.target.value + ')'}{emp}, " \
+           f"support cost {u.support_cost}"
+    if not u.hidden:
+        return [head]
+    can = {True: "yes", False: "no", None: "unknown"}[u.obtainable]
+    lines = [f"{head}; the agent can obtain it itself: {can}"]
+    if u.obtainable is False:
+        if u.obtainable_hidden is not None:
+            lines.append(f"  first set the agent can obtain for {u.target.value}: {', '.join(u.obtainable_hidden)}")
+        elif u.obtainable_proven:
+            lines.append(f"  no set the agent can obtain makes it {u.target.value} (proven)")
+    return lines
+
+
+def _after_text(a: Analysis) -> str:
+    if a.after_found:
+        return f"after unlocking {', '.join(a.after_set) if a.after_set else 'nothing'}: {_verdicts(a.after)}"
+    every = ", ".join(a.after_set) if a.after_set else "none"
+    return f"no unlock set found; with every unlockable hidden action ({every}): {_verdicts(a.after)}"
+
+
+def _antifragile_text(a: Analysis) -> str:
+    if a.antifragile is True:
+        return "yes"
+    if a.antifragile is None:
+        return "undecided" + (" (a designer granting an unlock set would make it robust or resilient)"
+                              if a.antifragile_by_design else "")
+    if a.antifragile_by_design:
+        return ("no: fragile, and the agent cannot obtain any unlock set that helps; a designer granting "
+                "one would (pathological: external support needed)")
+    return "no: fragile and no unlock set helps (pathological: external support needed)"

@@ -17,6 +17,10 @@ goal form the single mission.  Conventions (docs/analysis.md gives the reasons):
   scenario, every declared schema counts in every mission.
 - HazardKnowledge: ``known`` analyses the state the agent knows (the problem's ``:init``),
   ``all`` the true world (the scenario's ``[world] facts`` added).
+- Act_v follows the visibility predicates of the current state (SPEC section 2):
+  a visible or hidden action is applicable only where its visibility predicate
+  holds, and an action whose visibility some hazard can set (an opportunistic
+  gain) is in every action set, usable wherever the hazard has made it visible.
 - Reset is not an action of plans: it abandons a mission (the paper's Manager
   resets when it gives up on the current goal), so a plan that needs it is no plan.
 """
@@ -24,7 +28,7 @@ goal form the single mission.  Conventions (docs/analysis.md gives the reasons):
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 from ..authoring.compiler import ActionSet, CompiledTask, compile_task
@@ -55,10 +59,13 @@ class MissionSpec:
 class ActionChoice:
     """The action set under consideration: visible actions plus the unlocked hidden ones.
 
-    ``actions`` holds the visible actions, the unlocked hidden actions and every
-    empowering action that makes one of them visible; ``visibility`` the
-    visibility predicates true at the start of every mission (those of the
-    visible and the unlocked actions: an unlocked action is treated as visible).
+    ``actions`` holds the gated actions that can be usable -- those visible at the
+    start, the unlocked hidden actions and those some hazard can make visible --
+    and every empowering action that makes an unlocked action visible; a gated
+    action applies only in states where its visibility predicate holds.
+    ``visibility`` is the visibility predicates true at the start of every
+    mission (those of the initially visible and the unlocked actions: an
+    unlocked action is treated as visible).
     """
 
     unlocked: frozenset[str]
@@ -85,6 +92,7 @@ class System:
     missions: tuple[MissionSpec, ...]
     knowledge: HazardKnowledge
     source: str  # the scenario or problem file
+    initial_visibility: frozenset[str] | None = None  # the scenario's [agent] visible; None: the visible actions'
 
     @property
     def hazards(self) -> tuple[HazardSchema, ...]:
@@ -107,14 +115,31 @@ class System:
 
     # ------------------------------------------------------------ action sets
 
+    @cached_property
+    def visible_at_start(self) -> frozenset[str]:
+        """The visibility predicates true at the start when nothing is unlocked."""
+        if self.initial_visibility is not None:
+            return self.initial_visibility
+        return self.authored.initially_visible()
+
+    @cached_property
+    def gained_by_hazards(self) -> frozenset[str]:
+        """The visibility predicates some hazard counting here can set (opportunistic gains)."""
+        vis = set(self.authored.visibility_predicates)
+        return frozenset(a.predicate for h in self.hazards for a in _adds(h.effect) if a.predicate in vis)
+
     def choice(self, unlocked: frozenset[str] | set[str] = frozenset()) -> ActionChoice:
-        roles = self.authored.roles
         unlocked = frozenset(unlocked)
-        visible = {r.action for r in roles if r.partition is Partition.VISIBLE}
-        empowering = {r.action for r in roles
-                      if r.partition is Partition.EMPOWERING and set(r.makes_visible) & unlocked}
-        vis = {r.visibility for r in roles if r.visibility and (r.action in visible or r.action in unlocked)}
-        return ActionChoice(unlocked, frozenset(visible | unlocked | empowering), frozenset(vis))
+        roles = self.authored.roles
+        vis = self.visible_at_start | {r.visibility for r in roles if r.action in unlocked and r.visibility}
+        usable = vis | self.gained_by_hazards
+        gated = {r.action for r in roles if r.visibility and (r.visibility in usable or r.action in unlocked)}
+        return ActionChoice(unlocked, frozenset(gated | set(self.empowering_for(unlocked))), frozenset(vis))
+
+    def obtaining(self, unlocked: frozenset[str]) -> ActionChoice:
+        """The actions of ``choice(unlocked)`` with the visibility of the visible-only set at the
+        start: what the agent has while it sets out to make ``unlocked`` visible itself."""
+        return replace(self.choice(unlocked), visibility=self.visible_at_start)
 
     def visible_only(self) -> ActionChoice:
         return self.choice()
@@ -165,12 +190,16 @@ def _adds(e: m.Effect):
 # ---------------------------------------------------------------- building systems
 
 
-def from_problem(authored: AuthoredDomain, problem: m.Problem, source: str) -> System:
-    """The problem's initial state and goal as the single mission, every hazard counting."""
+def from_problem(authored: AuthoredDomain, problem: m.Problem, source: str,
+                 knowledge: HazardKnowledge = HazardKnowledge.KNOWN) -> System:
+    """The problem's initial state and goal as the single mission, every hazard counting.
+
+    A problem has no world facts beyond its ``:init``, so ``knowledge`` changes no
+    state; it is recorded for the report."""
     base = frozenset(problem.init)
     mission = MissionSpec(problem.name, problem.goal, base, frozenset(h.name for h in authored.hazards),
                           problem.goal.loc or problem.loc or Loc(source))
-    return System(authored, problem, base, (mission,), HazardKnowledge.KNOWN, source)
+    return System(authored, problem, base, (mission,), knowledge, source)
 
 
 def from_scenario(scenario: Scenario, knowledge: HazardKnowledge = HazardKnowledge.ALL) -> System:
@@ -188,4 +217,5 @@ def from_scenario(scenario: Scenario, knowledge: HazardKnowledge = HazardKnowled
             facts = scenario.waypoint(ms.start).facts if isinstance(ms.start, str) else ms.start
             start = override(base, facts)
         missions.append(MissionSpec(ms.name, ms.goal, start, active, ms.loc))
-    return System(scenario.authored, scenario.problem, base, tuple(missions), knowledge, scenario.path)
+    return System(scenario.authored, scenario.problem, base, tuple(missions), knowledge, scenario.path,
+                  scenario.visible)

@@ -35,13 +35,14 @@ Two methods:
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from itertools import combinations
 from typing import Iterator
 
 from ..pddl import model as m
-from .classify import Properties, Verdict
+from .classify import Properties, Verdict, forward
 from .evaluate import Evaluation, Evaluations
+from .graph import StateGraph
 from .planned import FINDING, Answer, ask, compiled, hazards_of, visibility_of_state
 from .system import ActionChoice, System
 
@@ -53,7 +54,15 @@ class UnlockMethod(enum.Enum):
 
 @dataclass(frozen=True)
 class Unlock:
-    """The answer for one target verdict (robust or resilient)."""
+    """The answer for one target verdict (robust or resilient).
+
+    ``hidden`` is the design-time answer: a designer granting these actions (their
+    visibility on from the start, their empowering actions supported) gives the
+    target verdict.  ``obtainable`` says whether the agent can obtain that set
+    itself (see ``obtainable``); ``obtainable_hidden`` is the first set in the
+    order that gives the target verdict *and* that the agent can obtain
+    (``obtainable_proven``: proven the first, or with None proven that none exists).
+    """
 
     target: Verdict
     method: UnlockMethod
@@ -65,6 +74,12 @@ class Unlock:
     checked: int = 0  # sets examined
     properties: Properties | None = None  # the verdicts after unlocking, when known
     note: str = ""
+    obtainable: bool | None = None  # can the agent obtain ``hidden`` itself (None: unknown or no set)
+    obtainable_hidden: tuple[str, ...] | None = None
+    obtainable_proven: bool = False
+
+
+TARGETS = (Verdict.ROBUST, Verdict.RESILIENT)
 
 
 def order(system: System, candidates: tuple[str, ...]) -> Iterator[frozenset[str]]:
@@ -98,69 +113,179 @@ def _passes(props: Properties, target: Verdict) -> bool:
     return bool(props.robust if target is Verdict.ROBUST else props.resilient)
 
 
-def exact(system: System, evaluations: Evaluations | None = None,
-          budget: int = 4096) -> tuple[Unlock, Unlock] | None:
-    """The minimum unlock sets for robustness and resilience by exact subset search.
+# ---------------------------------------------------------------- what the agent can obtain
+
+
+def obtainable(system: System, unlocked: frozenset[str], evaluations: Evaluations,
+               timeout: float | None = None) -> bool | None:
+    """Can the agent make every action of ``unlocked`` visible itself?
+
+    Visibility becomes true only through empowering actions or hazards; the agent
+    obtains an action a when, from the start of a mission that has one, its own
+    actions -- the visible-only set (gated by the visibility of each state) plus the
+    empowering actions of ``unlocked``, and the actions of ``unlocked`` once they are
+    visible -- reach a state where visible_a holds (a state where an empowering
+    action making a visible is applicable leads to one).  Only action edges count:
+    a hazard is not the agent's to cause.  Decided on the explicit state graph of that
+    set, or, past the state limit, by the planner (None when it cannot say).
+    """
+    if not unlocked:
+        return True
+    choice = system.obtaining(unlocked)
+    e = evaluations(choice)
+    wanted = [system.authored.role(a).visibility for a in sorted(unlocked)]
+    if e.complete:
+        return _visible_somewhere(system, e.graph, wanted)
+    return _planner_obtains(system, choice, wanted, timeout)
+
+
+def _visible_somewhere(system: System, graph: StateGraph, predicates: list[str]) -> bool:
+    reach, _ = forward(graph, graph.starts)
+    task = system.ground
+    for p in predicates:
+        cond = task.condition(m.Atom(p))
+        if not any(reach[i] and cond.holds(s) for i, s in enumerate(graph.states)):
+            return False
+    return True
+
+
+def _planner_obtains(system: System, choice: ActionChoice, predicates: list[str],
+                     timeout: float | None) -> bool | None:
+    starts = [ms.start for ms in system.missions if ms.start is not None]
+    unknown = False
+    for p in predicates:
+        answers = [ask(compiled(system, choice, start, m.Atom(p)), timeout=timeout).exists for start in starts]
+        if True in answers:
+            continue
+        if None in answers:
+            unknown = True
+        else:
+            return False
+    return None if unknown else True
+
+
+def with_obtainable(u: Unlock, system: System, evaluations: Evaluations, timeout: float | None) -> Unlock:
+    """A planner-based answer with whether the agent can obtain its set (no further sets are searched)."""
+    if u.hidden is None:
+        return replace(u, obtainable_proven=u.proven)
+    ob = obtainable(system, frozenset(u.hidden), evaluations, timeout) if u.verified else None
+    return replace(u, obtainable=ob, obtainable_hidden=u.hidden if ob else None,
+                   obtainable_proven=bool(ob and u.proven))
+
+
+# ---------------------------------------------------------------- exact
+
+
+@dataclass
+class _Scan:
+    """The exact search's state: the first passing set per target, and the first obtainable one."""
+
+    required: dict[Verdict, frozenset[str]]
+    impossible: set[Verdict]
+    notes: list[str]
+    found: dict[Verdict, frozenset[str]] = field(default_factory=dict)
+    found_obtainable: dict[Verdict, frozenset[str]] = field(default_factory=dict)
+    obtained: dict[frozenset[str], bool] = field(default_factory=dict)
+    checked: int = 0
+    exhausted: bool = True
+
+    def open(self, u: frozenset[str]) -> list[Verdict]:
+        """The targets still open that ``u`` may answer."""
+        return [t for t in TARGETS if t not in self.impossible and self.required[t] <= u
+                and (t not in self.found or t not in self.found_obtainable)]
+
+    def done(self) -> bool:
+        return all(t in self.impossible or (t in self.found and t in self.found_obtainable) for t in TARGETS)
+
+
+def _prune(system: System, ev, candidates: tuple[str, ...]) -> _Scan | None:
+    """What monotonicity proves before the search (see the module doc); None past the state limit."""
+    scan = _Scan({t: frozenset() for t in TARGETS}, set(), [])
+    if not _monotone(system):
+        return scan
+    everything = frozenset(candidates)
+    top = ev(everything)
+    if top is None:
+        return None
+    if not _has_plans(top):
+        scan.impossible |= set(TARGETS)
+    elif not top.result.properties.robust:
+        scan.impossible.add(Verdict.ROBUST)
+    if len(candidates) >= 3 and not scan.impossible:
+        for h in candidates:
+            e = ev(everything - {h})
+            if e is None:
+                return None
+            if not _has_plans(e):
+                scan.required = {t: r | {h} for t, r in scan.required.items()}
+            elif not e.result.properties.robust:
+                scan.required[Verdict.ROBUST] |= {h}
+    scan.notes.append("monotone: plans and robust plans persist when actions are added")
+    return scan
+
+
+def _search(system: System, scan: _Scan, evaluations: Evaluations, candidates: tuple[str, ...],
+            budget: int, timeout: float | None) -> bool:
+    """Every set in order until each target has its first passing and first obtainable passing set;
+    False past the state limit."""
+    for u in order(system, candidates):
+        if scan.done():
+            break
+        todo = scan.open(u)
+        if not todo:
+            continue
+        if scan.checked >= budget:
+            scan.exhausted = False
+            break
+        e = evaluations.complete(u)
+        scan.checked += 1
+        if e is None:
+            return False
+        for t in todo:
+            if _passes(e.result.properties, t):
+                scan.found.setdefault(t, u)
+                if t not in scan.found_obtainable and _obtained(system, scan, u, evaluations, timeout):
+                    scan.found_obtainable[t] = u
+    return True
+
+
+def _obtained(system: System, scan: _Scan, u: frozenset[str], evaluations: Evaluations,
+              timeout: float | None) -> bool:
+    if u not in scan.obtained:
+        scan.obtained[u] = bool(obtainable(system, u, evaluations, timeout))
+    return scan.obtained[u]
+
+
+def _exact_answer(system: System, scan: _Scan, t: Verdict, evaluations: Evaluations) -> Unlock:
+    u = scan.found.get(t)
+    proven = scan.exhausted or t in scan.impossible or t in scan.found_obtainable
+    if u is None and not proven:
+        return _answer(system, t, UnlockMethod.EXACT, None, False, False, scan.checked, None,
+                       f"gave up after {scan.checked} subsets")
+    props = evaluations.complete(u).result.properties if u is not None else None
+    a = _answer(system, t, UnlockMethod.EXACT, u, True, u is not None, scan.checked, props, "; ".join(scan.notes))
+    ob_set = scan.found_obtainable.get(t)
+    ob_proven = ob_set is not None or scan.exhausted or t in scan.impossible
+    return replace(a, obtainable=scan.obtained.get(u) if u is not None else None,
+                   obtainable_hidden=tuple(sorted(ob_set)) if ob_set is not None else None,
+                   obtainable_proven=ob_proven)
+
+
+def exact(system: System, evaluations: Evaluations | None = None, budget: int = 4096,
+          timeout: float | None = None) -> tuple[Unlock, Unlock] | None:
+    """The minimum unlock sets for robustness and resilience by exact subset search, and the
+    first sets in the same order that the agent can obtain itself.
 
     Returns None when a state graph exceeds the state limit (nothing is then proven);
     past ``budget`` subsets the answers say so and are not proven.
     """
-    ev = (evaluations or Evaluations(system)).complete
-
+    evaluations = evaluations or Evaluations(system)
     candidates = system.unlockable()
-    everything = frozenset(candidates)
-    required: dict[Verdict, frozenset[str]] = {Verdict.ROBUST: frozenset(), Verdict.RESILIENT: frozenset()}
-    impossible: set[Verdict] = set()
-    notes = []
-    if _monotone(system):
-        top = ev(everything)
-        if top is None:
-            return None
-        if not _has_plans(top):
-            impossible |= {Verdict.ROBUST, Verdict.RESILIENT}
-        elif not top.result.properties.robust:
-            impossible.add(Verdict.ROBUST)
-        if len(candidates) >= 3 and not impossible:
-            for h in candidates:
-                e = ev(everything - {h})
-                if e is None:
-                    return None
-                if not _has_plans(e):
-                    required = {t: r | {h} for t, r in required.items()}
-                elif not e.result.properties.robust:
-                    required[Verdict.ROBUST] |= {h}
-        notes.append("monotone: plans and robust plans persist when actions are added")
-    found: dict[Verdict, frozenset[str]] = {}
-    checked = 0
-    exhausted = True
-    for u in order(system, candidates):
-        todo = [t for t in (Verdict.ROBUST, Verdict.RESILIENT)
-                if t not in found and t not in impossible and required[t] <= u]
-        if not todo:
-            if all(t in found or t in impossible for t in (Verdict.ROBUST, Verdict.RESILIENT)):
-                break
-            continue
-        if checked >= budget:
-            exhausted = False
-            break
-        e = ev(u)
-        checked += 1
-        if e is None:
-            return None
-        for t in todo:
-            if _passes(e.result.properties, t):
-                found[t] = u
-    out = []
-    for t in (Verdict.ROBUST, Verdict.RESILIENT):
-        u = found.get(t)
-        props = ev(u).result.properties if u is not None else None
-        if u is None and not exhausted and t not in impossible:
-            out.append(_answer(system, t, UnlockMethod.EXACT, None, False, False, checked, None,
-                               f"gave up after {budget} subsets"))
-        else:
-            out.append(_answer(system, t, UnlockMethod.EXACT, u, True, u is not None, checked, props,
-                               "; ".join(notes)))
-    return out[0], out[1]
+    scan = _prune(system, evaluations.complete, candidates)
+    if scan is None or not _search(system, scan, evaluations, candidates, budget, timeout):
+        return None
+    robust, resilient = (_exact_answer(system, scan, t, evaluations) for t in TARGETS)
+    return robust, resilient
 
 
 # ---------------------------------------------------------------- planner-based

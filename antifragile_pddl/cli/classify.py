@@ -6,8 +6,8 @@ import time
 
 import click
 
-from ..errors import ExitCode, InputError
-from .common import emit_json, note
+from ..errors import ExitCode, InputError, PlannerFailure
+from .common import atomic_write, check_output_file, emit_json, note
 
 
 @click.command("classify")
@@ -29,13 +29,16 @@ from .common import emit_json, note
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=60, show_default=True,
               help="Seconds for each planner call.")
 @click.option("--json", "as_json", is_flag=True, help="The analysis as JSON on stdout.")
+@click.option("--graph", "graph_file", type=click.Path(dir_okay=False),
+              help="Write the explored visible-only state graph as GraphML (Gephi, yEd) to this file.")
 def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, state_limit, unlock, timeout,
-            as_json) -> None:
+            as_json, graph_file) -> None:
     """Classify the system (and a plan) as fragile, robust or resilient; find minimal unlock sets.
 
     Exit 0 when decided and not pathological, 1 when the visible-only system is
-    fragile and no set of hidden actions helps (external support needed), 2 for
-    bad input, 3 when the state limit and the planner leave a verdict open.
+    fragile and no set of hidden actions the agent can obtain helps (external
+    support needed), 2 for bad input, 3 when the state limit and the planner
+    leave a verdict open, or the planner times out or fails.
 
     Example:
 
@@ -44,29 +47,54 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
     """
     from ..analysis import analyze as an
     from ..analysis.report import to_json, to_text
-    from ..analysis.system import HazardKnowledge, from_problem, from_scenario
-    from ..authoring.declarations import read_authored
-    from ..pddl.reader import read_problem
-    from ..planning.plan import read_plan
-    from ..authoring.scenario import read_scenario
 
     if (problem is None) == (scenario is None):
         raise InputError("give exactly one of --problem and --scenario")
     if plan_file and no_plan:
         raise InputError("--plan and --no-plan exclude each other")
-    if scenario:
-        system = from_scenario(read_scenario(scenario, domain), HazardKnowledge(hazards))
-    else:
-        authored = read_authored(domain)
-        system = from_problem(authored, read_problem(problem, authored.domain), problem)
-    plan = read_plan(plan_file) if plan_file else None
-    result = an.analyze(system, plan=plan, plan_source=plan_file or "", plan_mission=mission - 1,
-                        fresh_plan=not no_plan, state_limit=state_limit or an.DEFAULT_STATE_LIMIT,
-                        unlock=an.UnlockChoice(unlock), timeout=timeout, progress=_progress(), say=_say())
+    if graph_file:
+        check_output_file(graph_file, "--graph")
+    system = _system(domain, problem, scenario, hazards)
+    plan = _read_plan(plan_file)
+    try:
+        result = an.analyze(system, plan=plan, plan_source=plan_file or "", plan_mission=mission - 1,
+                            fresh_plan=not no_plan, state_limit=state_limit or an.DEFAULT_STATE_LIMIT,
+                            unlock=an.UnlockChoice(unlock), timeout=timeout, progress=_progress(), say=_say())
+    except PlannerFailure as e:  # a timeout is no answer about the design: never a verdict
+        note(str(e))
+        raise SystemExit(int(ExitCode.PLANNER_FAILURE)) from None
+    if graph_file:
+        from ..analysis.export import graphml
+
+        atomic_write(graph_file, graphml(result), "--graph")
     if as_json:
         emit_json(to_json(result))
     else:
         click.echo(to_text(result))
+    _exit(result)
+
+
+def _system(domain: str, problem: str | None, scenario: str | None, hazards: str):
+    from ..analysis.system import HazardKnowledge, from_problem, from_scenario
+    from ..authoring.declarations import read_authored
+    from ..authoring.scenario import read_scenario
+    from ..pddl.reader import read_problem
+
+    knowledge = HazardKnowledge(hazards)
+    if scenario:
+        return from_scenario(read_scenario(scenario, domain), knowledge)
+    authored = read_authored(domain)
+    return from_problem(authored, read_problem(problem, authored.domain), problem, knowledge)
+
+
+def _read_plan(plan_file: str | None):
+    from ..planning.plan import read_plan
+
+    return read_plan(plan_file) if plan_file else None
+
+
+def _exit(result) -> None:
+    """The exit code of an analysis: 1 pathological, 3 undecided (0 otherwise)."""
     if not result.visible.complete:
         note(result.notes[0] + "; the planner answered what the notes say")
     if result.pathological:

@@ -1,0 +1,8 @@
+(define (problem opportunistic-gain-p01)
+  (:domain opportunistic-gain)
+  (:objects start ledge goal pit - place)
+  (:init (at start)
+         (road start ledge) (road ledge goal)
+         (crumbling ledge) (below ledge pit)
+         (ladder pit goal))
+  (:goal (at goal)))

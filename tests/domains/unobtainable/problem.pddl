@@ -1,0 +1,8 @@
+(define (problem unobtainable-p01)
+  (:domain unobtainable)
+  (:objects home mid goal pit pad - place)
+  (:init (at home)
+         (road home mid) (road mid goal) (hole mid pit)
+         (low home goal)
+         (mat pad))
+  (:goal (at goal)))
