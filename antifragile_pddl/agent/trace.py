@@ -5,15 +5,88 @@ Event types: ``run``, ``mission``, ``plan``, ``step``, ``hazard``, ``analysis``,
 ``end`` (or ``stopped``, saying why a run ended early).  Every wall-clock
 measurement sits under a key ending in ``_s``: drop those keys and two runs
 with the same seed give identical traces.
+
+A trace file has one writer: the run holding an exclusive lock (``flock``) on
+it.  The holder writes it from scratch and flushes every event as it comes, so
+a killed run keeps every line it wrote; a second run given the same file is
+refused (``TraceInUse``) before it writes a byte.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
+import os
 from pathlib import Path
-from typing import IO, Any, Callable
+from typing import IO, Any, Callable, Iterator
 
+from ..errors import InputError
 from ..pddl import model as m
+
+
+class TraceInUse(InputError):
+    """Another process holds the trace file."""
+
+
+class TraceLock:
+    """An exclusive hold on a trace file; creates the file (empty) when it is missing.
+
+    The lock is on the file itself, so it dies with the process holding it.
+    ``created`` says whether this hold created the file (nothing else is touched).
+    """
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        while True:
+            try:
+                fd, self.created = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), True
+            except FileExistsError:
+                fd, self.created = os.open(self.path, os.O_WRONLY), False
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise TraceInUse(f"trace {self.path} is in use by another afplan run") from None
+            try:  # the holder we waited on may have removed the file: lock what the path names
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                self.fd: int | None = fd
+                return
+            os.close(fd)
+
+    def release(self, discard_if_empty: bool = False) -> None:
+        """Let go of the file; with ``discard_if_empty``, first remove it if this hold created
+        it and nothing was written (a run that failed before it began)."""
+        if self.fd is None:
+            return
+        if discard_if_empty and self.created and os.fstat(self.fd).st_size == 0:
+            self.path.unlink(missing_ok=True)
+        os.close(self.fd)
+        self.fd = None
+        _HELD.pop(_key(self.path), None)
+
+
+_HELD: dict[str, TraceLock] = {}  # the trace files this process holds, by real path
+
+
+def _key(path: str | Path) -> str:
+    return os.path.realpath(path)
+
+
+@contextlib.contextmanager
+def hold(path: str | Path) -> Iterator[TraceLock]:
+    """Hold ``path`` for a whole run: every ``Trace`` of this process on it writes under this
+    lock.  Raises ``TraceInUse`` when another run holds it.  At the end, removes the file
+    again if it was created here and nothing was written (a run that failed on its input)."""
+    lock = TraceLock(path)
+    _HELD[_key(path)] = lock
+    try:
+        yield lock
+    finally:
+        lock.release(discard_if_empty=True)
 
 
 def atoms(state, keep=None) -> list[str]:
@@ -27,7 +100,12 @@ class Trace:
     def __init__(self, path: str | Path | None = None,
                  listener: Callable[[dict[str, Any]], None] | None = None):
         self.events: list[dict[str, Any]] = []
-        self._file: IO[str] | None = open(path, "w") if path else None
+        self._file: IO[str] | None = None
+        self._lock: TraceLock | None = None  # when this Trace took the lock itself
+        if path:
+            if _key(path) not in _HELD:
+                self._lock = TraceLock(path)
+            self._file = open(path, "w")  # from scratch, under the lock
         self._listener = listener  # e.g. the CLI printing the account as the run goes
 
     def emit(self, type_: str, **fields: Any) -> dict[str, Any]:
@@ -44,9 +122,9 @@ class Trace:
         if self._file:
             self._file.close()
             self._file = None
-
-    def of_type(self, type_: str) -> list[dict[str, Any]]:
-        return [e for e in self.events if e["type"] == type_]
+        if self._lock:
+            self._lock.release()
+            self._lock = None
 
 
 def without_timings(event: Any) -> Any:

@@ -1,12 +1,20 @@
-"""What the commands share: loading tasks, writing outputs whole, JSON on stdout."""
+"""What the commands share: loading tasks, checking and writing outputs, JSON on stdout.
+
+Every output a command is given (``--plan-file``, ``--trace``, ``--figures``, ``-o``)
+is checked before any work with ``check_output_file`` / ``check_output_dir``: the
+path must be writable, or creatable under the nearest existing directory.  Missing
+parent directories are created only when the output is written (``atomic_write``,
+``write_files``, ``trace_output``), so a command that fails leaves nothing behind.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Iterator
 
 import click
 
@@ -27,19 +35,119 @@ def load(domain: str, problem: str | None) -> tuple[AuthoredDomain, Problem | No
     return authored, (read_problem(problem, authored.domain) if problem else None)
 
 
-def atomic_write(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` whole or not at all (a temporary file, then a rename)."""
+def _nearest_existing(path: Path) -> Path:
+    """The nearest ancestor of ``path`` that exists, as the user wrote it ('.' at worst)."""
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def _check_under(path: Path, option: str, what: str) -> None:
+    """``path`` does not exist: its nearest existing ancestor must be a writable directory."""
+    base = _nearest_existing(path)
+    if not base.is_dir():
+        raise InputError(f"{option}: cannot write the {what}: '{base}' is not a directory", Loc(str(path)))
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise InputError(f"{option}: cannot write the {what}: directory '{base}' is not writable",
+                         Loc(str(path)))
+
+
+def check_output_file(path: str | Path | None, option: str) -> None:
+    """Before any work: can ``option``'s file ``path`` be written (missing directories created)?
+    None (the option not given) passes."""
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{option}: cannot write the file: it is a directory", Loc(str(path)))
+    if p.exists():
+        if not os.access(p, os.W_OK) or not os.access(p.absolute().parent, os.W_OK | os.X_OK):
+            raise InputError(f"{option}: cannot write the file: permission denied", Loc(str(path)))
+        return
+    _check_under(p, option, "file")
+
+
+def check_output_dir(path: str | Path | None, option: str) -> None:
+    """Before any work: can files be written into ``option``'s directory ``path`` (created if
+    missing)?  None (the option not given) passes."""
+    if path is None:
+        return
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            raise InputError(f"{option}: cannot write the directory: it is a file", Loc(str(path)))
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise InputError(f"{option}: cannot write the directory: permission denied", Loc(str(path)))
+        return
+    _check_under(p, option, "directory")
+
+
+def _make_parents(path: Path, option: str) -> list[Path]:
+    """Create the missing directories above ``path``; return them, deepest first."""
+    missing = []
+    p = path.absolute().parent
+    while not p.exists():
+        missing.append(p)
+        p = p.parent
+    try:
+        path.absolute().parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        _remove_dirs(missing)
+        raise InputError(f"{option}: cannot write the file: {e.strerror}", Loc(str(path))) from None
+    return missing
+
+
+def _remove_dirs(dirs: list[Path]) -> None:
+    for d in dirs:  # deepest first; one somebody else put a file in stays
+        try:
+            d.rmdir()
+        except OSError:
+            break
+
+
+@contextlib.contextmanager
+def trace_output(path: str | Path, option: str = "--trace") -> Iterator[None]:
+    """Hold the trace file ``path`` (another run given it is refused: exit 2, nothing touched).
+
+    Creates missing parent directories; when the command ends with nothing written (it
+    failed on its input), removes the file and those directories again."""
+    from ..agent.trace import hold
+
+    check_output_file(path, option)
+    created = _make_parents(Path(path), option)
+    try:
+        with hold(path):
+            yield
+    finally:
+        if not Path(path).exists():
+            _remove_dirs(created)
+
+
+def hold_trace(path: str | Path | None, option: str = "--trace") -> None:
+    """``trace_output`` for the rest of the running command (until its click context closes)."""
+    if path:
+        click.get_current_context().with_resource(trace_output(path, option))
+
+
+def atomic_write(path: str | Path, text: str, option: str = "output") -> None:
+    """Write ``text`` to ``path`` whole or not at all (a temporary file, then a rename);
+    missing parent directories are created."""
     path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"cannot write: directory '{parent}' does not exist", Loc(str(path)))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
+    created = _make_parents(path, option)
+    parent = path.absolute().parent
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
+    except OSError as e:
+        _remove_dirs(created)
+        raise InputError(f"{option}: cannot write the file: {e.strerror}", Loc(str(path))) from None
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
+        _remove_dirs(created)
         raise
 
 

@@ -6,7 +6,7 @@ import click
 
 from ..authoring.compiler import HIDDEN_PENALTY, ActionSet, compile_task
 from ..pddl.writer import write_domain, write_problem
-from .common import load, note, write_files
+from .common import check_output_dir, load, note, write_files
 
 
 @click.command("compile")
@@ -32,6 +32,7 @@ def command(domain: str, problem: str, outdir: str, action_set: str, penalty: in
     \b
         afplan compile domains/warehouse/domain.pddl problems/warehouse/p01.pddl -o out/warehouse
     """
+    check_output_dir(outdir, "-o/--output")
     authored, prob = load(domain, problem)
     assert prob is not None
     task = compile_task(authored, prob, ActionSet(action_set), penalty=penalty, project=not no_project)

@@ -8,7 +8,7 @@ from ..authoring.compiler import ActionSet, compile_task
 from ..errors import ExitCode
 from ..planning.solve import FAST_DOWNWARD, PlanRequest, Route, plan
 from ..planning.results import COST_CONFIG, DEFAULT_CONFIG, PlanStatus
-from .common import atomic_write, emit_json, load, note
+from .common import atomic_write, check_output_file, emit_json, load, note
 
 HIDDEN_MODES = {"forbid": ActionSet.VISIBLE, "allow": ActionSet.COSTS, "minimize": ActionSet.COSTS}
 
@@ -42,6 +42,7 @@ def command(domain, problem, planner, config, hidden, plan_file, timeout, route,
     \b
         afplan plan domains/warehouse/domain.pddl problems/warehouse/p01.pddl --hidden minimize
     """
+    check_output_file(plan_file, "--plan-file")
     authored, prob = load(domain, problem)
     assert prob is not None
     task = compile_task(authored, prob, HIDDEN_MODES[hidden])
@@ -62,7 +63,7 @@ def command(domain, problem, planner, config, hidden, plan_file, timeout, route,
     if solved:
         text = result.plan.to_ipc()
         if plan_file:
-            atomic_write(plan_file, text)
+            atomic_write(plan_file, text, "--plan-file")
         if not as_json and not plan_file:
             click.echo(text, nl=False)
         note(f"plan found by {result.engine} in {result.planner_s:.2f} s: {len(result.plan)} steps, "

@@ -9,7 +9,7 @@ import click
 from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, When
 from ..errors import ExitCode, InputError, Loc, PlannerFailure
-from .common import emit_json, note
+from .common import check_output_dir, check_output_file, emit_json, hold_trace, note
 
 
 def _enum(cls):
@@ -54,16 +54,14 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
     from ..planning.solve import PlanRequest, Route
     from ..render.account import lines
 
+    check_output_file(trace_path, "--trace")
+    check_output_dir(figures_dir, "--figures")
     sc = load(domain, scenario)
     given = Path(domain).resolve()
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
     if used != given:
         raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
-    if trace_path:
-        try:
-            Path(trace_path).resolve().parent.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise InputError(f"cannot write the trace: {e.strerror}", Loc(trace_path)) from None
+    hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
     opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
                        When(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None)
