@@ -107,10 +107,10 @@ def single_valued(authored: AuthoredDomain, initial: Iterable[m.Atom]) -> frozen
     A predicate with arguments is single-valued (a fluent with one value, such as the
     robot's cell ``at`` or its heading ``facing``) when the initial state (of a scenario:
     the true one, the problem's initial state and the world facts) holds exactly one atom
-    of it, and every action and hazard of the domain adds at most one
-    atom of it and, when it adds one, deletes an atom of it that it requires: a positive
-    conjunct of its precondition (a hazard's source) or of the ``when`` condition the add
-    sits under.  By induction no state the actions and hazards reach holds two, so a
+    of it, some action or hazard adds one (it is a fluent, not a fixed fact), and every
+    action and hazard of the domain adds at most one atom of it and, when it adds one,
+    deletes an atom of it that it requires: a positive conjunct of its precondition (a
+    hazard's source) or of the ``when`` condition the add sits under.  By induction no state the actions and hazards reach holds two, so a
     waypoint or start listing two is a state no game can be in.  An add under ``forall``
     or a non-deterministic effect makes the predicate not single-valued.  The rule is
     sufficient, not necessary: a predicate it does not prove is simply not checked.
@@ -122,6 +122,7 @@ def single_valued(authored: AuthoredDomain, initial: Iterable[m.Atom]) -> frozen
     alive = {p for p, n in counts.items() if n == 1 and arity.get(p, 0) > 0}
     schemas = [(a.precondition, a.effect) for a in authored.domain.actions]
     schemas += [(h.source, h.effect) for h in authored.hazards]
+    added: set[str] = set()
     for pre, effect in schemas:
         if not alive:
             break
@@ -142,6 +143,7 @@ def single_valued(authored: AuthoredDomain, initial: Iterable[m.Atom]) -> frozen
                     loose.update(a.predicate for a in m.atoms_of(part))
 
         walk(effect, frozenset(m.conjuncts(pre)))
+        added.update(adds)
         for p in list(alive):
             if p in loose or len(adds.get(p, [])) > 1:
                 alive.discard(p)
@@ -150,7 +152,7 @@ def single_valued(authored: AuthoredDomain, initial: Iterable[m.Atom]) -> frozen
                 # a delete that fires whenever the add does, of an atom the add's context requires
                 if not any(atom in context and where <= context for atom, where in deletes.get(p, [])):
                     alive.discard(p)
-    return frozenset(alive)
+    return frozenset(alive & added)
 
 
 # ---------------------------------------------------------------- reading

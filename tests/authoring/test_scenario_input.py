@@ -118,13 +118,20 @@ PROBLEM = "(define (problem p) (:domain d) (:objects a b) (:init (at a) (link a 
     # the required atom given by the when condition
     ("(link ?x ?y)", "(when (at ?x) (and (not (at ?x)) (at ?y)))", True),
     ("(and (at ?x) (link ?x ?y))", "(forall (?z) (when (link ?z ?y) (at ?z)))", False),
-    ("(and (at ?x) (link ?x ?y))", "(not (at ?x))", True),  # only deletes: never two
+    # nothing adds it: a fixed fact, not a fluent (a state changing it is unreachable anyway)
+    ("(and (at ?x) (link ?x ?y))", "(not (at ?x))", False),
 ])
 def test_the_single_valued_rule(tmp_path, pre, eff, single):
     d = write(tmp_path, DOMAIN.format(pre=pre, eff=eff), "d.pddl")
     p = write(tmp_path, PROBLEM, "p.pddl")
     authored = read_authored(d)
     assert ("at" in single_valued(authored, read_problem(p, authored.domain).init)) is single
+
+
+def test_a_fact_nothing_changes_is_not_single_valued():
+    authored = read_authored(ROBOT)
+    problem = read_problem(WAREHOUSE, authored.domain)
+    assert "ice" not in single_valued(authored, (*problem.init, m.Atom("ice", ("c0_4",))))
 
 
 def test_hazards_count_like_actions(tmp_path):
