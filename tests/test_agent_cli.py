@@ -65,7 +65,7 @@ def test_figures_are_drawn(tmp_path):
     r = afplan("run", DOMAIN, *FAST, "--figures", str(tmp_path / "figs"))
     assert r.returncode == 0, r.stderr
     files = sorted(p.name for p in (tmp_path / "figs").iterdir())
-    assert files == ["fig3a-planned-path.png", "fig3b-hazard-mode.png", "fig4-second-sequence.png"]
+    assert files == ["fig3a-planned-path.png", "fig3b-hazard-mode.png", "fig4-second-sequence.png", "timeline.png"]
     for name in files:
         data = (tmp_path / "figs" / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

@@ -72,8 +72,9 @@ def _check_answer(name: str, command: str, code: int, out: str, err: str) -> Non
     file, line, col, message = LOCATED.match(EXPECTED[name]).groups()
     assert code == 2, f"{command}: {err}"
     assert "Traceback" not in err and "internal error" not in err, f"{command}: {err}"
-    if command == "check":  # findings on stdout, as FILE:LINE:COL: SEVERITY: MESSAGE
-        assert f"{file}:{line}:{col}: error: {message}" in out.splitlines(), out
+    if command == "check":  # findings are diagnostics: stderr, as FILE:LINE:COL: SEVERITY: MESSAGE
+        assert f"{file}:{line}:{col}: error: {message}" in err.splitlines(), err
+        assert out == ""
     else:
         assert err.splitlines()[0] == EXPECTED[name], f"{command}: {err}"
         assert out == ""
