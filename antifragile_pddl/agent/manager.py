@@ -187,6 +187,7 @@ class Manager:
                 continue
             hazards += 1
             if hazards > self.options.max_hazards:
+                k = self._learn_from(k, number, ex, self._assess(k, ex))
                 return Attempt(k, steps, cost, hazards, Stop(
                     f"{hazards} hazards in one mission (max_hazards = {self.options.max_hazards}): "
                     "external support needed"))

@@ -8,7 +8,7 @@ import click
 
 from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, When
-from ..errors import ExitCode, InputError, Loc, PlannerFailure
+from ..errors import ExitCode, InputError, Loc
 from .common import check_output_dir, check_output_file, emit_json, hold_trace, note
 
 
@@ -49,7 +49,6 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
 
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
     """
-    from ..agent.manager import PlannerError
     from ..agent.episode import check_reachable, load, options_for, run_game
     from ..planning.solve import PlanRequest, Route
     from ..render.account import lines
@@ -66,26 +65,34 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
                        When(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None)
     request = PlanRequest(planner, config, Route(route), timeout)
-    try:
-        check_reachable(sc, request)
-    except PlannerError as e:
-        raise PlannerFailure(str(e)) from None
+    check_reachable(sc, request)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     result = run_game(sc, opts, request, seed, trace_path, listener)
     if figures_dir:
         _figures(sc, opts, request, seed, result, figures_dir)
+    code = _exit_code(result)
     if as_json:
         s = result.summary
-        emit_json({"exit": int(result.exit_code), "seed": result.trace.events[0]["seed"],
-                   "missions": [o.__dict__ for o in s.missions] if s else None,
+        emit_json({"exit": int(code), "seed": result.trace.events[0]["seed"],
+                   "missions": [_outcome(o) for o in s.missions] if s else None,
                    "visible": list(s.visible) if s else None,
                    "hazards": len([e for e in result.trace.events if e["type"] == "hazard"]),
                    "elapsed_s": round(result.elapsed_s, 3)})
-    if result.exit_code is ExitCode.PLANNER_FAILURE:
+    if result.stopped is not None:
         note(result.trace.events[-1]["reason"])
-    if result.exit_code is not ExitCode.SUCCESS:
-        raise SystemExit(int(result.exit_code))
+    if code is not ExitCode.SUCCESS:
+        raise SystemExit(int(code))
 
+
+def _exit_code(result) -> ExitCode:
+    """0 every mission achieved, 1 some not, 3 the planner failed (the run stopped)."""
+    if result.stopped is not None:
+        return ExitCode.PLANNER_FAILURE
+    return ExitCode.SUCCESS if result.all_achieved else ExitCode.NOT_ACHIEVED
+
+
+def _outcome(o) -> dict:
+    return {k: v for k, v in o.__dict__.items()}
 
 def _figures(sc, opts, request, seed, result, figures_dir) -> None:
     """Draw the figures from the run's trace (nothing is re-run); name each file on stderr."""
