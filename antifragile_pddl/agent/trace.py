@@ -21,7 +21,7 @@ import os
 from pathlib import Path
 from typing import IO, Any, Callable, Iterator
 
-from ..errors import InputError
+from ..errors import InputError, Loc
 from ..pddl import model as m
 
 
@@ -40,9 +40,14 @@ class TraceLock:
         self.path = Path(path)
         while True:
             try:
-                fd, self.created = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), True
-            except FileExistsError:
-                fd, self.created = os.open(self.path, os.O_WRONLY), False
+                try:
+                    fd, self.created = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), True
+                except FileExistsError:
+                    fd, self.created = os.open(self.path, os.O_WRONLY), False
+            except FileNotFoundError:  # removed between the two opens: try again
+                continue
+            except OSError as e:
+                raise InputError(f"cannot write the trace: {e.strerror}", Loc(str(self.path))) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
