@@ -84,9 +84,9 @@ def _source(scenario: Scenario) -> str | None:
     return src.name if src is not None else None
 
 
-def load(domain: str, scenario_path: str | None) -> Scenario:
+def load(domain: str, scenario_path: str | None, allow_domain_mismatch: bool = False) -> Scenario:
     path = Path(scenario_path) if scenario_path else default_scenario(domain)
-    return read_scenario(path, domain)
+    return read_scenario(path, domain, allow_domain_mismatch)
 
 
 def check_reachable(scenario: Scenario, request: PlanRequest) -> None:

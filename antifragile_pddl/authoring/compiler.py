@@ -15,6 +15,19 @@ Action sets:
 Hazards to avoid (robust planning) are compiled in as preconditions: an action
 that triggers a hazard may not be taken in its source, and an unrestricted
 hazard's source may not be visited at all (nor be the goal state).
+
+``(either a b)`` types are compiled away last, because Fast Downward's translator
+refuses them on action parameters and quantified variables (and unified-planning's
+reader and the ``pddl`` package need not read them anywhere): a variable typed
+``(either a b)`` gets the closest type above a and b (often ``object``) and a static
+guard ``(either-a-b ?x)``, true in the initial state of every object of type a or
+b, joins its precondition (an action's parameter, an ``exists``), its antecedent
+(``forall``) or its condition (a ``forall`` effect); predicate and function
+parameters get the closest common type only.  The action keeps its name, so plans
+come back in the author's names with nothing to map; each ground action stays one
+operator (one copy per alternative would double those whose alternatives overlap,
+and grow as m^k with k either-typed parameters), and Fast Downward folds the static
+guards away.
 """
 
 from __future__ import annotations
@@ -69,6 +82,32 @@ def compile_task(
     mention visibility predicates (internal goals).
     """
     domain = authored.domain
+    atoms, visible = _initial_state(authored, problem, init, visible)
+    own_costs = _has_costs(domain)
+    actions = _actions(authored, action_set, visible, avoid, penalty, own_costs)
+    goal = _goal_avoiding(problem.goal if goal is None else goal, avoid)
+    gated = _gated(authored, action_set, actions, goal)
+    predicates = _predicates(domain, action_set, actions, goal, gated, project)
+    pred_names = {p.name for p in predicates}
+    init_atoms = [a for a in atoms if a.predicate in pred_names] + [m.Atom(v) for v in gated if v in visible]
+    functions, numeric, metric = domain.functions, problem.numeric_init, problem.metric
+    if action_set is ActionSet.COSTS:
+        actions, functions, numeric, metric = _with_costs(authored, actions, functions, numeric, penalty,
+                                                          own_costs)
+    out_domain = replace(domain, predicates=tuple(predicates), functions=functions, actions=tuple(actions))
+    out_problem = replace(problem, domain=domain.name, init=tuple(init_atoms), numeric_init=numeric,
+                          goal=goal, metric=metric, requirements=())
+    out_domain, out_problem = without_either(out_domain, out_problem)
+    out_domain = replace(out_domain, requirements=requirements(out_domain, domain.requirements))
+    roles = {r.action: r for r in authored.roles}
+    kept = {a.name for a in actions}
+    hidden = frozenset(a for a in kept if roles[a].partition is Partition.HIDDEN)
+    return CompiledTask(out_domain, out_problem, action_set, frozenset(v for v in gated if v in visible),
+                        hidden, penalty if action_set is ActionSet.COSTS else 0, not own_costs)
+
+
+def _initial_state(authored: AuthoredDomain, problem: m.Problem, init, visible):
+    """The initial atoms without visibility predicates, and the true visibility predicates."""
     vis_preds = set(authored.visibility_predicates)
     if init is None:
         atoms: tuple[m.Atom, ...] = problem.init
@@ -77,13 +116,15 @@ def compile_task(
     if visible is None:
         visible = (frozenset(a.predicate for a in atoms if a.predicate in vis_preds)
                    if init is not None else authored.initially_visible())
-    atoms = tuple(a for a in atoms if a.predicate not in vis_preds)
-    goal = problem.goal if goal is None else goal
-    roles = {r.action: r for r in authored.roles}
-    own_costs = _has_costs(domain)
+    return tuple(a for a in atoms if a.predicate not in vis_preds), visible
 
+
+def _actions(authored: AuthoredDomain, action_set: ActionSet, visible: frozenset[str],
+             avoid: tuple[HazardSchema, ...], penalty: int, own_costs: bool) -> list[m.Action]:
+    """The actions of the task: gated, empowering, unit-costed as ``action_set`` says."""
+    roles = {r.action: r for r in authored.roles}
     actions: list[m.Action] = []
-    for a in domain.actions:
+    for a in authored.domain.actions:
         r = roles[a.name]
         pre, eff = a.precondition, a.effect
         if action_set is ActionSet.ALL:
@@ -102,40 +143,43 @@ def compile_task(
             step_cost = 1 + (penalty if r.partition is Partition.HIDDEN else 0)
             eff = m.combine_effects(eff, m.Increase(TOTAL_COST, step_cost))
         actions.append(_avoiding(replace(a, precondition=pre, effect=eff), avoid))
+    return actions
 
-    goal = _goal_avoiding(goal, avoid)
+
+def _gated(authored: AuthoredDomain, action_set: ActionSet, actions: list[m.Action],
+           goal: m.Formula) -> list[str]:
+    """The visibility predicates the task declares: of its gated actions, and of the goal."""
+    if action_set is ActionSet.ALL:
+        return []
     kept = {a.name for a in actions}
-    gated = [r.visibility for r in authored.roles if r.visibility and r.action in kept] \
-        if action_set is not ActionSet.ALL else []
-    if action_set is not ActionSet.ALL:
-        gated += [m_.predicate for m_ in m.atoms_of(goal) if m_.predicate in vis_preds]
-    gated = list(dict.fromkeys(gated))
+    vis_preds = set(authored.visibility_predicates)
+    gated = [r.visibility for r in authored.roles if r.visibility and r.action in kept]
+    gated += [x.predicate for x in m.atoms_of(goal) if x.predicate in vis_preds]
+    return list(dict.fromkeys(gated))
+
+
+def _predicates(domain: m.Domain, action_set: ActionSet, actions: list[m.Action], goal: m.Formula,
+                gated: list[str], project: bool) -> list[m.PredicateDecl]:
+    """The domain's predicates and the visibility ones; for ``visible``, only those used."""
     predicates = list(domain.predicates) + [m.PredicateDecl(v) for v in gated]
     if project and action_set is ActionSet.VISIBLE:
         used = {x.predicate for a in actions for x in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect))}
         used |= {x.predicate for x in m.atoms_of(goal)}
         predicates = [p for p in predicates if p.name in used]
-    pred_names = {p.name for p in predicates}
-    init_atoms = [a for a in atoms if a.predicate in pred_names]
-    init_atoms += [m.Atom(v) for v in gated if v in visible]
+    return predicates
 
-    functions, numeric, metric = domain.functions, problem.numeric_init, problem.metric
-    if action_set is ActionSet.COSTS:
-        if own_costs:
-            hidden_names = {a.name for a in actions if roles[a.name].partition is Partition.HIDDEN}
-            actions, functions, numeric = _penalise(actions, hidden_names, functions, numeric, penalty)
-        if not any(f.name == "total-cost" for f in functions):
-            functions = functions + (m.FunctionDecl("total-cost"),)
-        if not any(t.name == "total-cost" for t, _ in numeric):
-            numeric = numeric + ((TOTAL_COST, 0),)
-        metric = m.Metric("minimize", TOTAL_COST)
-    out_domain = replace(domain, predicates=tuple(predicates), functions=functions, actions=tuple(actions))
-    out_domain = replace(out_domain, requirements=requirements(out_domain, domain.requirements))
-    out_problem = replace(problem, init=tuple(init_atoms), numeric_init=numeric, goal=goal, metric=metric,
-                          requirements=())
-    hidden = frozenset(a for a in kept if roles[a].partition is Partition.HIDDEN)
-    return CompiledTask(out_domain, out_problem, action_set, frozenset(v for v in gated if v in visible),
-                        hidden, penalty if action_set is ActionSet.COSTS else 0, not own_costs)
+
+def _with_costs(authored: AuthoredDomain, actions: list[m.Action], functions, numeric, penalty: int,
+                own_costs: bool):
+    """The ``costs`` task's actions, functions, numeric init and metric (minimise total-cost)."""
+    if own_costs:
+        hidden_names = {a.name for a in actions if authored.role(a.name).partition is Partition.HIDDEN}
+        actions, functions, numeric = _penalise(actions, hidden_names, functions, numeric, penalty)
+    if not any(f.name == "total-cost" for f in functions):
+        functions = functions + (m.FunctionDecl("total-cost"),)
+    if not any(t.name == "total-cost" for t, _ in numeric):
+        numeric = numeric + ((TOTAL_COST, 0),)
+    return actions, functions, numeric, m.Metric("minimize", TOTAL_COST)
 
 
 def _penalise(actions: list[m.Action], hidden: set[str], functions: tuple[m.FunctionDecl, ...],
@@ -243,3 +287,134 @@ def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
 def _goal_avoiding(goal: m.Formula, avoid: tuple[HazardSchema, ...]) -> m.Formula:
     guards = [m.Not(hazard_source_at(h)) for h in avoid if h.counts_at(None)]
     return m.conjoin(goal, *guards) if guards else goal
+
+
+# ---------------------------------------------------------------- either types
+
+
+def without_either(domain: m.Domain, problem: m.Problem) -> tuple[m.Domain, m.Problem]:
+    """The task with every ``(either a b)`` type compiled away (module docstring)."""
+    eithers = _either_types(domain, problem)
+    if not eithers:
+        return domain, problem
+    e = _EitherGuards(domain, eithers)
+    actions = tuple(replace(a, parameters=e.params(a.parameters),
+                            precondition=m.conjoin(e.formula(a.precondition), *e.guards(a.parameters)),
+                            effect=e.effect(a.effect)) for a in domain.actions)
+    predicates = tuple(replace(p, parameters=e.params(p.parameters)) for p in domain.predicates)
+    functions = tuple(replace(f, parameters=e.params(f.parameters)) for f in domain.functions)
+    guards = tuple(m.PredicateDecl(g, (m.Typed("?x", e.closest[t]),)) for t, g in e.names.items())
+    out_domain = replace(domain, predicates=predicates + guards, functions=functions, actions=actions)
+    init = problem.init + e.facts((*domain.constants, *problem.objects))
+    return out_domain, replace(problem, init=init, goal=e.formula(problem.goal))
+
+
+def _either_types(domain: m.Domain, problem: m.Problem) -> list[str]:
+    """Every either type the task mentions, in order of first mention."""
+    found: list[str] = []
+
+    def note(params: tuple[m.Typed, ...]) -> None:
+        found.extend(p.type for p in params if len(p.alternatives) > 1)
+
+    for p in (*domain.predicates, *domain.functions):
+        note(p.parameters)
+    for a in domain.actions:
+        note(a.parameters)
+        for node in (*_nodes(a.precondition), *_nodes(a.effect)):
+            note(node.parameters)
+    for node in _nodes(problem.goal):
+        note(node.parameters)
+    return list(dict.fromkeys(found))
+
+
+def _nodes(node):
+    """The quantifiers (and forall effects) inside a formula or effect (each has parameters)."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, (m.Exists, m.Forall, m.ForallEffect)):
+            yield n
+        if isinstance(n, (m.And, m.Or, m.AndEffect)):
+            stack.extend(n.parts)
+        elif isinstance(n, (m.Not,)):
+            stack.append(n.arg)
+        elif isinstance(n, m.Imply):
+            stack.extend((n.antecedent, n.consequent))
+        elif isinstance(n, (m.Exists, m.Forall)):
+            stack.append(n.body)
+        elif isinstance(n, m.When):
+            stack.extend((n.condition, n.effect))
+        elif isinstance(n, m.ForallEffect):
+            stack.append(n.effect)
+        elif isinstance(n, m.OneOf):
+            stack.extend(n.outcomes)
+        elif isinstance(n, m.Probabilistic):
+            stack.extend(o for _, o in n.outcomes)
+
+
+class _EitherGuards:
+    """The guard predicate of each either type, and the rewriting that uses them."""
+
+    def __init__(self, domain: m.Domain, eithers: list[str]):
+        self.parents = {t.name: t.type for t in domain.types}
+        taken = {p.name for p in domain.predicates}
+        self.names: dict[str, str] = {}
+        self.closest: dict[str, str] = {}
+        for t in eithers:
+            members = m.type_alternatives(t)
+            self.names[t] = _fresh("either-" + "-".join(members), taken)
+            taken.add(self.names[t])
+            self.closest[t] = self._closest_common(members)
+
+    def _chain(self, t: str) -> list[str]:
+        out = [t]
+        while out[-1] != "object" and out[-1] in self.parents and self.parents[out[-1]] not in out:
+            out.append(self.parents[out[-1]])
+        return out if out[-1] == "object" else out + ["object"]
+
+    def _closest_common(self, members: tuple[str, ...]) -> str:
+        others = [set(self._chain(t)) for t in members[1:]]
+        return next(t for t in self._chain(members[0]) if all(t in o for o in others))
+
+    def params(self, params: tuple[m.Typed, ...]) -> tuple[m.Typed, ...]:
+        return tuple(replace(p, type=self.closest[p.type]) if p.type in self.names else p for p in params)
+
+    def guards(self, params: tuple[m.Typed, ...]) -> tuple[m.Atom, ...]:
+        return tuple(m.Atom(self.names[p.type], (p.name,)) for p in params if p.type in self.names)
+
+    def facts(self, objects: tuple[m.Typed, ...]) -> tuple[m.Atom, ...]:
+        out = []
+        for t, g in self.names.items():
+            members = set(m.type_alternatives(t))
+            out += [m.Atom(g, (o.name,)) for o in objects if members & set(self._chain(o.type))]
+        return tuple(out)
+
+    def formula(self, f: m.Formula) -> m.Formula:
+        if isinstance(f, m.Not):
+            return replace(f, arg=self.formula(f.arg))
+        if isinstance(f, (m.And, m.Or)):
+            return replace(f, parts=tuple(self.formula(p) for p in f.parts))
+        if isinstance(f, m.Imply):
+            return replace(f, antecedent=self.formula(f.antecedent), consequent=self.formula(f.consequent))
+        if isinstance(f, (m.Exists, m.Forall)):
+            body, guards = self.formula(f.body), self.guards(f.parameters)
+            if guards:
+                body = m.conjoin(*guards, body) if isinstance(f, m.Exists) else m.Imply(m.conjoin(*guards), body)
+            return replace(f, parameters=self.params(f.parameters), body=body)
+        return f
+
+    def effect(self, e: m.Effect) -> m.Effect:
+        if isinstance(e, m.AndEffect):
+            return replace(e, parts=tuple(self.effect(p) for p in e.parts))
+        if isinstance(e, m.When):
+            return replace(e, condition=self.formula(e.condition), effect=self.effect(e.effect))
+        if isinstance(e, m.ForallEffect):
+            inner, guards = self.effect(e.effect), self.guards(e.parameters)
+            if guards:
+                inner = m.When(m.conjoin(*guards), inner)
+            return replace(e, parameters=self.params(e.parameters), effect=inner)
+        if isinstance(e, m.OneOf):
+            return replace(e, outcomes=tuple(self.effect(o) for o in e.outcomes))
+        if isinstance(e, m.Probabilistic):
+            return replace(e, outcomes=tuple((p, self.effect(o)) for p, o in e.outcomes))
+        return e

@@ -21,8 +21,13 @@ _COVERS = {
 }
 
 
-def lint(domain_path: str | Path, problem_path: str | Path | None = None) -> tuple[AuthoredDomain | None, list[Finding]]:
-    """Read an authored domain (and a problem) and report every finding."""
+def lint(domain_path: str | Path, problem_path: str | Path | None = None,
+         allow_domain_mismatch: bool = False) -> tuple[AuthoredDomain | None, list[Finding]]:
+    """Read an authored domain (and a problem) and report every finding.
+
+    A problem for another domain is an error (at its ``(:domain X)``), or with
+    ``allow_domain_mismatch`` a warning there.
+    """
     try:
         authored = parse_authored(Source.from_path(domain_path))
     except InputError as e:
@@ -30,18 +35,22 @@ def lint(domain_path: str | Path, problem_path: str | Path | None = None) -> tup
     findings = list(authored.findings)
     findings += _requirements(authored)
     if problem_path is not None:
-        try:
-            problem = parse_problem(Source.from_path(problem_path), authored.domain)
-        except InputError as e:
-            findings.append(Finding(e.loc, Severity.ERROR, e.message))
-        else:
-            if problem.domain and problem.domain != authored.domain.name:
-                findings.append(Finding(Loc(str(problem_path), 1, 1), Severity.WARNING,
-                                        f"the problem is for domain '{problem.domain}', "
-                                        f"the domain file defines '{authored.domain.name}'"))
+        findings += _problem(authored, problem_path, allow_domain_mismatch)
     findings.sort(key=lambda f: (f.loc.file if f.loc else "", f.loc.line if f.loc else 0,
                                  f.loc.col if f.loc else 0))
     return authored, findings
+
+
+def _problem(authored: AuthoredDomain, problem_path: str | Path, allow_domain_mismatch: bool) -> list[Finding]:
+    try:
+        problem = parse_problem(Source.from_path(problem_path), authored.domain, allow_domain_mismatch)
+    except InputError as e:
+        return [Finding(e.loc, Severity.ERROR, e.message)]
+    if problem.domain and problem.domain != authored.domain.name:
+        return [Finding(problem.domain_loc or Loc(str(problem_path), 1, 1), Severity.WARNING,
+                        f"the problem is for domain '{problem.domain}', the domain file defines "
+                        f"'{authored.domain.name}' (read anyway: --allow-domain-mismatch)")]
+    return []
 
 
 def _requirements(authored: AuthoredDomain) -> list[Finding]:

@@ -163,13 +163,14 @@ _TOP = {"domain", "problem", "seed", "strategy", "reset", "recommendation", "way
 EXTRA_TABLES = {"figures", "batch"}
 
 
-def read_scenario(path: str | Path, domain_path: str | Path | None = None) -> Scenario:
-    return _Reader(Path(path), domain_path).read()
+def read_scenario(path: str | Path, domain_path: str | Path | None = None,
+                  allow_domain_mismatch: bool = False) -> Scenario:
+    return _Reader(Path(path), domain_path, allow_domain_mismatch).read()
 
 
 class _Reader:
-    def __init__(self, path: Path, domain_path: str | Path | None):
-        self.path, self.domain_path = path, domain_path
+    def __init__(self, path: Path, domain_path: str | Path | None, allow_domain_mismatch: bool = False):
+        self.path, self.domain_path, self.allow_domain_mismatch = path, domain_path, allow_domain_mismatch
         try:
             raw = path.read_bytes()
         except FileNotFoundError:
@@ -243,7 +244,7 @@ class _Reader:
         if domain_file is None:
             raise self.error("the scenario names no 'domain' file and none was given")
         authored = read_authored(domain_file)
-        problem = read_problem(self._path(data, "problem"), authored.domain)
+        problem = read_problem(self._path(data, "problem"), authored.domain, self.allow_domain_mismatch)
         self.authored, self.problem = authored, problem
         self.names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}
         world = data.get("world", {})

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ExitCode
-from .common import emit_json, note
+from .common import allow_domain_mismatch_option, emit_json, note
 
 
 @click.command("check")
@@ -13,7 +13,8 @@ from .common import emit_json, note
 @click.argument("problem", type=click.Path(dir_okay=False), required=False)
 @click.option("--strict", is_flag=True, help="Exit 1 when there are warnings.")
 @click.option("--json", "as_json", is_flag=True, help="Findings as a JSON list on stdout.")
-def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> None:
+@allow_domain_mismatch_option
+def command(domain: str, problem: str | None, strict: bool, as_json: bool, allow_domain_mismatch: bool) -> None:
     """Lint an authored domain (and a problem): partitions, hazards, requirements.
 
     Each finding is printed on stderr as FILE:LINE:COL: SEVERITY: MESSAGE;
@@ -29,7 +30,7 @@ def command(domain: str, problem: str | None, strict: bool, as_json: bool) -> No
     from ..authoring.declarations import Severity
     from ..authoring.lint import lint
 
-    _, findings = lint(domain, problem)
+    _, findings = lint(domain, problem, allow_domain_mismatch)
     errors = sum(f.severity is Severity.ERROR for f in findings)
     warnings = len(findings) - errors
     if as_json:

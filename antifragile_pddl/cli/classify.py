@@ -7,7 +7,7 @@ import time
 import click
 
 from ..errors import ExitCode, InputError, PlannerFailure
-from .common import atomic_write, check_output_file, emit_json, note
+from .common import allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, note
 
 
 @click.command("classify")
@@ -31,8 +31,9 @@ from .common import atomic_write, check_output_file, emit_json, note
 @click.option("--json", "as_json", is_flag=True, help="The analysis as JSON on stdout.")
 @click.option("--graph", "graph_file", type=click.Path(dir_okay=False),
               help="Write the explored visible-only state graph as GraphML (Gephi, yEd) to this file.")
+@allow_domain_mismatch_option
 def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, state_limit, unlock, timeout,
-            as_json, graph_file) -> None:
+            as_json, graph_file, allow_domain_mismatch) -> None:
     """Classify the system (and a plan) as fragile, robust or resilient; find minimal unlock sets.
 
     Exit 0 when decided and not pathological, 1 when the visible-only system is
@@ -54,7 +55,7 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
         raise InputError("--plan and --no-plan exclude each other")
     if graph_file:
         check_output_file(graph_file, "--graph")
-    system = _system(domain, problem, scenario, hazards)
+    system = _system(domain, problem, scenario, hazards, allow_domain_mismatch)
     plan = _read_plan(plan_file)
     try:
         result = an.analyze(system, plan=plan, plan_source=plan_file or "", plan_mission=mission - 1,
@@ -74,7 +75,7 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
     _exit(result)
 
 
-def _system(domain: str, problem: str | None, scenario: str | None, hazards: str):
+def _system(domain: str, problem: str | None, scenario: str | None, hazards: str, allow_domain_mismatch: bool):
     from ..analysis.system import HazardKnowledge, from_problem, from_scenario
     from ..authoring.declarations import read_authored
     from ..authoring.scenario import read_scenario
@@ -82,9 +83,10 @@ def _system(domain: str, problem: str | None, scenario: str | None, hazards: str
 
     knowledge = HazardKnowledge(hazards)
     if scenario:
-        return from_scenario(read_scenario(scenario, domain), knowledge)
+        return from_scenario(read_scenario(scenario, domain, allow_domain_mismatch), knowledge)
     authored = read_authored(domain)
-    return from_problem(authored, read_problem(problem, authored.domain), problem, knowledge)
+    prob = read_problem(problem, authored.domain, allow_domain_mismatch)
+    return from_problem(authored, prob, problem, knowledge)
 
 
 def _read_plan(plan_file: str | None):

@@ -25,14 +25,24 @@ if TYPE_CHECKING:
     from ..pddl.model import Problem
 
 
-def load(domain: str, problem: str | None) -> tuple[AuthoredDomain, Problem | None]:
+def allow_domain_mismatch_option(command):
+    """``--allow-domain-mismatch``, shared by every command that reads a domain and a problem."""
+    return click.option(
+        "--allow-domain-mismatch", is_flag=True,
+        help="Read a problem whose (:domain X) names another domain than the domain file's "
+             "(an error otherwise: Fast Downward refuses such a pair); compiled problems name "
+             "the domain they are compiled with.")(command)
+
+
+def load(domain: str, problem: str | None,
+         allow_domain_mismatch: bool = False) -> tuple[AuthoredDomain, Problem | None]:
     # Imported here: every command module imports this one, and `afplan --help` must not
     # pay for the PDDL machinery.
     from ..authoring.declarations import read_authored
     from ..pddl.reader import read_problem
 
     authored = read_authored(domain)
-    return authored, (read_problem(problem, authored.domain) if problem else None)
+    return authored, (read_problem(problem, authored.domain, allow_domain_mismatch) if problem else None)
 
 
 def _nearest_existing(path: Path) -> Path:

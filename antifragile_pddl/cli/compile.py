@@ -6,7 +6,7 @@ import click
 
 from ..authoring.compiler import HIDDEN_PENALTY, ActionSet, compile_task
 from ..pddl.writer import write_domain, write_problem
-from .common import check_output_dir, load, note, write_files
+from .common import allow_domain_mismatch_option, check_output_dir, load, note, write_files
 
 
 @click.command("compile")
@@ -22,7 +22,9 @@ from .common import check_output_dir, load, note, write_files
               help="Extra cost of a hidden step (--actions costs).")
 @click.option("--no-project", is_flag=True,
               help="Keep predicates no visible action mentions (--actions visible).")
-def command(domain: str, problem: str, outdir: str, action_set: str, penalty: int, no_project: bool) -> None:
+@allow_domain_mismatch_option
+def command(domain: str, problem: str, outdir: str, action_set: str, penalty: int, no_project: bool,
+            allow_domain_mismatch: bool) -> None:
     """Compile visibility predicates into plain PDDL any planner runs.
 
     Writes OUTPUT/domain.pddl and OUTPUT/problem.pddl.
@@ -33,7 +35,7 @@ def command(domain: str, problem: str, outdir: str, action_set: str, penalty: in
         afplan compile domains/warehouse/domain.pddl problems/warehouse/p01.pddl -o out/warehouse
     """
     check_output_dir(outdir, "-o/--output")
-    authored, prob = load(domain, problem)
+    authored, prob = load(domain, problem, allow_domain_mismatch)
     assert prob is not None
     task = compile_task(authored, prob, ActionSet(action_set), penalty=penalty, project=not no_project)
     write_files(outdir, {"domain.pddl": write_domain(task.domain),

@@ -9,7 +9,7 @@ import click
 from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, When
 from ..errors import ExitCode, InputError, Loc
-from .common import check_output_dir, check_output_file, emit_json, hold_trace, note
+from .common import allow_domain_mismatch_option, check_output_dir, check_output_file, emit_json, hold_trace, note
 
 
 def _enum(cls):
@@ -36,8 +36,9 @@ def _enum(cls):
 @click.option("--route", type=click.Choice(["auto", "up", "driver"]), default="auto", show_default=True,
               help="up: through unified-planning; driver: Fast Downward's driver; auto: by task size.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
+@allow_domain_mismatch_option
 def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
-            mode, planner, config, route, timeout) -> None:
+            mode, planner, config, route, timeout, allow_domain_mismatch) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
     With no option, runs the paper's robot case study: the oil spill met on the
@@ -55,7 +56,7 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
 
     check_output_file(trace_path, "--trace")
     check_output_dir(figures_dir, "--figures")
-    sc = load(domain, scenario)
+    sc = load(domain, scenario, allow_domain_mismatch)
     given = Path(domain).resolve()
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
     if used != given:

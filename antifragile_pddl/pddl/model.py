@@ -25,6 +25,23 @@ class Typed:
     type: str = "object"
     loc: Loc | None = _loc()
 
+    @property
+    def alternatives(self) -> tuple[str, ...]:
+        """The types this name may have: one, or the members of an ``either`` type."""
+        return type_alternatives(self.type)
+
+
+def either_type(members: tuple[str, ...] | list[str]) -> str:
+    """The type ``(either a b)`` as the model spells it (written back as it reads)."""
+    return f"(either {' '.join(members)})"
+
+
+def type_alternatives(type_: str) -> tuple[str, ...]:
+    """``('a', 'b')`` for ``(either a b)``, ``(t,)`` for a plain type name ``t``."""
+    if type_.startswith("(either "):
+        return tuple(type_[len("(either "):-1].split())
+    return (type_,)
+
 
 # ---------------------------------------------------------------- formulas
 
@@ -143,7 +160,8 @@ class Increase:
 
 @dataclass(frozen=True)
 class OneOf:
-    """A FOND non-deterministic choice between outcomes."""
+    """A FOND non-deterministic choice between outcomes (read and written; afplan does
+    not plan with it: a FOND planner bridge is future work)."""
 
     outcomes: tuple["Effect", ...]
     loc: Loc | None = _loc()
@@ -237,6 +255,7 @@ class Problem:
     goal: Formula = TRUE
     metric: Metric | None = None
     loc: Loc | None = _loc()
+    domain_loc: Loc | None = _loc()  # where the problem names its domain: (:domain NAME)
 
 
 # ---------------------------------------------------------------- traversal

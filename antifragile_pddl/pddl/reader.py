@@ -2,9 +2,20 @@
 
 The reader accepts what real benchmark files contain and the IPC rules allow:
 keywords in any case, missing ``:requirements``, requirements used but not
-declared (the linter reports those), untyped and typed files.  What it cannot
-represent faithfully it refuses by name (``:derived``, durative actions,
-``either`` types) instead of misreading it.
+declared (the linter reports those), untyped and typed files, ``(either a b)``
+types of parameters and variables (predicates, functions, actions, quantifiers,
+hazards: an object of type t matches when t is a subtype of a or of b).  What it
+cannot represent faithfully it refuses by name (``:derived``, durative actions,
+``either`` for an object, a constant or a type's parent) instead of misreading it.
+
+The text itself is checked in ``sexpr``: UTF-8, ASCII names, at most
+``sexpr.MAX_DEPTH`` levels of parentheses; within that depth the recursive
+readers below (and every later stage) stay far from Python's recursion limit.
+
+A problem must be for the domain it is read with: ``(:domain X)`` naming
+another domain is refused there (Fast Downward refuses such a pair), unless
+the caller allows it (``--allow-domain-mismatch``); the written problem then
+names the domain it is written for.
 """
 
 from __future__ import annotations
@@ -38,7 +49,10 @@ def _expect_list(source: Source, node: Node, what: str) -> SList:
 
 
 def typed_list(source: Source, items: list[Node], variables: bool) -> tuple[m.Typed, ...]:
-    """Parse ``a b - t c`` (or ``?a ?b - t``) into typed names; untyped names are objects."""
+    """Parse ``a b - t c`` (or ``?a ?b - t``) into typed names; untyped names are objects.
+
+    Variables may have ``(either a b)`` types; names (objects, constants, types) may not.
+    """
     out: list[m.Typed] = []
     pending: list[Sym] = []
     i = 0
@@ -49,26 +63,53 @@ def typed_list(source: Source, items: list[Node], variables: bool) -> tuple[m.Ty
                 raise source.error(it, "'-' must follow the names it types")
             if i + 1 >= len(items):
                 raise source.error(it, "'-' is not followed by a type")
-            t = items[i + 1]
-            if isinstance(t, SList):
-                head = t[0].lower() if t and isinstance(t[0], Sym) else ""
-                if head == "either":
-                    raise source.error(t, "'either' types are not supported by afplan")
-                raise source.error(t, "expected a type name after '-'")
-            out.extend(m.Typed(p.lower(), t.lower(), source.loc(p)) for p in pending)
+            type_ = _type(source, items[i + 1], variables)
+            out.extend(m.Typed(p.lower(), type_, source.loc(p)) for p in pending)
             pending = []
             i += 2
             continue
-        if isinstance(it, SList):
-            raise source.error(it, "expected a name in a typed list, found a list")
-        if variables and not it.startswith("?"):
-            raise source.error(it, f"expected a variable (starting with '?'), found '{it}'")
-        if not variables and it.startswith("?"):
-            raise source.error(it, f"expected a name, found the variable '{it}'")
+        _check_typed_name(source, it, variables)
         pending.append(it)
         i += 1
     out.extend(m.Typed(p.lower(), "object", source.loc(p)) for p in pending)
     return tuple(out)
+
+
+def _check_typed_name(source: Source, it: Node, variables: bool) -> None:
+    if isinstance(it, SList):
+        raise source.error(it, "expected a name in a typed list, found a list")
+    if variables and not it.startswith("?"):
+        raise source.error(it, f"expected a variable (starting with '?'), found '{it}'")
+    if not variables and it.startswith("?"):
+        raise source.error(it, f"expected a name, found the variable '{it}'")
+
+
+def _type(source: Source, t: Node, either_allowed: bool) -> str:
+    """The type after '-': a name, or (for variables) ``(either NAME ...)``."""
+    if isinstance(t, Sym):
+        return t.lower()
+    head = t[0].lower() if t and isinstance(t[0], Sym) else ""
+    if head != "either":
+        raise source.error(t, "expected a type name after '-'")
+    if not either_allowed:
+        raise source.error(t, "an 'either' type is for parameters and variables only "
+                           "(an object, a constant or a type has one type)")
+    if len(t) < 2:
+        raise source.error(t, "'(either)' names no type")
+    members: list[str] = []
+    for x in t[1:]:
+        if not isinstance(x, Sym):
+            raise source.error(x, "expected a type name in '(either ...)'")
+        if x.lower() not in members:
+            members.append(x.lower())
+    return members[0] if len(members) == 1 else m.either_type(members)
+
+
+def check_type(p: m.Typed, type_names: set[str]) -> None:
+    """A declared type (every member of an either type declared)."""
+    for t in p.alternatives:
+        if t not in type_names:
+            raise InputError(f"unknown type '{t}'", p.loc)
 
 
 @dataclass
@@ -261,61 +302,83 @@ def read_domain(path: str | Path) -> m.Domain:
 
 def parse_domain(src: Source) -> m.Domain:
     name, sections = _sections(src, parse(src), "domain")
-    reqs: tuple[str, ...] = ()
-    types: list[m.Typed] = []
-    constants: tuple[m.Typed, ...] = ()
-    predicates: list[m.PredicateDecl] = []
-    functions: list[m.FunctionDecl] = []
-    action_nodes: list[SList] = []
-    seen: dict[str, SList] = {}
+    parts = _DomainSections()
     for sec in sections:
+        parts.add(src, sec)
+    types = _complete_types(parts.types)
+    type_names = {"object"} | {t.name for t in types}
+    for p in [*parts.constants, *(q for pr in parts.predicates for q in pr.parameters),
+              *(q for f in parts.functions for q in f.parameters)]:
+        check_type(p, type_names)
+    scope = Scope(src, {p.name: p.arity for p in parts.predicates}, {c.name for c in parts.constants},
+                  {f.name: len(f.parameters) for f in parts.functions})
+    actions: list[m.Action] = []
+    for sec in parts.action_nodes:
+        a = _action(src, sec, scope, type_names)
+        if any(b.name == a.name for b in actions):
+            raise src.error(sec[1], f"action '{a.name}' is defined twice")
+        actions.append(a)
+    return m.Domain(name, parts.requirements, tuple(types), parts.constants, tuple(parts.predicates),
+                    tuple(parts.functions), tuple(actions), src.loc(0))
+
+
+@dataclass
+class _DomainSections:
+    """The sections of a domain as read, before the actions are."""
+
+    requirements: tuple[str, ...] = ()
+    types: list[m.Typed] = field(default_factory=list)
+    constants: tuple[m.Typed, ...] = ()
+    predicates: list[m.PredicateDecl] = field(default_factory=list)
+    functions: list[m.FunctionDecl] = field(default_factory=list)
+    action_nodes: list[SList] = field(default_factory=list)
+    seen: dict[str, SList] = field(default_factory=dict)
+
+    def add(self, src: Source, sec: SList) -> None:
         key = sec[0].lower()
-        if key in seen and key != ":action":
-            raise src.error(sec, f"section '{key}' appears twice (first at line {src.loc(seen[key]).line})")
-        seen[key] = sec
+        if key in self.seen and key != ":action":
+            raise src.error(sec, f"section '{key}' appears twice (first at line {src.loc(self.seen[key]).line})")
+        self.seen[key] = sec
         if key == ":requirements":
-            reqs = _requirements(src, sec)
+            self.requirements = _requirements(src, sec)
         elif key == ":types":
-            types = list(typed_list(src, sec[1:], variables=False))
+            self.types = list(typed_list(src, sec[1:], variables=False))
         elif key == ":constants":
-            constants = typed_list(src, sec[1:], variables=False)
+            self.constants = typed_list(src, sec[1:], variables=False)
         elif key == ":predicates":
-            for p in sec[1:]:
-                p = _expect_list(src, p, "a predicate declaration such as (at ?x)")
-                if not p:
-                    raise src.error(p, "empty predicate declaration")
-                pname = _name(src, p[0], "a predicate name")
-                if any(q.name == pname for q in predicates):
-                    raise src.error(p[0], f"predicate '{pname}' is declared twice")
-                predicates.append(m.PredicateDecl(pname, typed_list(src, p[1:], True), src.loc(p)))
+            self.predicates = _predicates(src, sec[1:])
         elif key == ":functions":
-            functions = _functions(src, sec[1:])
+            self.functions = _functions(src, sec[1:])
         elif key == ":action":
-            action_nodes.append(sec)
+            self.action_nodes.append(sec)
         elif key in (":derived", ":durative-action", ":constraints"):
             raise src.error(sec, f"'{key}' is not supported by afplan")
         else:
             raise src.error(sec[0], f"unknown domain section '{key}'")
 
-    type_names = {"object"} | {t.name for t in types}
-    for t in types:
-        # A parent used but not declared is taken as a type below object, as planners do.
-        if t.type not in type_names:
-            types.append(m.Typed(t.type, "object", t.loc))
-            type_names.add(t.type)
-    for p in [*constants, *(q for pr in predicates for q in pr.parameters)]:
-        if p.type not in type_names:
-            raise InputError(f"unknown type '{p.type}'", p.loc)
-    scope = Scope(src, {p.name: p.arity for p in predicates}, {c.name for c in constants},
-                  {f.name: len(f.parameters) for f in functions})
-    actions: list[m.Action] = []
-    for sec in action_nodes:
-        a = _action(src, sec, scope, type_names)
-        if any(b.name == a.name for b in actions):
-            raise src.error(sec[1], f"action '{a.name}' is defined twice")
-        actions.append(a)
-    return m.Domain(name, reqs, tuple(types), constants, tuple(predicates), tuple(functions),
-                    tuple(actions), src.loc(0))
+
+def _predicates(src: Source, items: list[Node]) -> list[m.PredicateDecl]:
+    predicates: list[m.PredicateDecl] = []
+    for p in items:
+        p = _expect_list(src, p, "a predicate declaration such as (at ?x)")
+        if not p:
+            raise src.error(p, "empty predicate declaration")
+        pname = _name(src, p[0], "a predicate name")
+        if any(q.name == pname for q in predicates):
+            raise src.error(p[0], f"predicate '{pname}' is declared twice")
+        predicates.append(m.PredicateDecl(pname, typed_list(src, p[1:], True), src.loc(p)))
+    return predicates
+
+
+def _complete_types(types: list[m.Typed]) -> list[m.Typed]:
+    """A parent used but not declared is taken as a type below object, as planners do."""
+    out = list(types)
+    names = {"object"} | {t.name for t in out}
+    for t in out:
+        if t.type not in names:
+            out.append(m.Typed(t.type, "object", t.loc))
+            names.add(t.type)
+    return out
 
 
 def _functions(src: Source, items: list[Node]) -> list[m.FunctionDecl]:
@@ -386,56 +449,90 @@ def check_parameters(src: Source, params: tuple[m.Typed, ...], type_names: set[s
         if p.name in seen:
             raise InputError(f"parameter '{p.name}' is declared twice", p.loc)
         seen.add(p.name)
-        if p.type not in type_names:
-            raise InputError(f"unknown type '{p.type}'", p.loc)
+        check_type(p, type_names)
 
 
-def read_problem(path: str | Path, domain: m.Domain) -> m.Problem:
-    return parse_problem(Source.from_path(path), domain)
+def read_problem(path: str | Path, domain: m.Domain, allow_domain_mismatch: bool = False) -> m.Problem:
+    """Read a problem for ``domain``; its ``(:domain X)`` must name it unless allowed otherwise."""
+    return parse_problem(Source.from_path(path), domain, allow_domain_mismatch)
 
 
-def parse_problem(src: Source, domain: m.Domain) -> m.Problem:
+def parse_problem(src: Source, domain: m.Domain, allow_domain_mismatch: bool = False) -> m.Problem:
     nodes = parse(src)
     name, sections = _sections(src, nodes, "problem")
-    dname = ""
-    reqs: tuple[str, ...] = ()
-    objects: tuple[m.Typed, ...] = ()
-    init_node: SList | None = None
-    goal_node: SList | None = None
-    metric: m.Metric | None = None
-    metric_node: SList | None = None
-    seen: dict[str, SList] = {}
+    parts = _ProblemSections()
     for sec in sections:
+        parts.add(src, sec)
+    if parts.goal is None:
+        raise src.error(nodes[0], "the problem has no ':goal' section")
+    dname, domain_loc = _problem_domain(src, parts.domain, domain, allow_domain_mismatch)
+    names = _object_names(domain, parts.objects)
+    scope = Scope(src, {p.name: p.arity for p in domain.predicates}, names,
+                  {f.name: len(f.parameters) for f in domain.functions}, what_names="object")
+    _check_domain_names(domain, names)
+    init, numeric = _init(src, scope, parts.init)
+    goal = formula(scope, parts.goal[1])
+    metric = _metric(src, scope, parts.metric) if parts.metric is not None else None
+    return m.Problem(name, dname, parts.requirements, parts.objects, init, numeric, goal, metric, src.loc(0),
+                     domain_loc)
+
+
+@dataclass
+class _ProblemSections:
+    """The sections of a problem as found, before they are read against the domain."""
+
+    domain: SList | None = None
+    requirements: tuple[str, ...] = ()
+    objects: tuple[m.Typed, ...] = ()
+    init: SList | None = None
+    goal: SList | None = None
+    metric: SList | None = None
+    seen: dict[str, SList] = field(default_factory=dict)
+
+    def add(self, src: Source, sec: SList) -> None:
         key = sec[0].lower()
-        if key in seen:
+        if key in self.seen:
             raise src.error(sec, f"section '{key}' appears twice")
-        seen[key] = sec
+        self.seen[key] = sec
         if key == ":domain":
             if len(sec) != 2:
                 raise src.error(sec, "expected '(:domain NAME)'")
-            dname = _name(src, sec[1], "a domain name")
+            self.domain = sec
         elif key == ":requirements":
-            reqs = _requirements(src, sec)
+            self.requirements = _requirements(src, sec)
         elif key == ":objects":
-            objects = typed_list(src, sec[1:], variables=False)
+            self.objects = typed_list(src, sec[1:], variables=False)
         elif key == ":init":
-            init_node = sec
+            self.init = sec
         elif key == ":goal":
             if len(sec) != 2:
                 raise src.error(sec, "expected '(:goal FORMULA)'")
-            goal_node = sec
+            self.goal = sec
         elif key == ":metric":
-            metric_node = sec
+            self.metric = sec
         else:
             raise src.error(sec[0], f"unknown problem section '{key}'")
-    if goal_node is None:
-        raise src.error(nodes[0], "the problem has no ':goal' section")
+
+
+def _problem_domain(src: Source, sec: SList | None, domain: m.Domain, allow_mismatch: bool):
+    """The domain name the problem gives, and where; refused when it is not ``domain``'s."""
+    if sec is None:
+        return "", None
+    dname = _name(src, sec[1], "a domain name")
+    if dname != domain.name and not allow_mismatch:
+        raise src.error(sec[1], f"the problem is for domain '{dname}', but the domain file defines "
+                        f"'{domain.name}' (Fast Downward refuses the pair; --allow-domain-mismatch "
+                        "reads it anyway)")
+    return dname, src.loc(sec[1])
+
+
+def _object_names(domain: m.Domain, objects: tuple[m.Typed, ...]) -> set[str]:
+    """The names a problem may use: the domain's constants and its objects (each once)."""
     type_names = {"object"} | {t.name for t in domain.types}
     constants = {c.name for c in domain.constants}
     names = set(constants)
     for o in objects:
-        if o.type not in type_names:
-            raise InputError(f"unknown type '{o.type}'", o.loc)
+        check_type(o, type_names)
         if o.name in constants:
             raise InputError(f"object '{o.name}' is already a constant of domain '{domain.name}'", o.loc)
         if o.name in names:
@@ -443,17 +540,13 @@ def parse_problem(src: Source, domain: m.Domain) -> m.Problem:
             raise InputError(f"object '{o.name}' is declared twice (first at {first.line}:{first.col})",
                              o.loc)
         names.add(o.name)
-    scope = Scope(src, {p.name: p.arity for p in domain.predicates}, names,
-                  {f.name: len(f.parameters) for f in domain.functions}, what_names="object")
-    _check_domain_names(domain, names)
-    init, numeric = _init(src, scope, init_node)
-    goal = formula(scope, goal_node[1])
-    if metric_node is not None:
-        if len(metric_node) != 3 or not isinstance(metric_node[1], Sym) \
-                or metric_node[1].lower() not in ("minimize", "maximize"):
-            raise src.error(metric_node, "expected '(:metric minimize (total-cost))'")
-        metric = m.Metric(metric_node[1].lower(), scope.function_term(metric_node[2]), src.loc(metric_node))
-    return m.Problem(name, dname, reqs, objects, init, numeric, goal, metric, src.loc(0))
+    return names
+
+
+def _metric(src: Source, scope: Scope, node: SList) -> m.Metric:
+    if len(node) != 3 or not isinstance(node[1], Sym) or node[1].lower() not in ("minimize", "maximize"):
+        raise src.error(node, "expected '(:metric minimize (total-cost))'")
+    return m.Metric(node[1].lower(), scope.function_term(node[2]), src.loc(node))
 
 
 def _check_domain_names(domain: m.Domain, names: set[str]) -> None:

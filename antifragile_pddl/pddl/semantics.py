@@ -18,6 +18,25 @@ from . import model as m
 State = frozenset  # of model.Atom
 
 
+class _Pools(dict):
+    """The objects of each type; ``get`` also answers an ``(either a b)`` type, with the
+    objects of a and of b (in the problem's order), so every caller of
+    ``objects_of.get(p.type)`` handles either-typed parameters."""
+
+    def __init__(self, order: dict[str, int]):
+        super().__init__()
+        self._order = order
+
+    def get(self, key, default=None):
+        if key in self:
+            return self[key]
+        if isinstance(key, str) and key.startswith("(either "):
+            members = {o for t in m.type_alternatives(key) for o in super().get(t, ())}
+            self[key] = sorted(members, key=self._order.__getitem__)
+            return self[key]
+        return default
+
+
 @dataclass(frozen=True)
 class Outcome:
     state: State
@@ -31,8 +50,9 @@ class Semantics:
         self.domain = domain
         self.actions = {a.name: a for a in domain.actions}
         parents = {t.name: t.type for t in domain.types}
-        self.objects_of: dict[str, list[str]] = {}
-        for o in (*domain.constants, *problem.objects):
+        everything = (*domain.constants, *problem.objects)
+        self.objects_of: dict[str, list[str]] = _Pools({o.name: i for i, o in enumerate(everything)})
+        for o in everything:
             t: str | None = o.type
             seen = set()
             while t is not None and t not in seen:
@@ -57,7 +77,9 @@ class Semantics:
         return out
 
     def is_of_type(self, obj: str, type_: str) -> bool:
-        return type_ in self.types_of.get(self.object_type.get(obj, "object"), {"object"})
+        """Is ``obj`` of ``type_`` (of one of its members, for an either type)?"""
+        types = self.types_of.get(self.object_type.get(obj, "object"), {"object"})
+        return any(t in types for t in m.type_alternatives(type_))
 
     def bindings(self, params: tuple[m.Typed, ...]) -> Iterator[dict[str, str]]:
         pools = [self.objects_of.get(p.type, []) for p in params]
@@ -168,8 +190,8 @@ class Semantics:
             if e.function.name == "total-cost":
                 cost[0] += self.value(e.amount, binding)
         elif isinstance(e, (m.OneOf, m.Probabilistic)):
-            raise InputError("a non-deterministic effect cannot be applied as a plan step "
-                             "(read the domain with the FOND bridge)", e.loc)
+            raise InputError("a non-deterministic effect cannot be applied as a plan step (afplan "
+                             "plans deterministic domains only; a FOND planner bridge is future work)", e.loc)
         else:
             raise TypeError(f"not an effect: {e!r}")
 

@@ -3,7 +3,8 @@ the ``pddl`` package all read.
 
 Output is deterministic: the order of the model is kept, so a task written from
 a file that was read unchanged gives a planner the same task, tie-breaking
-included.
+included.  An ``(either a b)`` type is written as it was read (``- (either a b)``);
+the compiler takes such types out of what it hands to planners.
 """
 
 from __future__ import annotations
@@ -132,7 +133,9 @@ def write_domain(d: m.Domain) -> str:
 def write_problem(p: m.Problem, domain: m.Domain) -> str:
     typed = bool(domain.types) or ":typing" in domain.requirements
     w = _Writer(typed)
-    out = [f"(define (problem {p.name})", f"  (:domain {p.domain or domain.name})"]
+    # The name of the domain it is written for: a problem read with --allow-domain-mismatch
+    # names another, which Fast Downward refuses.
+    out = [f"(define (problem {p.name})", f"  (:domain {domain.name})"]
     if p.requirements:
         out.append(f"  (:requirements {' '.join(p.requirements)})")
     if p.objects:
@@ -146,11 +149,3 @@ def write_problem(p: m.Problem, domain: m.Domain) -> str:
         out.append(f"  (:metric {p.metric.direction} {w.term(p.metric.expression)})")
     out.append(")")
     return "\n".join(out) + "\n"
-
-
-def write_plan(steps: list[tuple[str, tuple[str, ...]]], cost: int, unit_cost: bool) -> str:
-    """A plan in IPC format, complete with its closing cost line."""
-    lines = [f"({' '.join((name,) + args)})" for name, args in steps]
-    kind = "unit cost" if unit_cost else "general cost"
-    lines.append(f"; cost = {cost} ({kind})")
-    return "\n".join(lines) + "\n"

@@ -1,7 +1,8 @@
-; An either type, which afplan does not support.
+; An either type for a constant: either types are for parameters and variables only.
 (define (domain depot)
   (:requirements :strips :typing)
   (:types place crate)
+  (:constants dock - (either place crate))
   (:predicates (at ?c - crate ?p - place) (robot-at ?p - place) (holding ?c - crate) (free))
   (:action go
     :parameters (?from ?to - (either place crate))
