@@ -82,3 +82,14 @@ def test_what_the_drone_learned_saves_and_loads(drone, scenario):
     again = Knowledge.from_json(scenario.authored, scenario.problem, k.to_json())
     assert again == k and again.missions_seen == k.missions_seen
     assert again.to_json() == k.to_json()
+
+
+def test_the_cap_is_a_scenario_setting(tmp_path):
+    text = (DRONE / "scenario.toml").read_text().replace('problem = "problem.pddl"', f'problem = "{DRONE}/problem.pddl"')
+    text = text.replace('domain = "domain.pddl"', f'domain = "{DRONE}/domain.pddl"')
+    (tmp_path / "capped.toml").write_text(text + "\n[agent]\nmax_hazards = 1\n")
+    sc = read_scenario(tmp_path / "capped.toml")
+    run = run_game(replace(sc, missions=sc.missions[:1]), options_for(sc, Design.ANTIFRAGILE), REQUEST)
+    failed = _events(run, "mission_failed")
+    assert failed and "max_hazards = 1" in failed[0]["reason"] and "external support" in failed[0]["reason"]
+    assert run.trace.events[0]["max_hazards"] == 1

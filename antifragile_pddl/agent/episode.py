@@ -49,7 +49,7 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
     overrides = {h.schema: over(h.recommendation) for h in scenario.hazards if h.recommendation}
     return RunOptions(design, strategy or scenario.strategy, over(scenario.recommendation), overrides,
-                      max_hazards=getattr(scenario, "max_hazards", RunOptions.max_hazards))
+                      max_hazards=scenario.max_hazards)
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
