@@ -1,8 +1,13 @@
-"""Plan validation by afplan's own simulator of the compiled task.
+"""Plan validation by simulation with afplan's own semantics (``pddl.semantics``).
 
-Independent of the planner that produced a plan and of unified-planning; its
-verdict is checked against unified-planning's validator on small tasks (see
-tests/test_validate.py).
+``validate`` applies a plan step by step to a domain and problem, from the
+problem's initial state or a given one, and checks the goal at the end.  It
+reports the first step whose precondition fails (with the atoms missing), the
+states visited and the plan's cost under the task's metric.  It uses neither
+the planner that made the plan nor unified-planning: every plan a planner
+returns is checked here (``solve.checked``); on the unified-planning route,
+that library's own validator checks it too when it can afford the task, and
+tests/test_foundation_validate.py compares the two verdicts.
 """
 
 from __future__ import annotations
