@@ -15,10 +15,19 @@ BENCHMARKS = SHARED / "benchmarks"
 
 
 def require_benchmarks() -> Path:
-    """The shared benchmark folder, or skip the test saying why."""
+    """The shared benchmark folder; without it the test is skipped, saying why (and fails in CI,
+    which always has it, so that a missing folder is never mistaken for a pass)."""
     if not BENCHMARKS.is_dir():
-        pytest.skip(f"shared benchmarks not found at {BENCHMARKS} (set AFPLAN_SHARED to ../shared)")
+        why = f"shared benchmarks not found at {BENCHMARKS} (set AFPLAN_SHARED to ../shared)"
+        if os.environ.get("CI"):
+            pytest.fail(why)
+        pytest.skip(why)
     return BENCHMARKS
+
+
+def pytest_report_header(config) -> str:
+    found = "found" if BENCHMARKS.is_dir() else "MISSING: the benchmark tests will be skipped"
+    return f"afplan: shared benchmarks at {BENCHMARKS}: {found}"
 
 
 @pytest.fixture

@@ -119,4 +119,5 @@ def test_the_camera_sees_the_whole_spill_it_stands_in(scenario):
     env = Environment(scenario)
     seen = {a.args[0] for a in env.camera({"c1_1"})}
     assert seen == {"c1_1", "c2_1", "c3_1", "c1_0", "c2_0", "c3_0"}
-    assert not replace(scenario, environment=EnvironmentSettings()).environment.camera
+    # without camera predicates the environment shows nothing, spill or not
+    assert Environment(replace(scenario, environment=EnvironmentSettings())).camera({"c1_1"}) == frozenset()
