@@ -60,7 +60,7 @@ class Executor:
 
     def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> None:
         """Validate ``plan`` from the belief: each step visible (or empowering) and applicable."""
-        task = compile_task(knowledge.authored, knowledge.problem, ActionSet.ALL, visible=knowledge.visible,
+        task = compile_task(knowledge.authored, knowledge.problem, ActionSet.COSTS, visible=knowledge.visible,
                             init=knowledge.belief, goal=m.TRUE if goal is None else goal, project=False)
         found = validate(task.domain, task.problem, plan)
         if not found.valid:
