@@ -28,8 +28,8 @@ from .classify import PlanClassification, Properties, Verdict, can_reach, classi
 from .evaluate import Evaluation, Evaluations
 from .successors import hazard_generator
 from .graph import Progress
-from .planned import FINDING, compiled, plan_exists, robust_plan_exists, visibility_of_state
-from .system import ActionChoice, System
+from .planned import FINDING, ask, compiled, plan_exists, robust_plan_exists, visibility_of_state
+from .system import ActionChoice, MissionSpec, System
 
 DEFAULT_STATE_LIMIT = 300_000
 EXACT_UNLOCK_MAX = 10  # hidden actions up to which the exact subset search runs by default
@@ -227,45 +227,51 @@ def _plan_report(system: System, plan: Plan | None, source: str, mission: int, f
             return None
         raise InputError(f"mission '{ms.name}' has no single start state (it starts where the previous "
                          "mission ends): classify a plan of a mission with a start", system.mission_loc(mission))
-    task = system.ground
     if plan is None:
         choice = system.visible_only()
-        a = _ask_fresh(system, choice, ms, timeout)
+        a = ask(compiled(system, choice, ms.start, ms.goal), FINDING, timeout)
         if not a.exists:
-            return PlanReport("fast-downward (lama-first, visible actions)", ms.name, choice, (), None,
+            return PlanReport(FRESH, ms.name, choice, (), None,
                               "no plan with the visible actions" + (" (proven)" if a.exists is False else ""))
-        plan, source = a.plan, "fast-downward (lama-first, visible actions)"
+        plan, source = a.plan, FRESH
     choice = _plan_choice(system, plan)
-    check_plan_names(plan, compiled(system, choice, ms.start, ms.goal).domain,
-                     {o.name for o in system.problem.objects} | {c.name for c in system.authored.domain.constants})
+    _check_plan(system, choice, ms, plan, source)
+    task = system.ground
+    steps = tuple(task.action_index[(s.action, s.args)] for s in plan.steps)
+    goal = task.condition(ms.goal)
+    recoverable = _recoverable(system, choice, ms, goal, ev(choice), timeout)
+    c = classify_plan(task, system.start_state(ms, choice), steps, goal, ms.hazards, recoverable,
+                      hazard_generator(task, ms.hazards))
+    return PlanReport(source, ms.name, choice, steps, c)
+
+
+FRESH = "fast-downward (lama-first, visible actions)"
+
+
+def _check_plan(system: System, choice: ActionChoice, ms: MissionSpec, plan: Plan, source: str) -> None:
+    """Bad input unless ``plan`` names the task's actions and objects and is valid for the mission."""
     ct = compiled(system, choice, ms.start, ms.goal)
+    check_plan_names(plan, ct.domain,
+                     {o.name for o in system.problem.objects} | {c.name for c in system.authored.domain.constants})
     v = validate(ct.domain, ct.problem, plan)
     if not v.valid:
         loc = plan.steps[v.failed_step].loc if v.failed_step is not None else Loc(source)
         raise InputError(f"the plan is not valid for mission '{ms.name}' with {choice.label}: {v.message}", loc)
-    steps = tuple(task.action_index[(s.action, s.args)] for s in plan.steps)
-    goal = task.condition(ms.goal)
-    e = ev(choice)
+
+
+def _recoverable(system: System, choice: ActionChoice, ms: MissionSpec, goal, e: Evaluation,
+                 timeout: float | None) -> Callable[[int], bool | None]:
+    """Whether a plan for (t, g) exists from a hazard consequence t: on the graph, or by the planner."""
     if e.complete:
         cor = can_reach(e.graph, goal)
+        return lambda t: bool(cor[e.graph.ids[t]])
+    task, vis_preds = system.ground, set(system.authored.visibility_predicates)
 
-        def recoverable(t: int) -> bool | None:
-            return bool(cor[e.graph.ids[t]])
-    else:
-        def recoverable(t: int) -> bool | None:
-            vis = visibility_of_state(system, t)
-            atoms = frozenset(a for a in task.full_state(t) if a.predicate not in set(system.authored.visibility_predicates))
-            return plan_exists(system, replace(choice, visibility=vis), atoms, ms.goal, timeout=timeout).exists
-    gen = hazard_generator(task, ms.hazards)
-    start = system.start_state(ms, choice)
-    c = classify_plan(task, start, steps, goal, ms.hazards, recoverable, gen)
-    return PlanReport(source, ms.name, choice, steps, c)
-
-
-def _ask_fresh(system: System, choice: ActionChoice, ms, timeout: float | None):
-    from .planned import ask
-
-    return ask(compiled(system, choice, ms.start, ms.goal), FINDING, timeout)
+    def by_planner(t: int) -> bool | None:
+        atoms = frozenset(a for a in task.full_state(t) if a.predicate not in vis_preds)
+        return plan_exists(system, replace(choice, visibility=visibility_of_state(system, t)), atoms, ms.goal,
+                           timeout=timeout).exists
+    return by_planner
 
 
 def _plan_choice(system: System, plan: Plan) -> ActionChoice:

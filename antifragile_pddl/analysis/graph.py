@@ -91,9 +91,6 @@ class StateGraph:
         acts = self.task.actions
         return [acts[a].schema for a in self.edge_action]
 
-    def id_of(self, state: int) -> int | None:
-        return self.ids.get(state)
-
     # ------------------------------------------------------------ networkx views
 
     def digraph(self):
@@ -134,6 +131,58 @@ class StateGraph:
         return g
 
 
+class _Builder:
+    """The arrays of a state graph while it is explored: states by id, edges and hazards in rows."""
+
+    def __init__(self, starts: Iterable[int]):
+        self.states: list[int] = []
+        self.ids: dict[int, int] = {}
+        self.start_ids = tuple(self.id(s) for s in starts)
+        self.e_off, self.e_act, self.e_tgt = array("i", [0]), array("i"), array("i")
+        self.h_off, self.h_idx, self.h_tgt = array("i", [0]), array("i"), array("i")
+
+    def id(self, state: int) -> int:
+        """The id of ``state``, numbering it when it is new."""
+        j = self.ids.get(state)
+        if j is None:
+            j = self.ids[state] = len(self.states)
+            self.states.append(state)
+        return j
+
+    def expand(self, s: int, true: list[int], succ, hazard_gen, act_schema: list[str],
+               hazards: tuple) -> None:
+        """The row of action edges and the row of hazard transitions of state ``s``."""
+        names = set()
+        ids, states, e_act, e_tgt = self.ids, self.states, self.e_act, self.e_tgt
+        for a, t in succ(s, true):
+            j = ids.get(t)  # self.id(t), inlined: this is the hot loop
+            if j is None:
+                j = ids[t] = len(states)
+                states.append(t)
+            e_act.append(a)
+            e_tgt.append(j)
+            names.add(act_schema[a])
+        self.e_off.append(len(e_tgt))
+        found = hazard_gen(s, true)
+        if found:
+            seen = set()
+            for h, t in found:
+                hz = hazards[h]
+                # a triggered hazard is recorded only where one of its triggers is applicable
+                if not hz.counts_before_any(names) or (hz.schema, t) in seen:
+                    continue
+                seen.add((hz.schema, t))
+                self.h_idx.append(h)
+                self.h_tgt.append(self.id(t))
+        self.h_off.append(len(self.h_tgt))
+
+    def pad(self, expanded: int) -> None:
+        """States past the limit keep no edges: every id gets an (empty) row."""
+        for _ in range(expanded, len(self.states)):
+            self.e_off.append(len(self.e_tgt))
+            self.h_off.append(len(self.h_tgt))
+
+
 def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
             hazard_schemas: frozenset[str], limit: int | None = None,
             progress: Progress | None = None, every: int = 20_000) -> StateGraph:
@@ -144,62 +193,21 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
     """
     succ = action_generator(task, actions)
     hazard_gen = hazard_generator(task, hazard_schemas)
-    act_schema = [a.schema for a in task.actions]
     true_atoms = task.encoding.true_atoms
-    hz = task.hazards
-    states: list[int] = []
-    ids: dict[int, int] = {}
-    start_ids = []
-    for s in starts:
-        if s not in ids:
-            ids[s] = len(states)
-            states.append(s)
-        start_ids.append(ids[s])
-    e_off, e_act, e_tgt = array("i", [0]), array("i"), array("i")
-    h_off, h_idx, h_tgt = array("i", [0]), array("i"), array("i")
+    act_schema = [a.schema for a in task.actions]
+    b = _Builder(starts)
     i = 0
-    complete = True
-    while i < len(states):
-        if limit is not None and len(states) > limit:
-            complete = False
+    while i < len(b.states):
+        if limit is not None and len(b.states) > limit:
             break
-        s = states[i]
-        names = set()
-        true = true_atoms(s)
-        for a, t in succ(s, true):
-            j = ids.get(t)
-            if j is None:
-                j = ids[t] = len(states)
-                states.append(t)
-            e_act.append(a)
-            e_tgt.append(j)
-            names.add(act_schema[a])
-        e_off.append(len(e_tgt))
-        found = hazard_gen(s, true)
-        if found:
-            seen = set()
-            for h, t in found:
-                if not hz[h].counts_before_any(names):
-                    continue
-                key = (hz[h].schema, t)
-                if key in seen:
-                    continue
-                seen.add(key)
-                j = ids.get(t)
-                if j is None:
-                    j = ids[t] = len(states)
-                    states.append(t)
-                h_idx.append(h)
-                h_tgt.append(j)
-        h_off.append(len(h_tgt))
+        s = b.states[i]
+        b.expand(s, true_atoms(s), succ, hazard_gen, act_schema, task.hazards)
         i += 1
         if progress is not None and i % every == 0:
-            progress(i, len(states))
-    # States past the limit keep no edges: pad the rows so every id has an (empty) row.
-    for _ in range(i, len(states)):
-        e_off.append(len(e_tgt))
-        h_off.append(len(h_tgt))
+            progress(i, len(b.states))
+    complete = i == len(b.states)
+    b.pad(i)
     if progress is not None:
-        progress(i, len(states))
-    return StateGraph(task, frozenset(actions), frozenset(hazard_schemas), states, ids, e_off, e_act,
-                      e_tgt, h_off, h_idx, h_tgt, tuple(start_ids), i, complete)
+        progress(i, len(b.states))
+    return StateGraph(task, frozenset(actions), frozenset(hazard_schemas), b.states, b.ids, b.e_off, b.e_act,
+                      b.e_tgt, b.h_off, b.h_idx, b.h_tgt, b.start_ids, i, complete)

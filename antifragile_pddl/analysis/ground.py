@@ -111,46 +111,47 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
     fluent even if nothing changes them.
     """
     starts = [frozenset(s) for s in starts] or [frozenset(problem.init)]
-    changed = {a.predicate for act in domain.actions for a in _effect_atoms(act.effect)}
-    changed |= {a.predicate for h in hazards for a in _effect_atoms(h.effect)}
-    changed |= set(extra_fluents)
-    for s in starts[1:]:
-        changed |= {a.predicate for a in s ^ starts[0]}
+    changed = _fluent_predicates(domain, hazards, starts, extra_fluents)
     g = Grounder(domain, problem, changed, starts[0])
     start_ids = [{g.bit((a.predicate, a.args)) for a in s if a.predicate in changed} for s in starts]
-    raw_actions = []
-    for act in domain.actions:
-        for b in g.bindings(act.parameters, act.precondition):
-            pre = g.tree(act.precondition, b)
-            if pre is not False:
-                raw_actions.append((act.name, tuple(b[p.name] for p in act.parameters), pre,
-                                    g.effect(act.effect, b)))
-    raw_hazards = []
-    for h in hazards:
-        for b in g.bindings(h.parameters, h.source):
-            src = g.tree(h.source, b)
-            if src is not False:
-                raw_hazards.append((h, tuple(b[p.name] for p in h.parameters), src, g.effect(h.effect, b)))
+    raw_actions = [(act.name, args, pre, eff) for act in domain.actions
+                   for args, pre, eff in _raw(g, act.parameters, act.precondition, act.effect)]
+    raw_hazards = [(h, args, src, eff) for h in hazards for args, src, eff in _raw(g, h.parameters, h.source, h.effect)]
     g.frozen = True
     items = [(pre, eff) for _, _, pre, eff in raw_actions] + [(src, eff) for _, _, src, eff in raw_hazards]
     enc = make_encoding(len(g.atoms), exactly_one_groups(g.atoms, items, start_ids))
     actions, action_index = [], {}
     for name, args, pre, eff in raw_actions:
         cond = enc.condition(pre)
-        if cond.never:
-            continue
-        action_index[(name, args)] = len(actions)
-        actions.append(GroundAction(name, args, cond, enc.effect(eff)))
-    ground_hazards = []
-    for h, args, src, eff in raw_hazards:
-        cond = enc.condition(src)
         if not cond.never:
-            ground_hazards.append(GroundHazard(h.name, args, cond, enc.effect(eff),
-                                               frozenset(h.triggers) if h.triggers is not None else None,
-                                               h.hazard_class, h))
+            action_index[(name, args)] = len(actions)
+            actions.append(GroundAction(name, args, cond, enc.effect(eff)))
+    ground_hazards = [GroundHazard(h.name, args, cond, enc.effect(eff),
+                                   frozenset(h.triggers) if h.triggers is not None else None, h.hazard_class, h)
+                      for h, args, src, eff in raw_hazards for cond in (enc.condition(src),) if not cond.never]
     static = frozenset(a for a in starts[0] if a.predicate not in changed)
     return GroundTask(tuple(g.atoms), g.index, enc, static, tuple(actions), tuple(ground_hazards),
                       action_index, g)
+
+
+def _fluent_predicates(domain: m.Domain, hazards: tuple[HazardSchema, ...], starts: list[frozenset[m.Atom]],
+                       extra: Iterable[str]) -> set[str]:
+    """The predicates some action or hazard changes, those named, and those the starts disagree on."""
+    changed = {a.predicate for act in domain.actions for a in _effect_atoms(act.effect)}
+    changed |= {a.predicate for h in hazards for a in _effect_atoms(h.effect)}
+    changed |= set(extra)
+    for s in starts[1:]:
+        changed |= {a.predicate for a in s ^ starts[0]}
+    return changed
+
+
+def _raw(g: "Grounder", params: tuple[m.Typed, ...], condition: m.Formula,
+         effect: m.Effect) -> Iterator[tuple[tuple[str, ...], Tree, RawEffect]]:
+    """(arguments, condition tree, effect parts) of every grounding not statically false."""
+    for b in g.bindings(params, condition):
+        tree = g.tree(condition, b)
+        if tree is not False:
+            yield tuple(b[p.name] for p in params), tree, g.effect(effect, b)
 
 
 def _effect_atoms(e: m.Effect) -> Iterator[m.Atom]:
@@ -215,72 +216,10 @@ class Grounder:
                     yield b
 
     def _join(self, params: tuple[m.Typed, ...], conj: list[m.Formula]) -> Iterator[dict[str, str]]:
-        pools = {p.name: self.sem.objects_of.get(p.type, []) for p in params}
-        pool_sets = {k: set(v) for k, v in pools.items()}
-        joins = [c for c in conj if isinstance(c, m.Atom) and c.predicate != "="
-                 and c.predicate not in self.fluent]
+        joins = tuple(c for c in conj if isinstance(c, m.Atom) and c.predicate != "="
+                      and c.predicate not in self.fluent)
         equal = [c.args for c in conj if isinstance(c, m.Atom) and c.predicate == "="]
-        names = [p.name for p in params]
-
-        def finish(b: dict[str, str]) -> Iterator[dict[str, str]]:
-            """Bind what the equalities determine, then the rest from the type pools."""
-            b = dict(b)
-            changed = True
-            while changed:
-                changed = False
-                for x, y in equal:
-                    vx = b.get(x, None if x.startswith("?") else x)
-                    vy = b.get(y, None if y.startswith("?") else y)
-                    if vx is not None and vy is not None:
-                        if vx != vy:
-                            return
-                    elif vx is not None and y in pool_sets:
-                        if vx not in pool_sets[y]:
-                            return
-                        b[y], changed = vx, True
-                    elif vy is not None and x in pool_sets:
-                        if vy not in pool_sets[x]:
-                            return
-                        b[x], changed = vy, True
-            for x, y in equal:
-                if x in pool_sets and y in pool_sets and x not in b and y not in b:
-                    for v in pools[x]:  # both free: one value for the two
-                        if v in pool_sets[y]:
-                            yield from finish({**b, x: v, y: v})
-                    return
-            free = [n for n in names if n not in b]
-            for values in product(*(pools[n] for n in free)):
-                yield {**b, **dict(zip(free, values))}
-
-        def candidates(atom: m.Atom, b: dict[str, str]) -> list[tuple[str, ...]]:
-            positions = tuple(j for j, x in enumerate(atom.args) if x in b or not x.startswith("?"))
-            key = tuple(b.get(atom.args[j], atom.args[j]) for j in positions)
-            return self._index(atom.predicate, positions).get(key, [])
-
-        def rec(remaining: tuple[m.Atom, ...], b: dict[str, str]) -> Iterator[dict[str, str]]:
-            if not remaining:
-                yield from finish(b)
-                return
-            # join next the atom with the fewest facts matching what is bound so far
-            options = [(candidates(a, b), k) for k, a in enumerate(remaining)]
-            facts, k = min(options, key=lambda o: len(o[0]))
-            atom, rest = remaining[k], remaining[:k] + remaining[k + 1:]
-            for fact in facts:
-                nb = dict(b)
-                for x, v in zip(atom.args, fact):
-                    if not x.startswith("?"):
-                        continue
-                    if x in nb:
-                        if nb[x] != v:
-                            break
-                    elif v not in pool_sets.get(x, ()):
-                        break
-                    else:
-                        nb[x] = v
-                else:
-                    yield from rec(rest, nb)
-
-        yield from rec(tuple(joins), {})
+        return _Join(self, params, equal).rec(joins, {})
 
     def _index(self, pred: str, positions: tuple[int, ...]) -> dict[tuple[str, ...], list[tuple[str, ...]]]:
         idx = self._indexes.get((pred, positions))
@@ -391,6 +330,88 @@ class Grounder:
             raise InputError("a non-deterministic effect cannot be analysed as a deterministic action "
                              "(read the domain with the FOND bridge)", e.loc)
         raise TypeError(f"not an effect: {e!r}")
+
+
+class _Join:
+    """One join of a conjunction's static atoms against the static facts (``Grounder.bindings``)."""
+
+    def __init__(self, grounder: Grounder, params: tuple[m.Typed, ...], equal: list[tuple[str, ...]]):
+        self.grounder = grounder
+        self.pools = {p.name: grounder.sem.objects_of.get(p.type, []) for p in params}
+        self.pool_sets = {k: set(v) for k, v in self.pools.items()}
+        self.equal = equal
+        self.names = [p.name for p in params]
+
+    def rec(self, remaining: tuple[m.Atom, ...], b: dict[str, str]) -> Iterator[dict[str, str]]:
+        """Join next the atom with the fewest facts matching what is bound so far."""
+        if not remaining:
+            yield from self.finish(b)
+            return
+        options = [(self.candidates(a, b), k) for k, a in enumerate(remaining)]
+        facts, k = min(options, key=lambda o: len(o[0]))
+        atom, rest = remaining[k], remaining[:k] + remaining[k + 1:]
+        for fact in facts:
+            nb = self.extend(atom, fact, b)
+            if nb is not None:
+                yield from self.rec(rest, nb)
+
+    def candidates(self, atom: m.Atom, b: dict[str, str]) -> list[tuple[str, ...]]:
+        positions = tuple(j for j, x in enumerate(atom.args) if x in b or not x.startswith("?"))
+        key = tuple(b.get(atom.args[j], atom.args[j]) for j in positions)
+        return self.grounder._index(atom.predicate, positions).get(key, [])
+
+    def extend(self, atom: m.Atom, fact: tuple[str, ...], b: dict[str, str]) -> dict[str, str] | None:
+        """``b`` with ``atom``'s variables bound to ``fact``, or None when they do not fit."""
+        nb = dict(b)
+        for x, v in zip(atom.args, fact):
+            if not x.startswith("?"):
+                continue
+            if x in nb:
+                if nb[x] != v:
+                    return None
+            elif v not in self.pool_sets.get(x, ()):
+                return None
+            else:
+                nb[x] = v
+        return nb
+
+    def finish(self, b: dict[str, str]) -> Iterator[dict[str, str]]:
+        """Bind what the equalities determine, then the rest from the type pools."""
+        b = self.propagate(dict(b))
+        if b is None:
+            return
+        pools, pool_sets = self.pools, self.pool_sets
+        for x, y in self.equal:
+            if x in pool_sets and y in pool_sets and x not in b and y not in b:
+                for v in pools[x]:  # both free: one value for the two
+                    if v in pool_sets[y]:
+                        yield from self.finish({**b, x: v, y: v})
+                return
+        free = [n for n in self.names if n not in b]
+        for values in product(*(pools[n] for n in free)):
+            yield {**b, **dict(zip(free, values))}
+
+    def propagate(self, b: dict[str, str]) -> dict[str, str] | None:
+        """``b`` closed under the equalities with one side bound, or None when one fails."""
+        pool_sets = self.pool_sets
+        changed = True
+        while changed:
+            changed = False
+            for x, y in self.equal:
+                vx = b.get(x, None if x.startswith("?") else x)
+                vy = b.get(y, None if y.startswith("?") else y)
+                if vx is not None and vy is not None:
+                    if vx != vy:
+                        return None
+                elif vx is not None and y in pool_sets:
+                    if vx not in pool_sets[y]:
+                        return None
+                    b[y], changed = vx, True
+                elif vy is not None and x in pool_sets:
+                    if vy not in pool_sets[x]:
+                        return None
+                    b[x], changed = vy, True
+        return b
 
 
 def _combiner(conj: bool, subs: list):

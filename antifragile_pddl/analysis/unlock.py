@@ -339,95 +339,123 @@ def _key(system: System, u: frozenset[str]) -> tuple:
     return (len(u), system.support_cost(u), sorted(u))
 
 
-def planner_robust(system: System, timeout: float | None = None, budget: int = 64) -> Unlock:
-    """The robust unlock set from fewest-hidden robust plans, verified and refuted by the planner."""
-    candidates = system.unlockable()
-    top = system.choice(frozenset(candidates))
-    starts = _starts(system, top, timeout)
-    all_exact = len(starts) == len(system.missions) and all(e for _, _, e in starts)
-    calls = 0
+class _RobustPlans:
+    """Fewest-hidden robust plans per mission, by the planner (``avoid`` compiled into the task)."""
 
-    def robust_plan(choice: ActionChoice, i: int, start: frozenset[m.Atom]) -> Answer:
-        nonlocal calls
-        calls += 1
-        ms = system.missions[i]
-        return ask(compiled(system, choice, start, ms.goal, avoid=hazards_of(system, ms.hazards)),
-                   timeout=timeout)
+    def __init__(self, system: System, timeout: float | None):
+        self.system, self.timeout = system, timeout
+        self.candidates = system.unlockable()
+        self.top = system.choice(frozenset(self.candidates))
+        self.starts = _starts(system, self.top, timeout)
+        self.all_exact = len(self.starts) == len(system.missions) and all(e for _, _, e in self.starts)
+        self.calls = 0
 
-    union: set[str] = set()
-    for i, start, exact_start in starts:
-        a = robust_plan(top, i, start)
-        name = system.missions[i].name
-        if a.exists is False:
-            return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, None, exact_start, False, calls, None,
-                           f"mission '{name}' has no robust plan even with every hidden action (proven)")
-        if a.exists is None:
-            return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, None, False, False, calls, None,
-                           f"the planner gave no answer for mission '{name}' ({a.status.value})")
-        union |= a.hidden
+    def plan(self, choice: ActionChoice, i: int, start: frozenset[m.Atom]) -> Answer:
+        self.calls += 1
+        ms = self.system.missions[i]
+        return ask(compiled(self.system, choice, start, ms.goal, avoid=hazards_of(self.system, ms.hazards)),
+                   timeout=self.timeout)
 
-    def robust_under(u: frozenset[str]) -> bool | None:
+    def robust_under(self, u: frozenset[str]) -> bool | None:
+        """A robust plan for every mission under exactly ``u`` (None: some answer is missing)."""
         unknown = False
-        for i, start, _ in starts:
-            a = robust_plan(system.choice(u), i, start)
+        for i, start, _ in self.starts:
+            a = self.plan(self.system.choice(u), i, start)
             if a.exists is False:
                 return False
             unknown |= a.exists is None
         return None if unknown else True
 
-    best = frozenset(union)
-    verified = robust_under(best) is True
-    proven = all_exact and verified
-    checked = 1
+    def union(self) -> tuple[set[str] | None, Unlock | None]:
+        """The hidden actions of the fewest-hidden robust plans with every candidate, or the answer
+        when some mission has none."""
+        union: set[str] = set()
+        for i, start, exact_start in self.starts:
+            a = self.plan(self.top, i, start)
+            name = self.system.missions[i].name
+            if a.exists is False:
+                return None, _answer(self.system, Verdict.ROBUST, UnlockMethod.PLANNER, None, exact_start, False,
+                                     self.calls, None, f"mission '{name}' has no robust plan even with every "
+                                     "hidden action (proven)")
+            if a.exists is None:
+                return None, _answer(self.system, Verdict.ROBUST, UnlockMethod.PLANNER, None, False, False,
+                                     self.calls, None, f"the planner gave no answer for mission '{name}' "
+                                     f"({a.status.value})")
+            union |= a.hidden
+        return union, None
+
+
+def _refute_before(system: System, candidates: tuple[str, ...], best: frozenset[str] | None, budget: int,
+                   passes) -> tuple[frozenset[str] | None, bool, int]:
+    """Scan the sets before ``best`` in the order (every set when ``best`` is None) for one that
+    ``passes`` (True, False, or None: unknown); returns the answer, whether the scan proved it
+    the first, and the sets checked."""
+    proven, checked = True, 1
     for v in order(system, candidates):
-        if not _before(system, v, _key(system, best)):
+        if best is not None and not _before(system, v, _key(system, best)):
             break
         if checked >= budget:
-            proven = False
-            break
+            return best, False, checked
         checked += 1
-        r = robust_under(v)
+        r = passes(v)
         if r is True:
-            best, verified = v, True
-            break
+            return v, proven, checked
         if r is None:
             proven = False
-    note = f"{calls} planner calls"
-    if not all_exact:
+    return best, proven, checked
+
+
+def planner_robust(system: System, timeout: float | None = None, budget: int = 64) -> Unlock:
+    """The robust unlock set from fewest-hidden robust plans, verified and refuted by the planner."""
+    rp = _RobustPlans(system, timeout)
+    union, failed = rp.union()
+    if failed is not None:
+        return failed
+    best = frozenset(union)
+    union_verified = rp.robust_under(best) is True
+    best, proven, checked = _refute_before(system, rp.candidates, best, budget, rp.robust_under)
+    verified = union_verified or best != frozenset(union)
+    proven = proven and union_verified
+    note = f"{rp.calls} planner calls"
+    if not rp.all_exact:
         note += "; missions without a start were planned from where the previous plan ended"
     if not verified:
         return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, None, False, False, checked, None,
                        note + "; no candidate set verified")
-    return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, best, proven, True, checked, None, note)
+    return _answer(system, Verdict.ROBUST, UnlockMethod.PLANNER, best, proven and rp.all_exact, True, checked,
+                   None, note)
 
 
-def planner_resilient(system: System, evaluations: Evaluations | None = None, timeout: float | None = None,
-                      rounds: int = 4, budget: int = 64) -> Unlock:
-    """The resilient unlock set from fewest-hidden plans and recovery plans (see the module doc)."""
-    ev = (evaluations or Evaluations(system)).complete
-    candidates = system.unlockable()
-    top = system.choice(frozenset(candidates))
-    starts = _starts(system, top, timeout)
-    all_exact = len(starts) == len(system.missions) and all(e for _, _, e in starts)
+def _first_hazards(system: System, top: ActionChoice, starts, timeout: float | None
+                   ) -> tuple[set[str], list[tuple[int, int]], Unlock | None]:
+    """The hidden actions of fewest-hidden plans with every candidate, per mission, and the hazard
+    consequences counting on them (mission index, state); or the answer when a mission has no plan."""
     g = system.ground
+    all_exact = len(starts) == len(system.missions) and all(e for _, _, e in starts)
     union: set[str] = set()
-    recover: list[tuple[int, int]] = []  # (mission index, hazard consequence) to plan recoveries from
+    recover: list[tuple[int, int]] = []
     for i, start, _ in starts:
         ms = system.missions[i]
         a = ask(compiled(system, top, start, ms.goal), timeout=timeout)
         if not a.exists:
-            return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None,
-                           a.exists is False and all_exact, False, 0, None,
-                           f"mission '{ms.name}' has no plan even with every hidden action")
+            return union, recover, _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None,
+                                           a.exists is False and all_exact, False, 0, None,
+                                           f"mission '{ms.name}' has no plan even with every hidden action")
         union |= a.hidden
         path, names = _path(system, top, start, a)
         for pos, st in enumerate(path):
             nxt = names[pos] if pos < len(names) else None
             recover += [(i, h.effect.apply(st)) for h in g.hazards
-                        if h.schema in ms.hazards and h.source.holds(st)
-                        and h.counts_at(nxt)]
+                        if h.schema in ms.hazards and h.source.holds(st) and h.counts_at(nxt)]
+    return union, recover, None
 
-    verified = False
+
+def _recovery_rounds(system: System, top: ActionChoice, union: set[str], recover: list[tuple[int, int]],
+                     ev, timeout: float | None, rounds: int) -> tuple[bool, bool]:
+    """Add the hidden actions of fewest-hidden recovery plans from the hazard consequences (and from
+    the fatal ones the exact check finds), up to ``rounds`` times; returns (verified resilient, the
+    exact graph fit the state limit)."""
+    g = system.ground
     for _ in range(rounds):
         for i, t in dict.fromkeys(recover):
             ms = system.missions[i]
@@ -438,34 +466,42 @@ def planner_resilient(system: System, evaluations: Evaluations | None = None, ti
                 union |= a.hidden
         e = ev(frozenset(union))
         if e is None:
-            return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, False, False, 1, None,
-                           f"candidate {sorted(union)} from plans and recovery plans; the state graph "
-                           "is too large to verify that every plan is resilient")
+            return False, False
         if e.result.properties.resilient:
-            verified = True
-            break
-        recover = [(i, g_id) for i, r in enumerate(e.result.missions) for g_id in
+            return True, True
+        recover = [(i, c) for i, r in enumerate(e.result.missions) for c in
                    (w.consequence for w in r.witnesses if w.consequence is not None and w.recoverable is False)]
         if not recover:
             break
+    return False, True
+
+
+def planner_resilient(system: System, evaluations: Evaluations | None = None, timeout: float | None = None,
+                      rounds: int = 4, budget: int = 64) -> Unlock:
+    """The resilient unlock set from fewest-hidden plans and recovery plans (see the module doc)."""
+    ev = (evaluations or Evaluations(system)).complete
+    candidates = system.unlockable()
+    top = system.choice(frozenset(candidates))
+    starts = _starts(system, top, timeout)
+    all_exact = len(starts) == len(system.missions) and all(e for _, _, e in starts)
+    union, recover, failed = _first_hazards(system, top, starts, timeout)
+    if failed is not None:
+        return failed
+    verified, fits = _recovery_rounds(system, top, union, recover, ev, timeout, rounds)
+    if not fits:
+        return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, False, False, 1, None,
+                       f"candidate {sorted(union)} from plans and recovery plans; the state graph "
+                       "is too large to verify that every plan is resilient")
+
+    def resilient(v: frozenset[str]) -> bool | None:
+        e = ev(v)
+        return None if e is None else (True if e.result.properties.resilient else False)
+
     # The candidate bounds the scan: every set before it in the order is refuted on the exact
     # graph (or is the answer); an unverified candidate bounds nothing, so every set is scanned.
-    best = frozenset(union) if verified else None
-    proven = all_exact
-    checked = 1
-    for v in order(system, candidates):
-        if best is not None and not _before(system, v, _key(system, best)):
-            break
-        if checked >= budget:
-            proven = False
-            break
-        checked += 1
-        ev_v = ev(v)
-        if ev_v is None:
-            proven = False
-        elif ev_v.result.properties.resilient:
-            best = v
-            break
+    best, proven, checked = _refute_before(system, candidates, frozenset(union) if verified else None,
+                                           budget, resilient)
+    proven = proven and all_exact
     if best is None:
         return _answer(system, Verdict.RESILIENT, UnlockMethod.PLANNER, None, proven, False, checked, None,
                        f"the candidate {sorted(union)} from plans and recovery plans is not resilient, "

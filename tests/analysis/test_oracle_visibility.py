@@ -1,0 +1,156 @@
+"""Act_v follows the state's visibility: the analysis against the brute-force oracle on random
+systems whose hazards make a hidden action visible (or invisible).
+
+Each random system has places, a visible action ``act-a`` and a hidden action ``act-b``
+(gated by ``visible-act-b``), and hazards that move the robot and may set or clear
+``visible-act-b``.  It goes through the whole pipeline as authored PDDL; the oracle
+(analysis/oracle.py, the definitions read literally) sees the explicit system whose
+states are (place, visible-act-b) pairs: ``act-b`` leaves only states where it is
+visible, as the agent's Act_v does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from antifragile_pddl.analysis import oracle
+from antifragile_pddl.analysis.classify import Properties
+from antifragile_pddl.analysis.evaluate import evaluate
+from antifragile_pddl.analysis.system import MissionSpec, System, from_problem
+from antifragile_pddl.authoring.declarations import parse_authored
+from antifragile_pddl.authoring.scenario import override
+from antifragile_pddl.pddl import model as m
+from antifragile_pddl.pddl.reader import parse_problem
+from antifragile_pddl.pddl.sexpr import Source
+
+GAIN, LOSS, KEEP = "gain", "loss", "keep"
+
+
+@dataclass(frozen=True)
+class Schema:
+    name: str
+    triggers: frozenset[str] | None
+    visibility: str  # GAIN, LOSS or KEEP
+    pairs: tuple[tuple[int, int], ...]  # (source place, consequence place)
+
+
+@dataclass(frozen=True)
+class Case:
+    places: int
+    edges: tuple[tuple[int, str, int], ...]  # (place, "a" or "b", place)
+    schemas: tuple[Schema, ...]
+    missions: tuple[tuple[int | None, frozenset[int], frozenset[str]], ...]  # start place, goal places, active
+
+
+@st.composite
+def cases(draw) -> Case:
+    n = draw(st.integers(1, 4))
+    place = st.integers(0, n - 1)
+    edges = tuple(draw(st.lists(st.tuples(place, st.sampled_from("ab"), place), max_size=7, unique=True)))
+    schemas = []
+    for k in range(draw(st.integers(1, 3))):
+        trig = draw(st.none() | st.frozensets(st.sampled_from(["act-a", "act-b"]), min_size=1))
+        vis = draw(st.sampled_from([GAIN, GAIN, LOSS, KEEP]))
+        pairs = tuple(draw(st.lists(st.tuples(place, place), min_size=1, max_size=3, unique=True)))
+        schemas.append(Schema(f"hz{k}", trig, vis, pairs))
+    names = st.frozensets(st.sampled_from([s.name for s in schemas]))
+    goal = st.frozensets(place, min_size=1)
+    missions = [(draw(place), draw(goal), draw(names))]
+    if draw(st.booleans()):
+        missions.append((draw(st.none() | place), draw(goal), draw(names)))
+    return Case(n, edges, tuple(schemas), tuple(missions))
+
+
+def state(p: int, visible: int) -> int:
+    return 2 * p + visible
+
+
+def explicit(c: Case) -> oracle.ExplicitSystem:
+    edges = []
+    for s, a, t in c.edges:
+        for v in (0, 1):
+            if a == "a" or v == 1:  # act-b applies only where it is visible
+                edges.append(oracle.Edge(state(s, v), f"act-{a}", state(t, v)))
+    hazards = []
+    for h in c.schemas:
+        for s, t in h.pairs:
+            for v in (0, 1):
+                after = {GAIN: 1, LOSS: 0, KEEP: v}[h.visibility]
+                hazards.append(oracle.Hazard(h.name, state(s, v), state(t, after), h.triggers))
+    return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))
+
+
+def to_pddl(c: Case) -> tuple[str, str]:
+    decl = [";@ (:visible act-a)", ";@ (:hidden act-b)"]
+    for h in c.schemas:
+        trig = f" :triggers ({' '.join(sorted(h.triggers))})" if h.triggers else ""
+        vis = {GAIN: " (visible-act-b)", LOSS: " (not (visible-act-b))", KEEP: ""}[h.visibility]
+        decl.append(f";@ (:hazard {h.name} :parameters (?x ?y - st){trig}\n"
+                    f";@   :source (and (at ?x) (h-{h.name} ?x ?y)) :effect (and (not (at ?x)) (at ?y){vis}))")
+    preds = " ".join(["(e-a ?x ?y - st) (e-b ?x ?y - st)"] + [f"(h-{h.name} ?x ?y - st)" for h in c.schemas])
+    actions = "".join(f"""
+  (:action act-{a} :parameters (?x ?y - st)
+    :precondition (and (at ?x) (e-{a} ?x ?y)) :effect (and (not (at ?x)) (at ?y)))""" for a in "ab")
+    domain = "\n".join(decl) + f"""
+(define (domain vis)
+  (:requirements :strips :typing)
+  (:types st)
+  (:predicates (at ?s - st) {preds}){actions})
+"""
+    facts = [f"(e-{a} s{s} s{t})" for s, a, t in c.edges]
+    facts += [f"(h-{h.name} s{s} s{t})" for h in c.schemas for s, t in h.pairs]
+    objects = " ".join(f"s{i}" for i in range(c.places))
+    problem = f"""(define (problem p) (:domain vis) (:objects {objects} - st)
+  (:init (at s{c.missions[0][0]}) {' '.join(facts)}) (:goal (at s0)))"""
+    return domain, problem
+
+
+def build(c: Case) -> System:
+    dtext, ptext = to_pddl(c)
+    authored = parse_authored(Source("vis.pddl", dtext))
+    assert not authored.errors(), authored.errors()
+    problem = parse_problem(Source("vis-p.pddl", ptext), authored.domain)
+    system = from_problem(authored, problem, "vis-p.pddl")
+    base = frozenset(problem.init)
+
+    def goal(places: frozenset[int]) -> m.Formula:
+        atoms = tuple(m.Atom("at", (f"s{i}",)) for i in sorted(places))
+        return atoms[0] if len(atoms) == 1 else m.Or(atoms)
+
+    missions = tuple(MissionSpec(f"m{k}", goal(g), None if start is None else
+                                 override(base, (m.Atom("at", (f"s{start}",)),)), active)
+                     for k, (start, g, active) in enumerate(c.missions))
+    return replace(system, missions=missions)
+
+
+def explicit_id(system: System, s: int) -> int:
+    atoms = {str(a) for a in system.ground.fluents(s)}
+    p = next(int(a[5:-1]) for a in atoms if a.startswith("(at s"))
+    return state(p, int("(visible-act-b)" in atoms))
+
+
+SETTINGS = dict(deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+@settings(max_examples=200, **SETTINGS)
+@given(cases())
+def test_verdicts_follow_the_visibility_hazards_give_and_take(c: Case) -> None:
+    system = build(c)
+    ex = explicit(c)
+    e = evaluate(system, system.visible_only())
+    assert e.complete
+    prev_ends: frozenset[int] = frozenset()
+    for res, (start, goal_places, active) in zip(e.result.missions, c.missions):
+        goal = frozenset(state(p, v) for p in goal_places for v in (0, 1))
+        starts = frozenset({state(start, 0)}) if start is not None else prev_ends
+        per = [oracle.classify_start(ex, s, goal, active) for s in starts]
+        want = Properties(any(v.fragile for v in per), all(v.robust for v in per), all(v.resilient for v in per))
+        assert {explicit_id(system, e.graph.states[i]) for i in res.starts} == set(starts), (res.name, c)
+        assert res.properties == want, (res.name, c)
+        ends = oracle.ends(ex, starts, goal, active)
+        assert {explicit_id(system, e.graph.states[i]) for i in res.ends} == set(ends), (res.name, c)
+        prev_ends = ends
