@@ -411,10 +411,21 @@ class _EitherGuards:
         if isinstance(e, m.ForallEffect):
             inner, guards = self.effect(e.effect), self.guards(e.parameters)
             if guards:
-                inner = m.When(m.conjoin(*guards), inner)
+                inner = _guarded(m.conjoin(*guards), inner)
             return replace(e, parameters=self.params(e.parameters), effect=inner)
         if isinstance(e, m.OneOf):
             return replace(e, outcomes=tuple(self.effect(o) for o in e.outcomes))
         if isinstance(e, m.Probabilistic):
             return replace(e, outcomes=tuple((p, self.effect(o)) for p, o in e.outcomes))
         return e
+
+
+def _guarded(guard: m.Formula, e: m.Effect) -> m.Effect:
+    """``e`` only where ``guard`` holds, with no ``when`` inside a ``when`` (PDDL has none)."""
+    if isinstance(e, m.When):
+        return replace(e, condition=m.conjoin(guard, e.condition))
+    if isinstance(e, m.AndEffect):
+        return replace(e, parts=tuple(_guarded(guard, p) for p in e.parts))
+    if isinstance(e, m.ForallEffect):
+        return replace(e, effect=_guarded(guard, e.effect))
+    return m.When(guard, e)

@@ -11,7 +11,9 @@ def requirements(domain: m.Domain, declared: tuple[str, ...] = ()) -> tuple[str,
     used = set(requirements_used(domain))
     covered = set(declared)
     if ":adl" in covered:
-        covered |= {":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions",
+        # :adl covers :typing too, but the ``pddl`` package (0.5.1) refuses types under :adl
+        # alone ("typing requirement is not specified"): :typing is written out when used.
+        covered |= {":strips", ":negative-preconditions", ":disjunctive-preconditions",
                     ":equality", ":existential-preconditions", ":universal-preconditions",
                     ":conditional-effects"}
     if ":quantified-preconditions" in covered:

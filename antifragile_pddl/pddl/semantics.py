@@ -31,7 +31,7 @@ class _Pools(dict):
         if key in self:
             return self[key]
         if isinstance(key, str) and key.startswith("(either "):
-            members = {o for t in m.type_alternatives(key) for o in super().get(t, ())}
+            members = {o for t in m.type_alternatives(key) for o in dict.get(self, t, ())}
             self[key] = sorted(members, key=self._order.__getitem__)
             return self[key]
         return default

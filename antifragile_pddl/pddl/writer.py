@@ -13,14 +13,20 @@ from . import model as m
 
 
 def _typed(items: tuple[m.Typed, ...], typed: bool) -> str:
-    """``?a ?b - t ?c - u``: consecutive names of one type share their ``- t``."""
+    """``?a ?b - t ?c - u``: consecutive names of one type share their ``- t``.
+
+    A last run of type ``object`` is written untyped, which means the same: the
+    ``pddl`` package (0.5.1) refuses ``- object`` unless ``object`` is declared.
+    """
     if not typed:
         return " ".join(i.name for i in items)
     out: list[str] = []
     run: list[str] = []
     for k, it in enumerate(items):
         run.append(it.name)
-        if k + 1 == len(items) or items[k + 1].type != it.type:
+        if k + 1 == len(items) and it.type == "object":
+            out.append(" ".join(run))
+        elif k + 1 == len(items) or items[k + 1].type != it.type:
             out.append(" ".join(run) + f" - {it.type}")
             run = []
     return " ".join(out)
