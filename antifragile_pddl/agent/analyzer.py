@@ -79,7 +79,7 @@ class Analyzer:
 
     def assess(self, knowledge: Knowledge, observation: Observation, fluents: set[str]) -> Assessment:
         """Identify the hazard, refine the belief, generalise it, recommend <W, D, M>."""
-        known = knowledge.belief | observation.camera
+        known = State(a for a in knowledge.belief if a.predicate not in fluents) | observation.camera
         identified = self.identify(observation, known)
         if identified is None:
             return Assessment(None, None, (), self.default, True, None, observation.actual | observation.camera)
@@ -100,7 +100,8 @@ class Analyzer:
                           recurring, response)
 
     def identify(self, observation: Observation, known: State) -> Identified | None:
-        """The hazard that explains the observation, if a declared schema does.
+        """The hazard that explains the observation, if a declared schema does; ``known``
+        holds the static facts the agent knows besides the observation's (what the camera saw).
 
         A hazard with triggers strikes instead of the action, in the state before
         it; one without strikes after the step, in the state the step led to.
