@@ -263,3 +263,19 @@ def test_a_real_process_says_not_a_text_file(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.startswith(f"{bad}: not a text file"), done.stderr
+
+
+def test_a_scenario_whose_problem_is_for_another_domain(tmp_path):
+    # run and classify --scenario read the problem through the scenario reader.
+    d, p = files(tmp_path, problem=MISMATCH)
+    s = tmp_path / "scenario.toml"
+    s.write_text('problem = "problem.pddl"\n[[mission]]\nname = "fetch"\ngoal = "(holding c1)"\n')
+    expected = (f"{p}:2:12: the problem is for domain 'warehouse', but the domain file defines 'depot' "
+                "(Fast Downward refuses the pair; --allow-domain-mismatch reads it anyway)")
+    runner = CliRunner()
+    for args in (["run", d, "--scenario", str(s), "--route", "driver"],
+                 ["classify", d, "--scenario", str(s), "--no-plan"]):
+        r = runner.invoke(main, args, catch_exceptions=False)
+        assert r.exit_code == 2 and expected in (r.stdout + r.stderr).splitlines(), r.stdout + r.stderr
+        r = runner.invoke(main, [*args, "--allow-domain-mismatch"], catch_exceptions=False)
+        assert r.exit_code == 0, r.stdout + r.stderr
