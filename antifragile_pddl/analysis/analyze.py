@@ -70,7 +70,7 @@ class Analysis:
 
     @property
     def pathological(self) -> bool:
-        """Fragile, and no unlock set helps: external support is needed."""
+        """Fragile, and no unlock set the agent can obtain helps: external support is needed."""
         return bool(self.properties.fragile) and self.antifragile is False
 
 

@@ -30,6 +30,11 @@ Two methods:
   minimality proven) only on the exact state graph, when that fits the state
   limit.  Missions without a start are planned from where the previous
   mission's plan ended: then nothing is proven.
+
+These are design-time answers (a designer granting U).  Whether the agent can
+obtain U itself -- reach, with its own actions, a state where each action of U is
+visible -- is ``obtainable``; the exact search also finds the first set in the
+order that passes and is obtainable, which is what antifragility rests on.
 """
 
 from __future__ import annotations
