@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 from antifragile_pddl.agent.design import Design
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest, Route
 from antifragile_pddl.authoring.scenario import read_scenario
 
-from conftest import ROOT
+from conftest import ROOT, afplan
 
 
 def test_a_jolt_that_makes_crawling_visible_is_used_without_empowering():
@@ -23,3 +25,21 @@ def test_a_jolt_that_makes_crawling_visible_is_used_without_empowering():
     steps = [e["action"] for e in events if e["type"] == "step"]
     assert any(s.startswith("(crawl") for s in steps[steps.index("(move bay c1)"):])
     assert "(lower-chassis)" not in steps  # the gain came from the hazard, not from empowering
+
+
+def test_the_agent_and_the_analysis_agree_when_a_hazard_unlocks_the_way():
+    """The only visible way crosses a crumbling ledge; the fall sets visible-climb, and from the
+    pit the agent climbs to the goal.  The analysis calls the visible system resilient, not
+    fragile, and the agent, with the same visible actions, achieves the mission."""
+    path = ROOT / "tests/domains/opportunistic_gain"
+    r = afplan("classify", str(path / "domain.pddl"), "--scenario", str(path / "scenario.toml"), "--json")
+    verdict = json.loads(r.stdout)["visible"]
+    assert verdict["fragile"] is False and verdict["resilient"] is True, verdict
+    scenario = read_scenario(path / "scenario.toml")
+    run = run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), PlanRequest(config="optimal", route=Route.DRIVER))
+    assert run.all_achieved
+    events = run.trace.events
+    assert [e["cause"] for e in events if e["type"] == "visibility" and e["predicate"] == "visible-climb"] == ["hazard"]
+    steps = [e["action"] for e in events if e["type"] == "step"]
+    assert any(s.startswith("(climb") for s in steps)
+    assert not any(e["type"] == "analysis" for e in events)  # no hidden action had to be unlocked

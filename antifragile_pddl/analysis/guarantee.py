@@ -41,7 +41,7 @@ def plan_in_mode(authored: AuthoredDomain, problem: m.Problem, action_set: Actio
         first = plan(task, request)
         if not _solved(first):
             return GuaranteedPlan(first, mode)
-        broken = _first_unrecoverable(authored, problem, action_set, first.plan, request, task.visible)
+        broken = _first_unrecoverable(authored, problem, action_set, first.plan, request)
         if broken is None:
             return GuaranteedPlan(first, Mode.RESILIENT)
         note = f"the cheapest plan is not resilient ({broken}); a robust plan instead"
@@ -58,10 +58,16 @@ def _solved(r: PlanResult) -> bool:
 
 
 def _first_unrecoverable(authored: AuthoredDomain, problem: m.Problem, action_set: ActionSet, p: Plan,
-                         request: PlanRequest, visible: frozenset[str]) -> str | None:
-    """The first hazard on the plan's path whose consequence has no plan to the goal, if any."""
-    sem = Semantics(authored.domain, problem)
-    state: State = State(problem.init)
+                         request: PlanRequest) -> str | None:
+    """The first hazard on the plan's path whose consequence has no plan to the goal, if any.
+
+    The path is walked in the compiled task (its empowering steps set visibility
+    predicates), so a consequence keeps the visibility the plan had gained and any a
+    hazard set or cleared; the plan from there uses what is visible there.
+    """
+    walk = compile_task(authored, problem, action_set, project=False)
+    sem = Semantics(walk.domain, walk.problem)
+    state: State = State(walk.problem.init)
     lookup = replace(request, config="lama-first")
     for i in range(len(p.steps) + 1):
         nxt = p.steps[i].action if i < len(p.steps) else None
@@ -70,11 +76,13 @@ def _first_unrecoverable(authored: AuthoredDomain, problem: m.Problem, action_se
                 continue
             for b in sem.satisfying(h.parameters, h.source, state):
                 t = sem.apply_effect(h.effect, state, b).state
-                r = plan(compile_task(authored, problem, action_set, init=t, visible=visible), lookup)
+                r = plan(compile_task(authored, problem, action_set, init=t), lookup)
                 if r.status.is_failure:
                     return f"the check of {h.name} at step {i} ended in a planner {r.status.value}"
-                if not _solved(r):
+                if r.status is PlanStatus.UNSOLVABLE:
                     return f"{h.name} at step {i} leads where no plan reaches the goal"
+                if not _solved(r):
+                    return f"{h.name} at step {i} leads where the planner found no plan to the goal"
         if nxt is not None:
             state = sem.apply(p.steps[i].action, p.steps[i].args, state).state
     return None
