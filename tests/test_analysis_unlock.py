@@ -114,8 +114,6 @@ def test_cardinality_first_then_support_cost():
 
 
 def robot(knowledge: HazardKnowledge = HazardKnowledge.ALL) -> System:
-    if not ROBOT_SCENARIO.is_file():
-        pytest.skip("the robot scenario is not written yet")
     return from_scenario(read_scenario(ROBOT_SCENARIO), knowledge)
 
 

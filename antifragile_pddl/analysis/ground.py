@@ -327,8 +327,8 @@ class Grounder:
         if isinstance(e, m.Increase):
             return lambda b, cond, out: None  # costs label plans; they do not change the state
         if isinstance(e, (m.OneOf, m.Probabilistic)):
-            raise InputError("a non-deterministic effect cannot be analysed as a deterministic action "
-                             "(read the domain with the FOND bridge)", e.loc)
+            raise InputError("a non-deterministic effect (oneof, probabilistic) cannot be analysed as a "
+                             "deterministic action: afplan does not read FOND domains as hazard scenarios yet", e.loc)
         raise TypeError(f"not an effect: {e!r}")
 
 
