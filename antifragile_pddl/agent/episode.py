@@ -63,7 +63,11 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
                    seed=env.seed, design=options.design.value, strategy=options.strategy.value,
                    recommendation=str(options.recommendation), max_hazards=options.max_hazards,
                    overrides={k: str(v) for k, v in sorted(options.overrides.items())})
+        check_reachable(scenario, request)
         summary = Manager(scenario, env, options, trace, request).run()
+    except InputError:  # the scenario is wrong (an unreachable waypoint): no trace of a run
+        trace.discard()
+        raise
     except PlannerFailure as e:
         trace.emit("stopped", reason=f"planner failure: {e}", elapsed_s=time.perf_counter() - start)
         trace.close()

@@ -50,7 +50,7 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
 
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
     """
-    from ..agent.episode import check_reachable, load, options_for, run_game
+    from ..agent.episode import load, options_for, run_game
     from ..planning.solve import PlanRequest, Route
     from ..render.account import lines
 
@@ -66,7 +66,6 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
                        When(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None)
     request = PlanRequest(planner, config, Route(route), timeout)
-    check_reachable(sc, request)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     result = run_game(sc, opts, request, seed, trace_path, listener)
     if figures_dir:
