@@ -13,7 +13,7 @@ from itertools import product
 import pytest
 
 from antifragile_pddl.agent.design import Design
-from antifragile_pddl.authoring.policy import Duration, Mode, When
+from antifragile_pddl.authoring.policy import Duration, Mode, Timing
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest, Route
 from antifragile_pddl.authoring.scenario import read_scenario
@@ -22,7 +22,7 @@ from conftest import ROOT
 
 REQUEST = PlanRequest(config="optimal", route=Route.DRIVER)
 SPILL_A = {"c1_1", "c2_1", "c3_1", "c1_0", "c2_0", "c3_0"}
-COMBINATIONS = list(product(When, Duration, Mode))
+COMBINATIONS = list(product(Timing, Duration, Mode))
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +48,7 @@ def test_combination(runs, w, d, mode):
     first_enable = next(i for i, e in enumerate(events)
                         if e["type"] == "step" and e["action"] == "(enable-fine-sensors)")
     resets = _of(run, "reset", mission=1)
-    if w is When.NOW:  # empowered at the hazard point, no reset
+    if w is Timing.NOW:  # empowered at the hazard point, no reset
         assert not resets and first_hazard < first_enable
         assert not _of(run, "mission", number=1, attempt=2)
     else:  # reset now, empowered by the concurrently prepared plan before the goal is issued again

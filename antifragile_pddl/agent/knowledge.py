@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
-from ..authoring.policy import Duration, Mode, Recommendation, When
+from ..authoring.policy import Duration, Mode, Recommendation, Timing
 from ..pddl import model as m
 from ..pddl.semantics import State
 from ..planning.plan import Step
@@ -195,7 +195,7 @@ def _rec_json(r: Recommendation) -> dict[str, str]:
 
 
 def _rec(d: dict[str, str]) -> Recommendation:
-    return Recommendation(When(d["when"]), Duration(d["duration"]), Mode(d["mode"]))
+    return Recommendation(Timing(d["when"]), Duration(d["duration"]), Mode(d["mode"]))
 
 
 def _record_json(r: HazardRecord) -> dict[str, Any]:

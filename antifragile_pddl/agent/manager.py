@@ -26,7 +26,7 @@ from __future__ import annotations
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
-from ..authoring.policy import Duration, Mode, Recommendation, Strategy, When
+from ..authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from ..authoring.scenario import Mission, Scenario
 from ..environment import Environment
 from ..errors import PlannerFailure
@@ -294,7 +294,7 @@ class Manager:
             k = k.learn_class(LearnedClass(a.hazard_class, frozenset(a.handle), rec, frozenset(pred_v)))
         needed = frozenset(pred_v) - k.visible
         k = k.with_internal_goals(k.internal_goals | needed)
-        if needed and rec.when is When.LATER:
+        if needed and rec.when is Timing.LATER:
             return self._later(k, number, needed, rec)
         if needed:
             before = k.visible

@@ -11,7 +11,7 @@ import enum
 from dataclasses import dataclass
 
 
-class When(enum.Enum):
+class Timing(enum.Enum):
     """W: improve at once, or gradually between later missions."""
 
     NOW = "now"
@@ -34,7 +34,7 @@ class Mode(enum.Enum):
 
 @dataclass(frozen=True)
 class Recommendation:
-    when: When = When.NOW
+    when: Timing = Timing.NOW
     duration: Duration = Duration.ALL
     mode: Mode = Mode.RESILIENT
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable
 
-from .policy import Duration, Mode, Recommendation, Strategy, When
+from .policy import Duration, Mode, Recommendation, Strategy, Timing
 from .declarations import AuthoredDomain, read_authored
 from ..errors import InputError, Loc
 from ..pddl import model as m
@@ -365,7 +365,7 @@ class _Reader:
                 raise self.error(f"unknown key '{k}' in a recommendation (known: when, duration, mode)",
                                  *where)
         out = base
-        for name, cls in (("when", When), ("duration", Duration), ("mode", Mode)):
+        for name, cls in (("when", Timing), ("duration", Duration), ("mode", Mode)):
             if name in value:
                 # a [recommendation] table: point at the field; an inline one: at its key
                 at = (table, index, key or name)

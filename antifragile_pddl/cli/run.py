@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from ..agent.design import Design
-from ..authoring.policy import Duration, Mode, Strategy, When
+from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
 from .common import allow_domain_mismatch_option, check_output_dir, check_output_file, emit_json, hold_trace, note
 
@@ -28,7 +28,7 @@ def _enum(cls):
               help="antifragile: the paper's agent; visible-only: replans with the visible actions only; "
                    "all-visible: every action visible from the start.")
 @click.option("--strategy", type=_enum(Strategy), help="Recovery after a hazard (default: the scenario's).")
-@click.option("--when", type=_enum(When), help="Override W of every recommendation.")
+@click.option("--when", type=_enum(Timing), help="Override W of every recommendation.")
 @click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")
 @click.option("--mode", type=_enum(Mode), help="Override M of every recommendation.")
 @click.option("--planner", default="fast-downward", show_default=True, help="unified-planning engine.")
@@ -63,7 +63,7 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
         raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
     hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
     opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
-                       When(when) if when else None, Duration(duration) if duration else None,
+                       Timing(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None)
     request = PlanRequest(planner, config, Route(route), timeout)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
