@@ -16,18 +16,8 @@ Hazards to avoid (robust planning) are compiled in as preconditions: an action
 that triggers a hazard may not be taken in its source, and an unrestricted
 hazard's source may not be visited at all (nor be the goal state).
 
-``(either a b)`` types are compiled away last, because Fast Downward's translator
-refuses them on action parameters and quantified variables (and unified-planning's
-reader and the ``pddl`` package need not read them anywhere): a variable typed
-``(either a b)`` gets the closest type above a and b (often ``object``) and a static
-guard ``(either-a-b ?x)``, true in the initial state of every object of type a or
-b, joins its precondition (an action's parameter, an ``exists``), its antecedent
-(``forall``) or its condition (a ``forall`` effect); predicate and function
-parameters get the closest common type only.  The action keeps its name, so plans
-come back in the author's names with nothing to map; each ground action stays one
-operator (one copy per alternative would double those whose alternatives overlap,
-and grow as m^k with k either-typed parameters), and Fast Downward folds the static
-guards away.
+``(either a b)`` types stay in the compiled model (afplan's semantics reads them);
+the writer takes them out of the text planners get (``pddl/either.py``).
 """
 
 from __future__ import annotations
@@ -97,7 +87,6 @@ def compile_task(
     out_domain = replace(domain, predicates=tuple(predicates), functions=functions, actions=tuple(actions))
     out_problem = replace(problem, domain=domain.name, init=tuple(init_atoms), numeric_init=numeric,
                           goal=goal, metric=metric, requirements=())
-    out_domain, out_problem = without_either(out_domain, out_problem)
     out_domain = replace(out_domain, requirements=requirements(out_domain, domain.requirements))
     roles = {r.action: r for r in authored.roles}
     kept = {a.name for a in actions}
@@ -287,145 +276,3 @@ def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
 def _goal_avoiding(goal: m.Formula, avoid: tuple[HazardSchema, ...]) -> m.Formula:
     guards = [m.Not(hazard_source_at(h)) for h in avoid if h.counts_at(None)]
     return m.conjoin(goal, *guards) if guards else goal
-
-
-# ---------------------------------------------------------------- either types
-
-
-def without_either(domain: m.Domain, problem: m.Problem) -> tuple[m.Domain, m.Problem]:
-    """The task with every ``(either a b)`` type compiled away (module docstring)."""
-    eithers = _either_types(domain, problem)
-    if not eithers:
-        return domain, problem
-    e = _EitherGuards(domain, eithers)
-    actions = tuple(replace(a, parameters=e.params(a.parameters),
-                            precondition=m.conjoin(e.formula(a.precondition), *e.guards(a.parameters)),
-                            effect=e.effect(a.effect)) for a in domain.actions)
-    predicates = tuple(replace(p, parameters=e.params(p.parameters)) for p in domain.predicates)
-    functions = tuple(replace(f, parameters=e.params(f.parameters)) for f in domain.functions)
-    guards = tuple(m.PredicateDecl(g, (m.Typed("?x", e.closest[t]),)) for t, g in e.names.items())
-    out_domain = replace(domain, predicates=predicates + guards, functions=functions, actions=actions)
-    init = problem.init + e.facts((*domain.constants, *problem.objects))
-    return out_domain, replace(problem, init=init, goal=e.formula(problem.goal))
-
-
-def _either_types(domain: m.Domain, problem: m.Problem) -> list[str]:
-    """Every either type the task mentions, in order of first mention."""
-    found: list[str] = []
-
-    def note(params: tuple[m.Typed, ...]) -> None:
-        found.extend(p.type for p in params if len(p.alternatives) > 1)
-
-    for p in (*domain.predicates, *domain.functions):
-        note(p.parameters)
-    for a in domain.actions:
-        note(a.parameters)
-        for node in (*_nodes(a.precondition), *_nodes(a.effect)):
-            note(node.parameters)
-    for node in _nodes(problem.goal):
-        note(node.parameters)
-    return list(dict.fromkeys(found))
-
-
-def _nodes(node):
-    """The quantifiers (and forall effects) inside a formula or effect (each has parameters)."""
-    stack = [node]
-    while stack:
-        n = stack.pop()
-        if isinstance(n, (m.Exists, m.Forall, m.ForallEffect)):
-            yield n
-        if isinstance(n, (m.And, m.Or, m.AndEffect)):
-            stack.extend(n.parts)
-        elif isinstance(n, (m.Not,)):
-            stack.append(n.arg)
-        elif isinstance(n, m.Imply):
-            stack.extend((n.antecedent, n.consequent))
-        elif isinstance(n, (m.Exists, m.Forall)):
-            stack.append(n.body)
-        elif isinstance(n, m.When):
-            stack.extend((n.condition, n.effect))
-        elif isinstance(n, m.ForallEffect):
-            stack.append(n.effect)
-        elif isinstance(n, m.OneOf):
-            stack.extend(n.outcomes)
-        elif isinstance(n, m.Probabilistic):
-            stack.extend(o for _, o in n.outcomes)
-
-
-class _EitherGuards:
-    """The guard predicate of each either type, and the rewriting that uses them."""
-
-    def __init__(self, domain: m.Domain, eithers: list[str]):
-        self.parents = {t.name: t.type for t in domain.types}
-        taken = {p.name for p in domain.predicates}
-        self.names: dict[str, str] = {}
-        self.closest: dict[str, str] = {}
-        for t in eithers:
-            members = m.type_alternatives(t)
-            self.names[t] = _fresh("either-" + "-".join(members), taken)
-            taken.add(self.names[t])
-            self.closest[t] = self._closest_common(members)
-
-    def _chain(self, t: str) -> list[str]:
-        out = [t]
-        while out[-1] != "object" and out[-1] in self.parents and self.parents[out[-1]] not in out:
-            out.append(self.parents[out[-1]])
-        return out if out[-1] == "object" else out + ["object"]
-
-    def _closest_common(self, members: tuple[str, ...]) -> str:
-        others = [set(self._chain(t)) for t in members[1:]]
-        return next(t for t in self._chain(members[0]) if all(t in o for o in others))
-
-    def params(self, params: tuple[m.Typed, ...]) -> tuple[m.Typed, ...]:
-        return tuple(replace(p, type=self.closest[p.type]) if p.type in self.names else p for p in params)
-
-    def guards(self, params: tuple[m.Typed, ...]) -> tuple[m.Atom, ...]:
-        return tuple(m.Atom(self.names[p.type], (p.name,)) for p in params if p.type in self.names)
-
-    def facts(self, objects: tuple[m.Typed, ...]) -> tuple[m.Atom, ...]:
-        out = []
-        for t, g in self.names.items():
-            members = set(m.type_alternatives(t))
-            out += [m.Atom(g, (o.name,)) for o in objects if members & set(self._chain(o.type))]
-        return tuple(out)
-
-    def formula(self, f: m.Formula) -> m.Formula:
-        if isinstance(f, m.Not):
-            return replace(f, arg=self.formula(f.arg))
-        if isinstance(f, (m.And, m.Or)):
-            return replace(f, parts=tuple(self.formula(p) for p in f.parts))
-        if isinstance(f, m.Imply):
-            return replace(f, antecedent=self.formula(f.antecedent), consequent=self.formula(f.consequent))
-        if isinstance(f, (m.Exists, m.Forall)):
-            body, guards = self.formula(f.body), self.guards(f.parameters)
-            if guards:
-                body = m.conjoin(*guards, body) if isinstance(f, m.Exists) else m.Imply(m.conjoin(*guards), body)
-            return replace(f, parameters=self.params(f.parameters), body=body)
-        return f
-
-    def effect(self, e: m.Effect) -> m.Effect:
-        if isinstance(e, m.AndEffect):
-            return replace(e, parts=tuple(self.effect(p) for p in e.parts))
-        if isinstance(e, m.When):
-            return replace(e, condition=self.formula(e.condition), effect=self.effect(e.effect))
-        if isinstance(e, m.ForallEffect):
-            inner, guards = self.effect(e.effect), self.guards(e.parameters)
-            if guards:
-                inner = _guarded(m.conjoin(*guards), inner)
-            return replace(e, parameters=self.params(e.parameters), effect=inner)
-        if isinstance(e, m.OneOf):
-            return replace(e, outcomes=tuple(self.effect(o) for o in e.outcomes))
-        if isinstance(e, m.Probabilistic):
-            return replace(e, outcomes=tuple((p, self.effect(o)) for p, o in e.outcomes))
-        return e
-
-
-def _guarded(guard: m.Formula, e: m.Effect) -> m.Effect:
-    """``e`` only where ``guard`` holds, with no ``when`` inside a ``when`` (PDDL has none)."""
-    if isinstance(e, m.When):
-        return replace(e, condition=m.conjoin(guard, e.condition))
-    if isinstance(e, m.AndEffect):
-        return replace(e, parts=tuple(_guarded(guard, p) for p in e.parts))
-    if isinstance(e, m.ForallEffect):
-        return replace(e, effect=_guarded(guard, e.effect))
-    return m.When(guard, e)

@@ -3,13 +3,14 @@ the ``pddl`` package all read.
 
 Output is deterministic: the order of the model is kept, so a task written from
 a file that was read unchanged gives a planner the same task, tie-breaking
-included.  An ``(either a b)`` type is written as it was read (``- (either a b)``);
-the compiler takes such types out of what it hands to planners.
+included.  ``(either a b)`` types are taken out of the text (``either.py``): the
+domain and problem written are those planners read, names and plans unchanged.
 """
 
 from __future__ import annotations
 
 from . import model as m
+from .either import planner_domain, planner_problem
 
 
 def _typed(items: tuple[m.Typed, ...], typed: bool) -> str:
@@ -102,6 +103,7 @@ def write_formula(f: m.Formula) -> str:
 
 def write_domain(d: m.Domain) -> str:
     typed = bool(d.types) or ":typing" in d.requirements
+    d = planner_domain(d)
     w = _Writer(typed)
     out = [f"(define (domain {d.name})"]
     if d.requirements:
@@ -138,6 +140,7 @@ def write_domain(d: m.Domain) -> str:
 
 def write_problem(p: m.Problem, domain: m.Domain) -> str:
     typed = bool(domain.types) or ":typing" in domain.requirements
+    p = planner_problem(p, domain)
     w = _Writer(typed)
     # The name of the domain it is written for: a problem read with --allow-domain-mismatch
     # names another, which Fast Downward refuses.

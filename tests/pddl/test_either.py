@@ -236,3 +236,28 @@ def test_an_unknown_member_of_either_is_an_error():
 def test_either_of_one_type_is_that_type():
     d = parse_domain(Source("d.pddl", YARD.replace(LIFT, LIFT.replace("pallet", "crate"))))
     assert d.action("lift").parameters[0] == m.Typed("?x", "crate")
+
+
+def test_classify_analyses_an_either_domain_on_its_own_model(tmp_path):
+    # The analysis grounds the compiled model against states of its own: either types stay
+    # in the model (no guard facts it would have to know of), only the written text loses them.
+    d, p = write(tmp_path, YARD, YARD_PROBLEM)
+    r = CliRunner().invoke(main, ["classify", d, "--problem", p, "--no-plan"], catch_exceptions=False)
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert "cannot be achieved" not in r.stdout + r.stderr
+
+
+def test_members_below_another_member_collapse_and_quantifiers_expand(tmp_path):
+    from antifragile_pddl.pddl.either import planner_domain
+
+    dom = parse_domain(Source("yard.pddl", YARD.replace("(?y - (either heavy-crate pallet))",
+                                                        "(?y - (either crate heavy-crate))")))
+    out = planner_domain(dom)
+    drop = out.action("drop")
+    assert drop.parameters[0] == m.Typed("?x", "load")  # crate, pallet: closest common type
+    foralls = [c for c in m.conjuncts(drop.precondition) if isinstance(c, m.Forall)]
+    assert [f.parameters[0].type for f in foralls] == ["crate"]  # heavy-crate is a crate
+    inspect = out.action("inspect-all")
+    assert isinstance(inspect.precondition, m.Or)  # exists over truck, then over heavy-crate
+    assert [q.parameters[0].type for q in inspect.precondition.parts] == ["truck", "heavy-crate"]
+    assert ":disjunctive-preconditions" not in out.requirements  # :adl covers it
