@@ -54,20 +54,28 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
              trace_path: str | Path | None = None, listener=None) -> RunResult:
-    """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event."""
-    trace = Trace(trace_path, listener)
+    """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event.
+
+    A scenario refused on input (a waypoint nothing reaches) raises before the trace is
+    opened, so an earlier trace at the same path stays as it was; a planner failure while
+    checking it is a run that stopped, and is traced as one."""
     start = time.perf_counter()
+    env = Environment(scenario, seed)
     try:
-        env = Environment(scenario, seed)
-        trace.emit("run", scenario=scenario.path, domain=_source(scenario), problem=scenario.problem.loc.file if scenario.problem.loc else None,
-                   seed=env.seed, design=options.design.value, strategy=options.strategy.value,
-                   recommendation=str(options.recommendation), max_hazards=options.max_hazards,
-                   overrides={k: str(v) for k, v in sorted(options.overrides.items())})
         check_reachable(scenario, request)
+        failure = None
+    except PlannerFailure as e:
+        failure = e
+    trace = Trace(trace_path, listener)
+    trace.emit("run", scenario=scenario.path, domain=_source(scenario),
+               problem=scenario.problem.loc.file if scenario.problem.loc else None,
+               seed=env.seed, design=options.design.value, strategy=options.strategy.value,
+               recommendation=str(options.recommendation), max_hazards=options.max_hazards,
+               overrides={k: str(v) for k, v in sorted(options.overrides.items())})
+    try:
+        if failure is not None:
+            raise failure
         summary = Manager(scenario, env, options, trace, request).run()
-    except InputError:  # the scenario is wrong (an unreachable waypoint): no trace of a run
-        trace.discard()
-        raise
     except PlannerFailure as e:
         trace.emit("stopped", reason=f"planner failure: {e}", elapsed_s=time.perf_counter() - start)
         trace.close()

@@ -123,12 +123,6 @@ class Trace:
             self._listener(event)
         return event
 
-    def discard(self) -> None:
-        """Close the trace leaving its file empty: a run refused on input writes nothing."""
-        if self._file:
-            self._file.truncate(0)
-        self.close()
-
     def close(self) -> None:
         if self._file:
             self._file.close()
