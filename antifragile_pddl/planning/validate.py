@@ -7,7 +7,7 @@ states visited and the plan's cost under the task's metric.  It uses neither
 the planner that made the plan nor unified-planning: every plan a planner
 returns is checked here (``solve.checked``); on the unified-planning route,
 that library's own validator checks it too when it can afford the task, and
-tests/test_foundation_validate.py compares the two verdicts.
+tests/planning/test_validate.py compares the two verdicts.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from conftest import ROOT, afplan
-from test_analysis_cli import WAREHOUSE, trap
+from test_classify_cli import WAREHOUSE, trap
 
 GAIN = ROOT / "tests/domains/opportunistic_gain"
 

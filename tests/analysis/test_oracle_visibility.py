@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from antifragile_pddl.analysis import oracle
+import oracle
 from antifragile_pddl.analysis.classify import Properties
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.system import MissionSpec, System, from_problem

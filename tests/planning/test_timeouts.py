@@ -7,6 +7,13 @@ Every process a test starts carries a marker in its environment (inherited by Fa
 Downward's translator and search), so a survivor is found in /proc even once it has
 been orphaned.  Temporary files go to a fresh directory (``tempfile.tempdir`` in this
 process, ``TMPDIR`` in a child), which must end empty.
+
+unified-planning's children are forked by multiprocessing's forkserver (with its
+resource tracker, a child of this process that lives as long as it does): they are
+the server's children, not ours, and carry the server's environment in /proc, not
+the marker; they are found as the server's children instead.  The server and its
+socket's directory (``pymp-*``) are multiprocessing's, left until this process exits;
+the tests in a fresh interpreter check that they go then, SIGKILL included.
 """
 
 from __future__ import annotations
@@ -64,11 +71,44 @@ def isolated(tmp_path, monkeypatch):
     return mark, root
 
 
+SERVERS = (b"multiprocessing.forkserver", b"multiprocessing.resource_tracker")
+
+
+def _parent(pid: int) -> int | None:
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError):
+        return None
+
+
+def _cmdline(pid: int) -> bytes:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return b""
+
+
+def _pids() -> list[int]:
+    return [int(e.name) for e in Path("/proc").iterdir() if e.name.isdigit()]
+
+
+def servers(of: int | None = None) -> list[int]:
+    """The multiprocessing servers (forkserver, resource tracker) that are children of ``of``."""
+    of = os.getpid() if of is None else of
+    return [p for p in _pids() if _parent(p) == of and any(s in _cmdline(p) for s in SERVERS)]
+
+
+def forked(of: int | None = None) -> list[int]:
+    """The processes the forkserver among ``of``'s children has forked, zombies included."""
+    return [p for p in _pids() if _parent(p) in servers(of)]
+
+
 def marked(mark: str) -> list[int]:
-    """Live processes whose environment carries ``mark`` (zombies have none)."""
+    """Live processes whose environment carries ``mark`` (zombies have none), but our servers."""
     found = []
+    ours = servers()
     for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+        if not entry.name.isdigit() or int(entry.name) in [os.getpid(), *ours]:
             continue
         try:
             environ = (entry / "environ").read_bytes()
@@ -80,26 +120,26 @@ def marked(mark: str) -> list[int]:
 
 
 def children() -> list[int]:
-    """This process's children, zombies included."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        try:
-            stat = (entry / "stat").read_text() if entry.name.isdigit() else ""
-        except OSError:
-            continue
-        if stat and int(stat.rsplit(")", 1)[1].split()[1]) == os.getpid():
-            found.append(int(entry.name))
-    return found
+    """This process's children, zombies included, but multiprocessing's servers."""
+    ours = servers()
+    return [p for p in _pids() if _parent(p) == os.getpid() and p not in ours]
 
 
-def assert_nothing_left(mark: str, root: Path, grace: float = 1.0) -> None:
+def temporary_files(root: Path, ours: bool) -> list[Path]:
+    """What is in ``root``; with ``ours``, but where this process's forkserver has its socket."""
+    return [p for p in root.iterdir() if not (ours and p.name.startswith("pymp-") and servers())]
+
+
+def assert_nothing_left(mark: str, root: Path, grace: float = 1.0, ours: bool = True) -> None:
+    """``ours``: the planners were this process's (its forkserver may have started in ``root``)."""
     # A process sent SIGKILL can take a moment to vanish from /proc.
     end = time.monotonic() + grace
-    while (marked(mark) or children()) and time.monotonic() < end:
+    while (marked(mark) or children() or forked()) and time.monotonic() < end:
         time.sleep(0.05)
     assert marked(mark) == [], "planner processes left running"
     assert children() == [], "unreaped children left"
-    assert list(root.iterdir()) == [], "temporary files left"
+    assert forked() == [], "forked planner processes left"
+    assert temporary_files(root, ours) == [], "temporary files left"
 
 
 @pytest.mark.parametrize("route", ROUTES, ids=lambda r: r.value)
@@ -134,7 +174,7 @@ def _kill_the_planner(mark: str, killed: list[float], after: float) -> None:
     """SIGKILL this process's child (the planner's group leader) once it has run ``after`` s."""
     end = time.monotonic() + 30
     while time.monotonic() < end:
-        ours = [p for p in children() if p in marked(mark)]
+        ours = [p for p in children() if p in marked(mark)] + forked()
         if ours:
             time.sleep(after)
             os.kill(ours[0], signal.SIGKILL)
@@ -201,4 +241,147 @@ def test_ctrl_c_stops_the_call_within_a_second(tmp_path, route):
         proc.wait()
     assert "KeyboardInterrupt" in err and "finished" not in out
     assert seconds < 1.0
+    assert_nothing_left(mark, root, ours=False)
+
+
+def _fresh_interpreter(tmp_path: Path) -> tuple[str, Path, dict[str, str]]:
+    """A marker, a temporary root and an environment for a Python process of a test's own."""
+    mark, root = uuid.uuid4().hex, tmp_path / "tmp"
+    root.mkdir()
+    env = {**os.environ, MARK: mark, "TMPDIR": str(root),
+           "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), str(ROOT / "tests"),
+                                          os.environ.get("PYTHONPATH", "")])}
+    return mark, root, env
+
+
+def _forks_of_the_server(stop: threading.Event, seen: list[tuple[int, int, bytes, bytes]]) -> None:
+    """Record (child, server, child's cmdline, server's cmdline) for the forkserver's children."""
+    while not stop.is_set():
+        for server in servers():
+            if b"multiprocessing.forkserver" in _cmdline(server):
+                seen += [(p, server, _cmdline(p), _cmdline(server))
+                         for p in _pids() if _parent(p) == server]
+        time.sleep(0.01)
+
+
+def _maps(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return ""
+
+
+def test_up_calls_are_forks_of_one_warm_server(big, isolated):
+    """Each unified-planning call has a process of its own, forked (not exec'd: the same
+    command line) by the one forkserver of this process, which has unified-planning's
+    native libraries (scipy's) loaded: the call does not import it again."""
+    mark, root = isolated
+    # The first call of a process also waits for the server's imports, out of its timeout.
+    assert plan(grid_task(3), PlanRequest(route=Route.UP)).status is PlanStatus.SOLVED
+    calls = []
+    for _ in range(2):
+        seen: list[tuple[int, int, bytes, bytes]] = []
+        stop = threading.Event()
+        watcher = threading.Thread(target=_forks_of_the_server, args=(stop, seen))
+        watcher.start()
+        try:
+            r = plan(big, PlanRequest(route=Route.UP, timeout=1.0))
+        finally:
+            stop.set()
+            watcher.join()
+        assert r.status is PlanStatus.TIMEOUT, (r.status, r.reason)
+        assert seen, "no child of the forkserver seen during the call"
+        calls.append(seen)
+    servers_seen = {server for seen in calls for _, server, _, _ in seen}
+    assert len(servers_seen) == 1, servers_seen
+    (server,) = servers_seen
+    assert server in servers(), "the server ended with the calls"
+    assert "scipy" in _maps(server)
+    assert all(child_cmd in (server_cmd, b"") for seen in calls  # b"": a zombie
+               for _, _, child_cmd, server_cmd in seen), {c for s in calls for _, _, c, _ in s}
+    firsts = {seen[-1][0] for seen in calls}
+    assert len(firsts) == 2, "both calls in one process"
     assert_nothing_left(mark, root)
+
+
+SIGKILLED = """
+import sys
+from test_timeouts import grid_task
+from antifragile_pddl.planning.solve import PlanRequest, Route, plan
+
+task = grid_task(int(sys.argv[1]))
+print("planning", flush=True)
+plan(task, PlanRequest(route=Route.UP))
+"""
+
+
+def test_a_sigkilled_caller_leaves_no_server_and_no_planner(tmp_path):
+    """multiprocessing's forkserver exits with the process it serves, and the call's child,
+    its death signal set, with the server.  (The directories of a process killed so are
+    left: nothing runs to remove them.)"""
+    mark, root, env = _fresh_interpreter(tmp_path)
+    proc = subprocess.Popen([sys.executable, "-c", SIGKILLED, str(BIG)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "planning"
+        end = time.monotonic() + 30
+        while not forked(proc.pid) and time.monotonic() < end:
+            time.sleep(0.05)
+        assert forked(proc.pid), "the call's child was never seen"
+        time.sleep(0.5)  # into the model build
+        assert marked(mark), "the caller's processes are not marked"
+    finally:
+        proc.kill()
+        proc.wait()
+    end = time.monotonic() + 5
+    while marked(mark) and time.monotonic() < end:
+        time.sleep(0.05)
+    assert marked(mark) == [], "a server or a planner outlived its SIGKILL'd caller"
+
+
+IN_A_POOL = """
+import multiprocessing
+from test_timeouts import grid_task
+from antifragile_pddl.planning.solve import PlanRequest, Route, plan
+
+def call(n):
+    return plan(grid_task(n), PlanRequest(route=Route.UP)).status.value
+
+if __name__ == "__main__":
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        print(pool.apply(call, (3,)), flush=True)
+"""
+
+
+def test_a_pool_worker_plans_through_a_fresh_interpreter(tmp_path):
+    """A daemonic process may start no multiprocessing child; it plans the slow way."""
+    mark, root, env = _fresh_interpreter(tmp_path)
+    script = tmp_path / "pool.py"
+    script.write_text(IN_A_POOL)
+    done = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["solved"], done.stderr
+    assert_nothing_left(mark, root, ours=False)
+
+
+UNGUARDED = """
+from test_timeouts import grid_task
+from antifragile_pddl.planning.solve import PlanRequest, Route, plan
+
+for _ in range(2):
+    print(plan(grid_task(3), PlanRequest(route=Route.UP)).status.value, flush=True)
+"""
+
+
+def test_a_script_without_a_main_guard_plans_once_per_call(tmp_path):
+    """The forked child does not run the caller's script again (multiprocessing would), and
+    once the script has ended, neither its forkserver nor any file of its is left."""
+    mark, root, env = _fresh_interpreter(tmp_path)
+    script = tmp_path / "unguarded.py"
+    script.write_text(UNGUARDED)
+    done = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["solved", "solved"], done.stderr
+    assert_nothing_left(mark, root, ours=False)

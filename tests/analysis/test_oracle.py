@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from antifragile_pddl.analysis import oracle
+import oracle
 from antifragile_pddl.analysis.classify import Properties, WitnessKind, can_reach, classify_plan
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.successors import hazard_generator

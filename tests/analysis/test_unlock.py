@@ -18,7 +18,7 @@ from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem
 from antifragile_pddl.authoring.scenario import read_scenario
 from conftest import ROOT
-from test_analysis_classify import system_of
+from test_classify import system_of
 
 ROBOT_DOMAIN = ROOT / "domains/robot/domain.pddl"
 ROBOT_SCENARIO = ROOT / "problems/robot/scenario.toml"

@@ -106,7 +106,7 @@ def test_static_atoms_are_folded_and_unreachable_bindings_dropped():
 
 
 def test_exactly_one_groups_are_packed_only_when_proven():
-    from test_analysis_classify import system_of
+    from test_classify import system_of
 
     robot = ROOT / "problems/robot/scenario.toml"
     if robot.is_file():

@@ -220,7 +220,7 @@ def test_past_the_state_limit_the_planner_proves_what_it_can():
 
 
 def test_past_the_state_limit_a_robust_plan_proves_not_fragile(tmp_path):
-    from test_analysis_unlock import AVOIDABLE, grid_system
+    from test_unlock import AVOIDABLE, grid_system
 
     s = grid_system(tmp_path, AVOIDABLE)
     proc, out = run_json("domains/robot/domain.pddl", "--problem", s.source, "--state-limit", "20", "--no-plan")

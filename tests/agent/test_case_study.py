@@ -1,7 +1,7 @@
 """The paper's case study, step by step, asserted from the trace of real runs.
 
 Each run plans with the real Fast Downward (the driver route keeps the suite
-fast; test_agent_cli.py runs the default route through unified-planning).
+fast; test_run_cli.py runs the default route through unified-planning).
 """
 
 from __future__ import annotations
