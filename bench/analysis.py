@@ -74,7 +74,7 @@ def classical_system(instance: Path):
 
 def run_case(spec: str) -> dict:
     """One case, in this process: ``robot:SIZE:visible|all`` or ``classical:PATH``."""
-    from antifragile_pddl.analysis.classify import classify_system
+    from antifragile_pddl.analysis.verdicts import classify_system
     from antifragile_pddl.analysis.graph import explore
 
     kind, _, rest = spec.partition(":")

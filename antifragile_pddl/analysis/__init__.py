@@ -8,13 +8,17 @@ The pipeline, one module per stage:
 - ``encoding``: states as ints (packed fields for exactly-one predicates, bits for the rest);
 - ``successors``: the fast successor generator;
 - ``graph``: the reachable state graph S_Act and the ground hazard transitions H;
-- ``classify``: plan and system classification, exactly per the definitions, with witnesses;
+- ``verdicts``: plan and system classification, exactly per the definitions, with witnesses;
 - ``evaluate``: one action set of one system, explored and classified;
 - ``unlock``: minimal unlock sets (the paper's open problem), exact and planner-based;
 - ``planned``: what the planner still answers when the state space is too large;
 - ``analyze``: the whole analysis of one system, as ``afplan classify`` runs it;
 - ``report``: the analysis as JSON and as text;
-- ``oracle``: the brute-force oracle straight from the definitions (for tests).
+- ``export``: the state graph as GraphML (``afplan classify --graph``);
+- ``guarantee``: plans robust or resilient against the declared hazards (``afplan plan --mode``).
+
+The brute-force oracle straight from the definitions lives with the tests
+(``tests/analysis/oracle.py``), independent of all of this.
 
 See docs/analysis.md for the conventions and their reasons.
 """

@@ -24,7 +24,7 @@ from ..errors import InputError, Loc
 from ..planning.plan import Plan, check_plan_names
 from ..planning.validate import validate
 from . import unlock as ul
-from .classify import PlanClassification, Properties, Verdict, can_reach, classify_plan
+from .verdicts import PlanClassification, Properties, Verdict, can_reach, classify_plan
 from .evaluate import Evaluation, Evaluations
 from .successors import hazard_generator
 from .graph import Progress

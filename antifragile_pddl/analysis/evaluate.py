@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from .classify import SystemResult, classify_system
+from .verdicts import SystemResult, classify_system
 from .graph import Progress, StateGraph, explore
 from .system import ActionChoice, System
 

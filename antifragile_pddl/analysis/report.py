@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from .analyze import Analysis, PlanReport
-from .classify import Properties, Witness
+from .verdicts import Properties, Witness
 from .ground import GroundTask
 from .unlock import Unlock
 

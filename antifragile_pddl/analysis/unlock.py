@@ -45,7 +45,7 @@ from itertools import combinations
 from typing import Iterator
 
 from ..pddl import model as m
-from .classify import Properties, Verdict, forward
+from .verdicts import Properties, Verdict, forward
 from .evaluate import Evaluation, Evaluations
 from .graph import StateGraph
 from .planned import FINDING, Answer, ask, compiled, hazards_of, visibility_of_state

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from antifragile_pddl.analysis.classify import WitnessKind, can_reach, classify_mission
+from antifragile_pddl.analysis.verdicts import WitnessKind, can_reach, classify_mission
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.graph import explore
 from antifragile_pddl.analysis.system import System, from_problem

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import oracle
-from antifragile_pddl.analysis.classify import Properties, WitnessKind, can_reach, classify_plan
+from antifragile_pddl.analysis.verdicts import Properties, WitnessKind, can_reach, classify_plan
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.successors import hazard_generator
 from antifragile_pddl.analysis.system import MissionSpec, System, from_problem

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import oracle
-from antifragile_pddl.analysis.classify import Properties
+from antifragile_pddl.analysis.verdicts import Properties
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.system import MissionSpec, System, from_problem
 from antifragile_pddl.authoring.declarations import parse_authored

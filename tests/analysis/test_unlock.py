@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.analysis import unlock as ul
-from antifragile_pddl.analysis.classify import Verdict
+from antifragile_pddl.analysis.verdicts import Verdict
 from antifragile_pddl.analysis.evaluate import Evaluations, evaluate
 from antifragile_pddl.analysis.system import HazardKnowledge, System, from_problem, from_scenario
 from antifragile_pddl.authoring.declarations import read_authored
