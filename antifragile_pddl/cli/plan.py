@@ -62,26 +62,9 @@ def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, 
         note(guaranteed.note)
     solved = result.status is PlanStatus.SOLVED and result.plan is not None
     if as_json:
-        emit_json({
-            "status": result.status.value, "engine": result.engine, "hidden": hidden,
-            "plan": [str(s) for s in result.plan.steps] if solved else None,
-            "cost": result.plan.cost if solved else None,
-            "unit_cost": result.plan.unit_cost if solved else None,
-            "hidden_steps": result.hidden_steps if solved else None,
-            "mode": guaranteed.mode.value if solved and guaranteed.mode else None,
-            "valid": solved, "planner_s": round(result.planner_s, 4),
-            "reason": result.reason or None,
-        })
+        emit_json(_as_json(guaranteed, hidden, solved))
     if solved:
-        text = result.plan.to_ipc()
-        if plan_file:
-            atomic_write(plan_file, text, "--plan-file")
-        if not as_json and not plan_file:
-            click.echo(text, nl=False)
-        note(f"plan found by {result.engine} in {result.planner_s:.2f} s: {len(result.plan)} steps, "
-             f"cost {result.plan.cost}, {result.hidden_steps} hidden"
-             + (f", {guaranteed.mode.value}" if guaranteed.mode else "") + "; valid for the compiled task"
-             + (f"; written to {plan_file}" if plan_file else ""))
+        _deliver(guaranteed, plan_file, as_json)
         return
     if result.status in (PlanStatus.UNSOLVABLE, PlanStatus.NOT_FOUND):
         what = "no plan with visible actions" if hidden == "forbid" else "no plan"
@@ -94,3 +77,31 @@ def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, 
     limit = f" after {timeout:g} s" if timed_out and timeout else ""
     note(f"planner {result.status.value}{limit} ({result.engine})" + (f": {detail}" if detail else ""))
     raise SystemExit(int(ExitCode.PLANNER_FAILURE))
+
+
+def _as_json(guaranteed, hidden: str, solved: bool) -> dict:
+    result = guaranteed.result
+    return {
+        "status": result.status.value, "engine": result.engine, "hidden": hidden,
+        "plan": [str(s) for s in result.plan.steps] if solved else None,
+        "cost": result.plan.cost if solved else None,
+        "unit_cost": result.plan.unit_cost if solved else None,
+        "hidden_steps": result.hidden_steps if solved else None,
+        "mode": guaranteed.mode.value if solved and guaranteed.mode else None,
+        "valid": solved, "planner_s": round(result.planner_s, 4),
+        "reason": result.reason or None,
+    }
+
+
+def _deliver(guaranteed, plan_file: str | None, as_json: bool) -> None:
+    """The plan in IPC format: to the plan file, or on stdout unless JSON was asked for."""
+    result = guaranteed.result
+    text = result.plan.to_ipc()
+    if plan_file:
+        atomic_write(plan_file, text, "--plan-file")
+    if not as_json and not plan_file:
+        click.echo(text, nl=False)
+    note(f"plan found by {result.engine} in {result.planner_s:.2f} s: {len(result.plan)} steps, "
+         f"cost {result.plan.cost}, {result.hidden_steps} hidden"
+         + (f", {guaranteed.mode.value}" if guaranteed.mode else "") + "; valid for the compiled task"
+         + (f"; written to {plan_file}" if plan_file else ""))
