@@ -13,9 +13,10 @@ import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from .policy import Duration, Mode, Recommendation, Strategy, Timing
+from .fluents import single_valued
 from .declarations import AuthoredDomain, read_authored
 from ..errors import InputError, Loc
 from ..pddl import model as m
@@ -101,60 +102,6 @@ def override(state: frozenset[m.Atom], facts: tuple[m.Atom, ...]) -> frozenset[m
     return frozenset(a for a in state if a.predicate not in preds) | frozenset(facts)
 
 
-def single_valued(authored: AuthoredDomain, initial: Iterable[m.Atom]) -> frozenset[str]:
-    """The predicates that hold for at most one object at a time in every reachable state.
-
-    A predicate with arguments is single-valued (a fluent with one value, such as the
-    robot's cell ``at`` or its heading ``facing``) when the initial state (of a scenario:
-    the true one, the problem's initial state and the world facts) holds exactly one atom
-    of it, some action or hazard adds one (it is a fluent, not a fixed fact), and every
-    action and hazard of the domain adds at most one atom of it and, when it adds one,
-    deletes an atom of it that it requires: a positive conjunct of its precondition (a
-    hazard's source) or of the ``when`` condition the add sits under.  By induction no state the actions and hazards reach holds two, so a
-    waypoint or start listing two is a state no game can be in.  An add under ``forall``
-    or a non-deterministic effect makes the predicate not single-valued.  The rule is
-    sufficient, not necessary: a predicate it does not prove is simply not checked.
-    """
-    counts: dict[str, int] = {}
-    for a in set(initial):
-        counts[a.predicate] = counts.get(a.predicate, 0) + 1
-    arity = {p.name: p.arity for p in authored.domain.predicates}
-    alive = {p for p, n in counts.items() if n == 1 and arity.get(p, 0) > 0}
-    schemas = [(a.precondition, a.effect) for a in authored.domain.actions]
-    schemas += [(h.source, h.effect) for h in authored.hazards]
-    added: set[str] = set()
-    for pre, effect in schemas:
-        if not alive:
-            break
-        # every add and delete of the schema, with the conjuncts of the context it fires in
-        adds: dict[str, list[frozenset]] = {}
-        deletes: dict[str, list[tuple[m.Atom, frozenset]]] = {}
-        loose: set[str] = set()  # predicates changed under forall or a non-deterministic effect
-
-        def walk(e: m.Effect, context: frozenset) -> None:
-            for part in m.effect_parts(e):
-                if isinstance(part, m.Add):
-                    adds.setdefault(part.atom.predicate, []).append(context)
-                elif isinstance(part, m.Delete):
-                    deletes.setdefault(part.atom.predicate, []).append((part.atom, context))
-                elif isinstance(part, m.When):
-                    walk(part.effect, context | frozenset(m.conjuncts(part.condition)))
-                elif isinstance(part, (m.ForallEffect, m.OneOf, m.Probabilistic)):
-                    loose.update(a.predicate for a in m.atoms_of(part))
-
-        walk(effect, frozenset(m.conjuncts(pre)))
-        added.update(adds)
-        for p in list(alive):
-            if p in loose or len(adds.get(p, [])) > 1:
-                alive.discard(p)
-            elif p in adds:
-                (context,) = adds[p]
-                # a delete that fires whenever the add does, of an atom the add's context requires
-                if not any(atom in context and where <= context for atom, where in deletes.get(p, [])):
-                    alive.discard(p)
-    return frozenset(alive & added)
-
-
 # ---------------------------------------------------------------- reading
 
 _TOP = {"domain", "problem", "seed", "strategy", "reset", "recommendation", "waypoint", "mission",
@@ -226,40 +173,12 @@ class _Reader:
     # ---- the file
 
     def read(self) -> Scenario:
-        try:
-            data = tomllib.loads(self.text)
-        except tomllib.TOMLDecodeError as e:
-            m_ = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
-            msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(e))
-            loc = Loc(str(self.path), int(m_.group(1)), int(m_.group(2))) if m_ else Loc(str(self.path))
-            raise InputError(f"not valid TOML: {msg}", loc) from None
-        for k in data:
-            if k not in _TOP and k not in EXTRA_TABLES:
-                raise self.error(f"unknown key '{k}' (known: {', '.join(sorted(_TOP | EXTRA_TABLES))})",
-                                 key=k if not isinstance(data[k], (dict, list)) else None,
-                                 table=k if isinstance(data[k], (dict, list)) else None, at_key=True)
-        if "problem" not in data:
-            raise self.error("the scenario names no 'problem' file")
-        domain_file = self._path(data, "domain") if "domain" in data else self.domain_path
-        if domain_file is None:
-            raise self.error("the scenario names no 'domain' file and none was given")
-        authored = read_authored(domain_file)
-        problem = read_problem(self._path(data, "problem"), authored.domain, self.allow_domain_mismatch)
-        self.authored, self.problem = authored, problem
-        self.names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}
-        world = data.get("world", {})
-        if not isinstance(world, dict):
-            raise self.error("[world] must be a table", "world")
-        self._keys(world, {"facts"}, "world", None)
-        facts = tuple(self.facts(world.get("facts", []), "world", None, "facts"))
-        self.single = single_valued(authored, (*problem.init, *facts))
+        data = self._toml()
+        authored, problem, facts = self._world(data)
         recommendation = self.recommendation(data.get("recommendation", {}), Recommendation(),
                                              "recommendation", None)
-        waypoints = tuple(self.waypoint(w, i) for i, w in enumerate(self._tables(data, "waypoint")))
+        waypoints = self._waypoints(data)
         names = [w.name for w in waypoints]
-        for i, n in enumerate(names):
-            if n in names[:i]:
-                raise self.error(f"waypoint '{n}' is defined twice", "waypoint", i, "name")
         missions = tuple(self.mission(x, i, set(names)) for i, x in enumerate(self._tables(data, "mission")))
         if not missions:
             raise self.error("the scenario has no [[mission]]")
@@ -279,6 +198,49 @@ class _Reader:
         return Scenario(str(self.path), authored, problem, missions, waypoints, facts, hazards,
                         recommendation, strategy, seed, reset, visible, environment,
                         max_hazards=max_hazards, extra=extra)
+
+    def _toml(self) -> dict:
+        """The TOML table, with only the known top-level keys."""
+        try:
+            data = tomllib.loads(self.text)
+        except tomllib.TOMLDecodeError as e:
+            m_ = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
+            msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(e))
+            loc = Loc(str(self.path), int(m_.group(1)), int(m_.group(2))) if m_ else Loc(str(self.path))
+            raise InputError(f"not valid TOML: {msg}", loc) from None
+        for k in data:
+            if k not in _TOP and k not in EXTRA_TABLES:
+                raise self.error(f"unknown key '{k}' (known: {', '.join(sorted(_TOP | EXTRA_TABLES))})",
+                                 key=k if not isinstance(data[k], (dict, list)) else None,
+                                 table=k if isinstance(data[k], (dict, list)) else None, at_key=True)
+        return data
+
+    def _world(self, data: dict):
+        """The domain, the problem and the true world's facts (and the single-valued predicates)."""
+        if "problem" not in data:
+            raise self.error("the scenario names no 'problem' file")
+        domain_file = self._path(data, "domain") if "domain" in data else self.domain_path
+        if domain_file is None:
+            raise self.error("the scenario names no 'domain' file and none was given")
+        authored = read_authored(domain_file)
+        problem = read_problem(self._path(data, "problem"), authored.domain, self.allow_domain_mismatch)
+        self.authored, self.problem = authored, problem
+        self.names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}
+        world = data.get("world", {})
+        if not isinstance(world, dict):
+            raise self.error("[world] must be a table", "world")
+        self._keys(world, {"facts"}, "world", None)
+        facts = tuple(self.facts(world.get("facts", []), "world", None, "facts"))
+        self.single = single_valued(authored, (*problem.init, *facts))
+        return authored, problem, facts
+
+    def _waypoints(self, data: dict) -> tuple[Waypoint, ...]:
+        waypoints = tuple(self.waypoint(w, i) for i, w in enumerate(self._tables(data, "waypoint")))
+        names = [w.name for w in waypoints]
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise self.error(f"waypoint '{n}' is defined twice", "waypoint", i, "name")
+        return waypoints
 
     def max_hazards(self, table: dict) -> int:
         n = table.get("max_hazards", Scenario.max_hazards)

@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.authoring.declarations import read_authored
-from antifragile_pddl.authoring.scenario import read_scenario, single_valued
+from antifragile_pddl.authoring.fluents import single_valued
+from antifragile_pddl.authoring.scenario import read_scenario
 from antifragile_pddl.errors import InputError
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.reader import read_problem
