@@ -13,20 +13,56 @@ child is an unreaped zombie its process-group id cannot be reused, so the
 kill cannot reach a stranger, and it reaches every grandchild (Fast
 Downward's translator and search) even when the child itself was killed from
 outside.  The directory is removed last.
+
+``run`` executes a program (Fast Downward's driver).  ``run_forked`` runs a
+Python function instead, in a child *forked* from a warm server rather than
+started afresh: a new interpreter importing unified-planning costs about 1.5 s
+a call, a fork of one that has imported it tens of milliseconds.  The server
+is multiprocessing's forkserver (``_context``), started at the first call of
+this process, which imports the modules it is given once.  It is not a
+"global planner": it holds no planning state and runs nothing itself, every
+call still gets a fresh process of its own, with its own memory limit,
+directory, environment (the caller's at the time of the call) and process
+group.  multiprocessing owns the server's lifetime: it exits when this
+process exits, however it ends (at the end of the pipe it holds open; a
+forked child closes its copy first, else it would keep the server up).
+
+The forked child first asks Linux to SIGKILL it when its parent (the server)
+dies -- ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` -- so a child never outlives a
+SIGKILL'd afplan for more than the moment the server takes to see its pipe
+close.  Fast Downward's processes under a child so killed are not signalled;
+they lose the pipe their log goes to and die at their next line of output.
+The child then starts a session of its own, moves into the call's directory
+and runs the function with its output in ``planner.log``; the parent waits,
+kills and cleans up as for ``run``.  One difference: the server, not the
+parent, reaps the child, so the group is killed after the child may have been
+reaped; the group id then names a live group as long as a process the child
+started is alive, and could name a stranger only once the pid counter has
+wrapped around in between, which the kill follows by milliseconds.
 """
 
 from __future__ import annotations
 
+import ctypes
+import importlib
+import io
+import multiprocessing
+import multiprocessing.context
+import multiprocessing.popen_forkserver
+import multiprocessing.util
 import os
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
+import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from multiprocessing import forkserver, reduction, spawn
+from typing import Any, Iterator
 
 TEMP_PREFIX = "afplan-"
 POLL_S = 0.02
@@ -91,3 +127,165 @@ def _kill_group(proc: subprocess.Popen) -> None:
     except (ProcessLookupError, PermissionError):
         pass  # the group is gone already
     proc.wait()
+
+
+# -- Python functions, in children forked from a warm server ---------------------------
+
+_CONTEXT: Any = None  # multiprocessing's forkserver context, once its server is warm
+_CONTEXT_LOCK = threading.Lock()
+# Where this module was imported: in the server's own process (a preloaded module's
+# import), its pid, which a child forked from the server inherits.
+_IMPORTED_IN = os.getpid()
+PR_SET_PDEATHSIG = 1
+
+
+def run_forked(target: str, cwd: Path, deadline: float | None, preload: tuple[str, ...]) -> Finished:
+    """Call ``target`` (``"module:function"``, no arguments) in a child forked in ``cwd``.
+
+    As ``run``, until it returns or ``deadline`` passes.  ``preload``: the modules
+    the server imports before its first fork (used at this process's first call,
+    which waits for those imports, as much of its deadline as a fresh
+    interpreter's imports took).  A daemonic process (a multiprocessing Pool's
+    worker) may start no multiprocessing child: there, a fresh interpreter runs
+    ``target`` through ``run``, the slow way.
+    """
+    if multiprocessing.current_process().daemon:
+        module, function = target.split(":")
+        return run([sys.executable, "-c", f"import {module}; {module}.{function}()"], cwd, deadline)
+    _context(preload)
+    env = {**os.environ, "TMPDIR": str(cwd)}
+    start = time.perf_counter()
+    proc = _Forked(target=_child, args=(target, str(cwd), env), daemon=True)
+    proc.start()
+    try:
+        code = _wait_forked(proc, deadline)
+    finally:
+        _kill_forked(proc)
+    seconds = time.perf_counter() - start
+    log = cwd / LOG
+    return Finished(code, seconds, log.read_text(errors="replace") if log.exists() else "")
+
+
+def _context(preload: tuple[str, ...]) -> Any:
+    """multiprocessing's forkserver context, its server running and done importing ``preload``.
+
+    The server holds no planning state (see the module docstring): this is a
+    process-wide handle on a process factory, not a shared planner.  The first
+    call starts it and waits for its imports by having it fork a trivial child,
+    so that a Ctrl-C during that wait (which it stops; a later call waits
+    again) can strand no more than that child, never a call's.  If this
+    process had started multiprocessing's forkserver before, without these
+    modules, each child imports them itself (slow, not wrong).
+    """
+    global _CONTEXT
+    with _CONTEXT_LOCK:
+        if _CONTEXT is None:
+            context = multiprocessing.get_context("forkserver")
+            context.set_forkserver_preload(list(preload))
+            first = _Forked(target=_nothing, daemon=True)
+            first.start()
+            first.join()
+            first.close()
+            _CONTEXT = context
+        return _CONTEXT
+
+
+def _nothing() -> None:
+    pass
+
+
+class _Popen(multiprocessing.popen_forkserver.Popen):
+    """multiprocessing's forkserver launch, minus running the caller's ``__main__`` again.
+
+    multiprocessing re-imports the parent's main script (as ``__mp_main__``) in
+    every child it starts, so that the child can unpickle what it defines; a
+    script calling afplan's planner at top level, with no ``if __name__ ==
+    "__main__"`` guard, would plan again in the child.  The child here runs
+    afplan's functions only.  The rest is multiprocessing 3.11's ``_launch``.
+    """
+
+    def _launch(self, process_obj: Any) -> None:
+        prep_data = spawn.get_preparation_data(process_obj._name)
+        prep_data.pop("init_main_from_name", None)
+        prep_data.pop("init_main_from_path", None)
+        buf = io.BytesIO()
+        multiprocessing.context.set_spawning_popen(self)
+        try:
+            reduction.dump(prep_data, buf)
+            reduction.dump(process_obj, buf)
+        finally:
+            multiprocessing.context.set_spawning_popen(None)
+        self.sentinel, w = forkserver.connect_to_new_process(self._fds)
+        _parent_w = os.dup(w)
+        self.finalizer = multiprocessing.util.Finalize(self, multiprocessing.util.close_fds,
+                                                       (_parent_w, self.sentinel))
+        with open(w, "wb", closefd=True) as f:
+            f.write(buf.getbuffer())
+        self.pid = forkserver.read_signed(self.sentinel)
+
+
+class _Forked(multiprocessing.context.ForkServerProcess):
+    @staticmethod
+    def _Popen(process_obj: Any) -> Any:
+        return _Popen(process_obj)
+
+
+def _wait_forked(proc: Any, deadline: float | None) -> int | None:
+    """The exit code of ``proc`` once it has exited, or None at the deadline."""
+    while proc.exitcode is None:
+        left = remaining(deadline)
+        if left == 0.0:
+            return None
+        proc.join(POLL_S if left is None else min(POLL_S, left))
+    return proc.exitcode
+
+
+def _kill_forked(proc: Any) -> None:
+    if proc.exitcode is None:  # not reaped yet: the pid is still the child's
+        proc.kill()
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)  # no such group unless the child got to setsid
+    except (ProcessLookupError, PermissionError):
+        pass
+    proc.join()
+    proc.close()
+
+
+def _child(target: str, cwd: str, env: dict[str, str]) -> None:
+    """The forked child: tied to the server's life, on its own, in ``cwd``; then ``target()``."""
+    _die_with_parent()
+    os.setsid()
+    os.chdir(cwd)
+    os.environ.clear()
+    os.environ.update(env)
+    tempfile.tempdir = None  # from TMPDIR again, now ``cwd``
+    _redirect(cwd)
+    module, function = target.split(":")
+    getattr(importlib.import_module(module), function)()
+
+
+def _die_with_parent() -> None:
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        if _IMPORTED_IN != os.getpid() and os.getppid() != _IMPORTED_IN:
+            os._exit(1)  # the server died before the prctl: no death signal will come
+    # A write end of the pipe whose closing tells the server that afplan is gone: kept
+    # open here, it would keep the server, and so this child, alive after afplan died.
+    alive = getattr(forkserver._forkserver, "_forkserver_alive_fd", None)
+    if alive is not None:
+        try:
+            os.close(alive)
+        except OSError:
+            pass
+
+
+def _redirect(cwd: str) -> None:
+    """stdin from /dev/null; stdout and stderr (the server's, so far) to ``cwd``'s log."""
+    null = os.open(os.devnull, os.O_RDONLY)
+    log = os.open(os.path.join(cwd, LOG), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    os.dup2(null, 0)
+    os.dup2(log, 1)
+    os.dup2(log, 2)
+    os.close(null)
+    os.close(log)

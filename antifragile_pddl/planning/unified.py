@@ -24,14 +24,15 @@ Planning goes through ``run``, which does all of that in a child process
 unbounded (minutes and gigabytes on a large grid) and pure Python that a
 Ctrl-C reaches only late, so the child is killed at the deadline or on the
 interrupt instead, with Fast Downward under it.  Calls through ``run`` also
-plan in parallel, one process each.
+plan in parallel, one process each.  The child is a fork of a server that has
+imported unified-planning once (``_process.run_forked``, ``PRELOAD``), so a
+call costs a fork, not a new interpreter and a second and a half of imports.
 """
 
 from __future__ import annotations
 
 import io
 import pickle
-import sys
 import threading
 import time
 import warnings
@@ -54,7 +55,10 @@ ISOLATED = {
 _SESSION_LOCK = threading.Lock()
 
 JOB, ANSWER = "job.pickle", "answer.pickle"
-WORKER = "antifragile_pddl.planning._up_worker"
+WORKER = "antifragile_pddl.planning._up_worker:main"
+# What the server that forks the workers imports once: the worker, which imports
+# unified-planning, Fast Downward's engines and this module.
+PRELOAD = ("antifragile_pddl.planning._up_worker",)
 
 
 @dataclass(frozen=True)
@@ -83,7 +87,7 @@ def run(job: Job) -> tuple[PlanResult, Verdict | None]:
     deadline = None if job.deadline is None else time.monotonic() + job.deadline - time.time()
     with _process.workdir("up") as work:
         (work / JOB).write_bytes(pickle.dumps(job))
-        done = _process.run([sys.executable, "-m", WORKER], work, deadline)
+        done = _process.run_forked(WORKER, work, deadline, PRELOAD)
         answer = _answer(work / ANSWER)
     if done.returncode is None:
         return PlanResult(PlanStatus.TIMEOUT, None, label, done.seconds, done.log), None
@@ -187,6 +191,8 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
         label = engine_label(engine, config)
         try:
             problem = _read_task(env, domain_text, problem_text)
+        except MemoryError:
+            raise  # under a memory limit: out of memory, whoever reads the task
         except Exception as e:  # its reader refuses what afplan's accepted (oneof, say)
             return PlanResult(PlanStatus.UNSUPPORTED, None, label, time.perf_counter() - start, str(e),
                               reason=f"unified-planning cannot read the task: {_one_line(e)}")
