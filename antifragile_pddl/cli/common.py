@@ -54,13 +54,23 @@ def _nearest_existing(path: Path) -> Path:
 
 
 def _check_under(path: Path, option: str, what: str) -> None:
-    """``path`` does not exist: its nearest existing ancestor must be a writable directory."""
+    """``path`` does not exist: its nearest existing ancestor must be a directory one can write in."""
     base = _nearest_existing(path)
     if not base.is_dir():
         raise InputError(f"{option}: cannot write the {what}: '{base}' is not a directory", Loc(str(path)))
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise InputError(f"{option}: cannot write the {what}: directory '{base}' is not writable",
-                         Loc(str(path)))
+    _probe(base, path, option, what)
+
+
+def _probe(directory: Path, path: Path, option: str, what: str) -> None:
+    """Create and remove a file in ``directory``: the only sure test (permission bits say
+    nothing to root, nor about read-only or virtual file systems such as /proc)."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".afplan-probe-", dir=directory)
+    except OSError as e:
+        raise InputError(f"{option}: cannot write the {what}: {e.strerror} in '{directory}'",
+                         Loc(str(path))) from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def check_output_file(path: str | Path | None, option: str) -> None:
@@ -72,8 +82,11 @@ def check_output_file(path: str | Path | None, option: str) -> None:
     if p.is_dir():
         raise InputError(f"{option}: cannot write the file: it is a directory", Loc(str(path)))
     if p.exists():
-        if not os.access(p, os.W_OK) or not os.access(p.absolute().parent, os.W_OK | os.X_OK):
-            raise InputError(f"{option}: cannot write the file: permission denied", Loc(str(path)))
+        try:
+            open(p, "a").close()  # opened for appending: nothing in it changes
+        except OSError as e:
+            raise InputError(f"{option}: cannot write the file: {e.strerror}", Loc(str(path))) from None
+        _probe(p.absolute().parent, p, option, "file")  # written whole, through a file beside it
         return
     _check_under(p, option, "file")
 
@@ -87,8 +100,7 @@ def check_output_dir(path: str | Path | None, option: str) -> None:
     if p.exists():
         if not p.is_dir():
             raise InputError(f"{option}: cannot write the directory: it is a file", Loc(str(path)))
-        if not os.access(p, os.W_OK | os.X_OK):
-            raise InputError(f"{option}: cannot write the directory: permission denied", Loc(str(path)))
+        _probe(p, p, option, "directory")
         return
     _check_under(p, option, "directory")
 

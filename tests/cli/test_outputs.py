@@ -200,3 +200,16 @@ def test_two_runs_on_one_trace_the_second_is_refused(tmp_path):
     assert first.returncode != 2, err
     events = assert_json_lines(trace)
     assert events[0]["type"] == "run" and events[-1]["type"] in ("end", "stopped")
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+@pytest.mark.parametrize("command", ["plan", "run", "compile"])
+def test_outputs_on_a_file_system_that_takes_no_files_are_refused_before_any_work(command, tmp_path):
+    """Permission bits say nothing to root; /proc refuses new files to everyone."""
+    target = "/proc/afplan-nowhere"
+    args = {"plan": ["plan", *WAREHOUSE, "--plan-file", f"{target}/plan.txt"],
+            "run": ["run", ROBOT, *FAST, "--figures", target],
+            "compile": ["compile", *WAREHOUSE, "-o", target]}[command]
+    r = afplan(*args)
+    assert r.returncode == 2 and "cannot write" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert r.stdout == ""  # nothing ran
