@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from .authoring.declarations import AuthoredDomain, HazardSchema
 from .pddl import model as m
 from .pddl.semantics import Semantics, State
-from .planning.plan import Step
+from .planning.plans import Step
 from .authoring.scenario import Scenario, Waypoint, override
 
 

@@ -139,7 +139,7 @@ def breakdown(domain: Path, problem: Path, plan_file: Path, reps: int = 5) -> di
                                                      text=True, check=True).stdout) for _ in range(reps))
     from antifragile_pddl.authoring.compiler import compile_task
     from antifragile_pddl.authoring.declarations import read_authored
-    from antifragile_pddl.planning.plan import read_plan
+    from antifragile_pddl.planning.plans import read_plan
     from antifragile_pddl.planning.solve import choose_route, PlanRequest
     from antifragile_pddl.planning.validate import validate
     from antifragile_pddl.pddl.reader import read_problem

@@ -21,7 +21,7 @@ from ..environment import Environment, Strike
 from ..errors import InternalError
 from ..pddl import model as m
 from ..pddl.semantics import Semantics
-from ..planning.plan import Plan
+from ..planning.plans import Plan
 from ..planning.validate import Validation, validate
 from .knowledge import HazardRecord, Knowledge
 from .monitor import Monitor, Observation, merge

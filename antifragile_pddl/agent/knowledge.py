@@ -22,7 +22,7 @@ from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
 from ..authoring.policy import Duration, Mode, Recommendation, Timing
 from ..pddl import model as m
 from ..pddl.semantics import State
-from ..planning.plan import Step
+from ..planning.plans import Step
 
 
 class Response(enum.IntEnum):

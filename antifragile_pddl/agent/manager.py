@@ -32,7 +32,7 @@ from ..environment import Environment
 from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.plan import Plan
+from ..planning.plans import Plan
 from ..planning.solve import PlanRequest
 from .analyzer import Analyzer, Assessment
 from .design import Design

@@ -23,7 +23,7 @@ from typing import Callable
 from ..authoring.declarations import AuthoredDomain
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.plan import Step
+from ..planning.plans import Step
 
 Pattern = tuple[str, tuple[str | None, ...]]  # predicate, then a constant or None per argument
 Camera = Callable[[set[str]], State]  # places -> the camera predicates' atoms seen around them

@@ -21,7 +21,7 @@ from ..authoring.compiler import ActionSet, CompiledTask, compile_task
 from ..authoring.declarations import HazardSchema, Partition
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.plan import Plan
+from ..planning.plans import Plan
 from ..planning.solve import PlanRequest, plan as run_planner
 from ..planning.results import PlanStatus
 from .knowledge import Knowledge

@@ -14,7 +14,7 @@ from ..authoring.compiler import hazard_source_at
 from ..authoring.declarations import HazardSchema
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.plan import Plan
+from ..planning.plans import Plan
 from ..authoring.policy import Strategy
 
 

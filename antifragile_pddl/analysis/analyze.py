@@ -21,7 +21,7 @@ from typing import Callable
 
 from ..authoring.declarations import Partition
 from ..errors import InputError, Loc
-from ..planning.plan import Plan, check_plan_names
+from ..planning.plans import Plan, check_plan_names
 from ..planning.validate import validate
 from . import unlock as ul
 from .verdicts import PlanClassification, Properties, Verdict, can_reach, classify_plan

@@ -19,7 +19,7 @@ from ..authoring.declarations import AuthoredDomain
 from ..authoring.policy import Mode
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.plan import Plan
+from ..planning.plans import Plan
 from ..planning.results import PlanResult, PlanStatus
 from ..planning.solve import PlanRequest, plan
 

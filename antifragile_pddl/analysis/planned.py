@@ -27,7 +27,7 @@ from ..authoring.declarations import HazardSchema
 from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..planning.solve import PlanRequest, Route, plan
-from ..planning.plan import Plan
+from ..planning.plans import Plan
 from ..planning.results import PlanResult, PlanStatus
 from .system import ActionChoice, System
 

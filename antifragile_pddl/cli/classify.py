@@ -90,7 +90,7 @@ def _system(domain: str, problem: str | None, scenario: str | None, hazards: str
 
 
 def _read_plan(plan_file: str | None):
-    from ..planning.plan import read_plan
+    from ..planning.plans import read_plan
 
     return read_plan(plan_file) if plan_file else None
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ..errors import PlannerFailure
 from . import _process
-from .plan import Plan, parse_plan
+from .plans import Plan, parse_plan
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
 
 # The driver's exit codes (driver/returncodes.py).  A translator input error is

@@ -6,7 +6,7 @@ import enum
 import re
 from dataclasses import dataclass
 
-from .plan import Plan
+from .plans import Plan
 
 
 class PlanStatus(enum.Enum):

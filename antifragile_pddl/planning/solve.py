@@ -21,7 +21,7 @@ from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.writer import write_domain, write_problem
 from . import fast_downward
-from .plan import Plan
+from .plans import Plan
 from .results import DEFAULT_CONFIG, PlanResult, PlanStatus, SearchConfig, search_config
 from .task import PlanningTask
 from .validate import validate

@@ -43,7 +43,7 @@ from typing import Any, Iterator
 
 from ..errors import InputError
 from . import _process
-from .plan import Plan, Step
+from .plans import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
 
 ISOLATED = {

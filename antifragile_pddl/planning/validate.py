@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from .plan import Plan
+from .plans import Plan
 
 
 @dataclass(frozen=True)

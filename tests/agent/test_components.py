@@ -14,7 +14,7 @@ from antifragile_pddl.agent.monitor import Monitor
 from antifragile_pddl.environment import Environment
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.semantics import Semantics
-from antifragile_pddl.planning.plan import Plan, Step
+from antifragile_pddl.planning.plans import Plan, Step
 from antifragile_pddl.authoring.scenario import EnvironmentSettings, read_scenario
 from antifragile_pddl.agent.trace import Trace
 

@@ -10,7 +10,7 @@ import pytest
 from antifragile_pddl.authoring.compiler import ActionSet, compile_task
 from antifragile_pddl.authoring.declarations import Partition, read_authored
 from antifragile_pddl.pddl.reader import read_problem
-from antifragile_pddl.planning.plan import parse_plan
+from antifragile_pddl.planning.plans import parse_plan
 from antifragile_pddl.planning.validate import validate
 from conftest import ROOT, afplan
 

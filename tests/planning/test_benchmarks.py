@@ -36,7 +36,7 @@ from click.testing import CliRunner
 from antifragile_pddl.cli.main import main
 from antifragile_pddl.pddl.reader import read_domain, read_problem
 from antifragile_pddl.planning.fast_downward import driver_path
-from antifragile_pddl.planning.plan import read_plan
+from antifragile_pddl.planning.plans import read_plan
 from antifragile_pddl.planning.validate import validate
 from conftest import BENCHMARKS, require_benchmarks
 

@@ -16,7 +16,7 @@ from antifragile_pddl.pddl.reader import read_problem
 from antifragile_pddl.pddl.semantics import Semantics
 from antifragile_pddl.pddl.writer import write_domain, write_problem
 from antifragile_pddl.planning import unified
-from antifragile_pddl.planning.plan import Plan, Step
+from antifragile_pddl.planning.plans import Plan, Step
 from antifragile_pddl.planning.solve import PlanRequest, Route, plan
 from antifragile_pddl.planning.validate import validate
 from conftest import BENCHMARKS, ROOT, require_benchmarks
