@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from pathlib import Path
 
 
 class ExitCode(enum.IntEnum):
@@ -63,3 +64,15 @@ class InternalError(AfplanError):
     """afplan itself went wrong (a plan its own validator refuses, say): a bug to report."""
 
     exit_code = ExitCode.PLANNER_FAILURE
+
+
+def read_input_bytes(path: str | Path, kind: str, expected: str) -> bytes:
+    """The bytes of an input file, or an InputError naming it (``kind``: "scenario " or "")."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"no such {kind}file", Loc(str(path))) from None
+    except IsADirectoryError:
+        raise InputError(f"is a directory, expected {expected}", Loc(str(path))) from None
+    except OSError as e:
+        raise InputError(f"cannot read{' ' + kind.strip() if kind else ''}: {e.strerror}", Loc(str(path))) from None

@@ -18,7 +18,7 @@ from typing import Any
 from .policy import Duration, Mode, Recommendation, Strategy, Timing
 from .fluents import single_valued
 from .declarations import AuthoredDomain, read_authored
-from ..errors import InputError, Loc
+from ..errors import InputError, Loc, read_input_bytes
 from ..pddl import model as m
 from ..pddl.reader import Scope, formula, read_problem
 from ..pddl.sexpr import SList, Source, parse
@@ -118,15 +118,7 @@ def read_scenario(path: str | Path, domain_path: str | Path | None = None,
 class _Reader:
     def __init__(self, path: Path, domain_path: str | Path | None, allow_domain_mismatch: bool = False):
         self.path, self.domain_path, self.allow_domain_mismatch = path, domain_path, allow_domain_mismatch
-        try:
-            raw = path.read_bytes()
-        except FileNotFoundError:
-            raise InputError("no such scenario file", Loc(str(path))) from None
-        except IsADirectoryError:
-            raise InputError("is a directory, expected a scenario file (TOML)", Loc(str(path))) from None
-        except OSError as e:
-            raise InputError(f"cannot read scenario: {e.strerror}", Loc(str(path))) from None
-        self.text = _decode(raw, path)
+        self.text = _decode(read_input_bytes(path, "scenario ", "a scenario file (TOML)"), path)
         self.lines = self.text.splitlines(keepends=True)
         self.starts = [0]
         for ln in self.lines:

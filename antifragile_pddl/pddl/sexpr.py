@@ -37,7 +37,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import InputError, Loc
+from ..errors import InputError, Loc, read_input_bytes
 
 _TOKEN = re.compile(r"\(|\)|;[^\n]*|[^\s();]+")
 _DECLARATION_LINE = re.compile(r"^[ \t]*;@([^\n]*)", re.M)
@@ -101,15 +101,7 @@ class Source:
 
     @classmethod
     def from_path(cls, path: str | Path) -> "Source":
-        p = Path(path)
-        try:
-            data = p.read_bytes()
-        except FileNotFoundError:
-            raise InputError("no such file", Loc(str(path))) from None
-        except IsADirectoryError:
-            raise InputError("is a directory, expected a PDDL file", Loc(str(path))) from None
-        except OSError as e:
-            raise InputError(f"cannot read: {e.strerror}", Loc(str(path))) from None
+        data = read_input_bytes(path, "", "a PDDL file")
         return cls(str(path), _decode(data, str(path)))
 
     def loc(self, node_or_offset: Node | int) -> Loc:
