@@ -160,11 +160,8 @@ class Knowledge:
 
         def goal(text: str) -> m.Formula:
             src = Source("<knowledge>", text)
-            d = authored.domain
-            scope = Scope(src, {p.name: p.arity for p in d.predicates},
-                          {o.name for o in problem.objects} | {c.name for c in d.constants},
-                          {f.name: len(f.parameters) for f in d.functions}, what_names="object")
-            return formula(scope, parse(src)[0])
+            names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}
+            return formula(Scope.of_problem(src, authored.domain, names), parse(src)[0])
 
         return cls(
             authored, problem, _state(data["belief"]), frozenset(data["visible"]),

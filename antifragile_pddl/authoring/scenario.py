@@ -386,9 +386,7 @@ class _Reader:
         return Source(str(self.path), blank + snippet), offset
 
     def _scope(self, src: Source) -> Scope:
-        d = self.authored.domain
-        return Scope(src, {p.name: p.arity for p in d.predicates}, self.names,
-                     {f.name: len(f.parameters) for f in d.functions}, what_names="object")
+        return Scope.of_problem(src, self.authored.domain, self.names)
 
     def pddl_formula(self, value: Any, table: str, index: int, key: str) -> m.Formula:
         if not isinstance(value, str):

@@ -123,6 +123,13 @@ class Scope:
     variables: frozenset[str] = frozenset()
     what_names: str = "constant"
 
+    @classmethod
+    def of_problem(cls, source: Source, domain: m.Domain, names: set[str]) -> "Scope":
+        """What a problem's formulas may refer to: the domain's predicates and functions,
+        and ``names``, its objects and the domain's constants."""
+        return cls(source, {p.name: p.arity for p in domain.predicates}, names,
+                   {f.name: len(f.parameters) for f in domain.functions}, what_names="object")
+
     def nested(self, params: tuple[m.Typed, ...]) -> "Scope":
         return Scope(self.source, self.predicates, self.names, self.functions,
                      self.variables | {p.name for p in params}, self.what_names)
@@ -467,8 +474,7 @@ def parse_problem(src: Source, domain: m.Domain, allow_domain_mismatch: bool = F
         raise src.error(nodes[0], "the problem has no ':goal' section")
     dname, domain_loc = _problem_domain(src, parts.domain, domain, allow_domain_mismatch)
     names = _object_names(domain, parts.objects)
-    scope = Scope(src, {p.name: p.arity for p in domain.predicates}, names,
-                  {f.name: len(f.parameters) for f in domain.functions}, what_names="object")
+    scope = Scope.of_problem(src, domain, names)
     _check_domain_names(domain, names)
     init, numeric = _init(src, scope, parts.init)
     goal = formula(scope, parts.goal[1])
