@@ -103,7 +103,7 @@ class Environment:
         outcome = self.semantics.apply_effect(h.effect, self.state, b)
         world = State(a for a in outcome.state if a.predicate not in self.vis_preds)
         gained = sorted({a.predicate for a in outcome.state if a.predicate in self.vis_preds})
-        lost = sorted({x.atom.predicate for x in _deletes(h.effect) if x.atom.predicate in self.vis_preds})
+        lost = sorted({x.atom.predicate for x in m.literals(h.effect) if isinstance(x, m.Delete) and x.atom.predicate in self.vis_preds})
         vis = tuple((p, True) for p in gained) + tuple((p, False) for p in lost if p not in gained)
         return Strike(h.name, tuple(sorted(b.items())), self.state, world, vis, step)
 
@@ -147,11 +147,3 @@ class Environment:
                     if q in covered:  # part of a patch: look further along it
                         frontier.append(q)
         return frozenset(a for a in seen if any(x in visible for x in a.args))
-
-
-def _deletes(e: m.Effect):
-    for part in m.effect_parts(e):
-        if isinstance(part, m.Delete):
-            yield part
-        elif isinstance(part, (m.When, m.ForallEffect)):
-            yield from _deletes(part.effect)

@@ -126,7 +126,7 @@ class System:
     def gained_by_hazards(self) -> frozenset[str]:
         """The visibility predicates some hazard counting here can set (opportunistic gains)."""
         vis = set(self.authored.visibility_predicates)
-        return frozenset(a.predicate for h in self.hazards for a in _adds(h.effect) if a.predicate in vis)
+        return frozenset(p for h in self.hazards for p in _added(h.effect) if p in vis)
 
     def choice(self, unlocked: frozenset[str] | set[str] = frozenset()) -> ActionChoice:
         unlocked = frozenset(unlocked)
@@ -153,7 +153,7 @@ class System:
         """The hidden actions that can become visible: by an empowering action or a hazard."""
         roles = {r.action: r for r in self.authored.roles}
         made = {t for r in self.authored.roles for t in r.makes_visible}
-        by_hazard = {a.predicate for h in self.authored.hazards for a in _adds(h.effect)}
+        by_hazard = {p for h in self.authored.hazards for p in _added(h.effect)}
         return tuple(a for a in self.authored.actions_in(Partition.HIDDEN)
                      if a in made or roles[a].visibility in by_hazard)
 
@@ -179,12 +179,9 @@ class System:
         return ms.loc or Loc(self.source)
 
 
-def _adds(e: m.Effect):
-    for part in m.effect_parts(e):
-        if isinstance(part, m.Add):
-            yield part.atom
-        elif isinstance(part, (m.When, m.ForallEffect)):
-            yield from _adds(part.effect)
+def _added(e: m.Effect) -> set[str]:
+    """The predicates an effect can add."""
+    return {x.atom.predicate for x in m.literals(e) if isinstance(x, m.Add)}
 
 
 # ---------------------------------------------------------------- building systems

@@ -311,6 +311,16 @@ def effect_parts(effect: Effect) -> tuple[Effect, ...]:
     return (effect,)
 
 
+def literals(effect: Effect) -> Iterator[Add | Delete]:
+    """The adds and deletes of a deterministic effect, through ``and``, ``when`` and ``forall``
+    (their atoms as written, variables unbound)."""
+    for part in effect_parts(effect):
+        if isinstance(part, (Add, Delete)):
+            yield part
+        elif isinstance(part, (When, ForallEffect)):
+            yield from literals(part.effect)
+
+
 def combine_effects(*effects: Effect) -> Effect:
     parts = tuple(q for e in effects for q in effect_parts(e))
     return parts[0] if len(parts) == 1 else AndEffect(parts)

@@ -56,18 +56,8 @@ def changed_predicates(domain: m.Domain) -> set[str]:
     """Predicates some action adds or deletes (the rest are static)."""
     out: set[str] = set()
     for a in domain.actions:
-        out |= {x.atom.predicate for x in _literals_of_effect(a.effect)}
+        out |= {x.atom.predicate for x in m.literals(a.effect)}
     return out
-
-
-def _literals_of_effect(e: m.Effect):
-    if isinstance(e, (m.Add, m.Delete)):
-        yield e
-    elif isinstance(e, m.AndEffect):
-        for p in e.parts:
-            yield from _literals_of_effect(p)
-    elif isinstance(e, (m.When, m.ForallEffect)):
-        yield from _literals_of_effect(e.effect)
 
 
 def _pre_literals(f: m.Formula) -> list[tuple[m.Atom, bool]]:
@@ -94,7 +84,7 @@ class Move:
 def moves(domain: m.Domain) -> list[Move]:
     out = []
     for a in domain.actions:
-        lits = list(_literals_of_effect(a.effect))
+        lits = list(m.literals(a.effect))
         for d in (x.atom for x in lits if isinstance(x, m.Delete)):
             for ad in (x.atom for x in lits if isinstance(x, m.Add)):
                 if ad.predicate != d.predicate or len(ad.args) != len(d.args):
