@@ -74,6 +74,7 @@ class Analyzer:
         self.default = default
         self.unsensed = _unsensed_predicates(authored) - {a.predicate for a in told}
         self.assumable = self.unsensed - set(camera)  # the camera shows the others
+        self._assumed = {h.name: self._assumable_atoms(h) for h in authored.hazards}  # fixed per game
 
     # ---------------------------------------------------------------- one observation
 
@@ -120,7 +121,7 @@ class Analyzer:
         return found[0] if found else None
 
     def _explanations(self, h: HazardSchema, state: State, observation: Observation) -> list[Identified]:
-        assumed = self._assumable_atoms(h) - state
+        assumed = self._assumed[h.name] - state
         out = []
         for b in self.semantics.satisfying(h.parameters, h.source, state | assumed):
             t = self.semantics.apply_effect(h.effect, state, b).state

@@ -72,23 +72,24 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
                seed=env.seed, design=options.design.value, strategy=options.strategy.value,
                recommendation=str(options.recommendation), max_hazards=options.max_hazards,
                overrides={k: str(v) for k, v in sorted(options.overrides.items())})
-    try:
-        if failure is not None:
-            raise failure
-        summary = Manager(scenario, env, options, trace, request).run()
-    except PlannerFailure as e:
-        trace.emit("stopped", reason=f"planner failure: {e}", elapsed_s=time.perf_counter() - start)
-        trace.close()
-        return RunResult(None, str(e), trace, time.perf_counter() - start)
-    except BaseException as e:
-        reason = "interrupted (Ctrl-C)" if isinstance(e, KeyboardInterrupt) else f"{type(e).__name__}: {e}"
-        trace.emit("stopped", reason=reason, elapsed_s=time.perf_counter() - start)
-        trace.close()
-        raise
-    trace.emit("end", achieved=sum(o.achieved for o in summary.missions), missions=len(summary.missions),
-               visible=list(summary.visible), elapsed_s=time.perf_counter() - start)
+    summary = None
+    if failure is None:
+        try:
+            summary = Manager(scenario, env, options, trace, request).run()
+        except PlannerFailure as e:
+            failure = e
+        except BaseException as e:
+            reason = "interrupted (Ctrl-C)" if isinstance(e, KeyboardInterrupt) else f"{type(e).__name__}: {e}"
+            trace.emit("stopped", reason=reason, elapsed_s=time.perf_counter() - start)
+            trace.close()
+            raise
+    if failure is not None:
+        trace.emit("stopped", reason=f"planner failure: {failure}", elapsed_s=time.perf_counter() - start)
+    else:
+        trace.emit("end", achieved=sum(o.achieved for o in summary.missions), missions=len(summary.missions),
+                   visible=list(summary.visible), elapsed_s=time.perf_counter() - start)
     trace.close()
-    return RunResult(summary, None, trace, time.perf_counter() - start)
+    return RunResult(summary, None if failure is None else str(failure), trace, time.perf_counter() - start)
 
 
 def _source(scenario: Scenario) -> str | None:
