@@ -23,6 +23,7 @@ from ..authoring.policy import Duration, Mode, Recommendation, Timing
 from ..pddl import model as m
 from ..pddl.semantics import State
 from ..planning.plans import Step
+from .trace import atom_of
 
 
 class Response(enum.IntEnum):
@@ -178,13 +179,8 @@ def _atoms(state) -> list[str]:
     return sorted(str(a) for a in state)
 
 
-def _atom(text: str) -> m.Atom:
-    words = text.strip("()").split()
-    return m.Atom(words[0], tuple(words[1:]))
-
-
 def _state(texts: list[str]) -> State:
-    return State(_atom(t) for t in texts)
+    return State(atom_of(t) for t in texts)
 
 
 def _rec_json(r: Recommendation) -> dict[str, str]:
@@ -204,8 +200,8 @@ def _record_json(r: HazardRecord) -> dict[str, Any]:
 def _record(d: dict[str, Any]) -> HazardRecord:
     action = None
     if d["action"]:
-        words = d["action"].strip("()").split()
-        action = Step(words[0], tuple(words[1:]))
+        a = atom_of(d["action"])  # a step is written as an atom is
+        action = Step(a.predicate, a.args)
     return HazardRecord(_state(d["expected"]), _state(d["actual"]), d["step"], action, d["mission"],
                         d["hazard"], d["hazard_class"], frozenset(_state(d["source_facts"])))
 

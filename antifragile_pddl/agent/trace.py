@@ -99,6 +99,12 @@ def atoms(state, keep=None) -> list[str]:
     return sorted(str(a) for a in state if keep is None or a.predicate in keep)
 
 
+def atom_of(text: str) -> m.Atom:
+    """The inverse of ``atoms`` for one ground atom: ``(at c1_1)`` read back."""
+    words = text.strip().strip("()").split()
+    return m.Atom(words[0], tuple(words[1:]))
+
+
 class Trace:
     """Collects events; writes them as JSON Lines as they come when given a file."""
 

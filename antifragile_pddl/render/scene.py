@@ -15,6 +15,7 @@ from .layout import Grid, changed_predicates
 from .robot_grid import OFFSETS
 from ..authoring.declarations import AuthoredDomain
 from ..pddl import model as m
+from ..agent.trace import atom_of
 from ..pddl.semantics import Semantics
 
 Events = list[dict[str, Any]]
@@ -22,14 +23,9 @@ Point = tuple[float, float]
 _ATOM = re.compile(r"\(([^()]+)\)")
 
 
-def parse_atom(text: str) -> m.Atom:
-    words = text.strip().strip("()").split()
-    return m.Atom(words[0], tuple(words[1:]))
-
-
 def formula_atoms(text: str) -> list[m.Atom]:
     """The atoms written in a formula's text (the positive and negative ones alike)."""
-    return [parse_atom(f"({x})") for x in _ATOM.findall(text) if x.split()[0] not in ("and", "not", "or")]
+    return [atom_of(f"({x})") for x in _ATOM.findall(text) if x.split()[0] not in ("and", "not", "or")]
 
 
 @dataclass
@@ -51,7 +47,7 @@ class Scene:
 
     def position(self, atoms: list[str] | list[m.Atom]) -> Point | None:
         """The agent's point in cell units (a cell's centre is its (x, y)); None off the grid."""
-        parsed = [parse_atom(a) if isinstance(a, str) else a for a in atoms]
+        parsed = [atom_of(a) if isinstance(a, str) else a for a in atoms]
         cell = self.cell_of(parsed)
         if cell is None:
             return None
@@ -65,7 +61,7 @@ class Scene:
         if self.grid.position is None:
             return None
         pred, i = self.grid.position
-        parsed = (parse_atom(a) if isinstance(a, str) else a for a in atoms)
+        parsed = (atom_of(a) if isinstance(a, str) else a for a in atoms)
         return next((a.args[i] for a in parsed if a.predicate == pred and len(a.args) > i
                      and a.args[i] in self.grid.cells), None)
 
@@ -110,10 +106,10 @@ class Scene:
 
     def planned(self, plan_index: int) -> list[Point]:
         """Where the plan of event ``plan_index`` would take the agent from where it planned."""
-        state = self.static | frozenset(parse_atom(a) for a in self.state_before(plan_index))
+        state = self.static | frozenset(atom_of(a) for a in self.state_before(plan_index))
         pts = [self.position(list(state))]
         for text in self.events[plan_index]["actions"]:
-            a = parse_atom(text)
+            a = atom_of(text)
             if not self.semantics.applicable(a.predicate, a.args, state):
                 break  # the plan relied on what the agent believed; stop where that parted
             state = self.semantics.apply(a.predicate, a.args, state).state

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .canvas import pyplot
-from .scene import Events, parse_atom
+from ..agent.trace import atom_of
+from .scene import Events
 from ..authoring.declarations import AuthoredDomain, Partition
 from ..pddl import model as m
 from ..pddl.semantics import Semantics
@@ -96,24 +97,24 @@ def executed_costs(events: Events, authored: AuthoredDomain, problem: m.Problem)
     """The cost of the steps each mission attempt executed, by the domain's semantics
     (for missions the trace gives no cost of: failed or stopped ones)."""
     sem = Semantics(authored.domain, problem)
-    fluents = {parse_atom(a).predicate for e in events if e["type"] == "step" for a in e["state"]}
+    fluents = {atom_of(a).predicate for e in events if e["type"] == "step" for a in e["state"]}
     static = frozenset(a for a in problem.init if a.predicate not in fluents)
     out: dict[tuple[int, int], float] = {}
     key, state = None, frozenset()
     for e in events:
         if e["type"] in ("mission", "reset"):
             key = (e["number"], e["attempt"]) if e["type"] == "mission" else key
-            state = static | frozenset(parse_atom(a) for a in e.get("start", e.get("state", [])))
+            state = static | frozenset(atom_of(a) for a in e.get("start", e.get("state", [])))
         elif e["type"] == "step" and key:
             out[key] = out.get(key, 0.0) + _step_cost(sem, problem.metric is None, e["action"], state)
-            state = static | frozenset(parse_atom(a) for a in e["state"])
+            state = static | frozenset(atom_of(a) for a in e["state"])
     return out
 
 
 def _step_cost(sem: Semantics, unit: bool, action: str, state) -> float:
     if unit:
         return 1.0
-    a = parse_atom(action)
+    a = atom_of(action)
     try:
         return sem.apply(a.predicate, a.args, state).cost
     except KeyError:  # an action the domain does not have (a hand-made trace): count it as one
