@@ -182,8 +182,7 @@ class Planner:
         for h in knowledge.hazards_to_avoid():
             if not h.counts_at(next_action):
                 continue
-            for b in self.semantics.satisfying(h.parameters, h.source, s):
-                out.append(self.semantics.apply_effect(h.effect, s, b).state)
+            out += h.consequences(self.semantics, s)
         return out
 
     def reachable(self, knowledge: Knowledge, t: State, goal: m.Formula) -> tuple[bool, float]:

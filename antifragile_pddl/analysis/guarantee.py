@@ -74,8 +74,7 @@ def _first_unrecoverable(authored: AuthoredDomain, problem: m.Problem, action_se
         for h in authored.hazards:
             if not h.counts_at(nxt):
                 continue
-            for b in sem.satisfying(h.parameters, h.source, state):
-                t = sem.apply_effect(h.effect, state, b).state
+            for t in h.consequences(sem, state):
                 r = plan(compile_task(authored, problem, action_set, init=t), lookup)
                 if r.status.is_failure:
                     return f"the check of {h.name} at step {i} ended in a planner {r.status.value}"

@@ -26,6 +26,7 @@ from pathlib import Path
 
 from ..errors import InputError, Loc
 from ..pddl import model as m
+from ..pddl.semantics import Semantics
 from ..pddl.reader import Scope, action_fields, check_parameters, effect, formula, parse_domain, typed_list
 from ..pddl.sexpr import Node, SList, Source, Sym, parse_declarations
 
@@ -96,6 +97,11 @@ class HazardSchema:
     def counts_before_any(self, actions) -> bool:
         """Does it count at a state some of whose possible next ``actions`` it concerns?"""
         return self.counts_at(None) or any(self.counts_at(a) for a in actions)
+
+    def consequences(self, semantics: Semantics, state: frozenset[m.Atom]) -> list[frozenset[m.Atom]]:
+        """The states this hazard can leave from ``state``: one per grounding whose source holds."""
+        return [semantics.apply_effect(self.effect, state, b).state
+                for b in semantics.satisfying(self.parameters, self.source, state)]
 
     @property
     def strikes_after_steps(self) -> bool:
