@@ -88,10 +88,10 @@ class Environment:
     def _strike(self, step: Step | None) -> Strike | None:
         candidates = []
         for h in self.active_hazards():
-            if step is None:  # after the step: the unrestricted hazards
-                if not h.strikes_after_steps:
-                    continue
-            elif h.strikes_after_steps or not h.counts_at(step.action):
+            # after a step the unrestricted hazards; instead of it, those it triggers
+            fires = h.strikes_after_steps if step is None else \
+                not h.strikes_after_steps and h.counts_at(step.action)
+            if not fires:
                 continue
             for b in self.semantics.satisfying(h.parameters, h.source, self.state):
                 candidates.append((h, b))
@@ -103,7 +103,8 @@ class Environment:
         outcome = self.semantics.apply_effect(h.effect, self.state, b)
         world = State(a for a in outcome.state if a.predicate not in self.vis_preds)
         gained = sorted({a.predicate for a in outcome.state if a.predicate in self.vis_preds})
-        lost = sorted({x.atom.predicate for x in m.literals(h.effect) if isinstance(x, m.Delete) and x.atom.predicate in self.vis_preds})
+        lost = sorted({x.atom.predicate for x in m.literals(h.effect)
+                       if isinstance(x, m.Delete) and x.atom.predicate in self.vis_preds})
         vis = tuple((p, True) for p in gained) + tuple((p, False) for p in lost if p not in gained)
         return Strike(h.name, tuple(sorted(b.items())), self.state, world, vis, step)
 
