@@ -44,6 +44,7 @@ wrapped around in between, which the kill follows by milliseconds.
 from __future__ import annotations
 
 import ctypes
+import functools
 import importlib
 import io
 import multiprocessing
@@ -94,12 +95,15 @@ def workdir(kind: str) -> Iterator[Path]:
         shutil.rmtree(path, ignore_errors=True)
 
 
-def run(cmd: list[str], cwd: Path, deadline: float | None) -> Finished:
-    """Run ``cmd`` in ``cwd`` until it exits or ``deadline`` (time.monotonic()) passes."""
+def run(cmd: list[str], cwd: Path, deadline: float | None, stdin: Path | None = None,
+        memory_bytes: int | None = None) -> Finished:
+    """Run ``cmd`` in ``cwd`` until it exits or ``deadline`` (time.monotonic()) passes;
+    ``stdin`` is a file to read from, ``memory_bytes`` the child's address-space limit."""
     env = {**os.environ, "TMPDIR": str(cwd)}
     start = time.perf_counter()
-    with open(cwd / LOG, "wb") as log:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdin=subprocess.DEVNULL, stdout=log,
+    limit = None if memory_bytes is None else functools.partial(_limit_memory, memory_bytes)
+    with open(cwd / LOG, "wb") as log, open(stdin or os.devnull, "rb") as source:
+        proc = subprocess.Popen(cmd, cwd=cwd, stdin=source, stdout=log, preexec_fn=limit,
                                 stderr=subprocess.STDOUT, env=env, start_new_session=True)
     try:
         code = _wait(proc.pid, deadline)
@@ -107,6 +111,12 @@ def run(cmd: list[str], cwd: Path, deadline: float | None) -> Finished:
         _kill_group(proc)
     seconds = time.perf_counter() - start
     return Finished(code, seconds, (cwd / LOG).read_text(errors="replace"))
+
+
+def _limit_memory(limit: int) -> None:
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
 
 def _wait(pid: int, deadline: float | None) -> int | None:

@@ -62,11 +62,9 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         done = _process.run(command(config, timeout, memory_mb), work, deadline)
         if done.returncode is None:
             return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log)
-        status = _EXIT.get(done.returncode, PlanStatus.ERROR)
-        if status is PlanStatus.ERROR and memory_mb is not None and out_of_memory(done.log):
-            status = PlanStatus.MEMOUT  # a component that died allocating, not on the limit's check
-        plan = _read_plan(work) if status is PlanStatus.SOLVED else None
-    reason = "" if status is PlanStatus.SOLVED else _reason(done.returncode, done.log)
+        status = status_of(done.returncode, done.log, memory_mb)
+        plan = read_plan(work) if status is PlanStatus.SOLVED else None
+    reason = "" if status is PlanStatus.SOLVED else failure(done.returncode, done.log)
     if status is PlanStatus.SOLVED and plan is None:
         status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"
     return PlanResult(status, plan, engine, done.seconds, done.log, reason=reason)
@@ -88,7 +86,17 @@ def command(config: SearchConfig, timeout: float | None, memory_mb: int | None) 
     return cmd + ["domain.pddl", "problem.pddl", *config.args]
 
 
-def _reason(code: int, log: str) -> str:
+def status_of(code: int, log: str, memory_mb: int | None) -> PlanStatus:
+    """What an exit code of the driver (or of the search binary: the same codes) means."""
+    status = _EXIT.get(code, PlanStatus.ERROR)
+    if status is PlanStatus.ERROR and memory_mb is not None and (out_of_memory(log) or code == -11):
+        # A component that died allocating, not on the limit's check; under a limit too
+        # small to load the binary, the dynamic loader dies of SIGSEGV.
+        status = PlanStatus.MEMOUT
+    return status
+
+
+def failure(code: int, log: str) -> str:
     what = _EXIT_NAMES.get(code, f"exit code {code}")
     if code in _EXIT_NAMES:
         what += f" (exit code {code})"
@@ -98,7 +106,7 @@ def _reason(code: int, log: str) -> str:
     return f"Fast Downward {what}" + (f": {detail}" if detail else "")
 
 
-def _read_plan(work: Path) -> Plan | None:
+def read_plan(work: Path) -> Plan | None:
     """The plan file; for anytime configurations, the last (best) one."""
     single = work / "sas_plan"
     if single.exists():

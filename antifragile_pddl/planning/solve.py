@@ -76,11 +76,13 @@ def plan(task: PlanningTask, request: PlanRequest = PlanRequest()) -> PlanResult
     except KeyError:
         raise InputError(f"unknown Fast Downward configuration '{request.config}'") from None
     texts = write_domain(task.domain), write_problem(task.problem, task.domain)
-    if choose_route(task, request) is Route.DRIVER:
+    route = choose_route(task, request)
+    if route is Route.DRIVER:
         result = fast_downward.run(*texts, config, _left(deadline), request.memory_mb)
         verdict = None
     else:
         result, verdict = _through_unified(task, request, config, texts, deadline)
+    result = replace(result, route=route.value)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
         return result
     return checked(task, result, verdict)

@@ -1,0 +1,290 @@
+"""Ground once, search many times: replanning on a task translated once.
+
+``GroundedTask.translate`` runs Fast Downward's translator once on an
+envelope task (``authoring/envelope.py``: every operator and fact any replan
+of a game may need).  A ``Query`` then changes only what a replan changes --
+the initial state, the goal, the enabled action schemas, whether hidden steps
+pay their penalty, the hazard sources to avoid -- and is searched in process
+(``search.py``) while the task is small, or by Fast Downward's search binary on
+the stored translation rewritten for the query (no translator, no PDDL).
+
+A query the translation cannot express is answered None and the caller makes
+a fresh call: a goal that is not a conjunction of literals, an initial state
+holding a fact the translator folded away or found unreachable, a static fact
+that differs from the envelope's.  Plans are returned unvalidated, like every
+planner's; ``solve.checked`` validates them against the query's own task.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+import time
+from dataclasses import dataclass, replace
+
+from ..pddl import model as m
+from ..pddl.writer import write_domain, write_problem
+from . import _process, fast_downward
+from .plans import Plan, Step
+from .results import PlanResult, PlanStatus, SearchConfig
+from .sas import Operator, Rule, SasEffect, SasTask, Variable, read_sas, value_atom, write_sas
+from .search import Guard, Literal, Successors, uniform_cost
+from .task import PlanningTask
+
+IN_PROCESS_BUDGET = 20_000  # states expanded in process before the search binary takes over
+IN_PROCESS_MAX_OPERATORS = 25_000  # larger translations go to the search binary at once
+
+
+@dataclass(frozen=True)
+class Avoid:
+    """A hazard to avoid: ground partial states (literals) where it may strike."""
+
+    schemas: frozenset[str]  # the action schemas it strikes on (not to be taken in a source)
+    at_goal: bool  # it strikes in the goal state too (not to end in a source)
+    sources: tuple[tuple[tuple[m.Atom, bool], ...], ...]
+
+
+@dataclass(frozen=True)
+class Query:
+    init: frozenset[m.Atom]
+    goal: m.Formula
+    schemas: frozenset[str]  # the action schemas enabled
+    penalise_hidden: bool  # hidden steps cost the envelope's penalty more
+    avoid: tuple[Avoid, ...] = ()
+
+
+# Translations made in this process, by envelope text: the episodes of a batch share them.
+_TRANSLATED: dict[tuple[str, str], "GroundedTask"] = {}
+
+
+class GroundedTask:
+    def __init__(self, envelope: PlanningTask, sas: SasTask, seconds: float):
+        self.envelope, self.sas, self.seconds = envelope, sas, seconds
+        self.positive: dict[m.Atom, tuple[int, int]] = {}
+        self.negative: dict[m.Atom, tuple[int, int]] = {}
+        self.default: list[int | None] = []
+        for var, v in enumerate(sas.variables):
+            default = None
+            for val, name in enumerate(v.values):
+                named = value_atom(name)
+                if named is None or not named[1]:
+                    default = val
+                if named is not None:
+                    (self.positive if named[1] else self.negative)[named[0]] = (var, val)
+            self.default.append(default)
+        self.relevant = frozenset(
+            x.predicate for a in envelope.domain.actions
+            for x in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect)))
+        self.constant = frozenset(a for a in envelope.problem.init if self._folded(a))
+        self.schema_of = {i: o.schema for i, o in enumerate(sas.operators)}
+        self.axioms = bool(sas.rules)
+        self._successors: dict[frozenset[str], Successors] = {}
+
+    def _folded(self, a: m.Atom) -> bool:
+        return a not in self.positive and a.predicate in self.relevant
+
+    # ------------------------------------------------------------ translate once
+
+    @classmethod
+    def translate(cls, envelope: PlanningTask, timeout: float | None = None) -> "GroundedTask":
+        """Translate ``envelope`` with Fast Downward's translator (a PlannerFailure if it fails)."""
+        from ..errors import PlannerFailure
+
+        start = time.perf_counter()
+        texts = write_domain(envelope.domain), write_problem(envelope.problem, envelope.domain)
+        if texts in _TRANSLATED:
+            return _TRANSLATED[texts]
+        with _process.workdir("ground") as work:
+            (work / "domain.pddl").write_text(texts[0])
+            (work / "problem.pddl").write_text(texts[1])
+            cmd = [sys.executable, str(fast_downward.driver_path()), "--translate", "domain.pddl", "problem.pddl",
+                   "--translate-options", "--keep-unimportant-variables"]
+            done = _process.run(cmd, work, _process.deadline_after(timeout))
+            if done.returncode != 0 or not (work / "output.sas").exists():
+                what = "timeout" if done.returncode is None else f"exit code {done.returncode}"
+                raise PlannerFailure(f"Fast Downward's translator failed on the envelope task ({what})")
+            sas = read_sas((work / "output.sas").read_text())
+        _TRANSLATED[texts] = cls(envelope, sas, time.perf_counter() - start)
+        return _TRANSLATED[texts]
+
+    # ------------------------------------------------------------ one query
+
+    def state(self, init: frozenset[m.Atom]) -> tuple[int, ...] | None:
+        """The translated state of ``init``, or None when the translation cannot hold it."""
+        values = list(self.default)
+        folded = set()
+        for a in init:
+            fact = self.positive.get(a)
+            if fact is None:
+                if a.predicate in self.relevant:
+                    folded.add(a)
+                continue
+            var, val = fact
+            if values[var] is not None and values[var] != self.default[var] and values[var] != val:
+                return None  # two facts of one mutex group
+            values[var] = val
+        if folded != self.constant or any(v is None for v in values):
+            return None
+        return tuple(values)  # type: ignore[arg-type]
+
+    def literals(self, atoms: tuple[tuple[m.Atom, bool], ...], init: frozenset[m.Atom]) -> tuple[Literal, ...] | None:
+        """Literals over the translated variables; None when a constant literal is false."""
+        out = []
+        for atom, holds in atoms:
+            if atom in self.positive:
+                var, val = self.positive[atom]
+                out.append((var, val, holds))
+            elif atom in self.negative:
+                var, val = self.negative[atom]
+                out.append((var, val, not holds))
+            elif (atom in init) is not holds:
+                return None
+        return tuple(out)
+
+    def solve(self, q: Query, config: SearchConfig, timeout: float | None = None,
+              memory_mb: int | None = None) -> PlanResult | None:
+        start = time.perf_counter()
+        init = self.state(q.init)
+        goal_atoms = _conjunction(q.goal)
+        if init is None or goal_atoms is None:
+            return None
+        goal = self.literals(goal_atoms, q.init)
+        if goal is None:
+            return PlanResult(PlanStatus.UNSOLVABLE, None, "grounded", time.perf_counter() - start,
+                              route="grounded")
+        guards = tuple(self._guard(a, q.init) for a in q.avoid)
+        enabled = [(i, o) for i, o in enumerate(self.sas.operators) if self.schema_of[i] in q.schemas]
+        costs = {i: self._cost(o, q) for i, o in enabled}
+        deadline = _process.deadline_after(timeout)
+        if not self.axioms and len(enabled) <= IN_PROCESS_MAX_OPERATORS:
+            succ = self._successors.get(q.schemas)
+            if succ is None:
+                succ = self._successors.setdefault(q.schemas, Successors(enabled, len(self.sas.variables)))
+            found = uniform_cost(init, goal, succ, costs, self.schema_of, guards,
+                                 IN_PROCESS_BUDGET, deadline)
+            if not found.exhausted_budget:
+                seconds = time.perf_counter() - start
+                if found.operators is None:
+                    return PlanResult(PlanStatus.UNSOLVABLE, None, "grounded (in process)", seconds,
+                                      route="grounded")
+                return PlanResult(PlanStatus.SOLVED, self._plan(found.operators), "grounded (in process)",
+                                  seconds, route="grounded")
+            if deadline is not None and time.monotonic() > deadline:
+                return PlanResult(PlanStatus.TIMEOUT, None, "grounded (in process)",
+                                  time.perf_counter() - start, reason="planner timeout", route="grounded")
+        if any(not holds for _, _, holds in goal):
+            return None  # a negative goal on a multi-valued variable: not a plain SAS goal
+        task = self.rewritten(init, goal, enabled, costs, guards)
+        result = search_binary(task, config, _process.remaining(deadline), memory_mb)
+        return replace(result, planner_s=time.perf_counter() - start, route="grounded")
+
+    def _cost(self, o: Operator, q: Query) -> int:
+        hidden = o.schema in self.envelope.hidden_actions
+        return o.cost - (self.envelope.penalty if hidden and not q.penalise_hidden else 0)
+
+    def _guard(self, a: Avoid, init: frozenset[m.Atom]) -> Guard:
+        parts = (self.literals(s, init) for s in a.sources)
+        return Guard(a.schemas, a.at_goal, tuple(p for p in parts if p is not None))
+
+    def _plan(self, operators: tuple[int, ...]) -> Plan:
+        ops = self.sas.operators
+        return Plan(tuple(Step(ops[i].schema, ops[i].args) for i in operators))
+
+    # ------------------------------------------------------------ the search binary's task
+
+    def rewritten(self, init: tuple[int, ...], goal: tuple[Literal, ...], enabled: list[tuple[int, Operator]],
+                  costs: dict[int, int], guards: tuple[Guard, ...]) -> SasTask:
+        """The stored translation with the query's initial state, goal, operators and costs;
+        each guard becomes a derived variable ("in a source of this hazard") and the
+        preconditions and goal it requires false."""
+        sas = self.sas
+        variables, rules, init_l = list(sas.variables), list(sas.rules), list(init)
+        goal_facts = [(v, x) for v, x, _ in goal]
+        derived = []
+        for k, g in enumerate(guards):
+            var = len(variables)
+            variables.append(Variable(f"afplan-source{k}", 0, (f"Atom afplan-source{k}()",
+                                                              f"NegatedAtom afplan-source{k}()")))
+            init_l.append(1)
+            derived.append(var)
+            for p in g.partial_states:
+                for body in _expand(p, sas.variables):
+                    rules.append(Rule(body, var, 1, 0))
+            if g.at_goal:
+                goal_facts.append((var, 1))
+        ops = []
+        for i, o in enabled:
+            extra = tuple((derived[k], 1) for k, g in enumerate(guards) if o.schema in g.schemas)
+            ops.append(replace(o, prevail=o.prevail + extra, cost=costs[i]))
+        return replace(sas, metric=True, variables=tuple(variables), init=tuple(init_l), goal=tuple(goal_facts),
+                       operators=tuple(ops), rules=tuple(rules))
+
+
+def _conjunction(goal: m.Formula) -> tuple[tuple[m.Atom, bool], ...] | None:
+    parts = goal.parts if isinstance(goal, m.And) else (goal,)
+    out = []
+    for p in parts:
+        if isinstance(p, m.Atom) and p.predicate != "=":
+            out.append((p, True))
+        elif isinstance(p, m.Not) and isinstance(p.arg, m.Atom) and p.arg.predicate != "=":
+            out.append((p.arg, False))
+        else:
+            return None
+    return tuple(out)
+
+
+def _expand(partial: tuple[Literal, ...], variables: tuple[Variable, ...]):
+    """Rule bodies (var = value facts) for a partial state: var != x becomes one body per other value."""
+    bodies: list[tuple[tuple[int, int], ...]] = [()]
+    for var, val, holds in partial:
+        options = [val] if holds else [x for x in range(len(variables[var].values)) if x != val]
+        bodies = [b + ((var, x),) for b in bodies for x in options]
+    return bodies
+
+
+# ---------------------------------------------------------------- Fast Downward's search component
+
+def search_binary(task: SasTask, config: SearchConfig, timeout: float | None = None,
+                  memory_mb: int | None = None) -> PlanResult:
+    """Fast Downward's search binary on a translated task, in a process and directory of its own."""
+    engine = f"fast-downward (search, {config.name})"
+    with _process.workdir("search") as work:
+        (work / "output.sas").write_text(write_sas(task))
+        cmd = [str(fast_downward.downward_dir() / "builds" / "release" / "bin" / "downward"),
+               *search_args(config), "--internal-plan-file", "sas_plan"]
+        limit = None if memory_mb is None else memory_mb * 1024 * 1024
+        done = _process.run(cmd, work, _process.deadline_after(timeout), stdin=work / "output.sas",
+                            memory_bytes=limit)
+        if done.returncode is None:
+            return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log, reason="planner timeout")
+        status = fast_downward.status_of(done.returncode, done.log, memory_mb)
+        plan = fast_downward.read_plan(work) if status is PlanStatus.SOLVED else None
+    reason = "" if status is PlanStatus.SOLVED else fast_downward.failure(done.returncode, done.log)
+    if status is PlanStatus.SOLVED and plan is None:
+        status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"
+    return PlanResult(status, plan, engine, done.seconds, done.log, reason=reason)
+
+
+def search_args(config: SearchConfig) -> list[str]:
+    """The search binary's arguments for a configuration (the driver's aliases expanded)."""
+    if config.args[0] != "--alias":
+        return list(config.args)
+    return list(_aliases()[config.args[1]])
+
+
+_ALIASES: dict[str, list[str]] | None = None
+
+
+def _aliases() -> dict[str, list[str]]:
+    global _ALIASES
+    if _ALIASES is None:
+        driver = fast_downward.downward_dir() / "driver"  # the driver's own table, without its CLI
+        spec = importlib.util.spec_from_file_location("afplan_fd_driver", driver / "__init__.py",
+                                                      submodule_search_locations=[str(driver)])
+        assert spec is not None and spec.loader is not None
+        package = importlib.util.module_from_spec(spec)
+        sys.modules["afplan_fd_driver"] = package
+        spec.loader.exec_module(package)
+        _ALIASES = importlib.import_module("afplan_fd_driver.aliases").ALIASES
+    return _ALIASES

@@ -1,0 +1,142 @@
+"""Search a translated task in process: uniform-cost (A* with the blind heuristic).
+
+The tasks an agent replans on are small (hundreds to a few thousand states):
+in process, no new process, no file, the search takes milliseconds.  The
+search is optimal, so a plan costs exactly what an optimal planner's costs.
+A hazard source to avoid is a set of partial states (``Guard``): no enabled
+operator whose schema the guard names is taken in a state it matches, and,
+when ``at_goal``, no goal state may match it.  ``budget`` caps the states
+expanded: past it, the caller uses Fast Downward's search on the same task.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from dataclasses import dataclass
+
+from .sas import Fact, Operator
+
+Literal = tuple[int, int, bool]  # (variable, value, holds): var = value, or var != value
+
+
+class Guard:
+    """A hazard to avoid: the partial states where it strikes, indexed by the variable they
+    name most often, and the schemas it strikes on (and whether in a goal state)."""
+
+    def __init__(self, schemas: frozenset[str], at_goal: bool, partial_states: tuple[tuple[Literal, ...], ...]):
+        self.schemas, self.at_goal, self.partial_states = schemas, at_goal, partial_states
+        positive = [p for p in partial_states if all(holds for _, _, holds in p)]
+        self.tree = _node([(tuple(sorted((v, x) for v, x, _ in p)), 0, True) for p in positive])
+        self.rest = [p for p in partial_states if not all(holds for _, _, holds in p)]
+
+    def matches(self, state: tuple[int, ...]) -> bool:
+        stack = [self.tree]
+        while stack:
+            var, children, skip, here = stack.pop()
+            if here:
+                return True
+            if var < 0:
+                continue
+            child = children.get(state[var])
+            if child is not None:
+                stack.append(child)
+            if skip is not None:
+                stack.append(skip)
+        return any(all((state[v] == x) is holds for v, x, holds in p) for p in self.rest)
+
+
+@dataclass(frozen=True)
+class Found:
+    operators: tuple[int, ...] | None  # None: no plan (the whole space searched)
+    cost: int
+    expanded: int
+    exhausted_budget: bool = False
+
+
+class Successors:
+    """The applicable operators of a state: a decision tree over the preconditions'
+    variables (Fast Downward's successor generator), so no inapplicable operator is tried."""
+
+    def __init__(self, operators: list[tuple[int, Operator]], n_vars: int):
+        items = []
+        for i, o in operators:
+            pre = tuple(sorted(dict(o.precondition).items()))
+            items.append((pre, 0, (i, tuple((e.conditions, e.var, e.post) for e in o.effects))))
+        self.root = _node(items)
+
+    def of(self, state: tuple[int, ...]):
+        stack = [self.root]
+        while stack:
+            var, children, skip, here = stack.pop()
+            yield from here
+            if var < 0:
+                continue
+            child = children.get(state[var])
+            if child is not None:
+                stack.append(child)
+            if skip is not None:
+                stack.append(skip)
+
+
+def _node(items: list) -> tuple:
+    """(variable, child per value, child for operators that do not care, operators here)."""
+    here = [e for pre, pos, e in items if pos == len(pre)]
+    rest = [(pre, pos, e) for pre, pos, e in items if pos < len(pre)]
+    if not rest:
+        return (-1, None, None, here)
+    var = min(pre[pos][0] for pre, pos, _ in rest)
+    by_value: dict[int, list] = {}
+    skip = []
+    for pre, pos, e in rest:
+        if pre[pos][0] == var:
+            by_value.setdefault(pre[pos][1], []).append((pre, pos + 1, e))
+        else:
+            skip.append((pre, pos, e))
+    return (var, {x: _node(lst) for x, lst in by_value.items()}, _node(skip) if skip else None, here)
+
+
+def uniform_cost(init: tuple[int, ...], goal: tuple[Literal, ...], successors: Successors, costs: dict[int, int],
+                 schema_of: dict[int, str], guards: tuple[Guard, ...], budget: int,
+                 deadline: float | None = None) -> Found:
+    """The cheapest operator sequence from ``init`` to a state where ``goal`` holds."""
+    def is_goal(s):
+        return all((s[v] == x) is holds for v, x, holds in goal) and not any(g.at_goal and g.matches(s) for g in guards)
+
+    best = {init: 0}
+    parent: dict[tuple, tuple[tuple, int] | None] = {init: None}
+    frontier = [(0, 0, init)]
+    tie, expanded = 0, 0
+    while frontier:
+        g, _, s = heapq.heappop(frontier)
+        if g > best[s]:
+            continue
+        if is_goal(s):
+            return Found(_path(parent, s), g, expanded)
+        expanded += 1
+        if expanded > budget or (deadline is not None and expanded % 256 == 0 and time.monotonic() > deadline):
+            return Found(None, 0, expanded, exhausted_budget=True)
+        blocked = set().union(*(x.schemas for x in guards if x.matches(s))) if guards else ()
+        for i, effects in successors.of(s):
+            if blocked and schema_of[i] in blocked:
+                continue
+            t = list(s)
+            for conds, var, post in effects:
+                if not conds or all(s[v] == x for v, x in conds):
+                    t[var] = post
+            t = tuple(t)
+            cost = g + costs[i]
+            if cost < best.get(t, cost + 1):
+                best[t] = cost
+                parent[t] = (s, i)
+                tie += 1
+                heapq.heappush(frontier, (cost, tie, t))
+    return Found(None, 0, expanded)
+
+
+def _path(parent: dict, s: tuple) -> tuple[int, ...]:
+    out = []
+    while parent[s] is not None:
+        s, i = parent[s]
+        out.append(i)
+    return tuple(reversed(out))
