@@ -276,3 +276,23 @@ def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
 def _goal_avoiding(goal: m.Formula, avoid: tuple[HazardSchema, ...]) -> m.Formula:
     guards = [m.Not(hazard_source_at(h)) for h in avoid if h.counts_at(None)]
     return m.conjoin(goal, *guards) if guards else goal
+
+
+def ground_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents: frozenset[str]
+                   ) -> tuple[tuple[tuple[m.Atom, bool], ...], ...] | None:
+    """Where ``h`` may strike, in the ground: one conjunction of fluent literals per way
+    its source can hold, the static facts (those of predicates not in ``fluents``)
+    evaluated in ``state``.  The same condition as ``hazard_source_at``, for a
+    translated task; None when the source is not a conjunction of literals."""
+    parts = h.source.parts if isinstance(h.source, m.And) else (h.source,)
+    static, fluent = [], []
+    for p in parts:
+        atom = p.arg if isinstance(p, m.Not) else p
+        if not isinstance(atom, m.Atom):
+            return None
+        (fluent if atom.predicate in fluents else static).append((atom, not isinstance(p, m.Not)))
+    body = m.conjoin(*(a if holds else m.Not(a) for a, holds in static))
+    out = set()
+    for b in semantics.satisfying(h.parameters, body, state):
+        out.add(tuple((a.ground(b), holds) for a, holds in fluent))
+    return tuple(sorted(out, key=repr))

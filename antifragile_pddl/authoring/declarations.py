@@ -139,6 +139,14 @@ class AuthoredDomain:
         return frozenset(r.visibility for r in self.roles
                          if r.partition is Partition.VISIBLE and r.visibility)
 
+    @property
+    def fluent_predicates(self) -> frozenset[str]:
+        """The predicates some action or hazard changes (visibility predicates aside): the
+        rest are static facts of the world."""
+        preds = {a.predicate for act in self.domain.actions for a in m.atoms_of(act.effect)}
+        preds |= {a.predicate for h in self.hazards for a in m.atoms_of(h.effect)}
+        return frozenset(preds - set(self.visibility_predicates))
+
     def hazard(self, name: str) -> HazardSchema:
         for h in self.hazards:
             if h.name == name:
