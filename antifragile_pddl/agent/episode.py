@@ -12,6 +12,7 @@ from ..planning.solve import PlanRequest
 from ..authoring.scenario import Scenario, read_scenario
 from .trace import Trace
 from .manager import Manager, RunOptions, RunSummary
+from .planner import Planner
 from .design import Design
 from ..authoring.policy import Recommendation
 
@@ -61,8 +62,9 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     checking it is a run that stopped, and is traced as one."""
     start = time.perf_counter()
     env = Environment(scenario, seed)
+    planner = Planner.for_scenario(scenario.authored, scenario.problem, request)
     try:
-        check_reachable(scenario, request)
+        check_reachable(scenario, planner)
         failure = None
     except PlannerFailure as e:
         failure = e
@@ -75,7 +77,7 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     summary = None
     if failure is None:
         try:
-            summary = Manager(scenario, env, options, trace, request).run()
+            summary = Manager(scenario, env, options, trace, planner).run()
         except PlannerFailure as e:
             failure = e
         except BaseException as e:
@@ -102,21 +104,18 @@ def load(domain: str, scenario_path: str | None, allow_domain_mismatch: bool = F
     return read_scenario(path, domain, allow_domain_mismatch)
 
 
-def check_reachable(scenario: Scenario, request: PlanRequest) -> None:
+def check_reachable(scenario: Scenario, planner: Planner) -> None:
     """Every waypoint (and every mission start given as facts) must be reachable from the
     initial state with the agent's whole action set; else the scenario is in error."""
-    from ..authoring.compiler import ActionSet, compile_task
     from ..pddl import model as m
-    from ..planning.solve import plan
     from ..planning.results import PlanStatus
 
     places = [(f"waypoint '{w.name}'", w.facts, w.loc) for w in scenario.waypoints]
     places += [(f"the start of mission '{x.name}'", x.start, x.loc) for x in scenario.missions
                if isinstance(x.start, tuple)]
     for what, facts, loc in places:
-        task = compile_task(scenario.authored, scenario.problem, ActionSet.ALL, init=scenario.true_state(),
-                            goal=m.conjoin(*facts))
-        result = plan(task, replace(request, config="lama-first"))
+        result = planner.with_every_action(scenario.authored, scenario.problem, scenario.true_state(),
+                                           m.conjoin(*facts))
         if result.status in (PlanStatus.UNSOLVABLE, PlanStatus.NOT_FOUND):
             raise InputError(f"{what} cannot be reached from the initial state with any action", loc)
         if result.status.is_failure:

@@ -23,6 +23,7 @@ attempt ends -- and the Knowledge it leaves; nothing else carries state.
 
 from __future__ import annotations
 
+import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
@@ -33,7 +34,6 @@ from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Plan
-from ..planning.solve import PlanRequest
 from .analyzer import Analyzer, Assessment
 from .design import Design
 from .executor import Execution, Executor, InvalidPlan
@@ -98,17 +98,17 @@ class Attempt:
 
 class Manager:
     def __init__(self, scenario: Scenario, environment: Environment, options: RunOptions,
-                 trace: Trace, request: PlanRequest):
+                 trace: Trace, planner: Planner):
         self.scenario, self.env, self.options, self.trace = scenario, environment, options, trace
         authored = scenario.authored
         self.antifragile = options.design is Design.ANTIFRAGILE
         self.semantics = Semantics(authored.domain, scenario.problem)
-        self.fluents = _fluent_predicates(authored)
+        self.fluents = set(authored.fluent_predicates)
         camera = environment.camera if scenario.environment.camera else None
         self.monitor = Monitor(authored, self.semantics, frozenset(self.fluents), camera)
         self.analyzer = Analyzer(authored, self.semantics, options.overrides, options.recommendation,
                                  scenario.environment.camera, scenario.problem.init)
-        self.planner = Planner(request, self.semantics, unit_cost=scenario.problem.metric is None)
+        self.planner = planner
         self.executor = Executor(environment, self.monitor, self.semantics, trace, self.fluents)
         self._pending: list[tuple[Future, str]] = []  # (b): empowering plans being prepared
 
@@ -141,16 +141,32 @@ class Manager:
             self.trace.emit("mission", number=number, name=mission.name, attempt=attempts,
                             goal=formula_text(mission.goal), start=atoms(self.env.state, self.fluents),
                             visible=list(k.visible_actions()))
-            a = self._attempt(k.saw_mission(k.belief, mission.goal), number, mission.goal)
+            try:
+                a = self._attempt(k.saw_mission(k.belief, mission.goal), number, mission.goal)
+            except PlannerFailure as e:  # no planner could answer: back to a waypoint, try again
+                a = self._after_planner_failure(k, number, e)
             k, steps, cost, hazards = a.knowledge, steps + a.steps, cost + a.cost, hazards + a.hazards
             if a.stop is None:
                 return k, MissionOutcome(number, mission.name, True, attempts, steps, cost, hazards)
             if a.stop.reset and attempts < self.options.max_attempts:
                 continue
-            reason = f"reset {attempts} times" if a.stop.reset else a.stop.reason
+            reason = a.stop.reason
+            if a.stop.reset:
+                reason = f"reset {attempts} times" + ("" if a.stop.reason == "reset" else f" (last: {a.stop.reason})")
             self.trace.emit("mission_failed", mission=number, reason=reason)
             k = k.with_belief(self._observe_all(k))
             return k, MissionOutcome(number, mission.name, False, attempts, steps, cost, hazards, reason)
+
+    def _after_planner_failure(self, k: Knowledge, number: int, failure: PlannerFailure) -> Attempt:
+        self._trace_faults()
+        self.trace.emit("planner_failure", mission=number, reason=str(failure), then="reset to a waypoint")
+        k, waypoint = self.executor.reset(k, None)
+        self.trace.emit("reset", mission=number, waypoint=waypoint, state=atoms(self.env.state, self.fluents))
+        return Attempt(k, stop=Stop(f"planner failure: {failure}", reset=True))
+
+    def _trace_faults(self) -> None:
+        while self.planner.faults:
+            self.trace.emit("planner_fault", fault=self.planner.faults.pop(0))
 
     def _observe_all(self, k: Knowledge) -> State:
         """The agent's picture at a mission start: what it was told, what it learned, what it sees."""
@@ -165,6 +181,7 @@ class Manager:
         if isinstance(first, Stop):
             return Attempt(k, stop=first)
         earlier = EarlierPlan(first.plan, tuple(self.planner.path(k.belief, first.plan)))
+        self._prepare_contingencies(k, number, goal, earlier)
         todo = [Leg("goal", goal, first.plan)]
         steps, cost, hazards = 0, 0.0, 0
         reached, on_earlier = 0, True  # the last index of the earlier plan the agent has been on
@@ -254,6 +271,25 @@ class Manager:
         if isinstance(planned, Stop):
             return k, planned
         return k, [Leg(todo[0].purpose, todo[0].target, planned.plan), *todo[1:]]
+
+    def _prepare_contingencies(self, k: Knowledge, number: int, goal: m.Formula, earlier: EarlierPlan) -> None:
+        """Where the plan passes a known hazard source, plan the recovery now, so that
+        reacting is a lookup: the replan after a known source strikes again (robust, no
+        fallback, to the strategy's first target from where the hazard leaves the agent)."""
+        hazards = k.hazards_to_avoid()
+        if not self.antifragile or not hazards:
+            return
+        start, prepared = time.perf_counter(), 0
+        for i, s in enumerate(earlier.states):
+            nxt = earlier.plan.steps[i].action if i < len(earlier.plan.steps) else None
+            for t in self.planner.consequences(k, s, nxt):
+                todo = legs(self.options.strategy, goal, earlier, i, hazards, self.semantics, self.fluents, t)
+                self.planner.plan(k.with_belief(t), t, todo[0].target, Mode.ROBUST, fallback=False)
+                prepared += 1
+        if prepared:
+            self._trace_faults()
+            self.trace.emit("contingencies", mission=number, prepared=prepared,
+                            planner_s=round(time.perf_counter() - start, 4))
 
     def _assess(self, k: Knowledge, ex: Execution) -> Assessment:
         if self.antifragile:
@@ -431,7 +467,7 @@ class Manager:
                 self.trace.emit("plan", mission=number, purpose="continue", actions=[str(s) for s in leg.plan.steps],
                                 visible=list(k.visible_actions()), mode="earlier plan",
                                 cost=self.planner.cost(k.belief, leg.plan), hidden_steps=0, engine="",
-                                note="the rest of the earlier plan", planner_s=0.0)
+                                note="the rest of the earlier plan", planner_s=0.0, route="cache")
                 return k, leg
             except InvalidPlan:  # the world moved on (new capabilities, new knowledge): plan afresh
                 leg = Leg("goal", goal)
@@ -445,18 +481,11 @@ class Manager:
         self.trace.emit("plan", mission=number, purpose=purpose, actions=[str(s) for s in planned.plan.steps],
                         visible=list(planned.visible_actions), mode=planned.guarantee.value if planned.guarantee else None,
                         cost=planned.plan.cost, hidden_steps=planned.hidden_steps, engine=planned.engine,
-                        note=note, planner_s=round(planned.planner_s, 4))
+                        note=note, planner_s=round(planned.planner_s, 4), route=planned.route)
 
-    @staticmethod
-    def _checked(planned: Planned) -> Planned:
+    def _checked(self, planned: Planned) -> Planned:
         """A planner failure (timeout, crash) is reported as such, never as a verdict."""
+        self._trace_faults()
         if planned.failure:
             raise PlannerFailure(planned.failure)
         return planned
-
-
-def _fluent_predicates(authored) -> set[str]:
-    """Predicates some action or hazard changes (visibility predicates aside)."""
-    preds = {a.predicate for act in authored.domain.actions for a in m.atoms_of(act.effect)}
-    preds |= {a.predicate for h in authored.hazards for a in m.atoms_of(h.effect)}
-    return preds - set(authored.visibility_predicates)

@@ -55,12 +55,21 @@ def merge(expected: State, observation: Observation) -> State:
     return State(a for a in expected if not observation.covers(a)) | observation.atoms
 
 
+@lru_cache(maxsize=1 << 16)
 def _matches(atom: m.Atom, patterns: frozenset[Pattern]) -> bool:
-    for pred, args in patterns:
-        if pred == atom.predicate and len(args) == len(atom.args) and all(
-                p is None or p == a for p, a in zip(args, atom.args)):
+    for args in _by_predicate(patterns).get(atom.predicate, ()):
+        if len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args)):
             return True
     return False
+
+
+@lru_cache(maxsize=64)
+def _by_predicate(patterns: frozenset[Pattern]) -> dict[str, tuple[tuple[str | None, ...], ...]]:
+    out: dict[str, list] = {}
+    for pred, args in patterns:
+        out.setdefault(pred, []).append(args)
+    return {pred: tuple(sorted(args, key=lambda a: tuple(x is not None for x in a)))
+            for pred, args in out.items()}
 
 
 class Monitor:

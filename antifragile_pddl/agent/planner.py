@@ -17,13 +17,19 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, replace
 
-from ..authoring.compiler import ActionSet, CompiledTask, compile_task
-from ..authoring.declarations import HazardSchema, Partition
+import threading
+import time
+
+from ..authoring.compiler import ActionSet, CompiledTask, compile_task, ground_sources, hazard_source_at
+from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
+from ..authoring.envelope import envelope
+from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
+from ..planning.grounded import Avoid, GroundedTask, Query
 from ..planning.plans import Plan
-from ..planning.solve import PlanRequest, plan as run_planner
-from ..planning.results import PlanStatus
+from ..planning.solve import PlanRequest, Route, checked, plan as run_planner
+from ..planning.results import PlanResult, PlanStatus, search_config
 from .knowledge import Knowledge
 from ..authoring.policy import Mode
 
@@ -49,6 +55,7 @@ class Planned:
     engine: str = ""
     hidden_steps: int = 0
     failure: str | None = None  # set when the planner itself failed (timeout, crash)
+    route: str = ""  # where the plan came from: grounded, cache, up or driver
 
     @property
     def found(self) -> bool:
@@ -56,25 +63,130 @@ class Planned:
 
 
 class Planner:
-    def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False):
+    def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False,
+                 fluents: frozenset[str] = frozenset()):
         self.request = request
         self.semantics = semantics
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
+        self.fluents = fluents  # predicates actions or hazards change: the rest is static
         self._exists_cache: dict[tuple, bool] = {}
+        self._answers: dict[tuple, PlanResult] = {}
+        self._source_cache: dict[tuple, tuple | None] = {}
+        self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)  # query -> validated answer (route "cache")
+        self._grounded: GroundedTask | None | bool = None  # False: the translation failed
+        self._lock = threading.Lock()
+
+    @classmethod
+    def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest) -> "Planner":
+        return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
+                   fluents=authored.fluent_predicates)
+
+    def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
+                          goal: m.Formula) -> PlanResult:
+        """A plan from ``state`` with every action visible (a waypoint's reachability)."""
+        k = Knowledge.initial(authored, problem, state, frozenset(authored.visibility_predicates))
+        return self._call(k, state, goal, ActionSet.COSTS, config="lama-first")[1]
 
     # ---------------------------------------------------------------- one call
 
     def _call(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
-              avoid: tuple[HazardSchema, ...] = (), config: str | None = None) -> tuple[CompiledTask, object]:
+              avoid: tuple[HazardSchema, ...] = (), config: str | None = None) -> tuple[CompiledTask, PlanResult]:
         task = compile_task(knowledge.authored, knowledge.problem, action_set, visible=knowledge.visible,
                             init=state, goal=goal, avoid=avoid)
         request = self.request if config is None else replace(self.request, config=config)
-        result = run_planner(task, request)
+        result = self._solve(knowledge, task, state, goal, action_set, avoid, request)
         if result.status is PlanStatus.UNSUPPORTED and request.config == "optimal":
             # LM-cut supports neither conditional effects nor the axioms Fast Downward
             # makes of "not in a hazard source"; blind A* supports both and is as exact.
-            result = run_planner(task, replace(request, config=BLIND))
+            result = self._solve(knowledge, task, state, goal, action_set, avoid, replace(request, config=BLIND))
         return task, result
+
+    def _solve(self, knowledge: Knowledge, task: CompiledTask, state: State, goal: m.Formula,
+               action_set: ActionSet, avoid: tuple[HazardSchema, ...], request: PlanRequest) -> PlanResult:
+        """The fast path (a lookup, or a search on the task grounded once), else a fresh call."""
+        if request.route is not Route.AUTO:
+            return run_planner(task, request)
+        start = time.perf_counter()
+        query = self._query(knowledge, state, goal, action_set, avoid)
+        grounded = self._grounding(knowledge) if query is not None else None
+        if grounded is None:
+            return run_planner(task, request)
+        key = (query, request.config)
+        known = self._answers.get(key)
+        if known is not None:
+            return replace(known, route="cache", planner_s=time.perf_counter() - start)
+        result = grounded.solve(query, search_config(request.config), request.timeout, request.memory_mb)
+        if result is None:
+            return run_planner(task, request)
+        if result.status.is_failure and result.status is not PlanStatus.UNSUPPORTED:
+            # the fast path failed (an unsupported configuration is the caller's to change):
+            # a fresh call, which may answer
+            self.faults.append(f"{result.engine}: {result.status.value}"
+                               + (f" ({result.reason})" if result.reason else "") + "; fell back to a fresh call")
+            return run_planner(task, request)
+        if result.status is PlanStatus.SOLVED:
+            result = checked(task, result)
+        if not result.status.is_failure:
+            self._answers[key] = result
+        return result
+
+    def _query(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
+               avoid: tuple[HazardSchema, ...]) -> Query | None:
+        domain = knowledge.authored.domain
+        if action_set is ActionSet.VISIBLE:
+            schemas = frozenset(knowledge.visible_actions())
+        elif action_set is ActionSet.COSTS:
+            schemas = frozenset(a.name for a in domain.actions)
+        else:
+            return None
+        vis = set(knowledge.authored.visibility_predicates)
+        init = frozenset(a for a in state if a.predicate not in vis) | {m.Atom(v) for v in knowledge.visible}
+        avoided = []
+        for h in avoid:
+            sources = self._sources(h, state)
+            if sources is None:
+                return None
+            avoided.append(Avoid(frozenset(a.name for a in domain.actions if h.counts_at(a.name)),
+                                 h.counts_at(None), sources))
+        goal, outside = self._outside_sources(knowledge, goal, state)
+        if outside is None:
+            return None
+        return Query(init, goal, schemas, action_set is ActionSet.COSTS, tuple(avoided) + outside)
+
+    def _outside_sources(self, knowledge: Knowledge, goal: m.Formula, state: State):
+        """A goal's "not in a source of h" parts (``hazard_source_at``: leaving a hazard area)
+        as goal-state guards, which a translated task can hold; the rest of the goal."""
+        parts = goal.parts if isinstance(goal, m.And) else (goal,)
+        rest, guards = [], []
+        for p in parts:
+            h = next((h for h in knowledge.authored.hazards if p == m.Not(hazard_source_at(h))), None)
+            if h is None:
+                rest.append(p)
+                continue
+            sources = self._sources(h, state)
+            if sources is None:
+                return goal, None
+            guards.append(Avoid(frozenset(), True, sources))
+        return m.conjoin(*rest), tuple(guards)
+
+    def _sources(self, h: HazardSchema, state: State):
+        """``ground_sources``, once per hazard and static facts of its source."""
+        preds = {a.predicate for a in m.atoms_of(h.source)} - self.fluents
+        key = (h.name, frozenset(a for a in state if a.predicate in preds))
+        if key not in self._source_cache:
+            self._source_cache[key] = ground_sources(h, self.semantics, state, self.fluents)
+        return self._source_cache[key]
+
+    def _grounding(self, knowledge: Knowledge) -> GroundedTask | None:
+        """The game's task grounded once (None if the translator could not)."""
+        with self._lock:
+            if self._grounded is None:
+                try:
+                    self._grounded = GroundedTask.translate(envelope(knowledge.authored, knowledge.problem),
+                                                            self.request.timeout)
+                except PlannerFailure:
+                    self._grounded = False
+            return self._grounded or None
 
     def _planned(self, knowledge: Knowledge, result, guarantee: Guarantee | None) -> Planned:
         failure = None
@@ -82,7 +194,7 @@ class Planner:
             failure = f"planner {result.status.value} ({result.engine})"
         plan = result.plan if result.status is PlanStatus.SOLVED else None
         return Planned(plan, guarantee if plan else None, knowledge.visible_actions(), result.planner_s,
-                       result.engine, result.hidden_steps, failure)
+                       result.engine, result.hidden_steps, failure, result.route)
 
     # ---------------------------------------------------------------- missions
 
