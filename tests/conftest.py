@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from leftovers import isolated  # noqa: F401  (a fixture: a marker and temporary root for planner processes)
+
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("AFPLAN_SHARED", ROOT.parent / "shared"))
 BENCHMARKS = SHARED / "benchmarks"

@@ -17,7 +17,7 @@ BAD = sorted((ROOT / "tests/scenarios/bad").glob("*.toml"))
 FAST = ("--route", "driver")
 
 
-def test_the_case_study_runs_by_default_through_unified_planning(tmp_path):
+def test_the_case_study_replans_by_default_on_the_task_grounded_once(tmp_path):
     trace = tmp_path / "trace.jsonl"
     r = afplan("run", DOMAIN, "--trace", str(trace))
     assert r.returncode == 0, r.stderr
@@ -25,9 +25,23 @@ def test_the_case_study_runs_by_default_through_unified_planning(tmp_path):
     assert "HAZARD at step" in r.stdout and "oil-slip" in r.stdout
     events = read_trace(trace)
     assert events[0]["type"] == "run" and events[-1]["type"] == "end"
-    plans = [e for e in events if e["type"] == "plan" and e["engine"]]
-    assert plans and all("unified-planning" in e["engine"] for e in plans)
+    plans = [e for e in events if e["type"] == "plan"]
+    assert plans and all(e["route"] in ("grounded", "cache") for e in plans)
+    assert all(e["engine"].startswith("grounded") for e in plans if e["route"] == "grounded")
     assert all(isinstance(e["planner_s"], float) for e in plans)
+
+
+def test_route_up_forces_fresh_unified_planning_calls_that_plan_as_well(tmp_path):
+    """The fast path is as good as a fresh call: the same plans' costs, mission by mission."""
+    runs = {}
+    for route in ("auto", "up"):
+        trace = tmp_path / f"{route}.jsonl"
+        r = afplan("run", DOMAIN, "--route", route, "--trace", str(trace))
+        assert r.returncode == 0, r.stderr
+        runs[route] = [e for e in read_trace(trace) if e["type"] == "plan"]
+    fresh = [e for e in runs["up"] if e["purpose"] != "continue"]
+    assert fresh and all(e["route"] == "up" and "unified-planning" in e["engine"] for e in fresh)
+    assert [(e["purpose"], e["cost"]) for e in runs["auto"]] == [(e["purpose"], e["cost"]) for e in runs["up"]]
 
 
 def test_same_seed_same_trace_apart_from_timings(tmp_path):

@@ -22,7 +22,6 @@ import os
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 import uuid
@@ -37,8 +36,8 @@ from antifragile_pddl.planning.results import PlanStatus
 from antifragile_pddl.planning.solve import PlanRequest, Route, plan
 from antifragile_pddl.render.robot_grid import SURFACES, GridMap, cell, problem
 from conftest import ROOT
+from leftovers import MARK, assert_nothing_left, children, cmdline, forked, marked, parent_of, pids, servers
 
-MARK = "AFPLAN_TEST_MARK"
 BOUND_S = 10.0  # not a performance test: only "bounded"
 ROUTES = [Route.UP, Route.DRIVER]
 
@@ -58,88 +57,6 @@ BIG = 60
 @pytest.fixture(scope="module")
 def big():
     return grid_task(BIG)
-
-
-@pytest.fixture
-def isolated(tmp_path, monkeypatch):
-    """A fresh marker and temporary root for this test's planner processes."""
-    mark = uuid.uuid4().hex
-    root = tmp_path / "tmp"
-    root.mkdir()
-    monkeypatch.setenv(MARK, mark)
-    monkeypatch.setattr(tempfile, "tempdir", str(root))
-    return mark, root
-
-
-SERVERS = (b"multiprocessing.forkserver", b"multiprocessing.resource_tracker")
-
-
-def _parent(pid: int) -> int | None:
-    try:
-        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
-    except (OSError, ValueError):
-        return None
-
-
-def _cmdline(pid: int) -> bytes:
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
-        return b""
-
-
-def _pids() -> list[int]:
-    return [int(e.name) for e in Path("/proc").iterdir() if e.name.isdigit()]
-
-
-def servers(of: int | None = None) -> list[int]:
-    """The multiprocessing servers (forkserver, resource tracker) that are children of ``of``."""
-    of = os.getpid() if of is None else of
-    return [p for p in _pids() if _parent(p) == of and any(s in _cmdline(p) for s in SERVERS)]
-
-
-def forked(of: int | None = None) -> list[int]:
-    """The processes the forkserver among ``of``'s children has forked, zombies included."""
-    return [p for p in _pids() if _parent(p) in servers(of)]
-
-
-def marked(mark: str) -> list[int]:
-    """Live processes whose environment carries ``mark`` (zombies have none), but our servers."""
-    found = []
-    ours = servers()
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit() or int(entry.name) in [os.getpid(), *ours]:
-            continue
-        try:
-            environ = (entry / "environ").read_bytes()
-        except OSError:
-            continue  # gone, or not ours
-        if f"{MARK}={mark}".encode() in environ.split(b"\0"):
-            found.append(int(entry.name))
-    return found
-
-
-def children() -> list[int]:
-    """This process's children, zombies included, but multiprocessing's servers."""
-    ours = servers()
-    return [p for p in _pids() if _parent(p) == os.getpid() and p not in ours]
-
-
-def temporary_files(root: Path, ours: bool) -> list[Path]:
-    """What is in ``root``; with ``ours``, but where this process's forkserver has its socket."""
-    return [p for p in root.iterdir() if not (ours and p.name.startswith("pymp-") and servers())]
-
-
-def assert_nothing_left(mark: str, root: Path, grace: float = 1.0, ours: bool = True) -> None:
-    """``ours``: the planners were this process's (its forkserver may have started in ``root``)."""
-    # A process sent SIGKILL can take a moment to vanish from /proc.
-    end = time.monotonic() + grace
-    while (marked(mark) or children() or forked()) and time.monotonic() < end:
-        time.sleep(0.05)
-    assert marked(mark) == [], "planner processes left running"
-    assert children() == [], "unreaped children left"
-    assert forked() == [], "forked planner processes left"
-    assert temporary_files(root, ours) == [], "temporary files left"
 
 
 @pytest.mark.parametrize("route", ROUTES, ids=lambda r: r.value)
@@ -258,9 +175,9 @@ def _forks_of_the_server(stop: threading.Event, seen: list[tuple[int, int, bytes
     """Record (child, server, child's cmdline, server's cmdline) for the forkserver's children."""
     while not stop.is_set():
         for server in servers():
-            if b"multiprocessing.forkserver" in _cmdline(server):
-                seen += [(p, server, _cmdline(p), _cmdline(server))
-                         for p in _pids() if _parent(p) == server]
+            if b"multiprocessing.forkserver" in cmdline(server):
+                seen += [(p, server, cmdline(p), cmdline(server))
+                         for p in pids() if parent_of(p) == server]
         time.sleep(0.01)
 
 
