@@ -96,6 +96,12 @@ class Attempt:
     stop: Stop | None = None
 
 
+class TransientFailure(PlannerFailure):
+    """A planner failure that may not recur (a timeout, out of memory, a crash): the
+    Manager resets to a waypoint and tries the mission again.  Any other failure (a
+    configuration the planner does not support) stops the run."""
+
+
 class Manager:
     def __init__(self, scenario: Scenario, environment: Environment, options: RunOptions,
                  trace: Trace, planner: Planner):
@@ -143,7 +149,7 @@ class Manager:
                             visible=list(k.visible_actions()))
             try:
                 a = self._attempt(k.saw_mission(k.belief, mission.goal), number, mission.goal)
-            except PlannerFailure as e:  # no planner could answer: back to a waypoint, try again
+            except TransientFailure as e:  # no planner could answer: back to a waypoint, try again
                 a = self._after_planner_failure(k, number, e)
             k, steps, cost, hazards = a.knowledge, steps + a.steps, cost + a.cost, hazards + a.hazards
             if a.stop is None:
@@ -487,5 +493,5 @@ class Manager:
         """A planner failure (timeout, crash) is reported as such, never as a verdict."""
         self._trace_faults()
         if planned.failure:
-            raise PlannerFailure(planned.failure)
+            raise (TransientFailure if planned.transient else PlannerFailure)(planned.failure)
         return planned

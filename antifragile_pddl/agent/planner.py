@@ -56,6 +56,7 @@ class Planned:
     hidden_steps: int = 0
     failure: str | None = None  # set when the planner itself failed (timeout, crash)
     route: str = ""  # where the plan came from: grounded, cache, up or driver
+    transient: bool = False  # the failure may not recur (a timeout, out of memory, a crash)
 
     @property
     def found(self) -> bool:
@@ -194,7 +195,8 @@ class Planner:
             failure = f"planner {result.status.value} ({result.engine})"
         plan = result.plan if result.status is PlanStatus.SOLVED else None
         return Planned(plan, guarantee if plan else None, knowledge.visible_actions(), result.planner_s,
-                       result.engine, result.hidden_steps, failure, result.route)
+                       result.engine, result.hidden_steps, failure, result.route,
+                       result.status in (PlanStatus.TIMEOUT, PlanStatus.MEMOUT, PlanStatus.ERROR))
 
     # ---------------------------------------------------------------- missions
 

@@ -34,7 +34,8 @@ def _enum(cls):
 @click.option("--planner", default="fast-downward", show_default=True, help="unified-planning engine.")
 @click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
 @click.option("--route", type=click.Choice(["auto", "up", "driver"]), default="auto", show_default=True,
-              help="up: through unified-planning; driver: Fast Downward's driver; auto: by task size.")
+              help="auto: replan on the task grounded once (a fresh call where that cannot serve); "
+                   "up: a fresh unified-planning call per replan; driver: a fresh Fast Downward driver call.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
 @allow_domain_mismatch_option
 def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,

@@ -54,7 +54,9 @@ class Query:
     avoid: tuple[Avoid, ...] = ()
 
 
-# Translations made in this process, by envelope text: the episodes of a batch share them.
+# Translations made in this process, by envelope text: the episodes of a batch share them
+# (the oldest is dropped past TRANSLATIONS_KEPT).
+TRANSLATIONS_KEPT = 16
 _TRANSLATED: dict[tuple[str, str], "GroundedTask"] = {}
 
 
@@ -105,6 +107,8 @@ class GroundedTask:
                 what = "timeout" if done.returncode is None else f"exit code {done.returncode}"
                 raise PlannerFailure(f"Fast Downward's translator failed on the envelope task ({what})")
             sas = read_sas((work / "output.sas").read_text())
+        while len(_TRANSLATED) >= TRANSLATIONS_KEPT:
+            del _TRANSLATED[next(iter(_TRANSLATED))]
         _TRANSLATED[texts] = cls(envelope, sas, time.perf_counter() - start)
         return _TRANSLATED[texts]
 

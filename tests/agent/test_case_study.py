@@ -17,13 +17,13 @@ from antifragile_pddl.agent.planner import Planner
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.semantics import Semantics
-from antifragile_pddl.planning.solve import PlanRequest, Route
+from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.authoring.scenario import read_scenario
 
 from conftest import ROOT
 
 SCENARIO = ROOT / "problems/robot/scenario.toml"
-REQUEST = PlanRequest(config="optimal", route=Route.DRIVER)
+REQUEST = PlanRequest(config="optimal")
 SPILL_A = {"c1_1", "c2_1", "c3_1", "c1_0", "c2_0", "c3_0"}
 SPILL_B = {"c2_4", "c2_5"}
 

@@ -25,7 +25,7 @@ def test_a_waypoint_no_action_reaches_is_bad_input_and_leaves_no_trace(tmp_path)
     text = text.replace('domain = "../../domains/robot/domain.pddl"', f'domain = "{DOMAIN}"')
     (tmp_path / "s.toml").write_text(text)
     trace = tmp_path / "out" / "t.jsonl"
-    r = afplan("run", DOMAIN, "--scenario", str(tmp_path / "s.toml"), "--trace", str(trace), "--route", "driver")
+    r = afplan("run", DOMAIN, "--scenario", str(tmp_path / "s.toml"), "--trace", str(trace))
     assert r.returncode == 2, r.stderr
     assert "cannot be reached" in r.stderr and "s.toml:" in r.stderr
     assert not trace.exists() and not trace.parent.exists()

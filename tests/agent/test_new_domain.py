@@ -16,12 +16,12 @@ from antifragile_pddl.agent.design import Design
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.authoring.scenario import read_scenario
-from antifragile_pddl.planning.solve import PlanRequest, Route
+from antifragile_pddl.planning.solve import PlanRequest
 
 from conftest import ROOT
 
 DRONE = ROOT / "tests/domains/gusty_drone"
-REQUEST = PlanRequest(config="optimal", route=Route.DRIVER)
+REQUEST = PlanRequest(config="optimal")
 
 
 def _events(run, type_):

@@ -15,12 +15,12 @@ import pytest
 from antifragile_pddl.agent.design import Design
 from antifragile_pddl.authoring.policy import Duration, Mode, Timing
 from antifragile_pddl.agent.episode import options_for, run_game
-from antifragile_pddl.planning.solve import PlanRequest, Route
+from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.authoring.scenario import read_scenario
 
 from conftest import ROOT
 
-REQUEST = PlanRequest(config="optimal", route=Route.DRIVER)
+REQUEST = PlanRequest(config="optimal")
 SPILL_A = {"c1_1", "c2_1", "c3_1", "c1_0", "c2_0", "c3_0"}
 COMBINATIONS = list(product(Timing, Duration, Mode))
 

@@ -14,7 +14,7 @@ from conftest import ROOT, afplan
 
 DOMAIN = "domains/robot/domain.pddl"
 BAD = sorted((ROOT / "tests/scenarios/bad").glob("*.toml"))
-FAST = ("--route", "driver")
+FAST = ()  # the default route: the task grounded once
 
 
 def test_the_case_study_replans_by_default_on_the_task_grounded_once(tmp_path):
@@ -87,8 +87,10 @@ def test_figures_are_drawn(tmp_path):
 
 def test_a_planner_failure_mid_run_ends_the_trace_with_a_reason(tmp_path):
     path = tmp_path / "t.jsonl"
-    # LM-cut cannot handle the small actions' conditional effects: Fast Downward says unsupported
-    r = afplan("run", DOMAIN, *FAST, "--config", "astar(lmcut())", "--trace", str(path))
+    # LM-cut cannot handle the small actions' conditional effects: Fast Downward says
+    # unsupported, which no retry mends (the in-process search of the default route does
+    # not run Fast Downward's configurations, hence the driver route here)
+    r = afplan("run", DOMAIN, "--route", "driver", "--config", "astar(lmcut())", "--trace", str(path))
     assert r.returncode == 3
     assert "planner unsupported" in r.stderr
     last = read_trace(path)[-1]

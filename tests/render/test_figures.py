@@ -34,7 +34,7 @@ def _grid(scenario: str | Path):
 
 def _run(tmp: Path, domain: str | Path, scenario: str | Path, *extra: str) -> tuple[list[dict], Path, str]:
     trace, figs = tmp / "trace.jsonl", tmp / "figs"
-    r = afplan("run", str(domain), "--scenario", str(scenario), "--route", "driver", "--trace", str(trace),
+    r = afplan("run", str(domain), "--scenario", str(scenario), "--trace", str(trace),
                "--figures", str(figs), *extra)
     assert r.returncode in (0, 1), r.stderr  # 1: a mission failed -- the figures are drawn all the same
     return read_trace(trace), figs, r.stderr
