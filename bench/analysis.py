@@ -4,7 +4,7 @@
 Not a timed test.  Cases:
 
 - robot grids (the case study's domain, ``domains/robot/domain.pddl``, problems from
-  ``antifragile_pddl.render.robot_grid``) from 5x6 to 40x40, plus one sized to reach 10^5
+  ``antifragile_pddl.authoring.robot_grid``) from 5x6 to 40x40, plus one sized to reach 10^5
   reachable states: 15 % of the cells blocked, 5 % of the free cells oily (the
   oil-slip hazard, triggered by move and turn, known to the analysis), the robot at
   the south-west corner facing north, the goal the north-east corner; each with the
@@ -44,7 +44,7 @@ STATE_LIMIT = 400_000
 
 
 def robot_system(size: str, seed: int = 1):
-    from antifragile_pddl.render import robot_grid as rg
+    from antifragile_pddl.authoring import robot_grid as rg
     from antifragile_pddl.analysis.system import from_problem
     from antifragile_pddl.authoring.declarations import read_authored
     from antifragile_pddl.pddl import model as m

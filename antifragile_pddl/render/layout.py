@@ -28,7 +28,7 @@ import math
 import re
 from dataclasses import dataclass
 
-from .robot_grid import OFFSETS
+from ..authoring.robot_grid import OFFSETS
 from ..pddl import model as m
 
 _COORDS = re.compile(r"^[a-z_-]*?(\d+)[^\d]+(\d+)$", re.IGNORECASE)

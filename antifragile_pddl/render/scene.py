@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .layout import Grid, changed_predicates
-from .robot_grid import OFFSETS
+from ..authoring.robot_grid import OFFSETS
 from ..authoring.declarations import AuthoredDomain
 from ..pddl import model as m
 from ..agent.trace import atom_of

@@ -16,7 +16,7 @@ def robot_grid(tmp_path: Path, size: int = 14) -> list[str]:
     from antifragile_pddl.authoring.declarations import read_authored
     from antifragile_pddl.pddl import model as m
     from antifragile_pddl.pddl.writer import write_problem
-    from antifragile_pddl.render import robot_grid as rg
+    from antifragile_pddl.authoring import robot_grid as rg
 
     rows = [" ".join("o" if y == size // 2 and 0 < x < size - 1 else "." for x in range(size))
             for y in range(size)]

@@ -162,7 +162,7 @@ CORRIDOR = """
 def grid_system(tmp_path: Path, drawing: str) -> System:
     """The robot domain on a map drawn in text (o: oil, known), from the south-west corner
     facing north to the north-east corner."""
-    from antifragile_pddl.render import robot_grid as rg
+    from antifragile_pddl.authoring import robot_grid as rg
     from antifragile_pddl.pddl import model as m
     from antifragile_pddl.pddl.writer import write_problem
 

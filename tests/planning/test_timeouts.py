@@ -34,7 +34,7 @@ from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.planning.results import PlanStatus
 from antifragile_pddl.planning.solve import PlanRequest, Route, plan
-from antifragile_pddl.render.robot_grid import SURFACES, GridMap, cell, problem
+from antifragile_pddl.authoring.robot_grid import SURFACES, GridMap, cell, problem
 from conftest import ROOT
 from leftovers import MARK, assert_nothing_left, children, cmdline, forked, marked, parent_of, pids, servers
 
