@@ -49,7 +49,7 @@ from antifragile_pddl.planning.results import PlanResult, PlanStatus, search_con
 from antifragile_pddl.planning.sas import read_sas, write_sas
 from antifragile_pddl.planning.search import Guard
 from antifragile_pddl.planning.solve import PlanRequest, Route, checked, plan
-from antifragile_pddl.render import robot_grid
+from antifragile_pddl.authoring import robot_grid
 from conftest import ROOT, require_benchmarks
 
 OPTIMAL = search_config("optimal")
