@@ -14,5 +14,6 @@ class Design(enum.Enum):
     """Agent designs: the paper's antifragile agent and the baselines it is compared with."""
 
     ANTIFRAGILE = "antifragile"
+    PLAN_ONCE = "plan-once"  # executes its first plan and fails on a deviation: the fragile baseline
     VISIBLE_ONLY = "visible-only"  # replans on deviation with the visible actions, never improves
     ALL_VISIBLE = "all-visible"  # every action visible from the start (no hiding, no support cost saved)

@@ -209,6 +209,8 @@ class Manager:
                     reached = len(earlier.plan) - len(todo[0].plan)
                 continue
             hazards += 1
+            if self.options.design is Design.PLAN_ONCE:
+                return Attempt(k, steps, cost, hazards, Stop("a deviation from its only plan (plan-once never replans)"))
             if hazards > self.options.max_hazards:
                 k = self._learn_from(k, number, ex, self._assess(k, ex))
                 return Attempt(k, steps, cost, hazards, Stop(

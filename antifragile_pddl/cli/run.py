@@ -25,8 +25,9 @@ def _enum(cls):
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False), help="Draw the figures (PNG) here.")
 @click.option("--json", "as_json", is_flag=True, help="A JSON summary on stdout instead of the account.")
 @click.option("--design", type=_enum(Design), default=Design.ANTIFRAGILE.value, show_default=True,
-              help="antifragile: the paper's agent; visible-only: replans with the visible actions only; "
-                   "all-visible: every action visible from the start.")
+              help="antifragile: the paper's agent; plan-once: executes its first plan, fails on a deviation; "
+                   "visible-only: replans with the visible actions only; all-visible: every action visible "
+                   "from the start.")
 @click.option("--strategy", type=_enum(Strategy), help="Recovery after a hazard (default: the scenario's).")
 @click.option("--when", type=_enum(Timing), help="Override W of every recommendation.")
 @click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")

@@ -115,7 +115,8 @@ class GroundedTask:
     # ------------------------------------------------------------ one query
 
     def state(self, init: frozenset[m.Atom]) -> tuple[int, ...] | None:
-        """The translated state of ``init``, or None when the translation cannot hold it."""
+        """The translated state of ``init``, or None when the translation cannot hold it
+        (a fact it folded away or found unreachable, a static fact the envelope had not)."""
         values = list(self.default)
         folded = set()
         for a in init:
@@ -128,9 +129,11 @@ class GroundedTask:
             if values[var] is not None and values[var] != self.default[var] and values[var] != val:
                 return None  # two facts of one mutex group
             values[var] = val
-        if folded != self.constant or any(v is None for v in values):
+        if folded != self.constant:
             return None
-        return tuple(values)  # type: ignore[arg-type]
+        # A variable none of whose atoms holds, though the translator found one always does
+        # (the agent does not know its fine position): -1, a value no condition matches.
+        return tuple(-1 if v is None else v for v in values)
 
     def literals(self, atoms: tuple[tuple[m.Atom, bool], ...], init: frozenset[m.Atom]) -> tuple[Literal, ...] | None:
         """Literals over the translated variables; None when a constant literal is false."""
@@ -177,8 +180,8 @@ class GroundedTask:
             if deadline is not None and time.monotonic() > deadline:
                 return PlanResult(PlanStatus.TIMEOUT, None, "grounded (in process)",
                                   time.perf_counter() - start, reason="planner timeout", route="grounded")
-        if any(not holds for _, _, holds in goal):
-            return None  # a negative goal on a multi-valued variable: not a plain SAS goal
+        if any(not holds for _, _, holds in goal) or -1 in init:
+            return None  # a negative goal on a multi-valued variable, or an unknown value: not SAS
         task = self.rewritten(init, goal, enabled, costs, guards)
         result = search_binary(task, config, _process.remaining(deadline), memory_mb)
         return replace(result, planner_s=time.perf_counter() - start, route="grounded")

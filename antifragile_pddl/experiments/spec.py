@@ -1,0 +1,84 @@
+"""What an experiment file declares: scenarios x seeds x agent designs, and the episodes
+(jobs) that cross product makes.
+
+The reader (``read_experiment``) lives in ``experiment_file.py``; these values are what
+every other part of a batch (worlds, designs, the runner, the results) passes around.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..agent.design import Design
+from ..authoring.policy import Recommendation, Strategy
+
+
+@dataclass(frozen=True)
+class WorldParams:
+    """A seeded robot world (``worlds.generate``): the same parameters and seed, the same world."""
+
+    width: int = 6
+    height: int = 6
+    blocked: float = 0.15  # fraction of cells blocked (shelves), the free cells kept connected
+    oil: int = 2  # spills of each slippery surface, one to three cells each
+    ice: int = 0
+    sand: int = 0
+    active_from: int = 1  # the mission from which the hazards strike
+    missions: int = 4
+
+
+@dataclass(frozen=True)
+class ScenarioSource:
+    """Scenarios of one family: a scenario file, or ``count`` generated worlds."""
+
+    name: str  # the family, as results and reports name it
+    domain: Path
+    file: Path | None = None  # a scenario TOML (e.g. problems/robot/scenario.toml)
+    world: WorldParams | None = None  # else: generated worlds
+    count: int = 1  # generated worlds: world seeds world_seed, world_seed + 1, ...
+    world_seed: int = 0
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """A named agent design: the agent's kind and, for the antifragile agent, its policy."""
+
+    name: str  # e.g. "antifragile", "antifragile-later-current-resilient-direct", "plan-once"
+    design: Design
+    strategy: Strategy | None = None  # None: the scenario's
+    recommendation: Recommendation | None = None  # None: the scenario's <W, D, M>
+
+
+@dataclass(frozen=True)
+class Experiment:
+    path: Path
+    name: str
+    scenarios: tuple[ScenarioSource, ...]
+    seeds: tuple[int, ...]
+    designs: tuple[DesignSpec, ...]
+    text: str = field(default="", compare=False, repr=False)  # the file as read (copied into the results)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One episode: a scenario (a file, or a generated world), a design, a seed."""
+
+    id: str  # "<family>/<world index>/<design>/<seed>": stable across runs, the key of resume
+    family: str
+    world: int  # index of the world in its family (0 for a scenario file)
+    design: DesignSpec
+    seed: int
+    source: ScenarioSource
+
+
+def jobs(experiment: Experiment) -> list[Job]:
+    """Every episode of the experiment, in a fixed order (families, worlds, designs, seeds)."""
+    out = []
+    for source in experiment.scenarios:
+        worlds = source.count if source.world is not None else 1
+        for w in range(worlds):
+            for d in experiment.designs:
+                for seed in experiment.seeds:
+                    out.append(Job(f"{source.name}/{w}/{d.name}/{seed}", source.name, w, d, seed, source))
+    return out
