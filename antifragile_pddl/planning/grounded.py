@@ -80,6 +80,10 @@ class GroundedTask:
             for x in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect)))
         self.constant = frozenset(a for a in envelope.problem.init if self._folded(a))
         self.schema_of = {i: o.schema for i, o in enumerate(sas.operators)}
+        self._groups: dict[tuple[int, int], list[int]] = {}
+        for k, group in enumerate(sas.mutexes):
+            for fact in group:
+                self._groups.setdefault(fact, []).append(k)
         self.axioms = bool(sas.rules)
         self._successors: dict[frozenset[str], Successors] = {}
 
@@ -139,15 +143,32 @@ class GroundedTask:
         """Literals over the translated variables; None when a constant literal is false."""
         out = []
         for atom, holds in atoms:
-            if atom in self.positive:
+            if not holds and atom in self.negative:  # a true/false variable: its other value
+                var, val = self.negative[atom]
+                out.append((var, val, True))
+            elif atom in self.positive:
                 var, val = self.positive[atom]
                 out.append((var, val, holds))
-            elif atom in self.negative:
-                var, val = self.negative[atom]
-                out.append((var, val, not holds))
             elif (atom in init) is not holds:
                 return None
-        return tuple(out)
+        return tuple(dict.fromkeys(out))
+
+    def consistent(self, goal: tuple[Literal, ...]) -> bool:
+        """Can a state satisfy ``goal``? Not if it gives a variable two values, or holds two
+        facts of one of the translator's mutex groups."""
+        values: dict[int, int] = {}
+        for var, val, holds in goal:
+            if holds and values.setdefault(var, val) != val:
+                return False
+        if any(not holds and values.get(var) == val for var, val, holds in goal):
+            return False
+        seen: set[int] = set()
+        for fact in values.items():
+            groups = self._groups.get(fact, ())
+            if seen.intersection(groups):
+                return False
+            seen.update(groups)
+        return True
 
     def solve(self, q: Query, config: SearchConfig, timeout: float | None = None,
               memory_mb: int | None = None) -> PlanResult | None:
@@ -157,10 +178,13 @@ class GroundedTask:
         if init is None or goal_atoms is None:
             return None
         goal = self.literals(goal_atoms, q.init)
-        if goal is None:
-            return PlanResult(PlanStatus.UNSOLVABLE, None, "grounded", time.perf_counter() - start,
+        if goal is None or not self.consistent(goal):
+            return PlanResult(PlanStatus.UNSOLVABLE, None, "grounded (in process)", time.perf_counter() - start,
                               route="grounded")
         guards = tuple(self._guard(a, q.init) for a in q.avoid)
+        if not goal and not any(g.at_goal for g in guards):  # the goal holds wherever the agent is
+            return PlanResult(PlanStatus.SOLVED, Plan(()), "grounded (in process)", time.perf_counter() - start,
+                              route="grounded")
         enabled = [(i, o) for i, o in enumerate(self.sas.operators) if self.schema_of[i] in q.schemas]
         costs = {i: self._cost(o, q) for i, o in enabled}
         deadline = _process.deadline_after(timeout)

@@ -19,8 +19,9 @@ for the fresh task (``solve.checked``).
 4. the SAS reader and writer on real translations.
 
 The fresh calls of a batch run two at a time (two cores) while the grounded answers are
-computed here.  Fast Downward is real everywhere, nothing is mocked.  The xfail tests
-at the end pin down what the grounded route gets wrong (see their reasons).
+computed here.  Fast Downward is real everywhere, nothing is mocked.  The tests at the
+end hold the goal shapes the grounded route once got wrong (a fact twice, two values of
+one variable, a negated true/false fact, only constants, a mutex group violated).
 """
 
 from __future__ import annotations
@@ -150,33 +151,8 @@ class World:
         if negative and rng.random() < 0.25:
             gone = sorted((a for a in state if a.predicate in self.fluents and a not in target), key=_key)
             parts.append(m.Not(rng.choice(gone) if gone else self.random_atom(rng)))
-        return m.conjoin(*self.consistent(parts))
+        return m.conjoin(*parts)
 
-    def consistent(self, parts: list[m.Formula]) -> list[m.Formula]:
-        """``parts`` without a repeated literal nor two positive atoms the translation says
-        are mutually exclusive (``(at c0_0)`` and ``(at c4_0)``; ``(holding key1)`` and
-        ``(arm-empty)``): the grounded route mishandles such goals, see the xfail tests at
-        the end.  Negated atoms stay, whatever they contradict."""
-        g = self.grounded
-        groups = [set(grp) for grp in g.sas.mutexes]
-        out: list[m.Formula] = []
-        facts: list[tuple[int, int]] = []
-        for p in parts:
-            fact = None if isinstance(p, m.Not) else g.positive.get(p)
-            if p in out:
-                continue
-            if fact is not None:
-                if any(f[0] == fact[0] or any(f in grp and fact in grp for grp in groups) for f in facts):
-                    continue
-                facts.append(fact)
-            out.append(p)
-        return out
-
-    def translated(self, goal: m.Formula) -> bool:
-        """Does some literal of ``goal`` name a fact of the translation (not a constant)?"""
-        g = self.grounded
-        return any((p.arg if isinstance(p, m.Not) else p) in g.positive.keys() | g.negative.keys()
-                   for p in m.conjuncts(goal))
 
 
 @cache
@@ -413,16 +389,15 @@ BINARY_WORLDS = {
 
 @pytest.mark.parametrize("case", list(BINARY_CASES))
 def test_the_search_binary_costs_what_fresh_calls_cost(case, monkeypatch):
-    """Positive goals only (a negated one is not a plain SAS goal, and is answered None), each
-    with a literal the translation holds (see the xfail test of a goal without one)."""
+    """Positive goals only (a negated one is not a plain SAS goal, and is answered None)."""
     world = BINARY_WORLDS[case]()
     rng = random.Random(f"search-binary-{case}")
-    replans = [r for r in BINARY_CASES[case](rng) if world.translated(r.query.goal)]
+    replans = list(BINARY_CASES[case](rng))
     monkeypatch.setattr(grounded, "IN_PROCESS_MAX_OPERATORS", 0)
     answered = assert_as_good_as_fresh(world, replans)
     solved = [x for x in answered if x.grounded.status is PlanStatus.SOLVED]
     assert solved, "no query of the batch was solved: nothing compared"
-    assert all(x.grounded.engine.startswith("fast-downward (search") for x in solved)
+    assert all(x.grounded.engine.startswith("fast-downward (search") for x in solved if x.grounded.plan.steps)
 
 
 def test_an_avoided_hazard_on_the_search_binary(monkeypatch):
@@ -485,7 +460,7 @@ def test_sas_round_trip_on_a_rewritten_task():
     assert read_sas(write_sas(task)) == task
 
 
-# ---------------------------------------------------------------- what the grounded route gets wrong
+# ---------------------------------------------------------------- goal shapes once got wrong
 
 def robot_goal_replan(goal: m.Formula) -> tuple[World, Replan]:
     """The case study from its start, the visible actions, ``goal``."""
@@ -510,7 +485,7 @@ def test_odd_goals_in_process(name):
     assert x.grounded is not None and x.grounded.engine == "grounded (in process)"
 
 
-BINARY_BUGS = {
+ONCE_WRONG_ON_THE_BINARY = {
     "one fact twice": "a goal naming one fact twice reaches the search binary with the variable "
                       "twice in its goal section: 'Goal variables must be unique' (ERROR, fresh: solved)",
     "two values of one variable": "a goal with two values of one SAS variable reaches the search binary "
@@ -524,8 +499,7 @@ BINARY_BUGS = {
 }
 
 
-@pytest.mark.parametrize("name", [pytest.param(k, marks=pytest.mark.xfail(strict=True, raises=AssertionError, reason=v))
-                                  for k, v in BINARY_BUGS.items()])
+@pytest.mark.parametrize("name", list(ONCE_WRONG_ON_THE_BINARY))
 def test_odd_goals_on_the_search_binary(name, monkeypatch):
     world, r = robot_goal_replan(ODD_GOALS[name])
     monkeypatch.setattr(grounded, "IN_PROCESS_MAX_OPERATORS", 0)
@@ -534,10 +508,6 @@ def test_odd_goals_on_the_search_binary(name, monkeypatch):
     assert outcome(g, False) == outcome(f, False), (outcome(g, False), g and g.reason)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "a goal violating a mutex group of the translation (holding key1, arm-empty) is searched "
-    "exhaustively: the in-process budget runs out and the search binary times out, where the fresh "
-    "call's translator proves it unsolvable in 0.3 s; the translation's mutex groups would say so"))
 def test_a_goal_violating_a_mutex_is_unsolvable_at_once():
     world = benchmark_world("grid", "prob01.pddl")
     goal = m.And((m.Atom("holding", ("key1",)), m.Atom("arm-empty")))
