@@ -31,19 +31,8 @@ class Guard:
         self.rest = [p for p in partial_states if not all(holds for _, _, holds in p)]
 
     def matches(self, state: tuple[int, ...]) -> bool:
-        stack = [self.tree]
-        while stack:
-            var, children, skip, here = stack.pop()
-            if here:
-                return True
-            if var < 0:
-                continue
-            child = children.get(state[var])
-            if child is not None:
-                stack.append(child)
-            if skip is not None:
-                stack.append(skip)
-        return any(all((state[v] == x) is holds for v, x, holds in p) for p in self.rest)
+        return any(reached(self.tree, state)) or any(
+            all((state[v] == x) is holds for v, x, holds in p) for p in self.rest)
 
 
 @dataclass(frozen=True)
@@ -66,17 +55,24 @@ class Successors:
         self.root = _node(items)
 
     def of(self, state: tuple[int, ...]):
-        stack = [self.root]
-        while stack:
-            var, children, skip, here = stack.pop()
+        for here in reached(self.root, state):
             yield from here
-            if var < 0:
-                continue
-            child = children.get(state[var])
-            if child is not None:
-                stack.append(child)
-            if skip is not None:
-                stack.append(skip)
+
+
+def reached(root: tuple, state: tuple[int, ...]):
+    """The non-empty entry lists of the decision-tree nodes ``state`` reaches (``_node``)."""
+    stack = [root]
+    while stack:
+        var, children, skip, here = stack.pop()
+        if here:
+            yield here
+        if var < 0:
+            continue
+        child = children.get(state[var])
+        if child is not None:
+            stack.append(child)
+        if skip is not None:
+            stack.append(skip)
 
 
 def _node(items: list) -> tuple:
