@@ -9,14 +9,13 @@ column.  A waypoint or mission start naming two values of a single-valued predic
 
 from __future__ import annotations
 
-import re
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from .policy import Duration, Mode, Recommendation, Strategy, Timing
 from .fluents import single_valued
+from .toml_text import TomlText, decode
 from .declarations import AuthoredDomain, read_authored
 from ..errors import InputError, Loc, read_input_bytes
 from ..pddl import model as m
@@ -119,44 +118,15 @@ class _Reader:
     def __init__(self, path: Path, domain_path: str | Path | None, allow_domain_mismatch: bool = False):
         self.path, self.domain_path, self.allow_domain_mismatch = path, domain_path, allow_domain_mismatch
         self.text = _decode(read_input_bytes(path, "scenario ", "a scenario file (TOML)"), path)
-        self.lines = self.text.splitlines(keepends=True)
-        self.starts = [0]
-        for ln in self.lines:
-            self.starts.append(self.starts[-1] + len(ln))
+        self.doc = TomlText(path, self.text)
+        self.lines, self.starts = self.doc.lines, self.doc.starts
 
     # ---- locations
 
     def loc_of(self, table: str | None, index: int | None, key: str | None, at_key: bool = False) -> Loc:
         """Where the value of ``key`` of the ``index``-th ``[[table]]`` (or ``[table]``, or the
         top) is written; with ``at_key``, where the key itself is."""
-        line = self._find(table, index, key)
-        if line is None:
-            return Loc(str(self.path), 1, 1)
-        text = self.lines[line]
-        col = len(text) - len(text.lstrip()) + 1
-        if key is not None and not at_key:
-            m_ = re.match(rf"\s*{re.escape(key)}\s*=\s*", text)
-            col = (m_.end() + 1) if m_ else len(text) - len(text.lstrip()) + 1
-        return Loc(str(self.path), line + 1, col)
-
-    def _find(self, table: str | None, index: int | None, key: str | None) -> int | None:
-        current, count, header_line = None, -1, None
-        for i, ln in enumerate(self.lines):
-            s = ln.strip()
-            h = re.match(r"^\[\[\s*([\w-]+)\s*\]\]|^\[\s*([\w-]+)\s*\]", s)
-            if h:
-                current = h.group(1) or h.group(2)
-                if current == table:
-                    count += 1
-                    if (index is None or count == index) and key is None:
-                        return i
-                    header_line = i if index is None or count == index else header_line
-                continue
-            in_place = (current is None and table is None) or (
-                current == table and (index is None or count == index))
-            if in_place and key is not None and re.match(rf"\s*{re.escape(key)}\s*=", ln):
-                return i
-        return header_line
+        return self.doc.loc_of(table, index, key, at_key)
 
     def error(self, message: str, table: str | None = None, index: int | None = None,
               key: str | None = None, at_key: bool = False) -> InputError:
@@ -193,13 +163,7 @@ class _Reader:
 
     def _toml(self) -> dict:
         """The TOML table, with only the known top-level keys."""
-        try:
-            data = tomllib.loads(self.text)
-        except tomllib.TOMLDecodeError as e:
-            m_ = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
-            msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(e))
-            loc = Loc(str(self.path), int(m_.group(1)), int(m_.group(2))) if m_ else Loc(str(self.path))
-            raise InputError(f"not valid TOML: {msg}", loc) from None
+        data = self.doc.loads()
         for k in data:
             if k not in _TOP and k not in EXTRA_TABLES:
                 raise self.error(f"unknown key '{k}' (known: {', '.join(sorted(_TOP | EXTRA_TABLES))})",
@@ -424,19 +388,7 @@ class _Reader:
 
 def _decode(raw: bytes, path: Path) -> str:
     """The text of a scenario file: UTF-8, with or without a byte-order mark."""
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]
-    if b"\x00" in raw:
-        raise InputError("not a text file (it holds NUL bytes; a scenario is a TOML text file)",
-                         Loc(str(path)))
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        before = raw[:e.start].decode("utf-8")
-        line = before.count("\n") + 1
-        col = len(before) - (before.rfind("\n") + 1) + 1
-        raise InputError(f"not valid UTF-8 (byte 0x{raw[e.start]:02x}); a scenario is a TOML text file",
-                         Loc(str(path), line, col)) from None
+    return decode(raw, path, "a scenario")
 
 
 def _atom_parts(a: m.Atom) -> tuple[str, tuple[str, ...]]:
