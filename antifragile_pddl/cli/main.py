@@ -52,6 +52,7 @@ def _register() -> None:
 
     for module in (check, compile, plan, run, classify):
         main.add_command(module.command)
+    from .report import command as report; main.add_command(report)  # noqa: E702  (afplan report: one line)
 
 
 _register()

@@ -1,0 +1,99 @@
+"""``afplan report``: a batch's results as a table (CSV and on stdout) and plots (PNG)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import click
+
+from ..errors import InputError, Loc
+from .common import check_output_dir, note
+
+
+@click.command("report")
+@click.argument("results_dir", metavar="DIR", type=click.Path())
+@click.option("-o", "--output", "out", required=True, type=click.Path(),
+              help="Write the report into this directory (created if missing; the report's files in it "
+                   "are replaced, nothing else).")
+def command(results_dir, out) -> None:
+    """Report on a batch's results DIR (what afplan batch -o DIR wrote): per design and
+    scenario family, success rate and executed cost with 95% confidence intervals over
+    seeds, hazards, replans, planning time, empowering and unlocked actions, and the
+    support cost carried.
+
+    Writes OUT/summary.csv (one row per design and family), learning-curve.png (success
+    rate, executed cost and hazards met against the mission index: does mission k go
+    better once hazards have been met?), planning-time.png and support-cost.png; prints
+    the table.  Failed episodes are counted and left out of the means; a torn last line
+    of episodes.jsonl (a batch killed while writing) is ignored.
+
+    Example:
+
+        afplan report out/antifragility -o out/antifragility/report
+    """
+    from ..render.report import read_results, report_files, summary_text
+
+    check_output_dir(out, "-o")
+    results = read_results(results_dir)
+    if results.torn:
+        note(f"{Path(results_dir) / 'episodes.jsonl'}: ignored a torn last line (a batch stopped while writing it)")
+    if results.duplicates:
+        note(f"{results.duplicates} episode record(s) repeated an earlier one: the first of each is reported")
+    failed = int((results.episodes["status"] == "failed").sum())
+    if failed:
+        note(f"{failed} of {len(results.episodes)} episodes failed: counted, and left out of the means")
+    table, files = report_files(results)
+    _publish(Path(out), files)
+    click.echo(summary_text(table))
+    for name in files:
+        note(f"wrote {Path(out) / name}")
+
+
+def _publish(out: Path, files: dict[str, bytes]) -> None:
+    """Write ``files`` into ``out`` all or none: into a directory beside (or inside) it first,
+    then moved.  A new ``out`` (and its missing parents) is removed again on failure."""
+    created: list[Path] = []
+    staging: Path | None = None
+    try:
+        if out.is_dir():
+            staging = Path(tempfile.mkdtemp(prefix=".afplan-report-", dir=out))
+            _write(staging, files)
+            for name in files:
+                os.replace(staging / name, out / name)
+            staging.rmdir()
+            return
+        p = out.absolute().parent
+        while not p.exists():
+            created.append(p)
+            p = p.parent
+        out.absolute().parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.absolute().parent))
+        _write(staging, files)
+        os.rename(staging, out)
+    except OSError as e:
+        _undo(staging, created)
+        raise InputError(f"-o: cannot write the report: {e.strerror or e}", Loc(str(out))) from None
+    except BaseException:
+        _undo(staging, created)
+        raise
+
+
+def _write(directory: Path, files: dict[str, bytes]) -> None:
+    for name, data in files.items():
+        with open(directory / name, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+
+
+def _undo(staging: Path | None, created: list[Path]) -> None:
+    if staging is not None and staging.exists():
+        shutil.rmtree(staging, ignore_errors=True)
+    for d in created:  # deepest first; one somebody else put a file in stays
+        try:
+            d.rmdir()
+        except OSError:
+            break

@@ -1,0 +1,570 @@
+"""The report of a batch: its results as a table and as the plots researchers expect.
+
+``read_results(DIR)`` reads ``DIR/episodes.jsonl`` (one episode a line, as ``afplan
+batch`` writes it; a torn last line, the one a killed batch may leave, is ignored) into
+two pandas tables: ``episodes`` (one row per episode) and ``missions`` (one row per
+mission of an episode that finished ``ok``; a ``failed`` episode is counted, and its
+missions are left out of every mean).
+
+Statistics are over seeds.  For each design, scenario family and seed, the missions of
+that seed (over every world of the family) give one value -- the fraction achieved, the
+mean executed cost of those achieved, ...; the estimate is the mean of those values and
+its 95% confidence interval is Student's t-interval over the seeds (``scipy.stats``).
+One seed gives no interval: the bounds are left empty and ``interval`` says why.
+
+- ``summary(results)``: one row per design and scenario family (``SUMMARY_COLUMNS``).
+- ``learning_curve(results)``: success rate, executed cost and hazards met against the
+  mission index -- does mission k go better once hazards have been met?
+- ``planning_time(results)``, ``support_cost(results)``: per design, and against the
+  mission index.
+
+Each plot comes back as PNG bytes (matplotlib's Agg backend); a family is a column of
+panels, and a design has the same colour and marker in every plot.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError, Loc
+
+CONFIDENCE = 0.95
+EPISODES = "episodes.jsonl"
+
+# A design's colour is fixed by its name, so that it is the same in every plot (and in
+# every report with the same designs): the baselines and the paper's agent by name, the
+# other designs (the antifragile agent's variants) in the order of their names.
+DESIGN_COLOURS = {"plan-once": "#7f7f7f", "visible-only": "#ff7f0e", "all-visible": "#1f77b4",
+                  "antifragile": "#2ca02c"}
+OTHER_COLOURS = ("#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22",
+                 "#393b79", "#ad494a", "#637939", "#7b4173", "#843c39", "#3182bd")
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h", "*", "p")
+BASELINES = ("plan-once", "visible-only", "all-visible", "antifragile")
+
+# The metrics of a mission, as episodes.jsonl names them (a missing one is unknown: NaN).
+MISSION_NUMBERS = ("cost", "steps", "hazards", "replans", "planning_s", "empowering", "unlocked",
+                   "support_cost", "attempts")
+
+SUMMARY_COLUMNS = [
+    "design", "family", "episodes", "failed_episodes", "seeds", "worlds", "missions",
+    "success_rate", "success_rate_ci_low", "success_rate_ci_high",
+    "cost_achieved", "cost_achieved_ci_low", "cost_achieved_ci_high",
+    "hazards_per_mission", "replans_per_mission",
+    "planning_s_per_mission", "planning_s_ci_low", "planning_s_ci_high",
+    "empowering_per_mission", "unlocked_per_mission",
+    "support_cost_per_mission", "support_cost_ci_low", "support_cost_ci_high",
+    "interval",
+]
+
+
+@dataclass(frozen=True)
+class Results:
+    """A batch's results, read: one row per episode, one per mission of an ``ok`` episode."""
+
+    directory: Path
+    name: str  # the experiment's name (its file's ``name``), else the directory's
+    episodes: Any  # pandas.DataFrame
+    missions: Any  # pandas.DataFrame
+    torn: bool = False  # a torn last line was ignored
+    duplicates: int = 0  # records of an episode recorded before (the first one is kept)
+
+    @property
+    def designs(self) -> list[str]:
+        return design_order(self.episodes["design"].unique())
+
+    @property
+    def families(self) -> list[str]:
+        return sorted(self.episodes["family"].unique())
+
+
+# ---------------------------------------------------------------- reading
+
+
+def read_results(directory: str | Path) -> Results:
+    """Read a batch's results directory; bad input is an InputError located in its file."""
+    d = Path(directory)
+    if not d.exists():
+        raise InputError("no such results directory", Loc(str(d)))
+    if not d.is_dir():
+        raise InputError("not a directory: expected a batch's results directory (afplan batch -o DIR)",
+                         Loc(str(d)))
+    path = d / EPISODES
+    if not path.is_file():
+        raise InputError(f"no {EPISODES}: not a batch's results directory (afplan batch -o DIR writes it)",
+                         Loc(str(path)))
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise InputError(f"cannot read: {e.strerror}", Loc(str(path))) from None
+    records, torn = _records(path, data)
+    if not records:
+        raise InputError("no episode recorded" + (" (only a torn line)" if torn else ""), Loc(str(path)))
+    import pandas as pd  # here: bad input is told without paying for it
+
+    by_id: dict[str, dict] = {}
+    for record in records:
+        by_id.setdefault(record["id"], record)  # the first, as a batch's --resume counts it recorded
+    episodes = pd.DataFrame([{k: r[k] for k in ("id", "family", "world", "design", "scenario", "seed",
+                                                 "status", "error", "elapsed_s")}
+                             | {"missions": len(r["missions"])} for r in by_id.values()])
+    rows = [{"id": r["id"], "family": r["family"], "world": r["world"], "design": r["design"],
+             "seed": r["seed"], **m} for r in by_id.values() if r["status"] == "ok" for m in r["missions"]]
+    columns = ["id", "family", "world", "design", "seed", "number", "name", "achieved", *MISSION_NUMBERS]
+    missions = pd.DataFrame(rows, columns=columns)
+    missions["achieved"] = missions["achieved"].astype(bool)
+    for c in ("number", *MISSION_NUMBERS):
+        missions[c] = pd.to_numeric(missions[c], errors="coerce").astype(float)
+    missions["number"] = missions["number"].astype(int)
+    return Results(d, _experiment_name(d), episodes, missions, torn, len(records) - len(by_id))
+
+
+def _experiment_name(d: Path) -> str:
+    """The experiment's ``name`` from its copy in the results, else the directory's name."""
+    try:
+        doc = tomllib.loads((d / "experiment.toml").read_text())
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return d.absolute().name
+    for table in (doc, doc.get("experiment")):
+        if isinstance(table, dict) and isinstance(table.get("name"), str) and table["name"].strip():
+            return table["name"].strip()
+    return d.absolute().name
+
+
+def _records(path: Path, data: bytes) -> tuple[list[dict], bool]:
+    """The episode records of episodes.jsonl, checked; and whether a torn last line was dropped.
+
+    A torn line is a last line with no newline that does not parse: what a batch killed
+    while writing leaves.  Any other line that is not an episode record is an error."""
+    lines = data.split(b"\n")
+    ends_complete = lines[-1] == b""
+    if ends_complete:
+        lines.pop()
+    records, torn = [], False
+    for number, raw in enumerate(lines, 1):
+        last = number == len(lines) and not ends_complete
+        loc = Loc(str(path), number, 1)
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            if last:
+                torn = True
+                continue
+            raise InputError(f"not an episode record: not UTF-8 text (byte {e.start + 1})",
+                             Loc(str(path), number, e.start + 1)) from None
+        if not text.strip():
+            continue
+        try:
+            obj = json.loads(text)
+        except json.JSONDecodeError as e:
+            if last:
+                torn = True
+                continue
+            raise InputError(f"not an episode record: {e.msg}", Loc(str(path), number, e.colno)) from None
+        records.append(_episode(obj, text, loc))
+    return records, torn
+
+
+def _episode(obj: Any, text: str, loc: Loc) -> dict:
+    """The record, checked and with defaults (family from the id, world 0)."""
+
+    def fail(message: str, key: str | None = None, after: int = 0) -> InputError:
+        col = text.find(f'"{key}"', after) + 1 if key else 0
+        return InputError(f"not an episode record: {message}", Loc(loc.file, loc.line, col or 1))
+
+    if not isinstance(obj, dict):
+        raise fail(f"expected a JSON object, got {_kind(obj)}")
+    for key in ("id", "design", "status", "missions", "seed"):
+        if key not in obj:
+            raise fail(f"no '{key}'")
+    for key in ("id", "design"):
+        if not isinstance(obj[key], str) or not obj[key]:
+            raise fail(f"'{key}' must be a non-empty string, got {_kind(obj[key])}", key)
+    if obj["status"] not in ("ok", "failed"):
+        raise fail(f"'status' must be \"ok\" or \"failed\", got {json.dumps(obj['status'])}", "status")
+    if not _is_int(obj["seed"]):
+        raise fail(f"'seed' must be an integer, got {_kind(obj['seed'])}", "seed")
+    family = obj.get("family", obj["id"].split("/", 1)[0])
+    if not isinstance(family, str) or not family:
+        raise fail(f"'family' must be a non-empty string, got {_kind(family)}", "family")
+    world = obj.get("world", 0)
+    if not _is_int(world):
+        raise fail(f"'world' must be an integer, got {_kind(world)}", "world")
+    missions = obj["missions"]
+    if not isinstance(missions, list):
+        raise fail(f"'missions' must be a list, got {_kind(missions)}", "missions")
+    at = text.find('"missions"')
+    checked = []
+    for i, m in enumerate(missions):
+        where = f"missions[{i}]"
+        if i and isinstance(m, dict) and "number" in m:  # the keys of this mission, not of the first one
+            at = max(at, text.find('"number"', text.find('"number"', at) + 1))
+        if not isinstance(m, dict):
+            raise fail(f"{where} must be an object, got {_kind(m)}", "missions")
+        if not _is_int(m.get("number")) or m["number"] < 1:
+            raise fail(f"{where}.number must be a positive integer, got {_kind(m.get('number'))}", "number", at)
+        if not isinstance(m.get("achieved"), bool):
+            raise fail(f"{where}.achieved must be true or false, got {_kind(m.get('achieved'))}", "achieved", at)
+        for key in MISSION_NUMBERS:
+            v = m.get(key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
+                raise fail(f"{where}.{key} must be a number or null, got {_kind(v)}", key, at)
+        checked.append({"number": m["number"], "name": str(m.get("name", "")), "achieved": m["achieved"],
+                        **{k: m.get(k) for k in MISSION_NUMBERS}})
+    return {"id": obj["id"], "family": family, "world": world, "design": obj["design"],
+            "scenario": obj.get("scenario"), "seed": obj["seed"], "status": obj["status"],
+            "error": obj.get("error"), "elapsed_s": obj.get("elapsed_s"), "missions": checked}
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _kind(v: Any) -> str:
+    text = json.dumps(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+# ---------------------------------------------------------------- statistics
+
+
+def t_interval(values, confidence: float = CONFIDENCE) -> tuple[float, float, float, int]:
+    """(mean, low, high, n) of the values (NaN dropped): Student's t-interval for the mean.
+    Fewer than two values give no interval (NaN bounds); values all equal, a point."""
+    import numpy as np
+    from scipy import stats
+
+    a = np.asarray(values, dtype=float)
+    a = a[~np.isnan(a)]
+    n = len(a)
+    if n == 0:
+        return math.nan, math.nan, math.nan, 0
+    mean = float(a.mean())
+    if n < 2:
+        return mean, math.nan, math.nan, n
+    sem = float(stats.sem(a))
+    if sem == 0:
+        return mean, mean, mean, n
+    low, high = stats.t.interval(confidence, n - 1, loc=mean, scale=sem)
+    return mean, float(low), float(high), n
+
+
+def per_seed(missions, by: list[str]):
+    """One row per ``by`` + seed: the fraction of missions achieved, the mean executed cost
+    of those achieved, and each metric's mean per mission -- the values intervals are over."""
+    import pandas as pd
+
+    keys = [*by, "seed"]
+    g = missions.groupby(keys)
+    out = g.agg(missions=("achieved", "size"), success=("achieved", "mean"),
+                hazards=("hazards", "mean"), replans=("replans", "mean"), planning_s=("planning_s", "mean"),
+                empowering=("empowering", "mean"), unlocked=("unlocked", "mean"),
+                support_cost=("support_cost", "mean"))
+    cost = missions[missions["achieved"]].groupby(keys)["cost"].mean().rename("cost")
+    return pd.concat([out, cost], axis=1).reset_index()
+
+
+def _interval_columns(frame, by: list[str], metrics: dict[str, str]):
+    """For each group of ``by``: mean, low and high of each metric over its seeds, the
+    bounds clipped to the metric's range (a rate within [0, 1], the others not below 0)."""
+    import pandas as pd
+
+    def one(group) -> pd.Series:
+        row = {}
+        for metric, name in metrics.items():
+            mean, low, high, n = t_interval(group[metric])
+            top = 1.0 if metric == "success" else math.inf
+            if not math.isnan(low):
+                low, high = max(low, 0.0), min(high, top)
+            row |= {name: mean, f"{name}_low": low, f"{name}_high": high, f"{name}_n": n}
+        return pd.Series(row)
+
+    return frame.groupby(by)[list(metrics)].apply(one).reset_index()
+
+
+def summary(results: Results):
+    """One row per design and scenario family, columns ``SUMMARY_COLUMNS``."""
+    import pandas as pd
+
+    keys = ["design", "family"]
+    eps = results.episodes.groupby(keys).agg(
+        episodes=("id", "size"), failed_episodes=("status", lambda s: int((s == "failed").sum())),
+        seeds=("seed", "nunique"), worlds=("world", "nunique")).reset_index()
+    seeds = per_seed(results.missions, keys)
+    stats = _interval_columns(seeds, keys, {"success": "success_rate", "cost": "cost_achieved",
+                                            "planning_s": "planning_s", "support_cost": "support_cost"})
+    means = results.missions.groupby(keys).agg(
+        missions=("achieved", "size"), hazards_per_mission=("hazards", "mean"),
+        replans_per_mission=("replans", "mean"), empowering_per_mission=("empowering", "mean"),
+        unlocked_per_mission=("unlocked", "mean")).reset_index()
+    table = eps.merge(means, on=keys, how="left").merge(stats, on=keys, how="left")
+    table["missions"] = table["missions"].fillna(0).astype(int)
+    table = table.rename(columns={
+        "success_rate_low": "success_rate_ci_low", "success_rate_high": "success_rate_ci_high",
+        "cost_achieved_low": "cost_achieved_ci_low", "cost_achieved_high": "cost_achieved_ci_high",
+        "planning_s": "planning_s_per_mission", "planning_s_low": "planning_s_ci_low",
+        "planning_s_high": "planning_s_ci_high", "support_cost": "support_cost_per_mission",
+        "support_cost_low": "support_cost_ci_low", "support_cost_high": "support_cost_ci_high"})
+    table["interval"] = [_interval_words(n) for n in table["success_rate_n"].fillna(0).astype(int)]
+    order = {d: i for i, d in enumerate(results.designs)}
+    table = table.sort_values(["family", "design"], key=lambda c: c.map(order) if c.name == "design" else c)
+    return table[SUMMARY_COLUMNS].reset_index(drop=True)
+
+
+def _interval_words(n: int) -> str:
+    if n >= 2:
+        return f"t {CONFIDENCE:.0%} over {n} seeds"
+    return "none: 1 seed" if n == 1 else "none: no mission recorded"
+
+
+def summary_csv(table) -> str:
+    return table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+
+
+def summary_text(table) -> str:
+    """The short table for a terminal, a block per scenario family: episodes, success rate
+    and executed cost with their intervals, planning time and support cost per mission."""
+    import pandas as pd
+
+    def pct(m, lo, hi) -> str:
+        if pd.isna(m):
+            return "-"
+        return f"{m:.0%}" + (f" [{lo:.0%}, {hi:.0%}]" if not pd.isna(lo) else "")
+
+    def num(m, lo, hi) -> str:
+        if pd.isna(m):
+            return "-"
+        return f"{m:.1f}" + (f" [{lo:.1f}, {hi:.1f}]" if not pd.isna(lo) else "")
+
+    def plain(v, fmt: str) -> str:
+        return "-" if pd.isna(v) else format(v, fmt)
+
+    blocks = []
+    for family, t in table.groupby("family", sort=False):
+        rows = pd.DataFrame({
+            "design": t["design"],
+            "episodes": [f"{e}" + (f" ({f} failed)" if f else "") for e, f in zip(t["episodes"], t["failed_episodes"])],
+            "success": [pct(*r) for r in zip(t["success_rate"], t["success_rate_ci_low"], t["success_rate_ci_high"])],
+            "cost if achieved": [num(*r) for r in zip(t["cost_achieved"], t["cost_achieved_ci_low"],
+                                                      t["cost_achieved_ci_high"])],
+            "hazards": [plain(v, ".2f") for v in t["hazards_per_mission"]],
+            "planning s": [plain(v, ".3f") for v in t["planning_s_per_mission"]],
+            "support": [plain(v, ".0f") for v in t["support_cost_per_mission"]],
+        })
+        worlds, seeds = int(t["worlds"].max()), int(t["seeds"].max())
+        head = f"{family} ({worlds} world{'s' if worlds != 1 else ''}, {seeds} seed{'s' if seeds != 1 else ''}): " \
+               + ("means per mission, [95% t-interval over seeds]" if seeds > 1 else
+                  "means per mission; no confidence interval: one seed")
+        widths = {c: max(len(c), *(len(v) for v in rows[c])) for c in rows.columns}
+        text = rows.to_string(index=False, justify="left",
+                              formatters={c: (lambda v, w=w: v.ljust(w)) for c, w in widths.items()})
+        blocks.append(head + "\n" + "\n".join(line.rstrip() for line in text.splitlines()))
+    return "\n\n".join(blocks)
+
+
+# ---------------------------------------------------------------- plots
+
+
+def design_order(designs) -> list[str]:
+    """The baselines and the paper's agent first, in that order, then the others by name."""
+    designs = set(designs)
+    return [d for d in BASELINES if d in designs] + sorted(designs - set(BASELINES))
+
+
+def design_styles(designs) -> dict[str, tuple[str, str]]:
+    """Each design's (colour, marker), the same in every plot."""
+    out, others = {}, 0
+    for d in design_order(designs):
+        if d in DESIGN_COLOURS:
+            out[d] = (DESIGN_COLOURS[d], MARKERS[BASELINES.index(d)])
+        else:
+            out[d] = (OTHER_COLOURS[others % len(OTHER_COLOURS)],
+                      MARKERS[(len(BASELINES) + others) % len(MARKERS)])
+            others += 1
+    return out
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only: no display is needed, nor wanted
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    _pyplot().close(fig)
+    return buf.getvalue()
+
+
+def _curve(results: Results, metric: str):
+    """Per design, family and mission index: mean, low, high over the seeds."""
+    seeds = per_seed(results.missions, ["design", "family", "number"])
+    return _interval_columns(seeds, ["design", "family", "number"], {metric: "value"})
+
+
+def _seeds_note(results: Results) -> str:
+    n = int(results.episodes.groupby(["design", "family"])["seed"].nunique().min())
+    if n < 2:
+        return "one seed: no confidence interval"
+    return f"bands and whiskers: 95% t-interval over seeds (n = {n}" + \
+        (" or more)" if results.episodes.groupby(["design", "family"])["seed"].nunique().max() > n else ")")
+
+
+def _grid(results: Results, rows: int, height: float, col_width: float = 4.6):
+    plt = _pyplot()
+    cols = len(results.families)
+    fig, axes = plt.subplots(rows, cols, figsize=(col_width * cols + 2.8, height), squeeze=False,
+                             layout="constrained")
+    return fig, axes
+
+
+def _legend(fig, results: Results, styles) -> None:
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=styles[d][0], marker=styles[d][1], linewidth=2, label=d)
+               for d in results.designs]
+    fig.legend(handles=handles, title="design", loc="outside right upper", frameon=False, fontsize=9)
+
+
+def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0) -> bool:
+    """One line per design (with its band) against the mission index; False: nothing to draw."""
+    drawn = False
+    for d in results.designs:
+        c = curve[(curve["design"] == d) & (curve["family"] == family)].sort_values("number")
+        c = c[c["value"].notna()]
+        if c.empty:
+            continue
+        colour, marker = styles[d]
+        ax.plot(c["number"], c["value"] * scale, color=colour, marker=marker, linewidth=1.8, markersize=5)
+        if c["value_low"].notna().any():
+            ax.fill_between(c["number"], c["value_low"] * scale, c["value_high"] * scale, color=colour,
+                            alpha=0.12, linewidth=0)
+        drawn = True
+    numbers = sorted(results.missions.loc[results.missions["family"] == family, "number"].unique())
+    if numbers:
+        ax.set_xticks(numbers if len(numbers) <= 12 else numbers[::max(1, len(numbers) // 10)])
+        ax.set_xlim(numbers[0] - 0.25, numbers[-1] + 0.25)
+    ax.grid(alpha=0.3)
+    if not drawn:
+        _no_data(ax)
+    return drawn
+
+
+def _no_data(ax) -> None:
+    ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="#999999")
+
+
+def _family_title(results: Results, family: str) -> str:
+    e = results.episodes[results.episodes["family"] == family]
+    worlds = e["world"].nunique()
+    return f"{family}  ({worlds} world{'s' if worlds != 1 else ''}, {e['seed'].nunique()} " \
+           f"seed{'s' if e['seed'].nunique() != 1 else ''})"
+
+
+def learning_curve(results: Results) -> bytes:
+    """Success rate, executed cost of achieved missions and hazards met, against the mission
+    index: one line per design with its 95% band, one column per scenario family."""
+    styles = design_styles(results.designs)
+    fig, axes = _grid(results, 3, 9.0)
+    rows = [("success", "success rate (%)", 100.0), ("cost", "executed cost of\nachieved missions (cost units)", 1.0),
+            ("hazards", "hazards met (per mission)", 1.0)]
+    for r, (metric, label, scale) in enumerate(rows):
+        curve = _curve(results, metric)
+        for c, family in enumerate(results.families):
+            ax = axes[r][c]
+            _lines(ax, curve, family, results, styles, scale)
+            if metric == "success":
+                ax.set_ylim(-3, 103)
+            elif metric == "hazards":
+                ax.set_ylim(bottom=0)
+            if c == 0:
+                ax.set_ylabel(label)
+            if r == 0:
+                ax.set_title(_family_title(results, family), fontsize=10)
+            if r == len(rows) - 1:
+                ax.set_xlabel("mission index (order of play)")
+    fig.suptitle(f"Learning curve: does mission k go better once hazards have been met?\n"
+                 f"{results.name}; {_seeds_note(results)}", fontsize=11)
+    _legend(fig, results, styles)
+    return _png(fig)
+
+
+def planning_time(results: Results) -> bytes:
+    """Planning time per mission: per design (bars with 95% whiskers) and against the mission index."""
+    top = results.missions["planning_s"].max()
+    ms = not math.isnan(top) and top < 1.0  # milliseconds read better than 0.004 s
+    return _metric_figure(results, "planning_s", f"planning time per mission ({'ms' if ms else 's'})",
+                          "Planning time: every planner call of a mission, replans included",
+                          1000.0 if ms else 1.0)
+
+
+def support_cost(results: Results) -> bytes:
+    """Support cost carried per mission (visible actions x steps): per design and against the mission index."""
+    return _metric_figure(results, "support_cost", "support cost carried per mission\n(visible actions × steps)",
+                          "Support cost carried: the visible action set, paid for at every step")
+
+
+def _metric_figure(results: Results, metric: str, label: str, title: str, scale: float = 1.0) -> bytes:
+    """Rows: per design over all missions (horizontal bars, 95% whiskers), then against the
+    mission index; one column per family."""
+    styles = design_styles(results.designs)
+    designs = results.designs
+    fig, axes = _grid(results, 2, 4.0 + 0.32 * len(designs) + 3.4)
+    seeds = per_seed(results.missions, ["design", "family"])
+    overall = _interval_columns(seeds, ["design", "family"], {metric: "value"})
+    curve = _curve(results, metric)
+    for c, family in enumerate(results.families):
+        ax = axes[0][c]
+        o = overall[overall["family"] == family].set_index("design").reindex(designs)
+        ys = list(range(len(designs)))[::-1]
+        values = o["value"].to_numpy(dtype=float) * scale
+        if all(math.isnan(v) for v in values):
+            _no_data(ax)
+        else:
+            low = values - o["value_low"].to_numpy(dtype=float) * scale
+            high = o["value_high"].to_numpy(dtype=float) * scale - values
+            err = [[0 if math.isnan(v) else v for v in low], [0 if math.isnan(v) else v for v in high]]
+            ax.barh(ys, [0 if math.isnan(v) else v for v in values], xerr=err,
+                    color=[styles[d][0] for d in designs], alpha=0.85, capsize=3,
+                    error_kw={"elinewidth": 1.2, "ecolor": "#333333"})
+            ends = [0 if math.isnan(v) else v + e for v, e in zip(values, err[1])]
+            top = max(ends)
+            for y, v, end in zip(ys, values, ends):  # the value, right of its whisker
+                ax.text(end + top * 0.03, y, _fmt(v), va="center", fontsize=8, color="#333333")
+            ax.set_xlim(0, top * 1.3 or 1)
+        ax.set_yticks(ys, designs if c == 0 else [""] * len(designs))
+        ax.set_xlabel(label)
+        ax.set_title(f"{_family_title(results, family)}\nall missions", fontsize=10)
+        ax.grid(axis="x", alpha=0.3)
+        ax2 = axes[1][c]
+        _lines(ax2, curve, family, results, styles, scale)
+        ax2.set_ylim(bottom=0)
+        ax2.set_title("by mission index", fontsize=10)
+        ax2.set_xlabel("mission index (order of play)")
+        if c == 0:
+            ax2.set_ylabel(label)
+    fig.suptitle(f"{title}\n{results.name}; {_seeds_note(results)}", fontsize=11)
+    _legend(fig, results, styles)
+    return _png(fig)
+
+
+def _fmt(v: float) -> str:
+    if math.isnan(v):
+        return "no data"
+    return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.3g}"
+
+
+def report_files(results: Results):
+    """The summary table, and every file of the report by name: the table as CSV, the plots as PNG."""
+    table = summary(results)
+    return table, {"summary.csv": summary_csv(table).encode(), "learning-curve.png": learning_curve(results),
+                   "planning-time.png": planning_time(results), "support-cost.png": support_cost(results)}

@@ -1,0 +1,404 @@
+"""``afplan report``: a batch's results as a table and plots.
+
+The results directories here are synthetic (``write_results``: episodes as ``afplan
+batch`` records them, with designs that behave as the real ones do -- the fragile
+baseline failing once a hazard strikes, the antifragile agent meeting fewer hazards as
+it learns); the numbers of the CSV are checked against values computed here by hand,
+the plots for being real images of a sensible size, bad inputs for exit 2 at a location.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import random
+import statistics
+from pathlib import Path
+
+import pytest
+
+from antifragile_pddl.errors import InputError
+from antifragile_pddl.render import report as rp
+
+from conftest import afplan
+
+PNG = b"\x89PNG\r\n\x1a\n"
+PLOTS = ["learning-curve.png", "planning-time.png", "support-cost.png"]
+DESIGNS = ["plan-once", "visible-only", "all-visible", "antifragile", "antifragile-now-all-robust-rejoin"]
+# Student's t quantile t(0.975, df), from a printed table: the check does not use scipy.
+T975 = {1: 12.7062047, 2: 4.30265273, 3: 3.18244631, 4: 2.77644511, 5: 2.57058184, 9: 2.26215716}
+
+
+# ---------------------------------------------------------------- synthetic results
+
+
+def _mission(rng: random.Random, design: str, number: int, met_before: int) -> dict:
+    """One mission as a batch records it; hazards strike from mission 1, and an agent that
+    learns (antifragile) meets fewer of them once it has met some."""
+    learns = design.startswith("antifragile")
+    p_hazard = 0.7 if not (learns and met_before) else 0.25
+    hazards = int(rng.random() < p_hazard) + int(rng.random() < 0.1)
+    if design == "plan-once":
+        achieved = hazards == 0
+    elif design == "visible-only":
+        achieved = hazards == 0 or rng.random() < 0.5
+    else:
+        achieved = rng.random() < (0.8 if design == "all-visible" else 0.75 + 0.05 * min(met_before, 3))
+    steps = rng.randint(10, 24)
+    visible = {"all-visible": 4, "plan-once": 2, "visible-only": 2}.get(design, 2 + min(met_before, 2))
+    replans = 0 if design == "plan-once" else hazards + int(rng.random() < 0.3)
+    return {"number": number, "name": f"mission {number}", "achieved": achieved,
+            "cost": float(steps * rng.choice([2, 3, 4])) if achieved else float(steps),
+            "steps": steps, "hazards": hazards, "replans": replans,
+            "planning_s": round(0.004 * (1 + replans) * (3 if design == "all-visible" else 1) * rng.uniform(0.5, 1.5), 5),
+            "empowering": int(learns and hazards > 0), "unlocked": 2 if learns and hazards and not met_before else 0,
+            "support_cost": visible * steps, "attempts": 1}
+
+
+def episode(family: str, world: int, design: str, seed: int, missions: int = 4, status: str = "ok") -> dict:
+    rng = random.Random(f"{family}/{world}/{design}/{seed}")
+    out, met = [], 0
+    for k in range(1, missions + 1):
+        m = _mission(rng, design, k, met)
+        met += m["hazards"]
+        out.append(m)
+    failed = status == "failed"
+    return {"id": f"{family}/{world}/{design}/{seed}", "family": family, "world": world, "design": design,
+            "scenario": "problems/robot/scenario.toml" if family == "case-study" else f"{family}#{world}",
+            "seed": seed, "status": status, "error": "PlannerFailure: planner crashed" if failed else None,
+            "elapsed_s": round(rng.uniform(0.2, 1.5), 3), "worker": f"local-{seed % 2}",
+            "missions": [] if failed else out}
+
+
+def write_results(d: Path, *, families=(("case-study", 1), ("grid-8x8", 3)), designs=DESIGNS,
+                  seeds=range(5), failed=(), torn: bool = False, shuffle: bool = True) -> list[dict]:
+    """A results directory as ``afplan batch`` writes it; returns the records (torn aside)."""
+    d.mkdir(parents=True, exist_ok=True)
+    records = [episode(f, w, des, s, status="failed" if (f, w, des, s) in failed else "ok")
+               for f, worlds in families for w in range(worlds) for des in designs for s in seeds]
+    if shuffle:  # workers finish in any order
+        random.Random(0).shuffle(records)
+    text = "".join(json.dumps(r) + "\n" for r in records)
+    if torn:
+        text += json.dumps(episode("case-study", 0, designs[0], 99))[:57]  # killed while writing it
+    (d / "episodes.jsonl").write_text(text)
+    (d / "experiment.toml").write_text('name = "synthetic"\nseeds = [0, 1, 2, 3, 4]\n')
+    (d / "meta.json").write_text(json.dumps({"afplan": "test", "start": "2026-01-01T00:00:00"}))
+    return records
+
+
+@pytest.fixture(scope="module")
+def results_dir(tmp_path_factory) -> tuple[Path, list[dict]]:
+    d = tmp_path_factory.mktemp("batch")
+    return d, write_results(d, failed={("grid-8x8", 1, "visible-only", 2)}, torn=True)
+
+
+@pytest.fixture(scope="module")
+def reported(results_dir, tmp_path_factory):
+    d, _ = results_dir
+    out = tmp_path_factory.mktemp("report") / "out"
+    done = afplan("report", str(d), "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    with open(out / "summary.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return out, rows, done
+
+
+def _row(rows: list[dict], design: str, family: str) -> dict:
+    [row] = [r for r in rows if r["design"] == design and r["family"] == family]
+    return row
+
+
+def _t_interval(values: list[float], top: float = math.inf) -> tuple[float, float, float]:
+    """mean -/+ t(0.975, n - 1) s / sqrt(n), the bounds kept within [0, top]."""
+    n = len(values)
+    mean = sum(values) / n
+    half = T975[n - 1] * statistics.stdev(values) / math.sqrt(n)
+    return mean, max(0.0, mean - half), min(top, mean + half)
+
+
+# ---------------------------------------------------------------- the table
+
+
+def test_one_row_per_design_and_family_with_the_documented_columns(reported):
+    out, rows, _ = reported
+    with open(out / "summary.csv", newline="") as f:
+        assert next(csv.reader(f)) == rp.SUMMARY_COLUMNS
+    assert [(r["family"], r["design"]) for r in rows] == [(f, d) for f in ("case-study", "grid-8x8") for d in DESIGNS]
+
+
+@pytest.mark.parametrize("design, family", [("antifragile", "grid-8x8"), ("plan-once", "case-study"),
+                                            ("visible-only", "grid-8x8")])
+def test_success_rate_and_cost_agree_with_a_computation_by_hand(results_dir, reported, design, family):
+    _, records = results_dir
+    _, rows, _ = reported
+    row = _row(rows, design, family)
+    mine = [r for r in records if r["design"] == design and r["family"] == family]
+    ok = [r for r in mine if r["status"] == "ok"]
+    assert int(row["episodes"]) == len(mine) and int(row["failed_episodes"]) == len(mine) - len(ok)
+    assert int(row["missions"]) == sum(len(r["missions"]) for r in ok)
+    rates, costs = [], []
+    for seed in sorted({r["seed"] for r in ok}):
+        ms = [m for r in ok if r["seed"] == seed for m in r["missions"]]
+        rates.append(sum(m["achieved"] for m in ms) / len(ms))
+        achieved = [m["cost"] for m in ms if m["achieved"]]
+        if achieved:
+            costs.append(sum(achieved) / len(achieved))
+    mean, low, high = _t_interval(rates, top=1.0)
+    assert float(row["success_rate"]) == pytest.approx(mean, rel=1e-5)
+    assert float(row["success_rate_ci_low"]) == pytest.approx(low, rel=1e-5)
+    assert float(row["success_rate_ci_high"]) == pytest.approx(high, rel=1e-5)
+    mean, low, high = _t_interval(costs)
+    assert float(row["cost_achieved"]) == pytest.approx(mean, rel=1e-5)
+    assert float(row["cost_achieved_ci_low"]) == pytest.approx(low, rel=1e-5)
+    assert float(row["cost_achieved_ci_high"]) == pytest.approx(high, rel=1e-5)
+    assert row["interval"] == "t 95% over 5 seeds"
+    if _t_interval(rates)[1] == 0.0:  # a rate's interval is kept within [0, 1]
+        assert float(row["success_rate_ci_low"]) == 0.0
+    all_ms = [m for r in ok for m in r["missions"]]
+    for column, key in [("hazards_per_mission", "hazards"), ("replans_per_mission", "replans"),
+                        ("empowering_per_mission", "empowering"), ("unlocked_per_mission", "unlocked")]:
+        assert float(row[column]) == pytest.approx(sum(m[key] for m in all_ms) / len(all_ms), rel=1e-5)
+    support = [statistics.mean(m["support_cost"] for r in ok if r["seed"] == s for m in r["missions"])
+               for s in sorted({r["seed"] for r in ok})]
+    assert float(row["support_cost_per_mission"]) == pytest.approx(statistics.mean(support), rel=1e-5)
+
+
+def test_the_interval_of_a_known_sample():
+    # 0.5, 0.75, 1.0, 0.75: mean 0.75, s = sqrt(1/24), t(0.975, 3) = 3.18244631
+    mean, low, high, n = rp.t_interval([0.5, 0.75, 1.0, 0.75])
+    half = 3.18244631 * math.sqrt(1 / 24) / 2
+    assert (n, mean) == (4, 0.75)
+    assert low == pytest.approx(0.75 - half, abs=1e-7) and high == pytest.approx(0.75 + half, abs=1e-7)
+    assert rp.t_interval([3.0, 3.0, 3.0])[:3] == (3.0, 3.0, 3.0)  # no spread: a point, not NaN
+    m, lo, hi, n = rp.t_interval([0.4, float("nan")])
+    assert (m, n) == (0.4, 1) and math.isnan(lo) and math.isnan(hi)
+
+
+def test_a_rate_interval_stays_within_0_and_1(reported):
+    _, rows, _ = reported
+    lows = [float(r["success_rate_ci_low"]) for r in rows]
+    highs = [float(r["success_rate_ci_high"]) for r in rows]
+    assert min(lows) == 0.0 and max(highs) == 1.0  # these results have intervals that would cross both
+    assert all(0.0 <= lo <= float(r["success_rate"]) <= hi <= 1.0 for lo, hi, r in zip(lows, highs, rows))
+
+
+def test_one_seed_gives_no_interval_and_says_so(tmp_path):
+    write_results(tmp_path, seeds=[7], families=(("case-study", 1),), designs=["plan-once", "antifragile"])
+    results = rp.read_results(tmp_path)
+    table = rp.summary(results)
+    assert list(table["interval"]) == ["none: 1 seed"] * 2
+    assert table["success_rate"].notna().all() and table["success_rate_ci_low"].isna().all()
+    assert table["cost_achieved_ci_high"].isna().all()
+    assert rp.summary_text(table).startswith(
+        "case-study (1 world, 1 seed): means per mission; no confidence interval: one seed\n")
+    (tmp_path / "curve.png").write_bytes(rp.learning_curve(results))
+    _assert_png(tmp_path / "curve.png")
+
+
+def test_metrics_a_batch_did_not_record_are_unknown_not_zero(tmp_path):
+    records = write_results(tmp_path, families=(("case-study", 1),), designs=["antifragile"], seeds=[0, 1])
+    for r in records:
+        for m in r["missions"]:
+            del m["planning_s"], m["replans"]
+            m["support_cost"] = None
+    (tmp_path / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+    results = rp.read_results(tmp_path)
+    [row] = rp.summary(results).to_dict("records")
+    assert all(math.isnan(row[c]) for c in ("planning_s_per_mission", "planning_s_ci_low", "replans_per_mission",
+                                             "support_cost_per_mission"))
+    assert row["success_rate"] > 0 and row["hazards_per_mission"] >= 0
+    (tmp_path / "planning.png").write_bytes(rp.planning_time(results))  # panels that say "no data"
+    _assert_png(tmp_path / "planning.png")
+
+
+def test_the_table_on_stdout_and_the_notes_on_stderr(reported):
+    out, _, done = reported
+    blocks = done.stdout.rstrip("\n").split("\n\n")
+    assert len(blocks) == 2
+    for block, head in zip(blocks, ["case-study (1 world, 5 seeds)", "grid-8x8 (3 worlds, 5 seeds)"]):
+        lines = block.splitlines()
+        assert lines[0] == f"{head}: means per mission, [95% t-interval over seeds]"
+        assert lines[1].split()[:3] == ["design", "episodes", "success"]
+        assert [ln.split()[0] for ln in lines[2:]] == DESIGNS
+    assert "(1 failed)" in done.stdout and "%" in done.stdout
+    assert "ignored a torn last line" in done.stderr
+    assert "1 of 100 episodes failed" in done.stderr
+    for name in ["summary.csv", *PLOTS]:
+        assert f"wrote {out / name}" in done.stderr
+
+
+def test_an_episode_recorded_twice_counts_once_as_first_recorded(tmp_path):
+    # as a batch's --resume does: the first record of an id is the episode's
+    records = write_results(tmp_path, families=(("case-study", 1),), designs=["antifragile"], seeds=[0, 1])
+    again = dict(records[0], missions=[dict(m, achieved=not m["achieved"]) for m in records[0]["missions"]])
+    with open(tmp_path / "episodes.jsonl", "a") as f:
+        f.write(json.dumps(again) + "\n")
+    results = rp.read_results(tmp_path)
+    assert results.duplicates == 1 and len(results.episodes) == 2
+    kept = results.missions[results.missions["id"] == again["id"]]["achieved"].tolist()
+    assert kept == [m["achieved"] for m in records[0]["missions"]]
+
+
+def test_failed_episodes_only(tmp_path):
+    # every episode of a design failed: its row says so, with no rates (not a crash)
+    write_results(tmp_path, families=(("case-study", 1),), designs=["antifragile", "plan-once"], seeds=[0, 1],
+                  failed={("case-study", 0, "plan-once", 0), ("case-study", 0, "plan-once", 1)})
+    table = rp.summary(rp.read_results(tmp_path))
+    [row] = table[table["design"] == "plan-once"].to_dict("records")
+    assert (row["episodes"], row["failed_episodes"], row["missions"]) == (2, 2, 0)
+    assert math.isnan(row["success_rate"]) and row["interval"] == "none: no mission recorded"
+    [line] = [ln for ln in rp.summary_text(table).splitlines() if ln.startswith("plan-once")]
+    assert line.split() == ["plan-once", "2", "(2", "failed)", "-", "-", "-", "-", "-"]
+
+
+# ---------------------------------------------------------------- the plots
+
+
+def _assert_png(path: Path, min_size=(600, 500), max_size=(3000, 2500)) -> tuple[int, int]:
+    import matplotlib.image
+
+    data = path.read_bytes()
+    assert data[:8] == PNG and len(data) > 20_000, path
+    height, width = matplotlib.image.imread(path).shape[:2]
+    assert min_size[0] <= width <= max_size[0] and min_size[1] <= height <= max_size[1], (path, width, height)
+    return width, height
+
+
+def test_the_plots_are_images_of_a_sensible_size(reported):
+    out, _, _ = reported
+    assert sorted(p.name for p in out.iterdir()) == sorted(["summary.csv", *PLOTS])
+    for name in PLOTS:
+        _assert_png(out / name)
+
+
+def test_a_design_has_one_colour_in_every_plot():
+    styles = rp.design_styles(["antifragile-b", "antifragile", "plan-once", "antifragile-a"])
+    assert list(styles) == ["plan-once", "antifragile", "antifragile-a", "antifragile-b"]
+    assert styles["antifragile"][0] == rp.DESIGN_COLOURS["antifragile"]
+    assert len({c for c, _ in styles.values()}) == len({m for _, m in styles.values()}) == 4
+    assert rp.design_styles(["antifragile-a", "antifragile"]) == {d: styles[d] for d in ["antifragile", "antifragile-a"]}
+
+
+def test_a_family_is_a_column_of_panels(reported, tmp_path):
+    out, _, _ = reported  # two families
+    write_results(tmp_path, families=(("case-study", 1),), designs=["plan-once", "antifragile"], seeds=[0, 1, 2])
+    (tmp_path / "curve.png").write_bytes(rp.learning_curve(rp.read_results(tmp_path)))
+    one, height = _assert_png(tmp_path / "curve.png")
+    two, height2 = _assert_png(out / "learning-curve.png")
+    assert two > one + 300 and height == height2
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def _fails(*args: str) -> str:
+    done = afplan("report", *args)
+    assert done.returncode == 2, (done.returncode, done.stderr)
+    assert "Traceback" not in done.stderr and done.stdout == ""
+    return done.stderr
+
+
+def test_a_missing_directory(tmp_path):
+    assert _fails(str(tmp_path / "nope"), "-o", str(tmp_path / "out")).startswith(
+        f"{tmp_path / 'nope'}: no such results directory")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_directory_without_episodes(tmp_path):
+    (tmp_path / "r").mkdir()
+    err = _fails(str(tmp_path / "r"), "-o", str(tmp_path / "out" / "deep"))
+    assert err.startswith(f"{tmp_path / 'r' / 'episodes.jsonl'}: no episodes.jsonl")
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_empty_record_file(tmp_path):
+    (tmp_path / "episodes.jsonl").write_text("")
+    assert "episodes.jsonl: no episode recorded" in _fails(str(tmp_path), "-o", str(tmp_path / "out"))
+
+
+RECORD = '{"id": "a/0/x/1", "design": "x", "seed": 1, "status": "ok", "missions": '
+
+
+@pytest.mark.parametrize("line, at, message", [
+    ('{"id": "case-study/0/x/1", "design": "x", ', 43, "not an episode record: Expecting property name"),
+    ("[1, 2]", 1, "not an episode record: expected a JSON object, got [1, 2]"),
+    (RECORD.replace('"ok"', '"done"') + "[]}", '"status"', "'status' must be \"ok\" or \"failed\", got \"done\""),
+    ('{"id": "a/0/x/1", "design": "x", "seed": 1, "status": "ok"}', 1, "no 'missions'"),
+    (RECORD.replace("1,", '"1",') + "[]}", '"seed"', "'seed' must be an integer, got \"1\""),
+    (RECORD + '{"number": 1}}', '"missions"', "'missions' must be a list, got {\"number\": 1}"),
+    (RECORD + '[{"number": 0, "achieved": true}]}', '"number"', "missions[0].number must be a positive integer"),
+    (RECORD + '[{"number": 1, "achieved": 1}]}', '"achieved"', "missions[0].achieved must be true or false, got 1"),
+    (RECORD + '[{"number": 1, "achieved": true}, {"number": 2, "achieved": true, "cost": "12"}]}', '"cost"',
+     "missions[1].cost must be a number or null, got \"12\""),
+], ids=["torn-inside", "not-an-object", "status", "no-missions", "seed", "missions", "number", "achieved", "cost"])
+def test_a_line_that_is_not_a_record_is_located(tmp_path, line, at, message):
+    col = at if isinstance(at, int) else line.index(at) + 1  # the column of the offending key
+    good = [json.dumps(episode("case-study", 0, "antifragile", s)) for s in range(3)]
+    (tmp_path / "episodes.jsonl").write_text("\n".join([good[0], good[1], line, good[2]]) + "\n")
+    err = _fails(str(tmp_path), "-o", str(tmp_path / "out"))
+    assert err.startswith(f"{tmp_path / 'episodes.jsonl'}:3:{col}: "), err
+    assert message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bad_last_line_that_is_complete_is_an_error_not_a_torn_one(tmp_path):
+    good = json.dumps(episode("case-study", 0, "antifragile", 0))
+    (tmp_path / "episodes.jsonl").write_text(good + "\n" + good[:40] + "\n")  # it ends with a newline
+    assert f"{tmp_path / 'episodes.jsonl'}:2:" in _fails(str(tmp_path), "-o", str(tmp_path / "out"))
+    (tmp_path / "episodes.jsonl").write_text(good + "\n" + good[:40])  # it does not: torn, ignored
+    assert rp.read_results(tmp_path).torn
+
+
+def test_an_output_that_cannot_be_written(results_dir, tmp_path):
+    d, _ = results_dir
+    (tmp_path / "file").write_text("x")
+    assert _fails(str(d), "-o", str(tmp_path / "file")).startswith(
+        f"{tmp_path / 'file'}: -o: cannot write the directory: it is a file")
+    assert _fails(str(d), "-o", str(tmp_path / "file" / "sub")).startswith(f"{tmp_path / 'file' / 'sub'}: -o: ")
+    if os.geteuid() != 0:  # root writes anywhere: the probe cannot fail
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o500)
+        try:
+            assert "-o: cannot write the directory" in _fails(str(d), "-o", str(ro / "out"))
+        finally:
+            ro.chmod(0o700)
+    assert (tmp_path / "file").read_text() == "x"
+
+
+def test_a_failure_midway_leaves_nothing_half_written(tmp_path, monkeypatch):
+    from antifragile_pddl.cli import report as cli
+
+    files = {name: f"the new {name}".encode() for name in ["summary.csv", *PLOTS]}
+    out = tmp_path / "new" / "deep"
+    calls = []
+
+    def fail_on_the_third(directory, files):
+        for name, data in files.items():
+            calls.append(name)
+            if len(calls) == 3:
+                raise OSError(28, "No space left on device")
+            (directory / name).write_bytes(data)
+
+    monkeypatch.setattr(cli, "_write", fail_on_the_third)
+    with pytest.raises(InputError, match="cannot write the report: No space left on device"):
+        cli._publish(out, files)
+    assert not (tmp_path / "new").exists()
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "summary.csv").write_text("the earlier report")
+    (old / "notes.txt").write_text("mine")
+    calls.clear()
+    with pytest.raises(InputError):
+        cli._publish(old, files)
+    assert sorted(p.name for p in old.iterdir()) == ["notes.txt", "summary.csv"]
+    assert (old / "summary.csv").read_text() == "the earlier report"
+    monkeypatch.undo()
+    cli._publish(old, files)
+    assert sorted(p.name for p in old.iterdir()) == sorted(["notes.txt", "summary.csv", *PLOTS])
+    assert (old / "summary.csv").read_text() == "the new summary.csv" and (old / "notes.txt").read_text() == "mine"
+    cli._publish(out, files)  # a new directory and its parents
+    assert sorted(p.name for p in out.iterdir()) == sorted(["summary.csv", *PLOTS])
