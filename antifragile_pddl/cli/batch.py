@@ -1,0 +1,97 @@
+"""``afplan batch``: run an experiment's episodes (scenarios x seeds x designs) into a results directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .common import check_output_dir, note
+
+
+@click.command("batch")
+@click.argument("experiment", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="The results directory: experiment.toml, meta.json, episodes.jsonl.")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Local worker processes, one episode each at a time (default: the number of cores).")
+@click.option("--scheduler", metavar="tcp://HOST:PORT",
+              help="Run on the Dask distributed cluster whose scheduler is there (pip install "
+                   "'antifragile-pddl[dask]'); the workers must see the same files at the same paths.")
+@click.option("--resume", is_flag=True,
+              help="Run only the episodes DIR has not recorded (after a kill or Ctrl-C).")
+@click.option("--limit", type=click.IntRange(min=1),
+              help="Only the first N episodes of the experiment (a quick look before the real run).")
+def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
+    """Run the episodes of EXPERIMENT (a TOML file) into DIR; exit 0 when every one is ok,
+    1 when some failed (each failure is recorded with its error).
+
+    Each finished episode is a line of DIR/episodes.jsonl at once, so a batch killed or
+    stopped with Ctrl-C loses only the episodes it was playing: run it again with --resume.
+
+    Example:
+
+        afplan batch experiments/antifragility.toml -o out/antifragility --workers 2
+    """
+    import time
+
+    from ..experiments import runner
+    from ..experiments.experiment_file import read_experiment
+    from ..experiments.results import check_results_dir, open_results
+    from ..experiments.spec import jobs as jobs_of
+
+    if workers is not None and scheduler is not None:
+        raise click.UsageError("--workers and --scheduler exclude each other (the cluster has its own workers)")
+    exp = read_experiment(experiment)
+    selected = jobs_of(exp)[:limit] if limit else jobs_of(exp)
+    check_output_dir(out_dir, "-o")
+    check_results_dir(out_dir, exp.text, resume)  # refused: exit 2, nothing written
+    client = runner.connect(scheduler) if scheduler else None
+    try:
+        where = {"scheduler": scheduler} if scheduler else {"workers": workers or _cores()}
+        for message in runner.cluster_notes(client) if client is not None else ():
+            note(message)
+        with open_results(out_dir, exp.text, resume, {"jobs": len(selected), **where}) as results:
+            done = results.recorded()
+            todo = [j for j in selected if j.id not in done]
+            if resume and done:
+                note(f"{len(selected) - len(todo)} of {len(selected)} episodes recorded already; running "
+                     f"the other {len(todo)}")
+            progress = runner.Progress(len(todo))
+            start = time.perf_counter()
+            try:
+                tally = runner.run_jobs(todo, out_dir, results.append, workers=workers, scheduler=client,
+                                        progress=progress)
+            except BaseException as e:
+                results.finish(interrupted=True, **_counts(results, selected))
+                if not isinstance(e, KeyboardInterrupt):
+                    raise
+                note(f"interrupted after {time.perf_counter() - start:.1f} s: {_summary(results, selected)}; "
+                     "run the same command with --resume to play the rest")
+                raise
+            results.finish(interrupted=False, seconds=round(tally.seconds, 3), **_counts(results, selected))
+            click.echo(f"afplan batch: {tally.ok} ok, {tally.failed} failed in {tally.seconds:.1f} s "
+                       f"({tally.rate:.2f} episodes/s); {_summary(results, selected)} "
+                       f"in {Path(out_dir) / 'episodes.jsonl'}")
+            if any(results.records[j.id]["status"] != "ok" for j in selected if j.id in results.records):
+                raise SystemExit(1)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _cores() -> int:
+    import os
+
+    return os.cpu_count() or 1
+
+
+def _counts(results, selected) -> dict:
+    records = [results.records[j.id] for j in selected if j.id in results.records]
+    failed = sum(r["status"] != "ok" for r in records)
+    return {"ok": len(records) - failed, "failed": failed}
+
+
+def _summary(results, selected) -> str:
+    c = _counts(results, selected)
+    return f"{c['ok'] + c['failed']} of {len(selected)} episodes recorded ({c['failed']} failed)"

@@ -1,0 +1,103 @@
+"""One episode of a batch: a job played to the end, and its record (a line of episodes.jsonl).
+
+``run_episode`` never raises for what goes wrong inside the episode (a scenario refused on
+load, a planner failure, a bug): the record says ``failed`` and why, and the batch goes on.
+Only KeyboardInterrupt and SystemExit (a worker told to stop) pass.
+
+The same job gives the same record, but for the keys ending in ``_s`` (times) and
+``worker`` (where it ran): that is what lets 1 worker, N workers and a Dask cluster be
+compared, and a resumed batch be checked against an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from .spec import Job
+
+# A process plays one episode at a time: a Dask worker started with several threads would
+# otherwise run episodes side by side in one interpreter, and the planning layer's caches
+# (the translations it keeps per process) and unified-planning are not meant for threads.
+_ONE_AT_A_TIME = threading.Lock()
+
+OK, FAILED = "ok", "failed"
+
+
+def worker_name() -> str:
+    """Where an episode runs: ``host:pid``."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def record_of(job: Job, status: str = OK, error: str | None = None, scenario: str | None = None,
+              missions: list[dict] | None = None, elapsed_s: float | None = None,
+              worker: str | None = None) -> dict[str, Any]:
+    """The record of ``job``, every key present (a failure found outside the episode -- its
+    worker died -- is recorded with the same keys)."""
+    if scenario is None and job.source.file is not None:
+        scenario = str(job.source.file)
+    return {"id": job.id, "family": job.family, "world": job.world, "design": job.design.name,
+            "scenario": scenario, "seed": job.seed, "status": status, "error": error,
+            "missions": missions or [], "elapsed_s": elapsed_s, "worker": worker}
+
+
+def run_episode(job: Job, out_dir: str) -> dict[str, Any]:
+    """Play ``job`` (its scenario, generated under ``out_dir/worlds`` for a generated world)
+    and return its record."""
+    with _ONE_AT_A_TIME:
+        start = time.perf_counter()
+        out = Path(out_dir)
+        scenario, missions, error = None, [], None
+        try:
+            path = _scenario_file(job, out)
+            scenario = _shown(job, path, out)
+            missions, error = _play(job, path)
+        except Exception as e:  # anything inside the episode is its failure, not the batch's
+            error = error_text(e)
+        return record_of(job, OK if error is None else FAILED, error, scenario, missions,
+                         round(time.perf_counter() - start, 3), worker_name())
+
+
+def _scenario_file(job: Job, out: Path) -> Path:
+    from .worlds import scenario_path
+
+    return Path(scenario_path(job.source, job.world, out / "worlds"))
+
+
+def _shown(job: Job, path: Path, out: Path) -> str:
+    """The scenario as the record names it: relative to the results directory when it was
+    generated there, else the file as the experiment names it."""
+    for p, o in ((path, out), (path.absolute(), out.absolute())):
+        try:
+            return p.relative_to(o).as_posix()
+        except ValueError:
+            pass
+    return str(job.source.file if job.source.file is not None else path)
+
+
+def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
+    """The missions' metrics, and the error when the game stopped (a planner failure)."""
+    from ..agent.episode import load, run_game
+    from ..planning.solve import PlanRequest
+    from .designs import run_options
+    from .metrics import mission_metrics
+
+    scenario = load(str(job.source.domain), str(path))
+    result = run_game(scenario, run_options(job.design, scenario), PlanRequest(config="optimal"),
+                      seed=job.seed)
+    missions = mission_metrics(result.trace.events, scenario.authored)
+    return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
+
+
+def error_text(e: BaseException) -> str:
+    """An exception as a record says it: the afplan message (with its file:line:col), else
+    the exception's type and message."""
+    from ..errors import AfplanError
+
+    if isinstance(e, AfplanError):
+        return str(e)
+    return f"{type(e).__name__}: {e}"

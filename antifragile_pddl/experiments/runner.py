@@ -1,0 +1,485 @@
+"""Running a batch's jobs: on local worker processes, or on a Dask distributed cluster.
+
+Either way each record is handed to ``on_record`` as its episode finishes (in any order),
+in the calling thread, so that the results file is written by one writer.
+
+Local workers are fresh interpreters (``python -c ...worker()``), as multiprocessing's
+"spawn" starts them, but without re-running the caller's ``__main__`` (a script that calls
+the runner without an ``if __name__ == "__main__"`` guard would start a batch in every
+worker): an episode's agent holds threads, and forking a process that holds threads is
+unsafe.  Each worker plays one job at a time, sent to it over its end of a socket pair, so
+the runner always knows which episode a worker that dies was playing (a process pool
+would only say that the pool broke): that episode is tried once more on a fresh worker,
+then recorded as failed with the reason.  A worker dies with the batch (its parent death
+signal, SIGTERM, on which it unwinds and stops its planner processes).
+
+On Ctrl-C (or SIGTERM) the runner stops handing out jobs, records what had finished,
+terminates the workers (SIGTERM: each unwinds, stopping its planner processes and removing
+their directories; SIGKILL after a grace period) and raises KeyboardInterrupt.
+
+On Dask, each job is a task with a key of its own (the job's id and a token of this run:
+Dask's keys are deterministic by default and would otherwise hand back an earlier run's
+result).  A worker lost while playing a task is the scheduler's to handle: it runs the task
+again elsewhere, up to ``distributed.scheduler.allowed-failures`` times (afplan's policy, one
+retry, is ``allowed-failures: 1``; Dask's default is 3), then the task fails with
+KilledWorker, which is recorded as the episode's failure.
+"""
+
+from __future__ import annotations
+
+import collections
+import contextlib
+import ctypes
+import dataclasses
+import multiprocessing
+import multiprocessing.connection
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from ..errors import AfplanError, InputError
+from .episode import FAILED, error_text, record_of, run_episode
+from .spec import Job
+
+RETRIES = 1  # a job whose worker died is tried once more, then recorded as failed
+POLL_S = 0.25
+GRACE_S = 5.0  # for a terminated worker to unwind before it is killed
+PR_SET_PDEATHSIG = 1
+
+OnRecord = Callable[[dict], None]
+
+
+@dataclass
+class Tally:
+    ok: int = 0
+    failed: int = 0
+    seconds: float = 0.0
+
+    @property
+    def done(self) -> int:
+        return self.ok + self.failed
+
+    @property
+    def rate(self) -> float:
+        return self.done / self.seconds if self.seconds > 0 else 0.0
+
+
+def run_jobs(jobs: list[Job], out_dir: str | Path, on_record: OnRecord, workers: int | None = None,
+             scheduler: Any = None, progress: Progress | None = None) -> Tally:
+    """Play ``jobs``; hand each record to ``on_record`` as it finishes.
+
+    ``scheduler``: a ``distributed.Client`` (or an address, ``tcp://HOST:PORT``) to run on
+    a Dask cluster; else ``workers`` local processes (default: the number of cores)."""
+    tally = Tally()
+    start = time.perf_counter()
+
+    def record(r: dict) -> None:
+        on_record(r)
+        if r["status"] == FAILED:
+            tally.failed += 1
+        else:
+            tally.ok += 1
+        if progress is not None:
+            progress.update(r["status"] == FAILED)
+
+    try:
+        if not jobs:
+            return tally
+        with _stop_on_signals() as stop:
+            if scheduler is not None:
+                _run_dask(jobs, out_dir, scheduler, record, stop, progress)
+            else:
+                _run_local(jobs, out_dir, workers or os.cpu_count() or 1, record, stop, progress)
+            if stop.is_set():
+                raise KeyboardInterrupt
+        return tally
+    finally:
+        tally.seconds = time.perf_counter() - start
+        if progress is not None:
+            progress.close()
+
+
+# -- stopping on Ctrl-C ---------------------------------------------------------------
+
+@contextlib.contextmanager
+def _stop_on_signals() -> Iterator[threading.Event]:
+    """An event set by the first SIGINT or SIGTERM (the loops then stop at their next poll,
+    what finished recorded); a second one raises KeyboardInterrupt at once."""
+    stop = threading.Event()
+
+    def handler(signum, frame):
+        if stop.is_set():
+            raise KeyboardInterrupt
+        stop.set()
+
+    if threading.current_thread() is not threading.main_thread():
+        yield stop  # signals reach the main thread only: KeyboardInterrupt there as usual
+        return
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+# -- local worker processes -------------------------------------------------------------
+
+@dataclass
+class _Worker:
+    process: subprocess.Popen
+    conn: multiprocessing.connection.Connection
+    job: Job | None = None
+
+    @property
+    def name(self) -> str:
+        return f"{socket.gethostname()}:{self.process.pid}"
+
+
+def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, stop: threading.Event,
+               progress: Progress | None) -> None:
+    queue = collections.deque(jobs)
+    deaths: collections.Counter[str] = collections.Counter()
+    workers: list[_Worker] = []
+    try:
+        for _ in range(min(n, len(jobs))):
+            workers.append(_start(str(out_dir)))
+        while not stop.is_set() and (queue or any(w.job for w in workers)):
+            for i, w in enumerate(workers):
+                if w.job is None and queue:
+                    if w.process.poll() is not None:  # died idle (killed from outside): replace it
+                        _reap(w)
+                        workers[i] = w = _start(str(out_dir))
+                    w.job = queue.popleft()
+                    try:
+                        w.conn.send(w.job)
+                    except OSError:  # it died before it got the job: not the job's fault
+                        queue.appendleft(w.job)
+                        w.job = None
+            busy = [w.conn for w in workers if w.job is not None]
+            ready = multiprocessing.connection.wait(busy, POLL_S) if busy else []
+            for i, w in enumerate(workers):
+                if w.job is None or w.conn not in ready:
+                    continue
+                result = _receive(w)
+                if result is not None:
+                    w.job = None
+                    record(result)
+                    continue
+                job, code = w.job, _reap(w)  # its end of the pipe closed: it died
+                w.job = None
+                deaths[job.id] += 1
+                why = f"its worker process died ({_exit_reason(code)})"
+                if deaths[job.id] <= RETRIES:
+                    queue.appendleft(job)
+                    if progress is not None:
+                        progress.note(f"{job.id}: {why}; trying it once more")
+                else:
+                    record(record_of(job, FAILED, f"{why}, on each of {deaths[job.id]} tries", worker=w.name))
+                if queue:
+                    workers[i] = _start(str(out_dir))
+            if progress is not None:
+                progress.tick()
+        for w in workers:  # what finished while stopping is recorded too
+            if w.job is not None:
+                result = _receive(w)
+                if result is not None:
+                    w.job = None
+                    record(result)
+    finally:
+        _stop_workers(workers)
+
+
+def _start(out_dir: str) -> _Worker:
+    """A worker: a fresh interpreter (not a fork of this process, which may hold threads),
+    running ``worker()`` on its end of a socket pair; in this process group, so that a Ctrl-C
+    or a kill of the group reaches it."""
+    parent, child = multiprocessing.connection.Pipe()
+    root = str(Path(__file__).resolve().parents[2])  # the afplan this process runs, first
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    try:
+        process = subprocess.Popen(
+            [sys.executable, "-c", "from antifragile_pddl.experiments.runner import worker; worker()",
+             str(child.fileno()), out_dir, str(os.getpid())],
+            pass_fds=[child.fileno()], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env)
+    finally:
+        child.close()
+    return _Worker(process, parent)
+
+
+def _receive(w: _Worker) -> dict | None:
+    """The worker's record, or None when it died (its pipe closed) before sending one."""
+    try:
+        if not w.conn.closed and w.conn.poll(0):
+            return w.conn.recv()
+    except Exception:  # closed, or cut off mid-record: it died
+        pass
+    return None
+
+
+def _reap(w: _Worker) -> int | None:
+    try:
+        code = w.process.wait(GRACE_S)
+    except subprocess.TimeoutExpired:  # its pipe closed but it lives on: not to be trusted
+        w.process.kill()
+        code = w.process.wait()
+    w.conn.close()
+    return code
+
+
+def _exit_reason(code: int | None) -> str:
+    if code is not None and code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+def _stop_workers(workers: list[_Worker]) -> None:
+    """Every worker gone, whatever state it is in: idle ones are told to stop, busy ones
+    terminated (they unwind, stopping their planner processes), stragglers killed."""
+    for w in workers:
+        if w.process.poll() is not None:
+            continue
+        if w.job is None and not w.conn.closed:
+            with contextlib.suppress(OSError):
+                w.conn.send(None)
+        else:
+            with contextlib.suppress(OSError):
+                w.process.terminate()
+    end = time.monotonic() + GRACE_S
+    for w in workers:
+        try:
+            w.process.wait(max(0.0, end - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            w.process.kill()
+            w.process.wait()
+        if not w.conn.closed:
+            w.conn.close()
+
+
+def worker() -> None:
+    """A worker process (``sys.argv``: its socket's fd, the results directory, the batch's
+    pid): plays the jobs it is sent until it is sent None or its batch goes away."""
+    fd, out_dir, parent = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
+    signal.signal(signal.SIGTERM, _exit)
+    signal.signal(signal.SIGINT, _ignore)  # Ctrl-C reaches the whole group: the batch decides
+    _die_with(parent)
+    conn = multiprocessing.connection.Connection(fd)
+    try:
+        from . import episode  # noqa: F401  (imported while the first job is on its way)
+
+        while True:
+            try:
+                job = conn.recv()
+            except (EOFError, OSError):
+                return
+            if job is None:
+                return
+            conn.send(run_episode(job, out_dir))
+    except (KeyboardInterrupt, SystemExit, BrokenPipeError):
+        return
+
+
+def _exit(signum, frame) -> None:
+    raise SystemExit(128 + signum)  # unwinds: planner processes stopped, their directories removed
+
+
+def _ignore(signum, frame) -> None:
+    pass
+
+
+def _die_with(parent: int) -> None:
+    """SIGTERM when the batch dies, however it dies (Linux); gone at once if it already has."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:
+        raise SystemExit(1)
+
+
+# -- a Dask cluster -----------------------------------------------------------------------
+
+def connect(address: str, timeout: float = 10.0) -> Any:
+    """A ``distributed.Client`` on the scheduler at ``address``; an InputError (exit 2) when
+    Dask is not installed, none answers there, or its workers run another afplan."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("--scheduler needs Dask distributed: pip install 'antifragile-pddl[dask]'") from None
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise InputError(f"--scheduler: no Dask scheduler answers at {address}: {e}") from None
+    try:
+        _check_workers(client)
+    except BaseException:
+        client.close()
+        raise
+    return client
+
+
+def _check_workers(client) -> None:
+    from .. import __version__
+
+    def probe() -> str:
+        try:
+            import antifragile_pddl
+        except ImportError as e:
+            return f"none ({e})"
+        return antifragile_pddl.__version__
+
+    found = client.run(probe) if client.scheduler_info().get("workers") else {}
+    other = {w: v for w, v in found.items() if v != __version__}
+    if other:
+        worker, version = sorted(other.items())[0]
+        raise InputError(f"--scheduler: the Dask worker {worker} runs afplan {version}, this batch "
+                         f"afplan {__version__}: start the workers from the same installation")
+
+
+def cluster_notes(client) -> list[str]:
+    """What the user should know about the cluster the batch runs on."""
+    notes = []
+    workers = client.scheduler_info().get("workers", {})
+    if not workers:
+        notes.append("the Dask cluster has no worker yet: the episodes wait for workers to join")
+    if any(w.get("nthreads", 1) > 1 for w in workers.values()):
+        notes.append("Dask workers with several threads play one episode at a time each: start them "
+                     "with --nthreads 1 and --nworkers N for N episodes at once")
+    try:
+        allowed = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures)
+    except Exception:
+        allowed = None
+    if allowed is not None and allowed != RETRIES:
+        notes.append(f"the scheduler runs an episode whose worker died up to {allowed} more times "
+                     f"(distributed.scheduler.allowed-failures={allowed}); afplan's local workers try "
+                     f"once more: start the scheduler with DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES={RETRIES}")
+    return notes
+
+
+def _absolute(job: Job, cwd: Path) -> Job:
+    """The job with its files named from the root: a Dask worker runs in a directory of its own."""
+    source = job.source
+    files = {"domain": source.domain, "file": source.file}
+    fixed = {k: (v if v is None or Path(v).is_absolute() else cwd / v) for k, v in files.items()}
+    return dataclasses.replace(job, source=dataclasses.replace(source, **fixed))
+
+
+def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRecord,
+              stop: threading.Event, progress: Progress | None) -> None:
+    from distributed import as_completed
+
+    client = connect(scheduler) if isinstance(scheduler, str) else scheduler
+    owned = isinstance(scheduler, str)
+    cwd = Path.cwd()
+    out = str(Path(out_dir).absolute())
+    token = uuid.uuid4().hex[:12]
+    by_key: dict[str, Job] = {}
+    futures = []
+    try:
+        for i, job in enumerate(jobs):
+            key = f"afplan-episode-{job.id}-{token}"
+            by_key[key] = job
+            futures.append(client.submit(run_episode, _absolute(job, cwd), out, key=key, pure=False,
+                                         retries=0, priority=-i))
+        pending = as_completed(futures)
+        while not stop.is_set() and not pending.is_empty():
+            for future in pending.next_batch(block=False):
+                record(_dask_record(future, by_key[future.key]))
+                future.release()
+            if progress is not None:
+                progress.tick()
+            if not pending.has_ready():
+                time.sleep(POLL_S / 5)
+    finally:
+        unfinished = [f for f in futures if f.status == "pending"]
+        if unfinished:
+            with contextlib.suppress(Exception):
+                client.cancel(unfinished, force=True)
+        if owned:
+            client.close()
+
+
+def _dask_record(future, job: Job) -> dict:
+    status = future.status
+    if status == "finished":
+        result = future.result()
+        if job.source.file is not None and result.get("scenario") is not None:
+            result["scenario"] = str(job.source.file)  # as the experiment names it, not from the root
+        return result
+    if status == "error":
+        e = future.exception()
+        if type(e).__name__ == "KilledWorker":
+            why = f"its Dask worker died on each try ({e})"
+        else:
+            why = error_text(e)
+        return record_of(job, FAILED, why)
+    raise AfplanError(f"the Dask scheduler dropped the episode {job.id} ({status}): "
+                      "run the batch again with --resume")
+
+
+# -- progress ------------------------------------------------------------------------------
+
+class Progress:
+    """A bar (done, failures, rate, ETA) on a terminal; else a line a minute (and at the end)."""
+
+    def __init__(self, total: int, stream=None, every_s: float = 60.0, tty: bool | None = None):
+        self.stream = stream if stream is not None else sys.stderr
+        self.total, self.done, self.failed = total, 0, 0
+        self.every_s = every_s
+        self.start = self.last = time.monotonic()
+        tty = self.stream.isatty() if tty is None else tty
+        self.bar = None
+        if tty:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="episode", file=self.stream, dynamic_ncols=True,
+                            smoothing=0.1, desc="afplan batch")
+            self.bar.set_postfix_str("0 failed", refresh=False)
+
+    def update(self, failed: bool) -> None:
+        self.done += 1
+        self.failed += failed
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"{self.failed} failed", refresh=False)
+            self.bar.update(1)
+        else:
+            self.tick()
+
+    def tick(self) -> None:
+        if self.bar is None and time.monotonic() - self.last >= self.every_s:
+            self._line()
+
+    def note(self, message: str) -> None:
+        if self.bar is not None:
+            self.bar.write(f"afplan: {message}", file=self.stream)
+        else:
+            print(f"afplan: {message}", file=self.stream, flush=True)
+
+    def _line(self) -> None:
+        self.last = time.monotonic()
+        seconds = self.last - self.start
+        rate = self.done / seconds if seconds > 0 else 0.0
+        left = self.total - self.done
+        eta = f", ETA {_clock(left / rate)}" if rate > 0 and left else ""
+        print(f"afplan: {self.done}/{self.total} episodes, {self.failed} failed, {rate:.2f} episodes/s{eta}",
+              file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _clock(seconds: float) -> str:
+    s = int(round(seconds))
+    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"

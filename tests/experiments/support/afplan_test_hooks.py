@@ -1,0 +1,91 @@
+"""Test-only hooks, installed in every process of a batch test (through ``sitecustomize``).
+
+- Faults in chosen episodes, from ``AFPLAN_TEST_FAULTS`` (JSON: a list of ``{"id": job id,
+  "fault": "die" | "hold", "once": path or null}``), so that the product needs no test hook:
+  ``die`` SIGKILLs the worker process playing the episode; ``hold`` writes its pid to
+  ``<once>.pid`` and waits to be killed by the test.  With ``once``, the fault strikes only
+  while that file does not exist (it is created first): the retry plays normally.
+- Stand-ins for batch modules another engineer is writing
+  (``antifragile_pddl.experiments.<name>``, from ``fallback_<name>.py`` here), used only
+  while the product has no such module.  To be removed once they have landed.
+"""
+
+import importlib.abc
+import importlib.machinery
+import importlib.util
+import json
+import os
+import signal
+import sys
+import time
+
+FAULTS = "AFPLAN_TEST_FAULTS"
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_PACKAGE = "antifragile_pddl.experiments."
+_FALLBACKS = ("experiment_file", "worlds", "designs", "metrics")
+_EPISODE = _PACKAGE + "episode"
+
+
+def _strike(job_id):
+    for f in json.loads(os.environ.get(FAULTS) or "[]"):
+        if f["id"] != job_id:
+            continue
+        once = f.get("once")
+        if once:
+            try:
+                os.close(os.open(once, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            except FileExistsError:
+                continue
+        if f["fault"] == "die":
+            os.kill(os.getpid(), signal.SIGKILL)
+        elif f["fault"] == "hold":
+            with open(once + ".pid.tmp", "w") as out:
+                out.write(str(os.getpid()))
+            os.replace(once + ".pid.tmp", once + ".pid")
+            while True:
+                time.sleep(1)
+
+
+def _patch(module):
+    play = module.run_episode
+
+    def run_episode(job, out_dir):
+        _strike(job.id)
+        return play(job, out_dir)
+
+    module.run_episode = run_episode
+
+
+class _Loader(importlib.abc.Loader):
+    def __init__(self, real):
+        self.real = real
+
+    def create_module(self, spec):
+        return self.real.create_module(spec)
+
+    def exec_module(self, module):
+        self.real.exec_module(module)
+        _patch(module)
+
+
+class _Faults(importlib.abc.MetaPathFinder):
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname != _EPISODE or not os.environ.get(FAULTS):
+            return None
+        spec = importlib.machinery.PathFinder.find_spec(fullname, path)
+        if spec is not None:
+            spec.loader = _Loader(spec.loader)
+        return spec
+
+
+class _Fallbacks(importlib.abc.MetaPathFinder):
+    def find_spec(self, fullname, path=None, target=None):
+        if not fullname.startswith(_PACKAGE) or fullname[len(_PACKAGE):] not in _FALLBACKS:
+            return None
+        name = fullname[len(_PACKAGE):]
+        return importlib.util.spec_from_file_location(fullname, os.path.join(_HERE, f"fallback_{name}.py"))
+
+
+if not any(type(f).__name__ == "_Faults" for f in sys.meta_path):
+    sys.meta_path.insert(0, _Faults())
+    sys.meta_path.append(_Fallbacks())  # after the real finders: only for what is missing
