@@ -9,7 +9,20 @@ import click
 from .common import check_output_dir, note
 
 
-@click.command("batch")
+class _Command(click.Command):
+    def format_epilog(self, ctx, formatter) -> None:
+        """The designs an experiment may name (read from the designs module only for --help)."""
+        try:
+            from ..experiments.designs import DESIGNS, FORMS, FORMS_HELP
+        except ImportError:  # not there yet
+            return
+        formatter.write_paragraph()
+        formatter.write_text("Designs (the experiment's designs = [...]):")
+        with formatter.indentation():
+            formatter.write_dl([(name, DESIGNS[name]) for name in FORMS[:-1]] + [(FORMS[-1], FORMS_HELP)])
+
+
+@click.command("batch", cls=_Command)
 @click.argument("experiment", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False),
               help="The results directory: experiment.toml, meta.json, episodes.jsonl.")
@@ -31,6 +44,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
 
     Example:
 
+    \b
         afplan batch experiments/antifragility.toml -o out/antifragility --workers 2
     """
     import time

@@ -53,6 +53,7 @@ def _register() -> None:
     for module in (check, compile, plan, run, classify):
         main.add_command(module.command)
     from .report import command as report; main.add_command(report)  # noqa: E702  (afplan report: one line)
+    from .batch import command as batch; main.add_command(batch)  # noqa: E702  (afplan batch: one line)
 
 
 _register()

@@ -48,13 +48,8 @@ def env(isolated) -> dict[str, str]:
     return {**os.environ, "TMPDIR": str(root), "PYTHONPATH": path}
 
 
-# While `afplan batch` is not registered in cli/main.py, the tests register it themselves.
-BATCH = ("import sys; from antifragile_pddl.cli.main import main; from antifragile_pddl.cli import batch; "
-         "'batch' in main.commands or main.add_command(batch.command); sys.exit(main())")
-
-
 def batch_command(*args: str) -> list[str]:
-    return [sys.executable, "-c", BATCH, "batch", *map(str, args)]
+    return [sys.executable, "-m", "antifragile_pddl.cli.main", "batch", *map(str, args)]
 
 
 def batch(env, *args, timeout: float = 120) -> subprocess.CompletedProcess:
