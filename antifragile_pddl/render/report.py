@@ -46,6 +46,7 @@ OTHER_COLOURS = ("#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22
                  "#393b79", "#ad494a", "#637939", "#7b4173", "#843c39", "#3182bd")
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h", "*", "p")
 BASELINES = ("plan-once", "visible-only", "all-visible", "antifragile")
+DODGE = 0.05  # mission indices apart, design after design, in the plots against the mission index
 
 # The metrics of a mission, as episodes.jsonl names them (a missing one is unknown: NaN).
 MISSION_NUMBERS = ("cost", "steps", "hazards", "replans", "planning_s", "empowering", "unlocked",
@@ -411,19 +412,20 @@ def _curve(results: Results, metric: str):
     return _interval_columns(seeds, ["design", "family", "number"], {metric: "value"})
 
 
-def _seeds_note(results: Results) -> str:
-    n = int(results.episodes.groupby(["design", "family"])["seed"].nunique().min())
-    if n < 2:
+def _seeds_note(results: Results, what: str = "bands") -> str:
+    n = results.episodes.groupby(["design", "family"])["seed"].nunique()
+    if n.max() < 2:
         return "one seed: no confidence interval"
-    return f"bands and whiskers: 95% t-interval over seeds (n = {n}" + \
-        (" or more)" if results.episodes.groupby(["design", "family"])["seed"].nunique().max() > n else ")")
+    seeds = f"{n.min()}" if n.min() == n.max() else f"{n.min()} to {n.max()}"
+    return f"{what}: 95% t-interval over seeds (n = {seeds})"
 
 
 def _grid(results: Results, rows: int, height: float, col_width: float = 4.6):
     plt = _pyplot()
     cols = len(results.families)
-    fig, axes = plt.subplots(rows, cols, figsize=(col_width * cols + 2.8, height), squeeze=False,
-                             layout="constrained")
+    rows_of_legend = math.ceil(len(results.designs) / _legend_columns(results, col_width * cols + 1.4))
+    fig, axes = plt.subplots(rows, cols, figsize=(col_width * cols + 1.4, height + 0.3 + 0.22 * rows_of_legend),
+                             squeeze=False, layout="constrained")
     return fig, axes
 
 
@@ -432,27 +434,36 @@ def _legend(fig, results: Results, styles) -> None:
 
     handles = [Line2D([], [], color=styles[d][0], marker=styles[d][1], linewidth=2, label=d)
                for d in results.designs]
-    fig.legend(handles=handles, title="design", loc="outside right upper", frameon=False, fontsize=9)
+    fig.legend(handles=handles, title="design", loc="outside lower center", frameon=False, fontsize=9,
+               ncols=_legend_columns(results, fig.get_figwidth()))
+
+
+def _legend_columns(results: Results, width: float) -> int:
+    """As many legend columns as the longest design name lets fit in ``width`` inches."""
+    longest = max(len(d) for d in results.designs)
+    return max(1, min(len(results.designs), int(width / (0.075 * longest + 0.7))))
 
 
 def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0) -> bool:
     """One line per design (with its band) against the mission index; False: nothing to draw."""
     drawn = False
-    for d in results.designs:
+    designs = results.designs
+    for i, d in enumerate(designs):
         c = curve[(curve["design"] == d) & (curve["family"] == family)].sort_values("number")
         c = c[c["value"].notna()]
         if c.empty:
             continue
         colour, marker = styles[d]
-        ax.plot(c["number"], c["value"] * scale, color=colour, marker=marker, linewidth=1.8, markersize=5)
+        x = c["number"] + DODGE * (i - (len(designs) - 1) / 2)  # designs side by side, not hidden under another
+        ax.plot(x, c["value"] * scale, color=colour, marker=marker, linewidth=1.8, markersize=5)
         if c["value_low"].notna().any():
-            ax.fill_between(c["number"], c["value_low"] * scale, c["value_high"] * scale, color=colour,
+            ax.fill_between(x, c["value_low"] * scale, c["value_high"] * scale, color=colour,
                             alpha=0.12, linewidth=0)
         drawn = True
     numbers = sorted(results.missions.loc[results.missions["family"] == family, "number"].unique())
     if numbers:
         ax.set_xticks(numbers if len(numbers) <= 12 else numbers[::max(1, len(numbers) // 10)])
-        ax.set_xlim(numbers[0] - 0.25, numbers[-1] + 0.25)
+        ax.set_xlim(numbers[0] - 0.35, numbers[-1] + 0.35)
     ax.grid(alpha=0.3)
     if not drawn:
         _no_data(ax)
@@ -460,7 +471,7 @@ def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0)
 
 
 def _no_data(ax) -> None:
-    ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="#999999")
+    ax.text(0.5, 0.5, "no data: not recorded", transform=ax.transAxes, ha="center", va="center", color="#999999")
 
 
 def _family_title(results: Results, family: str) -> str:
@@ -493,7 +504,7 @@ def learning_curve(results: Results) -> bytes:
             if r == len(rows) - 1:
                 ax.set_xlabel("mission index (order of play)")
     fig.suptitle(f"Learning curve: does mission k go better once hazards have been met?\n"
-                 f"{results.name}; {_seeds_note(results)}", fontsize=11)
+                 f"{results.name} — {_seeds_note(results)}; a mission's points set slightly apart", fontsize=11)
     _legend(fig, results, styles)
     return _png(fig)
 
@@ -542,6 +553,7 @@ def _metric_figure(results: Results, metric: str, label: str, title: str, scale:
                 ax.text(end + top * 0.03, y, _fmt(v), va="center", fontsize=8, color="#333333")
             ax.set_xlim(0, top * 1.3 or 1)
         ax.set_yticks(ys, designs if c == 0 else [""] * len(designs))
+        ax.set_ylim(-0.6, len(designs) - 0.4)
         ax.set_xlabel(label)
         ax.set_title(f"{_family_title(results, family)}\nall missions", fontsize=10)
         ax.grid(axis="x", alpha=0.3)
@@ -552,7 +564,7 @@ def _metric_figure(results: Results, metric: str, label: str, title: str, scale:
         ax2.set_xlabel("mission index (order of play)")
         if c == 0:
             ax2.set_ylabel(label)
-    fig.suptitle(f"{title}\n{results.name}; {_seeds_note(results)}", fontsize=11)
+    fig.suptitle(f"{title}\n{results.name} — {_seeds_note(results, 'whiskers and bands')}", fontsize=11)
     _legend(fig, results, styles)
     return _png(fig)
 

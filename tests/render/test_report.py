@@ -288,7 +288,7 @@ def test_a_family_is_a_column_of_panels(reported, tmp_path):
     (tmp_path / "curve.png").write_bytes(rp.learning_curve(rp.read_results(tmp_path)))
     one, height = _assert_png(tmp_path / "curve.png")
     two, height2 = _assert_png(out / "learning-curve.png")
-    assert two > one + 300 and height == height2
+    assert two > one + 300 and abs(height - height2) < 60  # as high, but for a legend row
 
 
 # ---------------------------------------------------------------- bad input
