@@ -46,6 +46,7 @@ OTHER_COLOURS = ("#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22
                  "#393b79", "#ad494a", "#637939", "#7b4173", "#843c39", "#3182bd")
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h", "*", "p")
 BASELINES = ("plan-once", "visible-only", "all-visible", "antifragile")
+LOG_SPREAD = 100.0  # designs this many times apart: a log scale
 DODGE = 0.05  # mission indices apart, design after design, in the plots against the mission index
 
 # The metrics of a mission, as episodes.jsonl names them (a missing one is unknown: NaN).
@@ -444,8 +445,9 @@ def _legend_columns(results: Results, width: float) -> int:
     return max(1, min(len(results.designs), int(width / (0.075 * longest + 0.7))))
 
 
-def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0) -> bool:
-    """One line per design (with its band) against the mission index; False: nothing to draw."""
+def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0, floor: float = 0.0) -> bool:
+    """One line per design (with its band) against the mission index; False: nothing to draw.
+    With ``floor`` (a log scale), a 0 is a gap in the line and a band reaches down to the floor."""
     drawn = False
     designs = results.designs
     for i, d in enumerate(designs):
@@ -455,10 +457,12 @@ def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0)
             continue
         colour, marker = styles[d]
         x = c["number"] + DODGE * (i - (len(designs) - 1) / 2)  # designs side by side, not hidden under another
-        ax.plot(x, c["value"] * scale, color=colour, marker=marker, linewidth=1.8, markersize=5)
+        value, low, high = c["value"] * scale, c["value_low"] * scale, c["value_high"] * scale
+        if floor:
+            value, low = value.where(value > 0), low.clip(lower=floor)
+        ax.plot(x, value, color=colour, marker=marker, linewidth=1.8, markersize=5)
         if c["value_low"].notna().any():
-            ax.fill_between(x, c["value_low"] * scale, c["value_high"] * scale, color=colour,
-                            alpha=0.12, linewidth=0)
+            ax.fill_between(x, low, high, color=colour, alpha=0.12, linewidth=0)
         drawn = True
     numbers = sorted(results.missions.loc[results.missions["family"] == family, "number"].unique())
     if numbers:
@@ -525,14 +529,18 @@ def support_cost(results: Results) -> bytes:
 
 
 def _metric_figure(results: Results, metric: str, label: str, title: str, scale: float = 1.0) -> bytes:
-    """Rows: per design over all missions (horizontal bars, 95% whiskers), then against the
-    mission index; one column per family."""
+    """Rows: per design over all missions (horizontal bars with 95% whiskers; points and
+    whiskers on a log scale when the designs are orders of magnitude apart), then against
+    the mission index; one column per family."""
     styles = design_styles(results.designs)
     designs = results.designs
     fig, axes = _grid(results, 2, 4.0 + 0.32 * len(designs) + 3.4)
     seeds = per_seed(results.missions, ["design", "family"])
     overall = _interval_columns(seeds, ["design", "family"], {metric: "value"})
     curve = _curve(results, metric)
+    positive = [v * scale for v in (*overall["value"], *overall["value_low"], *curve["value"]) if v > 0]
+    log = bool(positive) and max(positive) / min(positive) > LOG_SPREAD
+    floor = min(positive) / 2 if log else 0.0
     for c, family in enumerate(results.families):
         ax = axes[0][c]
         o = overall[overall["family"] == family].set_index("design").reindex(designs)
@@ -540,33 +548,63 @@ def _metric_figure(results: Results, metric: str, label: str, title: str, scale:
         values = o["value"].to_numpy(dtype=float) * scale
         if all(math.isnan(v) for v in values):
             _no_data(ax)
+        elif log:
+            _dots(ax, ys, designs, values, o["value_low"].to_numpy(dtype=float) * scale,
+                  o["value_high"].to_numpy(dtype=float) * scale, styles, floor)
         else:
-            low = values - o["value_low"].to_numpy(dtype=float) * scale
-            high = o["value_high"].to_numpy(dtype=float) * scale - values
-            err = [[0 if math.isnan(v) else v for v in low], [0 if math.isnan(v) else v for v in high]]
-            ax.barh(ys, [0 if math.isnan(v) else v for v in values], xerr=err,
-                    color=[styles[d][0] for d in designs], alpha=0.85, capsize=3,
-                    error_kw={"elinewidth": 1.2, "ecolor": "#333333"})
-            ends = [0 if math.isnan(v) else v + e for v, e in zip(values, err[1])]
-            top = max(ends)
-            for y, v, end in zip(ys, values, ends):  # the value, right of its whisker
-                ax.text(end + top * 0.03, y, _fmt(v), va="center", fontsize=8, color="#333333")
-            ax.set_xlim(0, top * 1.3 or 1)
+            _bars(ax, ys, designs, values, o["value_low"].to_numpy(dtype=float) * scale,
+                  o["value_high"].to_numpy(dtype=float) * scale, styles)
         ax.set_yticks(ys, designs if c == 0 else [""] * len(designs))
         ax.set_ylim(-0.6, len(designs) - 0.4)
-        ax.set_xlabel(label)
+        ax.set_xlabel(label + (" (log scale)" if log else ""))
         ax.set_title(f"{_family_title(results, family)}\nall missions", fontsize=10)
         ax.grid(axis="x", alpha=0.3)
         ax2 = axes[1][c]
-        _lines(ax2, curve, family, results, styles, scale)
-        ax2.set_ylim(bottom=0)
+        _lines(ax2, curve, family, results, styles, scale, floor)
+        if log:
+            ax2.set_yscale("log")
+            ax2.set_ylim(bottom=floor)
+        else:
+            ax2.set_ylim(bottom=0)
         ax2.set_title("by mission index", fontsize=10)
         ax2.set_xlabel("mission index (order of play)")
         if c == 0:
-            ax2.set_ylabel(label)
+            ax2.set_ylabel(label + ("\n(log scale)" if log else ""))
     fig.suptitle(f"{title}\n{results.name} — {_seeds_note(results, 'whiskers and bands')}", fontsize=11)
     _legend(fig, results, styles)
     return _png(fig)
+
+
+def _bars(ax, ys, designs, values, lows, highs, styles) -> None:
+    clean = [0.0 if math.isnan(v) else v for v in values]
+    err = [[0.0 if math.isnan(v - lo) else v - lo for v, lo in zip(values, lows)],
+           [0.0 if math.isnan(hi - v) else hi - v for v, hi in zip(values, highs)]]
+    ax.barh(ys, clean, xerr=err, color=[styles[d][0] for d in designs], alpha=0.85, capsize=3,
+            error_kw={"elinewidth": 1.2, "ecolor": "#333333"})
+    ends = [v + e for v, e in zip(clean, err[1])]
+    top = max(ends)
+    for y, v, end in zip(ys, values, ends):  # the value, right of its whisker
+        ax.text(end + top * 0.03, y, _fmt(v), va="center", fontsize=8, color="#333333")
+    ax.set_xlim(0, top * 1.3 or 1)
+
+
+def _dots(ax, ys, designs, values, lows, highs, styles, floor: float) -> None:
+    """Points with whiskers on a log axis (a bar's length means nothing there); 0 said in words."""
+    ax.set_xscale("log")
+    top = max(v for v in (*values, *highs) if not math.isnan(v))
+    for y, d, v, lo, hi in zip(ys, designs, values, lows, highs):
+        if math.isnan(v):
+            continue
+        if v <= 0:
+            ax.text(floor * 1.1, y, "0", va="center", fontsize=8, color="#333333")
+            continue
+        lo = v if math.isnan(lo) else max(lo, floor)
+        hi = v if math.isnan(hi) else hi
+        colour, marker = styles[d]
+        ax.errorbar([v], [y], xerr=[[v - lo], [hi - v]], fmt=marker, color=colour, markersize=8, capsize=3,
+                    elinewidth=1.4)
+        ax.text(hi * 1.25, y, _fmt(v), va="center", fontsize=8, color="#333333")
+    ax.set_xlim(floor, top * 8)
 
 
 def _fmt(v: float) -> str:

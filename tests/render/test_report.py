@@ -282,6 +282,20 @@ def test_a_design_has_one_colour_in_every_plot():
     assert rp.design_styles(["antifragile-a", "antifragile"]) == {d: styles[d] for d in ["antifragile", "antifragile-a"]}
 
 
+def test_metrics_orders_of_magnitude_apart_go_on_a_log_scale(tmp_path):
+    records = write_results(tmp_path, families=(("case-study", 1),), designs=["visible-only", "antifragile"],
+                            seeds=[0, 1, 2])
+    for r in records:
+        for m in r["missions"]:
+            m["planning_s"] *= 5000 if r["design"] == "antifragile" else 1
+            m["support_cost"] = 0 if r["design"] == "visible-only" else m["support_cost"]  # a 0 among them
+    (tmp_path / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+    results = rp.read_results(tmp_path)
+    for name, draw in (("planning.png", rp.planning_time), ("support.png", rp.support_cost)):
+        (tmp_path / name).write_bytes(draw(results))
+        _assert_png(tmp_path / name)
+
+
 def test_a_family_is_a_column_of_panels(reported, tmp_path):
     out, _, _ = reported  # two families
     write_results(tmp_path, families=(("case-study", 1),), designs=["plan-once", "antifragile"], seeds=[0, 1, 2])
