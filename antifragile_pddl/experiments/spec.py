@@ -26,6 +26,7 @@ class WorldParams:
     sand: int = 0
     active_from: int = 1  # the mission from which the hazards strike
     missions: int = 4
+    hazard_probability: float = 1.0  # the chance that a hazard whose source holds strikes
 
 
 @dataclass(frozen=True)
