@@ -9,8 +9,9 @@ way a reader of the file would.  A place is named by a table, an index and a key
 - ``key``: the line ``key = ...`` inside that table; the column is that of the value
   (or, with ``at_key``, of the key itself);
 - ``inner``: a key inside an inline table written as the key's value
-  (``seeds = { from = 1, count = 20 }``), and ``item``: one item of an array written as
-  the key's value (``designs = ["plan-once", "bogus"]``).
+  (``seeds = { from = 1, count = 20 }``; with ``at_key``, where that inner key is), and
+  ``item``: one item of an array written as the key's value (``designs = ["plan-once",
+  "bogus"]``).
 
 A place that cannot be found falls back to the nearest enclosing one it can (the
 table's header, then the first line of the file).  Scenario files
@@ -85,15 +86,15 @@ class TomlText:
             return Loc(str(self.path), 1, 1)
         text = self.lines[line]
         col = len(text) - len(text.lstrip()) + 1
-        if key is not None and not at_key:
+        if key is not None and (not at_key or inner is not None):
             m_ = re.match(rf"\s*{re.escape(key)}\s*=\s*", text)
             if m_ is None:  # the key is not on this line: the table's header stands in
                 return Loc(str(self.path), line + 1, col)
             col = m_.end() + 1
             start = self.starts[line] + m_.end()
-            found = self._inner(start, inner) if inner is not None else None
+            found = self._inner(start, inner, at_key) if inner is not None else None
             if item is not None:
-                found = self._item(found if found is not None else start, item)
+                found = self.item_offset(found if found is not None else start, item)
             if found is not None:
                 return self.loc_at(found)
         return Loc(str(self.path), line + 1, col)
@@ -150,14 +151,15 @@ class TomlText:
                 return i
         return header_line
 
-    def _inner(self, start: int, key: str) -> int | None:
-        """The offset of the value of ``key`` in the inline table starting at ``start``."""
+    def _inner(self, start: int, key: str, at_key: bool = False) -> int | None:
+        """The offset of the value of ``key`` (or of ``key`` itself) in the inline table
+        starting at ``start``."""
         end = self.text.find("\n", start)
         m_ = re.compile(rf"(?<![\w-]){re.escape(key)}\s*=\s*").search(self.text, start,
                                                                     len(self.text) if end < 0 else end)
-        return m_.end() if m_ else None
+        return None if m_ is None else m_.start() if at_key else m_.end()
 
-    def _item(self, start: int, item: Any) -> int | None:
+    def item_offset(self, start: int, item: Any) -> int | None:
         """The offset of ``item`` in the array starting at ``start`` (strings in either quote)."""
         if isinstance(item, str):
             for quoted in (f'"{item}"', f"'{item}'"):

@@ -1,0 +1,289 @@
+"""Experiment files (TOML): which scenarios, seeds and agent designs a batch crosses.
+
+``read_experiment(path)`` reads one into an ``Experiment`` (``spec.py``), checking
+everything a batch needs before its first episode: every error is an ``InputError``
+naming the file, line and column of the offending value (exit 2 at the CLI).
+
+The format (``tests/experiments/small.toml`` is a complete, commented example)::
+
+    name = "antifragility"            # optional: the file's stem
+    seeds = [1, 2, 3]                 # or: seeds = { from = 1, count = 20 }
+    designs = ["plan-once", "visible-only", "all-visible", "antifragile",
+               "antifragile-later-current-resilient-direct"]
+
+    [[scenario]]                      # a scenario file (paths relative to this file)
+    name = "case-study"
+    file = "../problems/robot/scenario.toml"
+    # domain = "..."                  # only for a scenario file that names no domain
+
+    [[scenario]]                      # seeded generated robot worlds
+    name = "grid-8x8"
+    domain = "../domains/robot/domain.pddl"
+    count = 20                        # worlds world_seed, world_seed + 1, ...
+    world_seed = 100
+    [scenario.world]                  # every key optional (defaults: spec.WorldParams)
+    width = 8                         # 3 to 40 cells, and height likewise
+    height = 8
+    blocked = 0.15                    # the fraction of shelves, 0 to 0.6
+    oil = 2                           # spills of each surface (one to three cells each)
+    ice = 1
+    sand = 0
+    active_from = 1                   # the first mission hazards strike in (1 to missions)
+    missions = 4                      # 1 to 100
+    hazard_probability = 1.0          # 0 to 1
+
+Top-level keys: ``name``, ``seeds`` (a non-empty list of distinct integers of at least
+0, or ``{ from, count }``), ``designs`` (a non-empty list of distinct design names:
+``designs.design_names``) and at least one ``[[scenario]]``.  A scenario family has a
+``name`` (distinct; letters, digits, ``.``, ``_`` and ``-``: it names results and a
+folder) and either a ``file`` (read here: a bad scenario file is reported where the
+experiment names it, with the scenario's own error) or a ``domain`` for generated worlds
+(``worlds.py``) with optional ``count`` (at least 1), ``world_seed`` (at least 0) and
+``[scenario.world]`` table.  Paths are relative to the experiment file and kept as
+absolute paths, so that workers elsewhere find them.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+from ..authoring.declarations import read_authored
+from ..authoring.scenario import read_scenario
+from ..authoring.toml_text import TomlText, decode
+from ..errors import InputError, read_input_bytes
+from .designs import parse_design
+from .spec import DesignSpec, Experiment, ScenarioSource, WorldParams
+from .worlds import HAZARDS
+
+_TOP = ("name", "seeds", "designs", "scenario")
+_FILE_KEYS = ("name", "file", "domain")
+_WORLD_KEYS = ("name", "domain", "count", "world_seed", "world")
+_SCENARIO_KEYS = tuple(dict.fromkeys(_FILE_KEYS + _WORLD_KEYS))
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+# (low, high) of each world parameter; high None: no upper bound
+_INT_RANGES = {"width": (3, 40), "height": (3, 40), "oil": (0, None), "ice": (0, None), "sand": (0, None),
+               "missions": (1, 100), "active_from": (1, None)}
+_FLOAT_RANGES = {"blocked": (0.0, 0.6), "hazard_probability": (0.0, 1.0)}
+# what the generator writes into a robot world: the domain must have it
+_ROBOT_PREDICATES = ("at", "facing", "fine-pos", "free", "adj", "oil", "ice", "sand")
+
+
+def read_experiment(path: str | Path) -> Experiment:
+    return _Reader(Path(path)).read()
+
+
+class _Reader:
+    def __init__(self, path: Path):
+        self.path = path
+        self.text = decode(read_input_bytes(path, "experiment ", "an experiment file (TOML)"), path,
+                           "an experiment")
+        self.doc = TomlText(path, self.text)
+        self.error = self.doc.error
+
+    def read(self) -> Experiment:
+        data = self.doc.loads()
+        for k in data:
+            if k not in _TOP:
+                table = isinstance(data[k], (dict, list))
+                raise self.error(f"unknown key '{k}' (known: {', '.join(_TOP)})",
+                                 table=k if table else None, key=None if table else k, at_key=True)
+        name = data.get("name", self.path.stem)
+        if not isinstance(name, str) or not name.strip():
+            raise self.error("'name' must be a non-empty string", key="name")
+        seeds = self.seeds(data)
+        designs = self.designs(data)
+        scenarios = self.scenarios(data)
+        return Experiment(self.path, name, scenarios, seeds, designs, self.text)
+
+    # ---- seeds and designs
+
+    def seeds(self, data: dict) -> tuple[int, ...]:
+        if "seeds" not in data:
+            raise self.error("the experiment names no 'seeds' (a list such as [1, 2, 3], or "
+                             "{ from = 1, count = 20 })")
+        value = data["seeds"]
+        if isinstance(value, dict):
+            for k in value:
+                if k not in ("from", "count"):
+                    raise self.error(f"unknown key '{k}' in 'seeds' (known: from, count)", key="seeds", inner=k,
+                                     at_key=True)
+            start, count = value.get("from", 0), value.get("count")
+            if not _int(start) or start < 0:
+                raise self.error(f"'from' must be an integer of at least 0, not {start!r}",
+                                 key="seeds", inner="from")
+            if count is None:
+                raise self.error("'seeds' needs a 'count' (seeds = { from = 1, count = 20 })", key="seeds")
+            if not _int(count) or count < 1:
+                raise self.error(f"'count' must be an integer of at least 1, not {count!r}",
+                                 key="seeds", inner="count")
+            return tuple(range(start, start + count))
+        if not isinstance(value, list):
+            raise self.error("'seeds' must be a list of integers or { from = ..., count = ... }", key="seeds")
+        if not value:
+            raise self.error("'seeds' is empty: give at least one seed", key="seeds")
+        for i, s in enumerate(value):
+            if not _int(s) or s < 0:
+                raise self.error(f"a seed must be an integer of at least 0, not {s!r}", key="seeds", item=s)
+            if s in value[:i]:
+                raise self._twice("seeds", value, i, f"seed {s} is given twice")
+        return tuple(value)
+
+    def designs(self, data: dict) -> tuple[DesignSpec, ...]:
+        if "designs" not in data:
+            raise self.error("the experiment names no 'designs' (a list such as [\"plan-once\", \"antifragile\"])")
+        value = data["designs"]
+        if not isinstance(value, list) or not all(isinstance(d, str) for d in value):
+            raise self.error("'designs' must be a list of design names", key="designs")
+        if not value:
+            raise self.error("'designs' is empty: name at least one design", key="designs")
+        out = []
+        for i, d in enumerate(value):
+            try:
+                out.append(parse_design(d))
+            except ValueError as e:
+                raise self.error(str(e), key="designs", item=d) from None
+            if d in value[:i]:
+                raise self._twice("designs", value, i, f"design '{d}' is named twice")
+        return tuple(out)
+
+    def _twice(self, key: str, value: list, i: int, message: str) -> InputError:
+        """An error at the second writing of ``value[i]`` in the array ``key``."""
+        first = self.doc.loc_of(None, None, key, item=value[i])
+        offset = self.doc.starts[first.line - 1] + first.col - 1
+        later = self.doc.item_offset(offset + 1, value[i])
+        return InputError(message, self.doc.loc_at(later) if later is not None else first)
+
+    # ---- scenarios
+
+    def scenarios(self, data: dict) -> tuple[ScenarioSource, ...]:
+        tables = data.get("scenario")
+        if tables is None:
+            raise self.error("the experiment has no [[scenario]]")
+        if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+            raise self.error("'scenario' must be written as [[scenario]] tables", table="scenario")
+        if not tables:
+            raise self.error("the experiment has no [[scenario]]", key="scenario")
+        out, names = [], []
+        for i, t in enumerate(tables):
+            source = self.scenario(t, i)
+            if source.name in names:
+                raise self.error(f"scenario '{source.name}' is defined twice (scenario names must differ)",
+                                 "scenario", i, "name")
+            names.append(source.name)
+            out.append(source)
+        return tuple(out)
+
+    def scenario(self, t: dict, i: int) -> ScenarioSource:
+        for k in t:
+            if k not in _SCENARIO_KEYS:
+                raise self.error(f"unknown key '{k}' in [[scenario]] (known: {', '.join(_SCENARIO_KEYS)})",
+                                 "scenario" if not isinstance(t[k], dict) else f"scenario.{k}", i,
+                                 k if not isinstance(t[k], dict) else None, at_key=True)
+        if "name" not in t:
+            raise self.error(f"[[scenario]] number {i + 1} has no 'name'", "scenario", i)
+        name = t["name"]
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise self.error(f"a scenario 'name' must be a string of letters, digits, '.', '_' and '-' "
+                             f"(it names results and a folder), not {name!r}", "scenario", i, "name")
+        if "file" in t:
+            for k in t:
+                if k not in _FILE_KEYS:
+                    raise self.error(f"'{k}' is for generated worlds, and this scenario names a 'file'",
+                                     "scenario" if k != "world" else "scenario.world", i,
+                                     k if k != "world" else None, at_key=True)
+            return self.scenario_file(t, i, name)
+        if "domain" not in t:
+            raise self.error(f"scenario '{name}' needs a 'file' (a scenario file) or a 'domain' "
+                             "(generated robot worlds)", "scenario", i)
+        domain = self.file_key(t, i, "domain", "domain")
+        self.robot_domain(domain, i)
+        count = t.get("count", 1)
+        if not _int(count) or count < 1:
+            raise self.error(f"'count' must be an integer of at least 1, not {count!r}", "scenario", i, "count")
+        world_seed = t.get("world_seed", 0)
+        if not _int(world_seed) or world_seed < 0:
+            raise self.error(f"'world_seed' must be an integer of at least 0, not {world_seed!r}",
+                             "scenario", i, "world_seed")
+        return ScenarioSource(name, domain, world=self.world(t.get("world", {}), i), count=count,
+                              world_seed=world_seed)
+
+    def scenario_file(self, t: dict, i: int, name: str) -> ScenarioSource:
+        file = self.file_key(t, i, "file", "scenario")
+        domain = self.file_key(t, i, "domain", "domain") if "domain" in t else None
+        try:
+            scenario = read_scenario(file, domain)
+        except InputError as e:
+            raise self.error(f"scenario file of '{name}' is bad: {e}", "scenario", i, "file") from None
+        source = scenario.authored.source
+        used = Path(_absolute(Path(source.name))) if source is not None else domain
+        return ScenarioSource(name, used, file=file)
+
+    def file_key(self, t: dict, i: int, key: str, what: str) -> Path:
+        value = t[key]
+        if not isinstance(value, str) or not value:
+            raise self.error(f"'{key}' must be a file name", "scenario", i, key)
+        p = Path(_absolute(self.path.parent / value))
+        if not p.is_file():
+            raise self.error(f"{what} file '{value}' does not exist (relative to the experiment file)",
+                             "scenario", i, key)
+        return p
+
+    def robot_domain(self, domain: Path, i: int) -> None:
+        """Generated worlds are robot worlds: the domain must have what the generator writes."""
+        try:
+            authored = read_authored(domain)
+        except InputError as e:
+            raise self.error(f"the domain is bad: {e}", "scenario", i, "domain") from None
+        predicates = {p.name for p in authored.domain.predicates}
+        schemas = {h.name for h in authored.hazards}
+        missing = [p for p in _ROBOT_PREDICATES if p not in predicates]
+        missing += [h for h in HAZARDS.values() if h not in schemas]
+        if missing:
+            raise self.error("generated worlds are robot worlds: the domain lacks "
+                             f"{', '.join(missing)} (domains/robot/domain.pddl has them)", "scenario", i, "domain")
+
+    def world(self, table: Any, i: int) -> WorldParams:
+        where = ("scenario.world", i)
+        if not isinstance(table, dict):
+            raise self.error("'world' must be a table ([scenario.world])", "scenario", i, "world")
+        known = [f.name for f in fields(WorldParams)]
+        for k in table:
+            if k not in known:
+                raise self.error(f"unknown key '{k}' in [scenario.world] (known: {', '.join(known)})",
+                                 *where, k, at_key=True)
+        values: dict[str, Any] = {}
+        for k, v in table.items():
+            if k in _INT_RANGES:
+                low, high = _INT_RANGES[k]
+                if k == "active_from":
+                    high = table.get("missions", WorldParams.missions)
+                    high = high if _int(high) else None
+                if not _int(v) or v < low or (high is not None and v > high):
+                    span = f"from {low} to {high}" if high is not None else f"of at least {low}"
+                    raise self.error(f"'{k}' must be an integer {span}, not {v!r}", *where, k)
+            else:
+                low, high = _FLOAT_RANGES[k]
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not low <= v <= high:
+                    raise self.error(f"'{k}' must be a number from {low:g} to {high:g}, not {v!r}", *where, k)
+                v = float(v)
+            values[k] = v
+        params = WorldParams(**values)
+        free = params.width * params.height - round(params.blocked * params.width * params.height)
+        if free < params.missions + 1:
+            key = "missions" if "missions" in table else None
+            raise self.error(f"{params.missions} missions need {params.missions + 1} free cells (a dock and a "
+                             f"goal each); a {params.width}x{params.height} grid with blocked = {params.blocked:g} "
+                             f"has {free}", *where, key)
+        return params
+
+
+def _int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _absolute(p: Path) -> str:
+    return os.path.normpath(os.path.abspath(p))

@@ -1,0 +1,169 @@
+"""Named designs and the metrics read off a trace, on real games (no mocks): the metrics
+agree with the run's own summary, mission by mission, on the case study and on a
+generated world, for every base design and some antifragile variants."""
+
+from __future__ import annotations
+
+import pytest
+
+from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
+from antifragile_pddl.experiments.designs import DESIGNS, describe, design_names, parse_design, run_options
+from antifragile_pddl.experiments.metrics import episode_metrics, mission_metrics, stopped_reason
+from antifragile_pddl.experiments.spec import WorldParams
+from antifragile_pddl.experiments.worlds import generate
+from antifragile_pddl.planning.solve import PlanRequest
+from conftest import ROOT
+
+ROBOT = str(ROOT / "domains/robot/domain.pddl")
+CASE = str(ROOT / "problems/robot/scenario.toml")
+REQUEST = PlanRequest(config="optimal")
+BASE = ["plan-once", "visible-only", "all-visible", "antifragile"]
+VARIANTS = ["antifragile-later-current-resilient-direct", "antifragile-now-all-resilient",
+            "antifragile-later-all-robust-leave-first"]
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load(ROBOT, CASE)
+
+
+@pytest.fixture(scope="module")
+def games(case):
+    """One game of the case study per design (seed 1)."""
+    return {d: run_game(case, run_options(parse_design(d), case), REQUEST, seed=1) for d in BASE + VARIANTS}
+
+
+# ---------------------------------------------------------------- designs
+
+
+def test_every_named_design_is_documented_and_parses_to_itself():
+    names = design_names()
+    assert names[:4] == BASE and len(names) == 4 + 8 + 8 * 3 == len(set(names))
+    for name in names:
+        spec = parse_design(name)
+        assert spec.name == name and describe(name) == DESIGNS[name] and len(DESIGNS[name]) > 20
+        assert "\n" not in DESIGNS[name]
+    assert "antifragile-now-all-robust" in names and "antifragile-later-current-resilient-direct" in names
+    assert "antifragile-now-current-resilient-leave-first" in names
+
+
+def test_design_names_mean_what_they_say():
+    assert parse_design("plan-once").design is Design.PLAN_ONCE
+    assert parse_design("visible-only").design is Design.VISIBLE_ONLY
+    assert parse_design("all-visible").design is Design.ALL_VISIBLE
+    plain = parse_design("antifragile")
+    assert plain.design is Design.ANTIFRAGILE and plain.strategy is None and plain.recommendation is None
+    v = parse_design("antifragile-later-current-resilient-direct")
+    assert v.design is Design.ANTIFRAGILE and v.strategy is Strategy.DIRECT
+    assert v.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
+    w = parse_design("antifragile-now-all-robust")
+    assert w.strategy is None and w.recommendation == Recommendation(Timing.NOW, Duration.ALL, Mode.ROBUST)
+    assert parse_design("antifragile-now-all-robust-leave-first").strategy is Strategy.LEAVE_FIRST
+
+
+@pytest.mark.parametrize("bad", ["antifragle", "antifragile-soon-all-robust", "antifragile-now-all",
+                                 "antifragile-now-all-robust-sideways", "", "ANTIFRAGILE"])
+def test_an_unknown_design_is_a_value_error_naming_the_valid_forms(bad):
+    with pytest.raises(ValueError) as e:
+        parse_design(bad)
+    text = str(e.value)
+    assert repr(bad) in text and "antifragile-<when>-<duration>-<mode>[-<strategy>]" in text
+    assert "plan-once" in text and "rejoin | leave-first | direct" in text
+
+
+def test_run_options_take_the_scenarios_policy_unless_the_design_sets_one(case):
+    assert run_options(parse_design("antifragile"), case) == options_for(case, Design.ANTIFRAGILE)
+    assert run_options(parse_design("visible-only"), case) == options_for(case, Design.VISIBLE_ONLY)
+    o = run_options(parse_design("antifragile-later-current-resilient-direct"), case)
+    assert o.design is Design.ANTIFRAGILE and o.strategy is Strategy.DIRECT
+    assert o.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
+    assert o.max_hazards == case.max_hazards
+    kept = run_options(parse_design("antifragile-now-all-resilient"), case)
+    assert kept.strategy is case.strategy and kept.recommendation.mode is Mode.RESILIENT
+
+
+# ---------------------------------------------------------------- metrics
+
+
+def _agree(events, scenario, summary):
+    metrics = mission_metrics(events, scenario)
+    assert [x["number"] for x in metrics] == [o.number for o in summary.missions]
+    for x, o in zip(metrics, summary.missions):
+        assert (x["achieved"], x["cost"], x["steps"], x["hazards"], x["attempts"], x["name"]) == \
+            (o.achieved, o.cost, o.steps, o.hazards, o.attempts, o.name), (x, o)
+        assert x["reason"] == o.reason
+    return metrics
+
+
+@pytest.mark.parametrize("design", BASE + VARIANTS)
+def test_metrics_agree_with_the_summary_on_the_case_study(games, case, design):
+    r = games[design]
+    metrics = _agree(r.trace.events, case, r.summary)
+    assert metrics == mission_metrics(r.trace.events, case.authored)  # the domain alone will do here
+    assert all(x["planning_s"] >= 0 and x["support_cost"] >= 0 for x in metrics)
+    before = 0
+    for x in metrics:
+        assert x["hazards_before"] == before
+        before += x["hazards"]
+
+
+def test_the_antifragile_agent_unlocks_the_small_actions_once_and_carries_their_support(games):
+    first, *rest = mission_metrics(games["antifragile"].trace.events, load(ROBOT, CASE))
+    assert first["achieved"] and first["hazards"] == 1 and first["replans"] >= 1
+    assert first["empowering"] == 1 and first["empowering_cost"] == 1.0  # enable-fine-sensors, cost 1
+    assert first["unlocked"] == 2  # visible-small-move, visible-small-turn
+    assert all(x["empowering"] == 0 and x["unlocked"] == 0 for x in rest)
+    # once small-move (3) and small-turn (2) are visible, a step carries more than move + turn (2)
+    later = rest[1]
+    assert later["support_cost"] > 2 * (later["steps"])
+    # D = current: what was unlocked is given up after each goal, and unlocked again
+    current = mission_metrics(games["antifragile-later-current-resilient-direct"].trace.events, load(ROBOT, CASE))
+    assert sum(x["unlocked"] for x in current) > 2
+
+
+def test_support_cost_is_visible_actions_times_steps(games, case):
+    """visible-only carries move + turn (1 + 1) every step; all-visible adds small-move (3) and
+    small-turn (2): the same steps here (neither can recover), 7 / 2 times the support."""
+    only = mission_metrics(games["visible-only"].trace.events, case)
+    every = mission_metrics(games["all-visible"].trace.events, case)
+    for a, b in zip(only, every):
+        assert a["steps"] == b["steps"]
+        assert a["support_cost"] == 2 * a["steps"] and b["support_cost"] == 7 * b["steps"]
+
+
+def test_plan_once_meets_its_hazard_and_stops(games, case):
+    metrics = mission_metrics(games["plan-once"].trace.events, case)
+    assert metrics[0]["hazards"] == 1 and not metrics[0]["achieved"] and metrics[0]["replans"] == 0
+    assert metrics[0]["reason"].startswith("a deviation from its only plan")
+
+
+def test_episode_totals(games, case):
+    metrics = mission_metrics(games["antifragile"].trace.events, case)
+    total = episode_metrics(metrics)
+    assert total["missions"] == 4 and total["achieved"] == 4 and total["success"] == 1.0
+    assert total["cost"] == sum(o.cost for o in games["antifragile"].summary.missions)
+    assert total["hazards"] == 3 and stopped_reason(games["antifragile"].trace.events) is None
+
+
+def test_a_trace_cut_short_lists_the_missions_never_reached(games, case):
+    events = games["antifragile"].trace.events
+    cut = next(i for i, e in enumerate(events) if e["type"] == "mission" and e["number"] == 3)
+    metrics = mission_metrics(events[:cut] + [{"type": "stopped", "reason": "planner failure: x"}], case)
+    assert [x["number"] for x in metrics] == [1, 2, 3, 4]
+    assert [x["achieved"] for x in metrics] == [True, True, False, False]
+    assert metrics[2]["attempts"] == 0 and metrics[3]["name"] == case.missions[3].name
+    assert stopped_reason(events[:cut] + [{"type": "stopped", "reason": "planner failure: x"}]) == \
+        "planner failure: x"
+
+
+@pytest.mark.parametrize("design", BASE + ["antifragile-later-all-robust"])
+def test_metrics_agree_with_the_summary_on_a_generated_world(tmp_path_factory, design):
+    out = tmp_path_factory.mktemp("world")
+    params = WorldParams(width=5, height=5, blocked=0.1, oil=2, ice=1, missions=3, hazard_probability=0.8)
+    scenario = load(ROBOT, str(generate(params, 3, ROOT / "domains/robot/domain.pddl", out)))
+    for seed in (1, 2):
+        r = run_game(scenario, run_options(parse_design(design), scenario), REQUEST, seed=seed)
+        assert r.stopped is None
+        _agree(r.trace.events, scenario, r.summary)
