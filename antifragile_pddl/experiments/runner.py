@@ -17,12 +17,17 @@ On Ctrl-C (or SIGTERM) the runner stops handing out jobs, records what had finis
 terminates the workers (SIGTERM: each unwinds, stopping its planner processes and removing
 their directories; SIGKILL after a grace period) and raises KeyboardInterrupt.
 
-On Dask, each job is a task with a key of its own (the job's id and a token of this run:
-Dask's keys are deterministic by default and would otherwise hand back an earlier run's
-result).  A worker lost while playing a task is the scheduler's to handle: it runs the task
-again elsewhere, up to ``distributed.scheduler.allowed-failures`` times (afplan's policy, one
-retry, is ``allowed-failures: 1``; Dask's default is 3), then the task fails with
-KilledWorker, which is recorded as the episode's failure.
+On Dask, each job is a task with a key of its own, ``("afplan-episode", job id, token of
+this run)`` (Dask's keys are deterministic by default and would otherwise hand back an
+earlier run's result; one task group, so that the scheduler queues them).  A worker lost
+while playing a task is the scheduler's to handle: it runs the task again elsewhere, up to
+``distributed.scheduler.allowed-failures`` times, then the task fails with KilledWorker,
+which is recorded as the episode's failure.  The scheduler counts a death against every task
+it had sent to that worker, queued ones too (``worker-saturation`` above 1.0 sends more
+tasks than threads).  afplan's policy -- the episode a dead worker was playing is tried once
+more -- is a scheduler with ``allowed-failures: 1`` and ``worker-saturation: 1.0`` (Dask's
+defaults are 3 and 1.1); ``cluster_notes`` says so when the scheduler has other settings.
+A result that a worker died holding before it was fetched is computed again.
 """
 
 from __future__ import annotations
@@ -53,6 +58,7 @@ RETRIES = 1  # a job whose worker died is tried once more, then recorded as fail
 POLL_S = 0.25
 GRACE_S = 5.0  # for a terminated worker to unwind before it is killed
 PR_SET_PDEATHSIG = 1
+TASK = "afplan-episode"
 
 OnRecord = Callable[[dict], None]
 
@@ -356,13 +362,17 @@ def cluster_notes(client) -> list[str]:
         notes.append("Dask workers with several threads play one episode at a time each: start them "
                      "with --nthreads 1 and --nworkers N for N episodes at once")
     try:
-        allowed = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures)
+        allowed, saturation = client.run_on_scheduler(
+            lambda dask_scheduler: (dask_scheduler.allowed_failures, dask_scheduler.WORKER_SATURATION))
     except Exception:
-        allowed = None
-    if allowed is not None and allowed != RETRIES:
-        notes.append(f"the scheduler runs an episode whose worker died up to {allowed} more times "
-                     f"(distributed.scheduler.allowed-failures={allowed}); afplan's local workers try "
-                     f"once more: start the scheduler with DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES={RETRIES}")
+        allowed, saturation = RETRIES, 1.0  # nothing known to say
+    if allowed != RETRIES or saturation > 1.0:
+        notes.append(f"on this scheduler an episode whose worker dies is run up to {allowed} more times "
+                     f"(allowed-failures={allowed}), and counted against each episode queued on that worker "
+                     f"(worker-saturation={saturation}); for afplan's policy, one retry of the episode the "
+                     f"worker was playing, start the scheduler with "
+                     f"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES={RETRIES} "
+                     "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0")
     return notes
 
 
@@ -383,17 +393,20 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
     cwd = Path.cwd()
     out = str(Path(out_dir).absolute())
     token = uuid.uuid4().hex[:12]
-    by_key: dict[str, Job] = {}
+    by_key: dict[tuple, Job] = {}
     futures = []
     try:
         for i, job in enumerate(jobs):
-            key = f"afplan-episode-{job.id}-{token}"
+            key = (TASK, job.id, token)  # one task group ("afplan-episode"), a key per job and run
             by_key[key] = job
             futures.append(client.submit(run_episode, _absolute(job, cwd), out, key=key, pure=False,
                                          retries=0, priority=-i))
-        pending = as_completed(futures)
+        pending = as_completed(futures, loop=client.loop)
         while not stop.is_set() and not pending.is_empty():
             for future in pending.next_batch(block=False):
+                if future.status in ("lost", "pending"):  # finished, then its worker died with the result:
+                    pending.add(future)  # the scheduler runs it again
+                    continue
                 record(_dask_record(future, by_key[future.key]))
                 future.release()
             if progress is not None:
@@ -419,7 +432,9 @@ def _dask_record(future, job: Job) -> dict:
     if status == "error":
         e = future.exception()
         if type(e).__name__ == "KilledWorker":
-            why = f"its Dask worker died on each try ({e})"
+            tries = getattr(e, "allowed_failures", RETRIES) + 1
+            last = getattr(getattr(e, "last_worker", None), "address", "?")
+            why = f"its Dask worker died on each of {tries} tries (KilledWorker; the last one was {last})"
         else:
             why = error_text(e)
         return record_of(job, FAILED, why)
