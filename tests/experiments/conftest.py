@@ -14,7 +14,7 @@ import pytest
 
 SUPPORT = Path(__file__).resolve().parent / "support"
 sys.path.insert(0, str(SUPPORT))
-import afplan_test_hooks  # noqa: E402  (the test hooks, in this process too)
+import afplan_test_hooks  # noqa: E402  (its FAULTS; the hooks themselves act in the processes tests start)
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE_STUDY = ROOT / "problems" / "robot" / "scenario.toml"

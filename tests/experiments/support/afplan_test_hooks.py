@@ -5,14 +5,10 @@
   ``die`` SIGKILLs the worker process playing the episode; ``hold`` writes its pid to
   ``<once>.pid`` and waits to be killed by the test.  With ``once``, the fault strikes only
   while that file does not exist (it is created first): the retry plays normally.
-- Stand-ins for batch modules another engineer is writing
-  (``antifragile_pddl.experiments.<name>``, from ``fallback_<name>.py`` here), used only
-  while the product has no such module.  To be removed once they have landed.
 """
 
 import importlib.abc
 import importlib.machinery
-import importlib.util
 import json
 import os
 import signal
@@ -20,10 +16,7 @@ import sys
 import time
 
 FAULTS = "AFPLAN_TEST_FAULTS"
-_HERE = os.path.dirname(os.path.abspath(__file__))
-_PACKAGE = "antifragile_pddl.experiments."
-_FALLBACKS = ("experiment_file", "worlds", "designs", "metrics")
-_EPISODE = _PACKAGE + "episode"
+_EPISODE = "antifragile_pddl.experiments.episode"
 
 
 def _strike(job_id):
@@ -78,14 +71,5 @@ class _Faults(importlib.abc.MetaPathFinder):
         return spec
 
 
-class _Fallbacks(importlib.abc.MetaPathFinder):
-    def find_spec(self, fullname, path=None, target=None):
-        if not fullname.startswith(_PACKAGE) or fullname[len(_PACKAGE):] not in _FALLBACKS:
-            return None
-        name = fullname[len(_PACKAGE):]
-        return importlib.util.spec_from_file_location(fullname, os.path.join(_HERE, f"fallback_{name}.py"))
-
-
 if not any(type(f).__name__ == "_Faults" for f in sys.meta_path):
     sys.meta_path.insert(0, _Faults())
-    sys.meta_path.append(_Fallbacks())  # after the real finders: only for what is missing
