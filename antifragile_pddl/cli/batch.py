@@ -71,6 +71,10 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
             if resume and done:
                 note(f"{len(selected) - len(todo)} of {len(selected)} episodes recorded already; running "
                      f"the other {len(todo)}")
+            if todo:
+                on = (f"the Dask cluster at {scheduler}" if client is not None
+                      else f"{min(workers or _cores(), len(todo))} local worker processes")
+                note(f"{len(todo)} episodes on {on}")
             progress = runner.Progress(len(todo))
             start = time.perf_counter()
             try:

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from conftest import (CASE_STUDY, FAULTS, batch, by_id, job_ids, records, snapshot, start_batch,
                       wait_for, write_experiment)
-from leftovers import assert_nothing_left, marked
+from leftovers import assert_nothing_left, cmdline, marked
 
 from antifragile_pddl.errors import InputError
 from antifragile_pddl.experiments import results as results_module
@@ -244,3 +244,19 @@ def test_progress_a_bar_on_a_terminal_a_line_a_minute_elsewhere(monkeypatch):
     bar.close()
     shown = tty.getvalue()
     assert "2/3" in shown and "1 failed" in shown and "episode/s" in shown or "s/episode" in shown
+
+
+def test_a_batch_killed_alone_takes_its_workers_and_their_planners_with_it(tmp_path, env, isolated):
+    """SIGKILL the batch process only, while a worker's planner (Fast Downward's translator)
+    runs: the workers get their parent death signal, unwind, and stop their planners."""
+    exp = write_experiment(tmp_path / "tiny.toml", SEEDS)
+    proc = start_batch(env, exp, "-o", tmp_path / "out", "--workers", 2)
+
+    def translating():
+        return [p for p in marked(isolated[0]) if b"--translate" in cmdline(p)]
+
+    wait_for(translating, 60, "a worker's translator to run")
+    proc.kill()
+    proc.communicate()
+    wait_for(lambda: not marked(isolated[0]), 15, "the workers and their planners to go")
+    assert_nothing_left(*isolated, ours=False)
