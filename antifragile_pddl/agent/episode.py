@@ -62,7 +62,8 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     checking it is a run that stopped, and is traced as one."""
     start = time.perf_counter()
     env = Environment(scenario, seed)
-    planner = Planner.for_scenario(scenario.authored, scenario.problem, request)
+    planner = Planner.for_scenario(scenario.authored, scenario.problem, request,
+                                   every_action=options.design is Design.ALL_VISIBLE)
     try:
         check_reachable(scenario, planner)
         failure = None

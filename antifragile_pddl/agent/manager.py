@@ -126,7 +126,7 @@ class Manager:
         with ThreadPoolExecutor(max_workers=1, thread_name_prefix="afplan-later") as pool:
             self._pool = pool
             for number, mission in self.env.missions():
-                k, outcome = self._mission(k.with_belief(self._observe_all(k)), number, mission)
+                k, outcome = self._mission(k.with_belief(self._observe_all(k, mission)), number, mission)
                 outcomes.append(outcome)
             for future, _ in self._pending:
                 future.cancel()
@@ -174,11 +174,16 @@ class Manager:
         while self.planner.faults:
             self.trace.emit("planner_fault", fault=self.planner.faults.pop(0))
 
-    def _observe_all(self, k: Knowledge) -> State:
-        """The agent's picture at a mission start: what it was told, what it learned, what it sees."""
-        told = frozenset(self.scenario.problem.init)
-        observation = self.monitor.observe(self.env.state, k.visible_actions())
-        return merge(told | k.belief, observation)
+    def _observe_all(self, k: Knowledge, mission: Mission | None = None) -> State:
+        """The agent's picture at a mission start: what it was told (the problem's initial
+        state at first, its static facts later: the world has moved on), what it learned,
+        where the mission starts when it names a start, what it sees."""
+        init = self.scenario.problem.init
+        told = frozenset(a for a in init if not k.belief or a.predicate not in self.fluents)
+        belief = told | k.belief
+        if mission is not None:
+            belief = self.scenario.start_state(mission, belief)
+        return merge(belief, self.monitor.observe(self.env.state, k.visible_actions()))
 
     # ================================================================ 1. a new goal
 

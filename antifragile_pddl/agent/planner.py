@@ -65,8 +65,11 @@ class Planned:
 
 class Planner:
     def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False,
-                 fluents: frozenset[str] = frozenset()):
+                 fluents: frozenset[str] = frozenset(), every_action: bool = False):
         self.request = request
+        # The agent's own plans: over its visible actions, or (no partition: the all-visible
+        # design) over every action, the empowering ones included, none hidden.
+        self.own = ActionSet.ALL if every_action else ActionSet.VISIBLE
         self.semantics = semantics
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self.fluents = fluents  # predicates actions or hazards change: the rest is static
@@ -78,9 +81,10 @@ class Planner:
         self._lock = threading.Lock()
 
     @classmethod
-    def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest) -> "Planner":
+    def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest,
+                     every_action: bool = False) -> "Planner":
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
-                   fluents=authored.fluent_predicates)
+                   fluents=authored.fluent_predicates, every_action=every_action)
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -136,12 +140,11 @@ class Planner:
         domain = knowledge.authored.domain
         if action_set is ActionSet.VISIBLE:
             schemas = frozenset(knowledge.visible_actions())
-        elif action_set is ActionSet.COSTS:
+        else:  # every action: behind its visibility predicate (costs), or with all of them true
             schemas = frozenset(a.name for a in domain.actions)
-        else:
-            return None
         vis = set(knowledge.authored.visibility_predicates)
-        init = frozenset(a for a in state if a.predicate not in vis) | {m.Atom(v) for v in knowledge.visible}
+        visible = vis if action_set is ActionSet.ALL else knowledge.visible
+        init = frozenset(a for a in state if a.predicate not in vis) | {m.Atom(v) for v in visible}
         avoided = []
         for h in avoid:
             sources = self._sources(h, state)
@@ -208,18 +211,18 @@ class Planner:
         then to best effort; without it, only the mode asked for will do."""
         hazards = knowledge.hazards_to_avoid()
         if not hazards:
-            _, r = self._call(knowledge, state, goal, ActionSet.VISIBLE)
+            _, r = self._call(knowledge, state, goal, self.own)
             return self._planned(knowledge, r, Guarantee.NONE_NEEDED)
         order = [Guarantee.ROBUST, Guarantee.RESILIENT] if mode is Mode.ROBUST else \
             [Guarantee.RESILIENT, Guarantee.ROBUST]
         spent, plain = 0.0, None
         for g in order if fallback else order[:1]:
             if g is Guarantee.ROBUST:
-                _, r = self._call(knowledge, state, goal, ActionSet.VISIBLE, avoid=hazards)
+                _, r = self._call(knowledge, state, goal, self.own, avoid=hazards)
                 found = r if r.status is PlanStatus.SOLVED or r.status.is_failure else None
             else:
                 if plain is None:
-                    _, plain = self._call(knowledge, state, goal, ActionSet.VISIBLE)
+                    _, plain = self._call(knowledge, state, goal, self.own)
                     spent += plain.planner_s
                 r, found = plain, None
                 if plain.status.is_failure:
@@ -303,7 +306,7 @@ class Planner:
         key = (t, goal, knowledge.visible)
         if key in self._exists_cache:
             return self._exists_cache[key], 0.0
-        _, r = self._call(knowledge, t, goal, ActionSet.VISIBLE, config="lama-first")
+        _, r = self._call(knowledge, t, goal, self.own, config="lama-first")
         ok = r.status is PlanStatus.SOLVED
         self._exists_cache[key] = ok
         return ok, r.planner_s
