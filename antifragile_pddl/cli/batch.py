@@ -24,10 +24,10 @@ class _Command(click.Command):
 
 @click.command("batch", cls=_Command)
 @click.argument("experiment", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False),
+@click.option("-o", "--output", "out_dir", required=True, metavar="DIR", type=click.Path(file_okay=False),
               help="The results directory: experiment.toml, meta.json, episodes.jsonl.")
 @click.option("--workers", type=click.IntRange(min=1),
-              help="Local worker processes, one episode each at a time (default: the number of cores).")
+              help="Local worker processes, one episode each at a time (default: the cores this process may use).")
 @click.option("--scheduler", metavar="tcp://HOST:PORT",
               help="Run on the Dask distributed cluster whose scheduler is there (pip install "
                    "'antifragile-pddl[dask]'); the workers must see the same files at the same paths.")
@@ -62,7 +62,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
     check_results_dir(out_dir, exp.text, resume)  # refused: exit 2, nothing written
     client = runner.connect(scheduler) if scheduler else None
     try:
-        where = {"scheduler": scheduler} if scheduler else {"workers": workers or _cores()}
+        where = {"scheduler": scheduler} if scheduler else {"workers": workers or runner.cores()}
         for message in runner.cluster_notes(client) if client is not None else ():
             note(message)
         with open_results(out_dir, exp.text, resume, {"jobs": len(selected), **where}) as results:
@@ -73,7 +73,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
                      f"the other {len(todo)}")
             if todo:
                 on = (f"the Dask cluster at {scheduler}" if client is not None
-                      else f"{min(workers or _cores(), len(todo))} local worker processes")
+                      else f"{min(workers or runner.cores(), len(todo))} local worker processes")
                 note(f"{len(todo)} episodes on {on}")
             progress = runner.Progress(len(todo))
             start = time.perf_counter()
@@ -96,12 +96,6 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
     finally:
         if client is not None:
             client.close()
-
-
-def _cores() -> int:
-    import os
-
-    return os.cpu_count() or 1
 
 
 def _counts(results, selected) -> dict:

@@ -78,12 +78,20 @@ class Tally:
         return self.done / self.seconds if self.seconds > 0 else 0.0
 
 
+def cores() -> int:
+    """The cores this process may run on (its CPU affinity), the default number of workers."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
 def run_jobs(jobs: list[Job], out_dir: str | Path, on_record: OnRecord, workers: int | None = None,
              scheduler: Any = None, progress: Progress | None = None) -> Tally:
     """Play ``jobs``; hand each record to ``on_record`` as it finishes.
 
     ``scheduler``: a ``distributed.Client`` (or an address, ``tcp://HOST:PORT``) to run on
-    a Dask cluster; else ``workers`` local processes (default: the number of cores)."""
+    a Dask cluster; else ``workers`` local processes (default: ``cores()``)."""
     tally = Tally()
     start = time.perf_counter()
 
@@ -103,7 +111,7 @@ def run_jobs(jobs: list[Job], out_dir: str | Path, on_record: OnRecord, workers:
             if scheduler is not None:
                 _run_dask(jobs, out_dir, scheduler, record, stop, progress)
             else:
-                _run_local(jobs, out_dir, workers or os.cpu_count() or 1, record, stop, progress)
+                _run_local(jobs, out_dir, workers or cores(), record, stop, progress)
             if stop.is_set():
                 raise KeyboardInterrupt
         return tally
