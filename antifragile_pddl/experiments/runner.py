@@ -330,6 +330,7 @@ def connect(address: str, timeout: float = 10.0) -> Any:
         from distributed import Client
     except ImportError:
         raise InputError("--scheduler needs Dask distributed: pip install 'antifragile-pddl[dask]'") from None
+    _reachable(address, timeout)
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as e:
@@ -340,6 +341,24 @@ def connect(address: str, timeout: float = 10.0) -> Any:
         client.close()
         raise
     return client
+
+
+def _reachable(address: str, timeout: float) -> None:
+    """A TCP address nothing listens at is refused at once (Dask would retry until its timeout)."""
+    from distributed.comm.addressing import get_address_host_port, parse_address
+
+    try:
+        scheme, _ = parse_address(address)
+        if scheme != "tcp":
+            return
+        host, port = get_address_host_port(address)
+    except (ValueError, TypeError) as e:
+        raise InputError(f"--scheduler: not an address ({e}): give tcp://HOST:PORT") from None
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as e:
+        raise InputError(f"--scheduler: no Dask scheduler answers at {address}: "
+                         f"{e.strerror or type(e).__name__}") from None
 
 
 def _check_workers(client) -> None:
