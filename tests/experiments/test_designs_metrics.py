@@ -124,13 +124,14 @@ def test_the_antifragile_agent_unlocks_the_small_actions_once_and_carries_their_
 
 
 def test_support_cost_is_visible_actions_times_steps(games, case):
-    """visible-only carries move + turn (1 + 1) every step; all-visible adds small-move (3) and
-    small-turn (2): the same steps here (neither can recover), 7 / 2 times the support."""
+    """visible-only carries move + turn (1 + 1) at every step; all-visible also small-move (3)
+    and small-turn (2), from the start and whatever it executes: 7 a step."""
     only = mission_metrics(games["visible-only"].trace.events, case)
     every = mission_metrics(games["all-visible"].trace.events, case)
+    assert sum(x["steps"] for x in only) > 0 and sum(x["steps"] for x in every) > 0
     for a, b in zip(only, every):
-        assert a["steps"] == b["steps"]
         assert a["support_cost"] == 2 * a["steps"] and b["support_cost"] == 7 * b["steps"]
+        assert b["unlocked"] == 0  # nothing hidden to unlock
 
 
 def test_plan_once_meets_its_hazard_and_stops(games, case):
