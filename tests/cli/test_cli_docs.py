@@ -80,14 +80,27 @@ def _run_example(line: str, work: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=600)
 
 
+# Commands whose examples read what another command's example writes, after it.
+AFTER = {"report": "batch"}
+
+
 @pytest.fixture(scope="module")
 def example_runs(tmp_path_factory) -> dict[str, Future]:
     work = tmp_path_factory.mktemp("examples")
-    for folder in ("domains", "problems"):
+    for folder in ("domains", "problems", "experiments"):
         (work / folder).symlink_to(ROOT / folder)
-    lines = [e for c in COMMANDS for e in examples(_help(c))]
-    pool = ThreadPoolExecutor(max_workers=len(lines))
-    futures = {line: pool.submit(_run_example, line, work) for line in lines}
+    pool = ThreadPoolExecutor(max_workers=len(COMMANDS) * 2)
+    futures: dict[str, Future] = {}
+
+    def run_after(line: str, first: list[Future]) -> subprocess.CompletedProcess:
+        for f in first:
+            f.result()
+        return _run_example(line, work)
+
+    for c in sorted(COMMANDS, key=lambda c: c in AFTER):
+        first = [futures[e] for e in examples(_help(AFTER[c]))] if c in AFTER else []
+        for line in examples(_help(c)):
+            futures[line] = pool.submit(run_after, line, first)
     yield futures
     pool.shutdown(wait=True)
 
