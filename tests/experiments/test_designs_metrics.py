@@ -4,6 +4,8 @@ generated world, for every base design and some antifragile variants."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from antifragile_pddl.agent.design import Design
@@ -14,7 +16,8 @@ from antifragile_pddl.experiments.metrics import episode_metrics, mission_metric
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate
 from antifragile_pddl.planning.solve import PlanRequest
-from conftest import ROOT
+
+ROOT = Path(__file__).resolve().parents[2]  # not from conftest: tests/experiments has its own
 
 ROBOT = str(ROOT / "domains/robot/domain.pddl")
 CASE = str(ROOT / "problems/robot/scenario.toml")

@@ -14,7 +14,8 @@ from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, St
 from antifragile_pddl.errors import ExitCode, InputError
 from antifragile_pddl.experiments.experiment_file import read_experiment
 from antifragile_pddl.experiments.spec import WorldParams, jobs
-from conftest import ROOT
+
+ROOT = Path(__file__).resolve().parents[2]  # not from conftest: tests/experiments has its own
 
 HERE = Path(__file__).resolve().parent
 BAD = sorted((HERE / "bad").glob("*.toml"))

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import threading
 from collections import deque
+from pathlib import Path
 
 import pytest
 
@@ -18,7 +19,8 @@ from antifragile_pddl.experiments.worlds import build, generate, scenario_path
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.planning.results import PlanStatus
 from antifragile_pddl.planning.solve import PlanRequest
-from conftest import ROOT
+
+ROOT = Path(__file__).resolve().parents[2]  # not from conftest: tests/experiments has its own
 
 ROBOT = ROOT / "domains/robot/domain.pddl"
 PARAMS = WorldParams(width=7, height=6, blocked=0.2, oil=2, ice=1, sand=1, active_from=2, missions=4,
