@@ -215,6 +215,7 @@ class Manager:
                 continue
             hazards += 1
             if self.options.design is Design.PLAN_ONCE:
+                k = self._learn_from(k, number, ex, self._assess(k, ex))  # traced as every hazard is
                 return Attempt(k, steps, cost, hazards, Stop("a deviation from its only plan (plan-once never replans)"))
             if hazards > self.options.max_hazards:
                 k = self._learn_from(k, number, ex, self._assess(k, ex))

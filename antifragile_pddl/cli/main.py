@@ -27,6 +27,9 @@ class AfplanGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("afplan: interrupted", err=True)
             ctx.exit(130)
+        except BrokenPipeError:  # the reader went away (afplan ... | head): nothing left to say
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            ctx.exit(141)
         except (click.exceptions.Exit, click.ClickException, click.Abort):
             raise
         except Exception as e:  # a bug of ours: say so, without a traceback unless asked

@@ -7,8 +7,7 @@
 - ``steps``, ``cost``: the steps executed and their cost, as ``RunSummary`` counts them:
   every step of the mission's plans but those of empowering plans (purpose ``empower``),
   which ``empowering`` and ``empowering_cost`` count;
-- ``hazards``: the hazards met (a ``hazard`` event each; for ``plan-once``, whose mission
-  ends at its first deviation without one, that deviation); ``hazards_before``: those
+- ``hazards``: the hazards met (a ``hazard`` event each); ``hazards_before``: those
   met in the missions before this one (the x of a learning curve);
 - ``replans``: plans made to recover (purpose ``recovery:<leg>``);
 - ``planning_s``: the planner time of the mission's ``plan`` and ``contingencies`` events;
@@ -32,7 +31,6 @@ from ..authoring.declarations import AuthoredDomain, Partition
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 
-PLAN_ONCE_DEVIATION = "a deviation from its only plan"  # the reason plan-once's missions fail with
 
 _SUMMED = ("steps", "cost", "hazards", "replans", "planning_s", "empowering", "empowering_cost", "unlocked",
            "support_cost", "attempts")
@@ -97,8 +95,6 @@ def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
         elif kind == "mission_failed":
             rec = out.setdefault(e["mission"], _blank(e["mission"]))
             rec["achieved"], rec["reason"] = False, e.get("reason", "")
-            if rec["reason"].startswith(PLAN_ONCE_DEVIATION):
-                rec["hazards"] += 1
     if scenario is not None:
         for i, mission in enumerate(scenario.missions, 1):
             out.setdefault(i, _blank(i, mission.name))
