@@ -52,7 +52,14 @@ class Observation:
 
 def merge(expected: State, observation: Observation) -> State:
     """The belief after observing: observed atoms replace what was predicted of them."""
-    return State(a for a in expected if not observation.covers(a)) | observation.atoms
+    return (expected - covered(expected, observation.patterns)) | observation.atoms
+
+
+@lru_cache(maxsize=256)
+def covered(state: State, patterns: frozenset[Pattern]) -> State:
+    """The atoms of ``state`` the patterns cover (the predicates first: most are not sensed)."""
+    sensed = _by_predicate(patterns)
+    return State(a for a in state if a.predicate in sensed and _matches(a, patterns))
 
 
 @lru_cache(maxsize=1 << 16)
@@ -96,7 +103,7 @@ class Monitor:
     def observe(self, world: State, visible_actions: tuple[str, ...]) -> Observation:
         """What the sensors of the visible actions show of ``world``."""
         patterns = self.patterns(visible_actions)
-        return Observation(State(a for a in world if _matches(a, patterns)), patterns)
+        return Observation(covered(world, patterns), patterns)
 
     def after_step(self, world: State, visible_actions: tuple[str, ...], before: State, step: Step,
                    expected: State, next_step: Step | None) -> Observation:
@@ -114,7 +121,7 @@ class Monitor:
 
     def consistent(self, expected: State, observation: Observation, next_step: Step | None) -> bool:
         """Is the world as the plan expected, and can the next action be taken?"""
-        predicted = State(a for a in expected if observation.covers(a))
+        predicted = covered(expected, observation.patterns)
         if predicted != observation.atoms:
             return False
         if next_step is None:

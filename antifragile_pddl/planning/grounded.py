@@ -86,6 +86,7 @@ class GroundedTask:
                 self._groups.setdefault(fact, []).append(k)
         self.axioms = bool(sas.rules)
         self._successors: dict[frozenset[str], Successors] = {}
+        self._guards: dict[Avoid, Guard] = {}
 
     def _folded(self, a: m.Atom) -> bool:
         return a not in self.positive and a.predicate in self.relevant
@@ -215,8 +216,15 @@ class GroundedTask:
         return o.cost - (self.envelope.penalty if hidden and not q.penalise_hidden else 0)
 
     def _guard(self, a: Avoid, init: frozenset[m.Atom]) -> Guard:
+        """The guard of a hazard to avoid (the same for every query when all its atoms are
+        in the translation: kept)."""
+        if a in self._guards:
+            return self._guards[a]
         parts = (self.literals(s, init) for s in a.sources)
-        return Guard(a.schemas, a.at_goal, tuple(p for p in parts if p is not None))
+        guard = Guard(a.schemas, a.at_goal, tuple(p for p in parts if p is not None))
+        if all(x in self.positive or x in self.negative for s in a.sources for x, _ in s):
+            self._guards[a] = guard
+        return guard
 
     def _plan(self, operators: tuple[int, ...]) -> Plan:
         ops = self.sas.operators
