@@ -13,8 +13,9 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import (CASE_STUDY, FAULTS, batch, by_id, job_ids, records, snapshot, start_batch,
-                      wait_for, write_experiment)
+from batch_support import env, reference  # noqa: F401  (fixtures)
+from batch_support import (CASE_STUDY, FAULTS, batch, by_id, job_ids, records, snapshot, start_batch, wait_for,
+                           write_experiment)
 from leftovers import assert_nothing_left, cmdline, marked
 
 from antifragile_pddl.errors import InputError

@@ -14,8 +14,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import (CASE_STUDY, FAULTS, ROOT, batch, by_id, job_ids, records, start_batch, wait_for,
-                      write_experiment)
+from batch_support import env, reference  # noqa: F401  (fixtures)
+from batch_support import (CASE_STUDY, FAULTS, ROOT, batch, by_id, job_ids, records, start_batch, wait_for,
+                           write_experiment)
 from leftovers import assert_nothing_left
 
 distributed = pytest.importorskip("distributed")

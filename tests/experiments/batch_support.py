@@ -1,5 +1,9 @@
 """What the batch tests share: a tiny experiment on the case study, running ``afplan batch``
-in a process group of its own, reading a results directory, the reference records."""
+in a process group of its own, reading a results directory, the reference records.
+
+Not a conftest.py: a second module named ``conftest`` would take the place of
+tests/conftest.py for every later ``from conftest import ...`` of the suite.  The test
+files import the fixtures from here (``env``, ``reference``)."""
 
 from __future__ import annotations
 
@@ -102,14 +106,20 @@ def snapshot(d: Path) -> dict[str, bytes]:
     return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
 
 
+_REFERENCE: dict[str, dict] = {}
+
+
 @pytest.fixture(scope="session")
 def reference(tmp_path_factory) -> dict[str, dict]:
     """Every case-study episode the tests run (designs x seeds 1..8), played in this process
-    one after the other through ``run_episode``: what any batch must record."""
+    one after the other through ``run_episode``: what any batch must record (once a session,
+    however many test files import the fixture)."""
     from antifragile_pddl.experiments.experiment_file import read_experiment
     from antifragile_pddl.experiments.episode import run_episode
     from antifragile_pddl.experiments.spec import jobs
 
-    d = tmp_path_factory.mktemp("reference")
-    exp = read_experiment(write_experiment(d / "experiment.toml", range(1, 9)))
-    return {j.id: comparable(run_episode(j, str(d / "out"))) for j in jobs(exp)}
+    if not _REFERENCE:
+        d = tmp_path_factory.mktemp("reference")
+        exp = read_experiment(write_experiment(d / "experiment.toml", range(1, 9)))
+        _REFERENCE.update({j.id: comparable(run_episode(j, str(d / "out"))) for j in jobs(exp)})
+    return _REFERENCE
