@@ -131,7 +131,7 @@ class Planner:
             return run_planner(task, request)
         if result.status is PlanStatus.SOLVED:
             result = checked(task, result)
-        if not result.status.is_failure:
+        if not result.status.is_failure or result.status is PlanStatus.UNSUPPORTED:  # answers, kept
             self._answers[key] = result
         return result
 

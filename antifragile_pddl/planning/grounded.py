@@ -27,11 +27,12 @@ from ..pddl import model as m
 from ..pddl.writer import write_domain, write_problem
 from . import _process, fast_downward
 from .plans import Plan, Step
-from .results import PlanResult, PlanStatus, SearchConfig
-from .sas import Operator, Rule, SasEffect, SasTask, Variable, read_sas, value_atom, write_sas
+from .results import PlanResult, PlanStatus, SearchConfig, search_config
+from .sas import Operator, Rule, SasTask, Variable, operators_text, read_sas, value_atom, write_sas
 from .search import Guard, Literal, Successors, uniform_cost
 from .task import PlanningTask
 
+BLIND = search_config("astar(blind())")
 IN_PROCESS_BUDGET = 20_000  # states expanded in process before the search binary takes over
 IN_PROCESS_MAX_OPERATORS = 25_000  # larger translations go to the search binary at once
 
@@ -87,6 +88,8 @@ class GroundedTask:
         self.axioms = bool(sas.rules)
         self._successors: dict[frozenset[str], Successors] = {}
         self._guards: dict[Avoid, Guard] = {}
+        self._operator_texts: dict[tuple, str] = {}
+        self.conditional = any(e.conditions for o in sas.operators for e in o.effects)
 
     def _folded(self, a: m.Atom) -> bool:
         return a not in self.positive and a.predicate in self.relevant
@@ -207,9 +210,24 @@ class GroundedTask:
                                   time.perf_counter() - start, reason="planner timeout", route="grounded")
         if any(not holds for _, _, holds in goal) or -1 in init:
             return None  # a negative goal on a multi-valued variable, or an unknown value: not SAS
-        task = self.rewritten(init, goal, enabled, costs, guards)
-        result = search_binary(task, config, _process.remaining(deadline), memory_mb)
+        if config.name == "optimal" and (guards or self.conditional):
+            config = BLIND  # LM-cut takes neither axioms nor conditional effects: as exact, and no refusal
+        text = self._text(q, init, goal, enabled, costs, guards)
+        result = search_binary(text, config, _process.remaining(deadline), memory_mb)
         return replace(result, planner_s=time.perf_counter() - start, route="grounded")
+
+    def _text(self, q: Query, init, goal, enabled, costs, guards) -> str:
+        """The search binary's task for a query: ``rewritten``, written; the operator section
+        (hundreds of thousands of lines on a large grid) kept per enabled set, penalty and guards."""
+        key = (q.schemas, q.penalise_hidden, tuple(g.schemas for g in guards))
+        head = self.rewritten(init, goal, [], costs, guards)
+        ops = self._operator_texts.get(key)
+        if ops is None:
+            ops = operators_text(self.rewritten(init, goal, enabled, costs, guards).operators)
+            while len(self._operator_texts) >= 8:
+                del self._operator_texts[next(iter(self._operator_texts))]
+            self._operator_texts[key] = ops
+        return write_sas(head, ops)
 
     def _cost(self, o: Operator, q: Query) -> int:
         hidden = o.schema in self.envelope.hidden_actions
@@ -284,12 +302,13 @@ def _expand(partial: tuple[Literal, ...], variables: tuple[Variable, ...]):
 
 # ---------------------------------------------------------------- Fast Downward's search component
 
-def search_binary(task: SasTask, config: SearchConfig, timeout: float | None = None,
+def search_binary(task: SasTask | str, config: SearchConfig, timeout: float | None = None,
                   memory_mb: int | None = None) -> PlanResult:
-    """Fast Downward's search binary on a translated task, in a process and directory of its own."""
+    """Fast Downward's search binary on a translated task (or its text), in a process and
+    directory of its own."""
     engine = f"fast-downward (search, {config.name})"
     with _process.workdir("search") as work:
-        (work / "output.sas").write_text(write_sas(task))
+        (work / "output.sas").write_text(task if isinstance(task, str) else write_sas(task))
         cmd = [str(fast_downward.downward_dir() / "builds" / "release" / "bin" / "downward"),
                *search_args(config), "--internal-plan-file", "sas_plan"]
         limit = None if memory_mb is None else memory_mb * 1024 * 1024

@@ -156,7 +156,21 @@ def read_sas(text: str) -> SasTask:
     return SasTask(metric, tuple(variables), tuple(mutexes), init, goal, tuple(operators), tuple(rules))
 
 
-def write_sas(task: SasTask) -> str:
+def operators_text(operators) -> str:
+    """The operator section of a translated task (its count, then each operator)."""
+    out = [str(len(operators))]
+    for o in operators:
+        out += ["begin_operator", o.name, str(len(o.prevail)), *(f"{a} {b}" for a, b in o.prevail),
+                str(len(o.effects))]
+        for e in o.effects:
+            conds = " ".join(f"{a} {b}" for a, b in e.conditions)
+            out.append(" ".join(x for x in (str(len(e.conditions)), conds, str(e.var), str(e.pre), str(e.post)) if x))
+        out += [str(o.cost), "end_operator"]
+    return "\n".join(out)
+
+
+def write_sas(task: SasTask, operators: str | None = None) -> str:
+    """The task as Fast Downward reads it; ``operators``: its operator section, already written."""
     out = ["begin_version", "3", "end_version", "begin_metric", "1" if task.metric else "0", "end_metric",
            str(len(task.variables))]
     for v in task.variables:
@@ -166,14 +180,7 @@ def write_sas(task: SasTask) -> str:
         out += ["begin_mutex_group", str(len(group)), *(f"{a} {b}" for a, b in group), "end_mutex_group"]
     out += ["begin_state", *map(str, task.init), "end_state"]
     out += ["begin_goal", str(len(task.goal)), *(f"{a} {b}" for a, b in task.goal), "end_goal"]
-    out.append(str(len(task.operators)))
-    for o in task.operators:
-        out += ["begin_operator", o.name, str(len(o.prevail)), *(f"{a} {b}" for a, b in o.prevail),
-                str(len(o.effects))]
-        for e in o.effects:
-            conds = " ".join(f"{a} {b}" for a, b in e.conditions)
-            out.append(" ".join(x for x in (str(len(e.conditions)), conds, str(e.var), str(e.pre), str(e.post)) if x))
-        out += [str(o.cost), "end_operator"]
+    out.append(operators_text(task.operators) if operators is None else operators)
     out.append(str(len(task.rules)))
     for rule in task.rules:
         out += ["begin_rule", str(len(rule.conditions)), *(f"{a} {b}" for a, b in rule.conditions),
