@@ -74,9 +74,10 @@ class Planner:
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self.fluents = fluents  # predicates actions or hazards change: the rest is static
         self._exists_cache: dict[tuple, bool] = {}
-        self._answers: dict[tuple, PlanResult] = {}
+        self._answers: dict[tuple, PlanResult] = {}  # query -> validated answer (route "cache")
+        self._asked: dict[tuple, PlanResult] = {}  # the same question asked again: a lookup
         self._source_cache: dict[tuple, tuple | None] = {}
-        self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)  # query -> validated answer (route "cache")
+        self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)
         self._grounded: GroundedTask | None | bool = None  # False: the translation failed
         self._lock = threading.Lock()
 
@@ -90,12 +91,26 @@ class Planner:
                           goal: m.Formula) -> PlanResult:
         """A plan from ``state`` with every action visible (a waypoint's reachability)."""
         k = Knowledge.initial(authored, problem, state, frozenset(authored.visibility_predicates))
-        return self._call(k, state, goal, ActionSet.COSTS, config="lama-first")[1]
+        return self._call(k, state, goal, ActionSet.COSTS, config="lama-first")
 
     # ---------------------------------------------------------------- one call
 
     def _call(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
-              avoid: tuple[HazardSchema, ...] = (), config: str | None = None) -> tuple[CompiledTask, PlanResult]:
+              avoid: tuple[HazardSchema, ...] = (), config: str | None = None) -> PlanResult:
+        """One planner call: the answer kept for the same question, else the fast path or a fresh call."""
+        start = time.perf_counter()
+        key = (state, goal, action_set, avoid, knowledge.visible, config)
+        known = self._asked.get(key)
+        if known is not None:  # a lookup: nothing compiled, nothing grounded
+            return replace(known, route="cache", planner_s=time.perf_counter() - start)
+        result = self._answer(knowledge, state, goal, action_set, avoid, config)
+        if self.request.route is Route.AUTO and (not result.status.is_failure
+                                                 or result.status is PlanStatus.UNSUPPORTED):
+            self._asked[key] = result
+        return result
+
+    def _answer(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
+                avoid: tuple[HazardSchema, ...], config: str | None) -> PlanResult:
         task = compile_task(knowledge.authored, knowledge.problem, action_set, visible=knowledge.visible,
                             init=state, goal=goal, avoid=avoid)
         request = self.request if config is None else replace(self.request, config=config)
@@ -104,7 +119,7 @@ class Planner:
             # LM-cut supports neither conditional effects nor the axioms Fast Downward
             # makes of "not in a hazard source"; blind A* supports both and is as exact.
             result = self._solve(knowledge, task, state, goal, action_set, avoid, replace(request, config=BLIND))
-        return task, result
+        return result
 
     def _solve(self, knowledge: Knowledge, task: CompiledTask, state: State, goal: m.Formula,
                action_set: ActionSet, avoid: tuple[HazardSchema, ...], request: PlanRequest) -> PlanResult:
@@ -211,18 +226,18 @@ class Planner:
         then to best effort; without it, only the mode asked for will do."""
         hazards = knowledge.hazards_to_avoid()
         if not hazards:
-            _, r = self._call(knowledge, state, goal, self.own)
+            r = self._call(knowledge, state, goal, self.own)
             return self._planned(knowledge, r, Guarantee.NONE_NEEDED)
         order = [Guarantee.ROBUST, Guarantee.RESILIENT] if mode is Mode.ROBUST else \
             [Guarantee.RESILIENT, Guarantee.ROBUST]
         spent, plain = 0.0, None
         for g in order if fallback else order[:1]:
             if g is Guarantee.ROBUST:
-                _, r = self._call(knowledge, state, goal, self.own, avoid=hazards)
+                r = self._call(knowledge, state, goal, self.own, avoid=hazards)
                 found = r if r.status is PlanStatus.SOLVED or r.status.is_failure else None
             else:
                 if plain is None:
-                    _, plain = self._call(knowledge, state, goal, self.own)
+                    plain = self._call(knowledge, state, goal, self.own)
                     spent += plain.planner_s
                 r, found = plain, None
                 if plain.status.is_failure:
@@ -245,9 +260,9 @@ class Planner:
         """Step (a): a plan over visible and hidden actions with the fewest hidden steps,
         and Pred_v(h), the visibility predicates of the hidden actions it uses."""
         avoid = knowledge.hazards_to_avoid() if mode is Mode.ROBUST else ()
-        _, r = self._call(knowledge, state, goal, ActionSet.COSTS, avoid=avoid, config="optimal")
+        r = self._call(knowledge, state, goal, ActionSet.COSTS, avoid=avoid, config="optimal")
         if avoid and r.status is not PlanStatus.SOLVED and not r.status.is_failure:
-            _, r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
+            r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
         planned = self._planned(knowledge, r, Guarantee.ROBUST if avoid else Guarantee.BEST_EFFORT)
         if planned.plan is None:
             return planned, frozenset()
@@ -259,7 +274,7 @@ class Planner:
     def empower(self, knowledge: Knowledge, state: State, pred_v: frozenset[str]) -> Planned:
         """A plan of empowering actions that achieves the visibility predicates ``pred_v``."""
         goal = m.conjoin(*(m.Atom(v) for v in sorted(pred_v)))
-        _, r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
+        r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
         return self._planned(knowledge, r, None)
 
     # ---------------------------------------------------------------- resilience
@@ -306,7 +321,7 @@ class Planner:
         key = (t, goal, knowledge.visible)
         if key in self._exists_cache:
             return self._exists_cache[key], 0.0
-        _, r = self._call(knowledge, t, goal, self.own, config="lama-first")
+        r = self._call(knowledge, t, goal, self.own, config="lama-first")
         ok = r.status is PlanStatus.SOLVED
         self._exists_cache[key] = ok
         return ok, r.planner_s
