@@ -186,7 +186,7 @@ def open_results(directory: str | Path, experiment_text: str, resume: bool,
             os.ftruncate(fd, recorded.good_bytes)
             os.fsync(fd)
         if not (d / EXPERIMENT).exists():
-            _write_text(d / EXPERIMENT, experiment_text)
+            write_atomically(d / EXPERIMENT, experiment_text)
         meta = _read_meta(d / META)
         now = _now()
         meta.update(versions())
@@ -271,10 +271,10 @@ def _now() -> str:
 
 
 def _write_json(path: Path, value: Any) -> None:
-    _write_text(path, json.dumps(value, indent=2) + "\n")
+    write_atomically(path, json.dumps(value, indent=2) + "\n")
 
 
-def _write_text(path: Path, text: str) -> None:
+def write_atomically(path: Path, text: str) -> None:
     """Whole or not at all: a temporary file beside it, fsynced, then renamed over it."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:

@@ -28,9 +28,7 @@ domains/robot/domain.pddl --scenario world-<seed>.toml``).
 
 from __future__ import annotations
 
-import os
 import random
-import tempfile
 from collections import deque
 from dataclasses import dataclass
 from functools import lru_cache
@@ -40,6 +38,7 @@ from ..authoring.robot_grid import DELTA, DIRS, SURFACES, GridMap, cell, problem
 from ..pddl import model as m
 from ..pddl.reader import read_domain
 from ..pddl.writer import write_problem
+from .results import write_atomically
 from .spec import ScenarioSource, WorldParams
 
 Cell = tuple[int, int]
@@ -213,16 +212,7 @@ def _write(path: Path, text: str) -> None:
             return
     except (FileNotFoundError, UnicodeDecodeError):
         pass
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomically(path, text)
 
 
 # ---------------------------------------------------------------- the grid
