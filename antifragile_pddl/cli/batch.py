@@ -45,7 +45,10 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
     Example:
 
     \b
-        afplan batch experiments/antifragility.toml -o out/antifragility --workers 2
+        afplan batch experiments/antifragility.toml -o out/antifragility --limit 12
+
+    (its first 12 episodes, a quick look; without --limit, all 1116 take about 6 minutes
+    on 2 cores)
     """
     import time
 
