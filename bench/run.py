@@ -5,17 +5,35 @@
     .venv/bin/python bench/run.py foundation      # only bench/foundation.py
 
 Each script prints its own table and writes its results under bench/results/; this one
-says which ran and how each ended.
+says which ran and how each ended, then merges every bench/results/*.json into one
+bench/results.json, keyed by script name (the file's stem), so results of scripts not run
+this time stay as their last run left them.
 """
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+MERGED = HERE / "results.json"
+
+
+def merge() -> Path:
+    """bench/results/<name>.json -> bench/results.json {"<name>": ...}; an unreadable file is
+    recorded as such rather than stopping the merge."""
+    merged: dict = {}
+    for path in sorted(RESULTS.glob("*.json")):
+        try:
+            merged[path.stem] = json.loads(path.read_text())
+        except (OSError, ValueError) as e:
+            merged[path.stem] = {"error": f"cannot read {path.name}: {e}"}
+    MERGED.write_text(json.dumps(merged, indent=1) + "\n")
+    return MERGED
 
 
 def main(names: list[str]) -> int:
@@ -36,6 +54,8 @@ def main(names: list[str]) -> int:
         print(flush=True)
     for name, code, seconds in ended:
         print(f"bench/{name}: {'ok' if code == 0 else f'FAILED (exit {code})'} in {seconds:.0f} s")
+    merged = merge()
+    print(f"merged {', '.join(sorted(json.loads(merged.read_text())))} into {merged.relative_to(HERE.parent)}")
     return 0 if all(code == 0 for _, code, _ in ended) else 1
 
 
