@@ -1046,6 +1046,16 @@ def on_snapshot(argv: list[str], out: Path) -> int:
         shutil.rmtree(snap, ignore_errors=True)
 
 
+def save(result: dict, out: Path, partial: bool) -> None:
+    """Write the results (also after each case, marked partial, so a killed run leaves what it measured)."""
+    result["partial"] = partial
+    result["out"] = str(out.resolve().relative_to(ROOT)) if out.resolve().is_relative_to(ROOT) else str(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=1, default=str) + "\n")
+    tmp.replace(out)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--reps", type=int, default=5)
@@ -1115,6 +1125,7 @@ def main() -> int:
                 if section == "grounding" and cells > args.skip_up_ground_above and "error" not in row:
                     row["up_skipped_reason"] = f"more than --skip-up-ground-above {args.skip_up_ground_above} cells"
                 result[section].append(row)
+                save(result, Path(args.out), partial=True)
     if not args.no_episodes:
         print("== episodes", flush=True)
         load = os.getloadavg()
@@ -1126,10 +1137,7 @@ def main() -> int:
     result["load_average_after"] = os.getloadavg()
     result["wall_total_s"] = time.time() - t_start
     result["verdicts"] = verdicts(result)
-    out = Path(args.out)
-    result["out"] = str(out.resolve().relative_to(ROOT)) if out.resolve().is_relative_to(ROOT) else str(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=1, default=str) + "\n")
+    save(result, Path(args.out), partial=False)
     report(result)
     return 0
 
