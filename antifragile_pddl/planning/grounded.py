@@ -89,6 +89,7 @@ class GroundedTask:
         self._successors: dict[frozenset[str], Successors] = {}
         self._guards: dict[Avoid, Guard] = {}
         self._operator_texts: dict[tuple, str] = {}
+        self._enabled_of: dict[tuple, tuple[list[tuple[int, Operator]], dict[int, int]]] = {}
         self.conditional = any(e.conditions for o in sas.operators for e in o.effects)
 
     def _folded(self, a: m.Atom) -> bool:
@@ -189,8 +190,7 @@ class GroundedTask:
         if not goal and not any(g.at_goal for g in guards):  # the goal holds wherever the agent is
             return PlanResult(PlanStatus.SOLVED, Plan(()), "grounded (in process)", time.perf_counter() - start,
                               route="grounded")
-        enabled = [(i, o) for i, o in enumerate(self.sas.operators) if self.schema_of[i] in q.schemas]
-        costs = {i: self._cost(o, q) for i, o in enabled}
+        enabled, costs = self._enabled(q)
         deadline = _process.deadline_after(timeout)
         if not self.axioms and len(enabled) <= IN_PROCESS_MAX_OPERATORS:
             succ = self._successors.get(q.schemas)
@@ -216,6 +216,14 @@ class GroundedTask:
         result = search_binary(text, config, _process.remaining(deadline), memory_mb)
         return replace(result, planner_s=time.perf_counter() - start, route="grounded")
 
+    def _enabled(self, q: Query) -> tuple[list[tuple[int, Operator]], dict[int, int]]:
+        """The operators a query enables and their costs, kept per enabled set and penalty."""
+        key = (q.schemas, q.penalise_hidden)
+        if key not in self._enabled_of:
+            enabled = [(i, o) for i, o in enumerate(self.sas.operators) if self.schema_of[i] in q.schemas]
+            self._enabled_of[key] = (enabled, {i: self._cost(o, q) for i, o in enabled})
+        return self._enabled_of[key]
+
     def _text(self, q: Query, init, goal, enabled, costs, guards) -> str:
         """The search binary's task for a query: ``rewritten``, written; the operator section
         (hundreds of thousands of lines on a large grid) kept per enabled set, penalty and guards."""
@@ -223,11 +231,20 @@ class GroundedTask:
         head = self.rewritten(init, goal, [], costs, guards)
         ops = self._operator_texts.get(key)
         if ops is None:
-            ops = operators_text(self.rewritten(init, goal, enabled, costs, guards).operators)
+            ops = operators_text(self._guarded(enabled, costs, guards))
             while len(self._operator_texts) >= 8:
                 del self._operator_texts[next(iter(self._operator_texts))]
             self._operator_texts[key] = ops
         return write_sas(head, ops)
+
+    def _guarded(self, enabled: list[tuple[int, Operator]], costs: dict[int, int],
+                 guards: tuple[Guard, ...]) -> list[Operator]:
+        """The enabled operators at their query costs, each requiring the derived "in a source"
+        variable of every guard that names its schema false (guard k is variable n + k)."""
+        first = len(self.sas.variables)
+        return [replace(o, prevail=o.prevail + tuple((first + k, 1) for k, g in enumerate(guards)
+                                                     if o.schema in g.schemas), cost=costs[i])
+                for i, o in enabled]
 
     def _cost(self, o: Operator, q: Query) -> int:
         hidden = o.schema in self.envelope.hidden_actions
@@ -258,24 +275,18 @@ class GroundedTask:
         sas = self.sas
         variables, rules, init_l = list(sas.variables), list(sas.rules), list(init)
         goal_facts = [(v, x) for v, x, _ in goal]
-        derived = []
         for k, g in enumerate(guards):
-            var = len(variables)
+            var = len(sas.variables) + k
             variables.append(Variable(f"afplan-source{k}", 0, (f"Atom afplan-source{k}()",
                                                               f"NegatedAtom afplan-source{k}()")))
             init_l.append(1)
-            derived.append(var)
             for p in g.partial_states:
                 for body in _expand(p, sas.variables):
                     rules.append(Rule(body, var, 1, 0))
             if g.at_goal:
                 goal_facts.append((var, 1))
-        ops = []
-        for i, o in enabled:
-            extra = tuple((derived[k], 1) for k, g in enumerate(guards) if o.schema in g.schemas)
-            ops.append(replace(o, prevail=o.prevail + extra, cost=costs[i]))
         return replace(sas, metric=True, variables=tuple(variables), init=tuple(init_l), goal=tuple(goal_facts),
-                       operators=tuple(ops), rules=tuple(rules))
+                       operators=tuple(self._guarded(enabled, costs, guards)), rules=tuple(rules))
 
 
 def _conjunction(goal: m.Formula) -> tuple[tuple[m.Atom, bool], ...] | None:
