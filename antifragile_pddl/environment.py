@@ -89,17 +89,17 @@ class Environment:
         candidates = []
         for h in self.active_hazards():
             # after a step the unrestricted hazards; instead of it, those it triggers
-            fires = h.strikes_after_steps if step is None else \
-                not h.strikes_after_steps and h.counts_at(step.action)
-            if not fires:
+            if h.strikes_after_steps != (step is None):
                 continue
-            for b in self.semantics.satisfying(h.parameters, h.source, self.state):
-                candidates.append((h, b))
+            found = self.semantics.satisfying(h.parameters, h.source, self.state) if step is None \
+                else h.groundings(self.semantics, self.state, step.action, step.args)
+            candidates += [(h, b) for b in found]
         # Sets iterate in hash order, which differs between processes: sort for the seed's sake.
         candidates.sort(key=lambda hb: (hb[0].name, sorted(hb[1].items())))
-        if not candidates or self.rng.random() >= self.options.hazard_probability:
+        chosen = self._draw(candidates)
+        if chosen is None:
             return None
-        h, b = candidates[self.rng.randrange(len(candidates))]
+        h, b = chosen
         outcome = self.semantics.apply_effect(h.effect, self.state, b)
         world = State(a for a in outcome.state if a.predicate not in self.vis_preds)
         gained = sorted({a.predicate for a in outcome.state if a.predicate in self.vis_preds})
@@ -107,6 +107,26 @@ class Environment:
                        if isinstance(x, m.Delete) and x.atom.predicate in self.vis_preds})
         vis = tuple((p, True) for p in gained) + tuple((p, False) for p in lost if p not in gained)
         return Strike(h.name, tuple(sorted(b.items())), self.state, world, vis, step)
+
+    def _draw(self, candidates: list) -> tuple[HazardSchema, dict[str, str]] | None:
+        """Which candidate strikes, if any.  Hazards with a ``probability`` (a FOND
+        action's other outcomes) each have that share of one draw; the others
+        strike with the scenario's hazard probability, one of them chosen evenly."""
+        if not candidates:
+            return None
+        weighted = [c for c in candidates if c[0].probability is not None]
+        if weighted:
+            r = self.rng.random()
+            for c in weighted:
+                r -= c[0].probability
+                if r < 0:
+                    return c
+            candidates = [c for c in candidates if c[0].probability is None]
+            if not candidates:
+                return None
+        if self.rng.random() >= self.options.hazard_probability:
+            return None
+        return candidates[self.rng.randrange(len(candidates))]
 
     def reset(self, waypoint: str | None = None) -> Waypoint | None:
         """The reset action: the robot is taken to a waypoint (the scenario's reset one by default).

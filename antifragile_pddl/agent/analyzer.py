@@ -107,23 +107,27 @@ class Analyzer:
         A hazard with triggers strikes instead of the action, in the state before
         it; one without strikes after the step, in the state the step led to.
         """
-        action = observation.action.action if observation.action else None
+        step = observation.action
         found = []
         for h in self.authored.hazards:
+            fixed = {} if h.strikes_after_steps or step is None else h.bound_by(step.action, step.args)
             if h.strikes_after_steps:
                 s = observation.expected
-            elif h.counts_at(action):
+            elif fixed is not None and step is not None:
                 s = observation.before
             else:
                 continue
-            found += self._explanations(h, s | known, observation)
+            found += self._explanations(h, s | known, observation, fixed)
         found.sort(key=lambda i: (len(i.inferred), i.schema, i.binding))
         return found[0] if found else None
 
-    def _explanations(self, h: HazardSchema, state: State, observation: Observation) -> list[Identified]:
+    def _explanations(self, h: HazardSchema, state: State, observation: Observation,
+                      fixed: dict[str, str]) -> list[Identified]:
         assumed = self._assumed[h.name] - state
         out = []
         for b in self.semantics.satisfying(h.parameters, h.source, state | assumed):
+            if any(b.get(k) != v for k, v in fixed.items()):
+                continue  # a trigger bound to other arguments than the step's
             t = self.semantics.apply_effect(h.effect, state, b).state
             if State(a for a in t if observation.covers(a)) != observation.atoms:
                 continue

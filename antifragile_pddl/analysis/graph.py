@@ -150,9 +150,13 @@ class _Builder:
         return j
 
     def expand(self, s: int, true: list[int], succ, hazard_gen, act_schema: list[str],
-               hazards: tuple) -> None:
-        """The row of action edges and the row of hazard transitions of state ``s``."""
+               hazards: tuple, bound: dict[int, frozenset[int]]) -> None:
+        """The row of action edges and the row of hazard transitions of state ``s``.
+
+        ``bound``: for a ground hazard bound to its triggers' arguments, the ground
+        actions it strikes on."""
         names = set()
+        start = len(self.e_act)
         ids, states, e_act, e_tgt = self.ids, self.states, self.e_act, self.e_tgt
         for a, t in succ(s, true):
             j = ids.get(t)  # self.id(t), inlined: this is the hot loop
@@ -171,6 +175,8 @@ class _Builder:
                 # a triggered hazard is recorded only where one of its triggers is applicable
                 if not hz.counts_before_any(names) or (hz.schema, t) in seen:
                     continue
+                if h in bound and hz.triggers is not None and bound[h].isdisjoint(e_act[start:]):
+                    continue  # none of the groundings of its triggers it is bound to is applicable
                 seen.add((hz.schema, t))
                 self.h_idx.append(h)
                 self.h_tgt.append(self.id(t))
@@ -196,12 +202,13 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
     true_atoms = task.encoding.true_atoms
     act_schema = [a.schema for a in task.actions]
     b = _Builder(starts)
+    bound = bound_actions(task)
     i = 0
     while i < len(b.states):
         if limit is not None and len(b.states) > limit:
             break
         s = b.states[i]
-        b.expand(s, true_atoms(s), succ, hazard_gen, act_schema, task.hazards)
+        b.expand(s, true_atoms(s), succ, hazard_gen, act_schema, task.hazards, bound)
         i += 1
         if progress is not None and i % every == 0:
             progress(i, len(b.states))
@@ -211,3 +218,13 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
         progress(i, len(b.states))
     return StateGraph(task, frozenset(actions), frozenset(hazard_schemas), b.states, b.ids, b.e_off, b.e_act,
                       b.e_tgt, b.h_off, b.h_idx, b.h_tgt, b.start_ids, i, complete)
+
+
+def bound_actions(task: GroundTask) -> dict[int, frozenset[int]]:
+    """For each ground hazard bound to its triggers' arguments, the ground actions
+    (by index) it strikes on (``GroundHazard.strikes_on``)."""
+    out = {}
+    for h, hz in enumerate(task.hazards):
+        if hz.bound is not None:
+            out[h] = frozenset(task.action_index[t] for t in hz.bound if t in task.action_index)
+    return out

@@ -53,6 +53,7 @@ class GroundHazard:
     triggers: frozenset[str] | None  # None: unrestricted
     hazard_class: str | None = None
     declared: HazardSchema | None = field(default=None, compare=False, repr=False)
+    bound: frozenset[tuple[str, tuple[str, ...]]] | None = None  # the ground triggers it is bound to
 
     def __str__(self) -> str:
         return f"{self.schema}({' '.join(self.args)})"
@@ -65,6 +66,22 @@ class GroundHazard:
     def counts_before_any(self, actions) -> bool:
         assert self.declared is not None
         return self.declared.counts_before_any(actions)
+
+    def strikes_on(self, action: "GroundAction | None") -> bool:
+        """Does it count before the ground ``action`` (None: the path ends there)?  The
+        schema's convention, and for a trigger bound to its arguments
+        (``HazardSchema.trigger_args``) only that grounding of the trigger."""
+        name = action.schema if action is not None else None
+        if not self.counts_at(name):
+            return False
+        if action is None or self.bound is None or name not in self.bound_schemas:
+            return True
+        return (action.schema, action.args) in self.bound
+
+    @property
+    def bound_schemas(self) -> frozenset[str]:
+        assert self.declared is not None
+        return frozenset(a for a, _ in self.declared.trigger_args)
 
 
 @dataclass(frozen=True)
@@ -127,11 +144,20 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
             action_index[(name, args)] = len(actions)
             actions.append(GroundAction(name, args, cond, enc.effect(eff)))
     ground_hazards = [GroundHazard(h.name, args, cond, enc.effect(eff),
-                                   frozenset(h.triggers) if h.triggers is not None else None, h.hazard_class, h)
+                                   frozenset(h.triggers) if h.triggers is not None else None, h.hazard_class, h,
+                                   _bound(h, args))
                       for h, args, src, eff in raw_hazards for cond in (enc.condition(src),) if not cond.never]
     static = frozenset(a for a in starts[0] if a.predicate not in changed)
     return GroundTask(tuple(g.atoms), g.index, enc, static, tuple(actions), tuple(ground_hazards),
                       action_index, g)
+
+
+def _bound(h: HazardSchema, args: tuple[str, ...]) -> frozenset[tuple[str, tuple[str, ...]]] | None:
+    """The ground triggers a grounding of ``h`` is bound to (None: no trigger is bound)."""
+    if not h.trigger_args:
+        return None
+    value = {p.name: a for p, a in zip(h.parameters, args)}
+    return frozenset((action, tuple(value.get(t, t) for t in terms)) for action, terms in h.trigger_args)
 
 
 def _fluent_predicates(domain: m.Domain, hazards: tuple[HazardSchema, ...], starts: list[frozenset[m.Atom]],

@@ -70,11 +70,9 @@ def _first_unrecoverable(authored: AuthoredDomain, problem: m.Problem, action_se
     state: State = State(walk.problem.init)
     lookup = replace(request, config="lama-first")
     for i in range(len(p.steps) + 1):
-        nxt = p.steps[i].action if i < len(p.steps) else None
+        nxt = p.steps[i] if i < len(p.steps) else None
         for h in authored.hazards:
-            if not h.counts_at(nxt):
-                continue
-            for t in h.consequences(sem, state):
+            for t in h.consequences(sem, state, nxt and nxt.action, nxt.args if nxt else ()):
                 r = plan(compile_task(authored, problem, action_set, init=t), lookup)
                 if r.status.is_failure:
                     return f"the check of {h.name} at step {i} ended in a planner {r.status.value}"

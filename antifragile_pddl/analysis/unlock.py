@@ -48,6 +48,7 @@ from ..pddl import model as m
 from .verdicts import Properties, Verdict, forward
 from .evaluate import Evaluation, Evaluations
 from .graph import StateGraph
+from .ground import GroundAction
 from .planned import FINDING, Answer, ask, compiled, hazards_of, visibility_of_state
 from .system import ActionChoice, System
 
@@ -314,16 +315,17 @@ def _starts(system: System, choice: ActionChoice,
 
 
 def _path(system: System, choice: ActionChoice, start: frozenset[m.Atom],
-          answer: Answer) -> tuple[list[int], list[str]]:
-    """The encoded states a planned path visits, and the action schemas it takes."""
+          answer: Answer) -> tuple[list[int], list[GroundAction]]:
+    """The encoded states a planned path visits, and the ground actions it takes."""
     g = system.ground
     s = g.encode(start | {m.Atom(v) for v in choice.visibility})
-    path, names = [s], []
+    path, taken = [s], []
     for step in answer.plan.steps:
-        s = g.actions[g.action_index[(step.action, step.args)]].effect.apply(s)
+        act = g.actions[g.action_index[(step.action, step.args)]]
+        s = act.effect.apply(s)
         path.append(s)
-        names.append(step.action)
-    return path, names
+        taken.append(act)
+    return path, taken
 
 
 def _without_visibility(system: System, atoms) -> frozenset[m.Atom]:
@@ -447,11 +449,11 @@ def _first_hazards(system: System, top: ActionChoice, starts, timeout: float | N
                                            a.exists is False and all_exact, False, 0, None,
                                            f"mission '{ms.name}' has no plan even with every hidden action")
         union |= a.hidden
-        path, names = _path(system, top, start, a)
+        path, taken = _path(system, top, start, a)
         for pos, st in enumerate(path):
-            nxt = names[pos] if pos < len(names) else None
+            nxt = taken[pos] if pos < len(taken) else None
             recover += [(i, h.effect.apply(st)) for h in g.hazards
-                        if h.schema in ms.hazards and h.source.holds(st) and h.counts_at(nxt)]
+                        if h.schema in ms.hazards and h.source.holds(st) and h.strikes_on(nxt)]
     return union, recover, None
 
 

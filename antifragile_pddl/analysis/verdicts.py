@@ -422,12 +422,12 @@ def classify_plan(task: GroundTask, start: int, steps: Sequence[int], goal: Cond
     found: list[Witness] = []
     seen: set[tuple[int, str, int]] = set()
     for pos, st in enumerate(path):
-        nxt = task.actions[steps[pos]].schema if pos < len(steps) else None
+        nxt = task.actions[steps[pos]] if pos < len(steps) else None
         for h, t in hazards_at(st):
             hazard = task.hazards[h]
             if hazard.schema not in active:
                 continue
-            if not hazard.counts_at(nxt):
+            if not hazard.strikes_on(nxt):
                 continue
             if (pos, hazard.schema, t) in seen:
                 continue

@@ -254,6 +254,36 @@ def hazard_source_at(h: HazardSchema, taken: frozenset[str] = frozenset()) -> m.
     return m.Exists(tuple(params), _renamed(h.source, mapping))
 
 
+def _source_before(h: HazardSchema, a: m.Action, taken: frozenset[str]) -> m.Formula:
+    """"``a`` is taken in a source of ``h``": for a trigger bound to ``a``'s arguments,
+    the source with those parameters replaced by ``a``'s (constants and repeated
+    variables as equalities), the rest quantified."""
+    terms = dict(h.trigger_args).get(a.name)
+    if terms is None:
+        return hazard_source_at(h, taken)
+    mapping: dict[str, str] = {}
+    equal: list[m.Formula] = []
+    for term, p in zip(terms, a.parameters):
+        if not term.startswith("?"):
+            equal.append(m.Atom("=", (p.name, term)))
+        elif term in mapping:
+            equal.append(m.Atom("=", (p.name, mapping[term])))
+        else:
+            mapping[term] = p.name
+    params = []
+    for q in h.parameters:  # the quantified rest, renamed away from the action's parameters
+        if q.name in mapping:
+            continue
+        name, k = q.name, 1
+        while name in taken or name in mapping.values():
+            k += 1
+            name = f"{q.name}-{k}"
+        mapping[q.name] = name
+        params.append(replace(q, name=name))
+    rest = replace(h, parameters=tuple(params), source=_renamed(h.source, mapping))
+    return m.conjoin(*equal, hazard_source_at(rest, taken))
+
+
 def _renamed(f: m.Formula, mapping: dict[str, str]) -> m.Formula:
     if isinstance(f, m.Atom):
         return replace(f, args=tuple(mapping.get(a, a) for a in f.args))
@@ -269,7 +299,7 @@ def _renamed(f: m.Formula, mapping: dict[str, str]) -> m.Formula:
 
 def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
     taken = frozenset(p.name for p in a.parameters)
-    guards = [m.Not(hazard_source_at(h, taken)) for h in avoid if h.counts_at(a.name)]
+    guards = [m.Not(_source_before(h, a, taken)) for h in avoid if h.counts_at(a.name)]
     return replace(a, precondition=m.conjoin(a.precondition, *guards)) if guards else a
 
 

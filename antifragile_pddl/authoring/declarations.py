@@ -73,6 +73,12 @@ class HazardSchema:
 
     ``triggers`` is None for a hazard that can strike in any state satisfying the
     source; otherwise it strikes only when the agent executes one of those actions.
+    A trigger written with arguments, ``(drive ?from ?to)``, binds the hazard's
+    parameters to the executed action's arguments (``trigger_args``): the hazard
+    strikes only in that grounding (a FOND action's other outcomes are such
+    hazards).  ``probability``, when given, is the chance it strikes when it can
+    (each such hazard its own share of one draw); otherwise the scenario's
+    hazard probability applies.
     """
 
     name: str
@@ -82,6 +88,8 @@ class HazardSchema:
     triggers: tuple[str, ...] | None = None
     hazard_class: str | None = None
     loc: Loc | None = field(default=None, compare=False)
+    trigger_args: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    probability: float | None = None
 
     def counts_at(self, next_action: str | None) -> bool:
         """The hazard-trigger convention, in its one home (README, SPEC section 1).
@@ -94,14 +102,52 @@ class HazardSchema:
         """
         return self.triggers is None or next_action in self.triggers
 
+    def bound_by(self, action: str, args: tuple[str, ...]) -> dict[str, str] | None:
+        """The hazard's parameters fixed by executing ``action`` with ``args``.
+
+        {} for an unbound trigger (any grounding whose source holds may strike),
+        None when this step cannot trigger it: ``action`` is not a trigger, or its
+        arguments contradict a bound trigger's constants or repeated variables."""
+        if not self.counts_at(action) or self.triggers is None:
+            return None
+        terms = dict(self.trigger_args).get(action)
+        if terms is None:
+            return {}
+        binding: dict[str, str] = {}
+        for term, arg in zip(terms, args):
+            if not term.startswith("?"):
+                if term != arg:
+                    return None
+            elif binding.setdefault(term, arg) != arg:
+                return None
+        return binding
+
     def counts_before_any(self, actions) -> bool:
         """Does it count at a state some of whose possible next ``actions`` it concerns?"""
         return self.counts_at(None) or any(self.counts_at(a) for a in actions)
 
-    def consequences(self, semantics: Semantics, state: frozenset[m.Atom]) -> list[frozenset[m.Atom]]:
-        """The states this hazard can leave from ``state``: one per grounding whose source holds."""
-        return [semantics.apply_effect(self.effect, state, b).state
-                for b in semantics.satisfying(self.parameters, self.source, state)]
+    def groundings(self, semantics: Semantics, state: frozenset[m.Atom], action: str | None = None,
+                   args: tuple[str, ...] = ()) -> list[dict[str, str]]:
+        """The groundings under which it counts at ``state`` when the next step is
+        ``action`` with ``args`` (None: the path ends or waits there): its source
+        holds, and a bound trigger's parameters are the step's arguments."""
+        if not self.counts_at(action):
+            return []
+        fixed = {} if action is None or self.triggers is None else self.bound_by(action, args)
+        if fixed is None:
+            return []
+        return [b for b in semantics.satisfying(self.parameters, self.source, state)
+                if all(b.get(k) == v for k, v in fixed.items())]
+
+    def consequences(self, semantics: Semantics, state: frozenset[m.Atom], action: str | None = None,
+                     args: tuple[str, ...] | None = None) -> list[frozenset[m.Atom]]:
+        """The states this hazard can leave from ``state``: one per grounding whose source holds
+        (before ``action`` with ``args``; without ``args`` every grounding, bound or not)."""
+        if args is None:
+            bindings = semantics.satisfying(self.parameters, self.source, state) if self.counts_at(action) else ()
+        else:
+            bindings = self.groundings(semantics, state, action, args)
+        return [semantics.apply_effect(self.effect, state, b).state for b in bindings]
 
     @property
     def strikes_after_steps(self) -> bool:
@@ -157,12 +203,20 @@ class AuthoredDomain:
         return [f for f in self.findings if f.severity is Severity.ERROR]
 
 
-def read_authored(path: str | Path) -> AuthoredDomain:
-    """Read an authored domain; raise the first error (use ``lint`` to see them all)."""
+def read_authored(path: str | Path, intended: dict[str, int] | None = None) -> AuthoredDomain:
+    """Read an authored domain; raise the first error (use ``lint`` to see them all).
+
+    A FOND domain (``oneof``, ``probabilistic``) is read determinised: each such
+    action's ``intended`` outcome (default the first) is its effect, the others are
+    hazards bound to it (``fond.py``)."""
+    from . import fond  # it builds on this module
+
     authored = parse_authored(Source.from_path(path))
     errors = authored.errors()
     if errors:
         raise InputError(errors[0].message, errors[0].loc)
+    if fond.is_nondeterministic(authored.domain) or intended:
+        authored = fond.determinise(authored, intended)
     return authored
 
 
@@ -335,8 +389,8 @@ class _Declarations:
     def hazard(self, node: SList, roles: tuple[ActionRole, ...]) -> None:
         src = self.src
         try:
-            name, fields = action_fields(src, node, (":parameters", ":triggers", ":source", ":effect", ":class"),
-                                         "hazard")
+            name, fields = action_fields(src, node, (":parameters", ":triggers", ":source", ":effect", ":class",
+                                                     ":probability"), "hazard")
             if any(h.name == name for h in self.hazards):
                 raise src.error(node[1], f"hazard '{name}' is declared twice")
             for required in (":source", ":effect"):
@@ -355,27 +409,58 @@ class _Declarations:
                           {f.name: len(f.parameters) for f in self.domain.functions}).nested(params)
             source = formula(scope, fields[":source"])
             eff = effect(scope, fields[":effect"])
-            triggers = self.triggers(fields.get(":triggers"))
+            triggers, bound = self.triggers(fields.get(":triggers"), params)
             cls = fields.get(":class")
             if cls is not None and not isinstance(cls, Sym):
                 raise src.error(cls, "':class' takes a name")
             self.hazards.append(HazardSchema(name, params, source, eff, triggers,
-                                             cls.lower() if cls is not None else None, src.loc(node)))
+                                             cls.lower() if cls is not None else None, src.loc(node),
+                                             bound, self.probability(fields.get(":probability"))))
         except InputError as e:
             self.finding(e.loc, Severity.ERROR, e.message)
 
-    def triggers(self, node: Node | None) -> tuple[str, ...] | None:
+    def triggers(self, node: Node | None, params: tuple[m.Typed, ...]
+                 ) -> tuple[tuple[str, ...] | None, tuple[tuple[str, tuple[str, ...]], ...]]:
+        """The trigger names, and the bound ones' argument terms: ``(move ?c ?n)``."""
         if node is None:
-            return None
+            return None, ()
         if not isinstance(node, SList):
             raise self.src.error(node, "':triggers' takes a list of action names")
-        names = {a.name for a in self.domain.actions}
-        out = []
+        actions = {a.name: a for a in self.domain.actions}
+        out, bound = [], []
         for it in node:
-            if not isinstance(it, Sym) or it.lower() not in names:
-                raise self.src.error(it, f"unknown action '{it}' in ':triggers'")
-            out.append(it.lower())
-        return tuple(out)
+            head = it[0] if isinstance(it, SList) and len(it) else it
+            if not isinstance(head, Sym) or head.lower() not in actions:
+                raise self.src.error(head, f"unknown action '{head}' in ':triggers'")
+            if head.lower() in out:
+                raise self.src.error(head, f"action '{head}' is named twice in ':triggers'")
+            out.append(head.lower())
+            if isinstance(it, SList):
+                bound.append((head.lower(), self.trigger_terms(it, actions[head.lower()], params)))
+        return tuple(out), tuple(bound)
+
+    def trigger_terms(self, node: SList, action: m.Action, params: tuple[m.Typed, ...]) -> tuple[str, ...]:
+        names = {p.name for p in params}
+        constants = {c.name for c in self.domain.constants}
+        terms = node[1:]
+        if len(terms) != len(action.parameters):
+            raise self.src.error(node, f"trigger '{action.name}' takes {len(action.parameters)} "
+                                       f"argument(s), not {len(terms)}")
+        for t in terms:
+            if not isinstance(t, Sym) or (t.lower() not in names and t.lower() not in constants):
+                raise self.src.error(t, f"'{t}' in a trigger is neither a parameter of the hazard nor a constant")
+        return tuple(t.lower() for t in terms)
+
+    def probability(self, node: Node | None) -> float | None:
+        if node is None:
+            return None
+        try:
+            value = float(str(node)) if isinstance(node, Sym) else None
+        except ValueError:
+            value = None
+        if value is None or not 0 < value <= 1:
+            raise self.src.error(node, "':probability' takes a number in (0, 1]")
+        return value
 
 
 def _adds(e: m.Effect):
