@@ -9,7 +9,8 @@ from pathlib import Path
 from ..environment import Environment
 from ..errors import InputError, Loc, PlannerFailure
 from ..planning.solve import PlanRequest
-from ..authoring.scenario import Scenario, read_scenario
+from ..authoring.declarations import read_authored
+from ..authoring.scenario import Scenario, problem_scenario, read_scenario
 from .trace import Trace
 from .manager import Manager, RunOptions, RunSummary
 from .planner import Planner
@@ -100,9 +101,14 @@ def _source(scenario: Scenario) -> str | None:
     return src.name if src is not None else None
 
 
-def load(domain: str, scenario_path: str | None, allow_domain_mismatch: bool = False) -> Scenario:
+def load(domain: str, scenario_path: str | None, allow_domain_mismatch: bool = False,
+         problem: str | None = None, intended: dict[str, int] | None = None) -> Scenario:
+    """The scenario to play: a scenario file, the one-mission scenario of ``problem``, or
+    the domain's default scenario."""
+    if problem is not None:
+        return problem_scenario(read_authored(domain, intended), problem, allow_domain_mismatch)
     path = Path(scenario_path) if scenario_path else default_scenario(domain)
-    return read_scenario(path, domain, allow_domain_mismatch)
+    return read_scenario(path, domain, allow_domain_mismatch, intended)
 
 
 def check_reachable(scenario: Scenario, planner: Planner) -> None:

@@ -101,6 +101,16 @@ def override(state: frozenset[m.Atom], facts: tuple[m.Atom, ...]) -> frozenset[m
     return frozenset(a for a in state if a.predicate not in preds) | frozenset(facts)
 
 
+def problem_scenario(authored: AuthoredDomain, problem_path: str | Path,
+                     allow_domain_mismatch: bool = False) -> Scenario:
+    """The one-mission scenario of a problem file: its goal from its initial state, every
+    declared hazard active (``afplan run DOMAIN --problem PROBLEM``: any benchmark,
+    no scenario file)."""
+    problem = read_problem(problem_path, authored.domain, allow_domain_mismatch)
+    return Scenario(str(problem_path), authored, problem,
+                    (Mission(problem.name, problem.goal, loc=problem.loc),))
+
+
 # ---------------------------------------------------------------- reading
 
 _TOP = {"domain", "problem", "seed", "strategy", "reset", "recommendation", "waypoint", "mission",
@@ -110,12 +120,14 @@ EXTRA_TABLES = {"figures", "batch"}
 
 
 def read_scenario(path: str | Path, domain_path: str | Path | None = None,
-                  allow_domain_mismatch: bool = False) -> Scenario:
-    return _Reader(Path(path), domain_path, allow_domain_mismatch).read()
+                  allow_domain_mismatch: bool = False, intended: dict[str, int] | None = None) -> Scenario:
+    return _Reader(Path(path), domain_path, allow_domain_mismatch, intended).read()
 
 
 class _Reader:
-    def __init__(self, path: Path, domain_path: str | Path | None, allow_domain_mismatch: bool = False):
+    def __init__(self, path: Path, domain_path: str | Path | None, allow_domain_mismatch: bool = False,
+                 intended: dict[str, int] | None = None):
+        self.intended = intended
         self.path, self.domain_path, self.allow_domain_mismatch = path, domain_path, allow_domain_mismatch
         self.text = _decode(read_input_bytes(path, "scenario ", "a scenario file (TOML)"), path)
         self.doc = TomlText(path, self.text)
@@ -178,7 +190,7 @@ class _Reader:
         domain_file = self._path(data, "domain") if "domain" in data else self.domain_path
         if domain_file is None:
             raise self.error("the scenario names no 'domain' file and none was given")
-        authored = read_authored(domain_file)
+        authored = read_authored(domain_file, self.intended)
         problem = read_problem(self._path(data, "problem"), authored.domain, self.allow_domain_mismatch)
         self.authored, self.problem = authored, problem
         self.names = {o.name for o in problem.objects} | {c.name for c in authored.domain.constants}

@@ -34,14 +34,17 @@ def allow_domain_mismatch_option(command):
              "the domain they are compiled with.")(command)
 
 
-def load(domain: str, problem: str | None,
-         allow_domain_mismatch: bool = False) -> tuple[AuthoredDomain, Problem | None]:
+def load(domain: str, problem: str | None, allow_domain_mismatch: bool = False,
+         intended: tuple[str, ...] = ()) -> tuple[AuthoredDomain, Problem | None]:
+    """The authored domain (a FOND one determinised, ``intended`` its ACTION=K choices)
+    and the problem."""
     # Imported here: every command module imports this one, and `afplan --help` must not
     # pay for the PDDL machinery.
     from ..authoring.declarations import read_authored
+    from ..authoring.fond import parse_intended
     from ..pddl.reader import read_problem
 
-    authored = read_authored(domain)
+    authored = read_authored(domain, parse_intended(intended))
     return authored, (read_problem(problem, authored.domain, allow_domain_mismatch) if problem else None)
 
 
@@ -202,3 +205,9 @@ def emit_json(obj: Any) -> None:
 def note(message: str) -> None:
     """A diagnostic for the user, on stderr."""
     click.echo(f"afplan: {message}", err=True)
+
+
+def intended_option(f):
+    return click.option("--intended", multiple=True, metavar="ACTION=K",
+                        help="A FOND action's intended outcome (K from 1; default the first listed); "
+                             "its other outcomes are hazards. Repeatable.")(f)

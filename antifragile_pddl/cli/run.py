@@ -9,7 +9,8 @@ import click
 from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
-from .common import allow_domain_mismatch_option, check_output_dir, check_output_file, emit_json, hold_trace, note
+from .common import (allow_domain_mismatch_option, check_output_dir, check_output_file, emit_json, hold_trace,
+                     intended_option, note)
 
 
 def _enum(cls):
@@ -20,6 +21,10 @@ def _enum(cls):
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.option("--scenario", type=click.Path(dir_okay=False),
               help="Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
+@click.option("--problem", type=click.Path(dir_okay=False),
+              help="Play the one-mission scenario of this problem file instead (any domain, a FOND "
+                   "benchmark say: its other outcomes strike as hazards).")
+@intended_option
 @click.option("--seed", type=int, help="Seed of the environment (default: the scenario's).")
 @click.option("--trace", "trace_path", type=click.Path(dir_okay=False), help="Write the trace here (JSON Lines).")
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False), help="Draw the figures (PNG) here.")
@@ -39,7 +44,7 @@ def _enum(cls):
                    "up: a fresh unified-planning call per replan; driver: a fresh Fast Downward driver call.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
 @allow_domain_mismatch_option
-def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
+def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
             mode, planner, config, route, timeout, allow_domain_mismatch) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
@@ -56,9 +61,13 @@ def command(domain, scenario, seed, trace_path, figures_dir, as_json, design, st
     from ..planning.solve import PlanRequest, Route
     from ..render.account import lines
 
+    from ..authoring.fond import parse_intended
+
     check_output_file(trace_path, "--trace")
     check_output_dir(figures_dir, "--figures")
-    sc = load(domain, scenario, allow_domain_mismatch)
+    if problem and scenario:
+        raise click.UsageError("give --scenario or --problem, not both")
+    sc = load(domain, scenario, allow_domain_mismatch, problem, parse_intended(intended))
     given = Path(domain).resolve()
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
     if used != given:

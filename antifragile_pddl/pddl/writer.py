@@ -101,6 +101,11 @@ def write_formula(f: m.Formula) -> str:
     return _Writer(True).formula(f)
 
 
+def write_effect(e: m.Effect) -> str:
+    """An effect as PDDL text, e.g. ``(and (not (at c1)) (at c2))``."""
+    return _Writer(True).effect(e)
+
+
 def write_domain(d: m.Domain) -> str:
     typed = bool(d.types) or ":typing" in d.requirements
     d = planner_domain(d)
