@@ -40,6 +40,11 @@ _EXIT_NAMES = {
 }
 
 
+def exit_status(code: int) -> PlanStatus:
+    """What a driver (or component) exit code means."""
+    return _EXIT.get(code, PlanStatus.ERROR)
+
+
 def downward_dir() -> Path:
     spec = importlib.util.find_spec("up_fast_downward")
     if spec is None or not spec.submodule_search_locations:
@@ -88,7 +93,7 @@ def command(config: SearchConfig, timeout: float | None, memory_mb: int | None) 
 
 def status_of(code: int, log: str, memory_mb: int | None) -> PlanStatus:
     """What an exit code of the driver (or of the search binary: the same codes) means."""
-    status = _EXIT.get(code, PlanStatus.ERROR)
+    status = exit_status(code)
     if status is PlanStatus.ERROR and memory_mb is not None and (out_of_memory(log) or code == -11):
         # A component that died allocating, not on the limit's check; under a limit too
         # small to load the binary, the dynamic loader dies of SIGSEGV.

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import io
 import pickle
+import re
 import threading
 import time
 import warnings
@@ -43,6 +44,7 @@ from typing import Any, Iterator
 
 from ..errors import InputError
 from . import _process
+from .fast_downward import exit_status
 from .plans import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
 
@@ -206,6 +208,9 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
             plan = Plan(tuple(Step(ai.action.name, tuple(str(p) for p in ai.actual_parameters))
                               for ai in result.plan.actions))
     log = "\n".join(m.message for m in result.log_messages or [])
+    refused = re.search(r"translate exit code: (\d+)", log) if status is PlanStatus.ERROR else None
+    if refused and exit_status(int(refused.group(1))) is PlanStatus.UNSUPPORTED:
+        status = PlanStatus.UNSUPPORTED  # the translator refused the task, as on the driver route
     reason = failure_reason(log) if status.is_failure and status is not PlanStatus.TIMEOUT else ""
     return PlanResult(status, plan, label, seconds, log, reason=reason)
 

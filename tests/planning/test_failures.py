@@ -3,7 +3,7 @@ and parallel calls through unified-planning's route do not collide.
 
 The tasks are written here: a bank of switches that A* with the blind heuristic cannot
 finish in a second (it expands every state closer than the goal, 2^30 of them), and a
-coin-flip FOND domain no classical planner accepts.
+domain with a negative action cost, which Fast Downward's translator refuses.
 """
 
 from __future__ import annotations
@@ -39,11 +39,13 @@ SWITCHES_DOMAIN = """(define (domain switches)
 """
 
 COIN_DOMAIN = """(define (domain coin)
-  (:requirements :strips :non-deterministic)
+  (:requirements :strips :action-costs)
   (:predicates (heads) (tails))
-  (:action flip :parameters () :precondition (and) :effect (oneof (heads) (tails))))
+  (:functions (total-cost) - number)
+  (:action flip :parameters () :precondition (and) :effect (and (heads) (increase (total-cost) -1))))
 """
-COIN_PROBLEM = "(define (problem flip) (:domain coin) (:init) (:goal (heads)))\n"
+COIN_PROBLEM = ("(define (problem flip) (:domain coin) (:init (= (total-cost) 0)) (:goal (heads))\n"
+                "  (:metric minimize (total-cost)))\n")
 
 
 def switches(directory: Path, n: int) -> tuple[str, str]:
@@ -81,9 +83,9 @@ def test_an_unsupported_task_is_reported_as_unsupported(route, tmp_path):
     assert "planner unsupported" in done.stderr
     _no_plan_claimed(done.stderr)
     if route == "driver":
-        assert "translator input error (exit code 31)" in done.stderr and ":non-deterministic" in done.stderr
+        assert "translator input error (exit code 31)" in done.stderr
     else:
-        assert "unified-planning cannot read the task" in done.stderr
+        assert "translate exit code: 31" in done.stderr
 
 
 @pytest.mark.parametrize("route", ROUTES)
