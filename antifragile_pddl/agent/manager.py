@@ -295,7 +295,7 @@ class Manager:
             return
         start, prepared = time.perf_counter(), 0
         for i, s in enumerate(earlier.states):
-            nxt = earlier.plan.steps[i].action if i < len(earlier.plan.steps) else None
+            nxt = earlier.plan.steps[i] if i < len(earlier.plan.steps) else None
             for t in self.planner.consequences(k, s, nxt):
                 todo = legs(self.options.strategy, goal, earlier, i, hazards, self.semantics, self.fluents, t)
                 self.planner.plan(k.with_belief(t), t, todo[0].target, Mode.ROBUST, fallback=False)
@@ -454,6 +454,8 @@ class Manager:
         authored = self.scenario.authored
         should_hide: dict[str, str] = {}
         for h in k.hazards_to_avoid():
+            if h.probability is not None:
+                continue  # a chance outcome of its trigger (FOND): no area to leave, the action may work next time
             if in_hazard_area(self.semantics, (h,), k.belief):
                 for r in authored.roles:
                     if r.visibility and h.counts_at(r.action) and not h.strikes_after_steps:

@@ -27,7 +27,7 @@ from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.grounded import Avoid, GroundedTask, Query
-from ..planning.plans import Plan
+from ..planning.plans import Plan, Step
 from ..planning.solve import PlanRequest, Route, checked, plan as run_planner
 from ..planning.results import PlanResult, PlanStatus, search_config
 from .knowledge import Knowledge
@@ -162,6 +162,8 @@ class Planner:
         init = frozenset(a for a in state if a.predicate not in vis) | {m.Atom(v) for v in visible}
         avoided = []
         for h in avoid:
+            if h.trigger_args:
+                return None  # bound to its trigger's arguments: the compiled guard says it exactly
             sources = self._sources(h, state)
             if sources is None:
                 return None
@@ -285,7 +287,7 @@ class Planner:
         seconds = 0.0
         for i, s in enumerate(self.path(state, plan)):
             nxt = plan.steps[i] if i < len(plan.steps) else None
-            for t in self.consequences(knowledge, s, nxt.action if nxt else None):
+            for t in self.consequences(knowledge, s, nxt):
                 ok, spent = self.reachable(knowledge, t, goal)
                 seconds += spent
                 if not ok:
@@ -309,12 +311,11 @@ class Planner:
             total, s = total + out.cost, out.state
         return total
 
-    def consequences(self, knowledge: Knowledge, s: State, next_action: str | None) -> list[State]:
+    def consequences(self, knowledge: Knowledge, s: State, nxt: Step | None) -> list[State]:
+        """Where the known hazards can leave the agent from ``s`` when its next step is ``nxt``."""
         out = []
         for h in knowledge.hazards_to_avoid():
-            if not h.counts_at(next_action):
-                continue
-            out += h.consequences(self.semantics, s)
+            out += h.consequences(self.semantics, s, nxt and nxt.action, nxt.args if nxt else ())
         return out
 
     def reachable(self, knowledge: Knowledge, t: State, goal: m.Formula) -> tuple[bool, float]:
