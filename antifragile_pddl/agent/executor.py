@@ -25,6 +25,7 @@ from ..planning.plans import Plan
 from ..planning.validate import Validation, validate
 from .knowledge import HazardRecord, Knowledge
 from .monitor import Monitor, Observation, merge
+from .planner import GameMemo
 from .trace import Trace, atoms
 
 OnVisibility = Callable[[Knowledge, str, bool, str, str], Knowledge]
@@ -51,20 +52,34 @@ class InvalidPlan(InternalError):
 
 class Executor:
     def __init__(self, environment: Environment, monitor: Monitor, semantics: Semantics, trace: Trace,
-                 fluents: set[str]):
+                 fluents: set[str], memo: GameMemo | None = None):
         self.env = environment
         self.monitor = monitor
         self.semantics = semantics
         self.trace = trace
         self.fluents = fluents
+        self.memo = GameMemo() if memo is None else memo  # the Planner's: shared by the games on one problem
 
     def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> None:
-        """Validate ``plan`` from the belief: each step visible (or empowering) and applicable."""
+        """Validate ``plan`` from the belief: each step visible (or empowering) and applicable.
+
+        The same plan from the same belief, visible set and goal has the same verdict: it is
+        validated once per game memo."""
+        goal = m.TRUE if goal is None else goal
+        key = (knowledge.visible, knowledge.belief, goal, plan.steps)
+        checks = self.memo.checks
+        if key not in checks:
+            self.memo.keep(checks, key, self._verdict(plan, knowledge, goal))
+        if checks[key] is not None:
+            raise InvalidPlan(checks[key])
+
+    @staticmethod
+    def _verdict(plan: Plan, knowledge: Knowledge, goal: m.Formula) -> str | None:
+        """None when ``plan`` is valid against the compiled task of the agent's model, else why not."""
         task = compile_task(knowledge.authored, knowledge.problem, ActionSet.COSTS, visible=knowledge.visible,
-                            init=knowledge.belief, goal=m.TRUE if goal is None else goal, project=False)
+                            init=knowledge.belief, goal=goal, project=False)
         found = validate(task.domain, task.problem, plan)
-        if not found.valid:
-            raise InvalidPlan(_wording(found, plan, knowledge))
+        return None if found.valid else _wording(found, plan, knowledge)
 
     def run(self, plan: Plan, knowledge: Knowledge, mission: int, goal: m.Formula | None,
             on_visibility: OnVisibility, interrupt: Callable[[Knowledge], bool] | None = None) -> Execution:

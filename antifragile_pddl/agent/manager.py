@@ -115,7 +115,8 @@ class Manager:
         self.analyzer = Analyzer(authored, self.semantics, options.overrides, options.recommendation,
                                  scenario.environment.camera, scenario.problem.init)
         self.planner = planner
-        self.executor = Executor(environment, self.monitor, self.semantics, trace, self.fluents)
+        self.executor = Executor(environment, self.monitor, self.semantics, trace, self.fluents,
+                                 memo=planner.memo)
         self._pending: list[tuple[Future, str]] = []  # (b): empowering plans being prepared
 
     # ================================================================ the game

@@ -15,7 +15,9 @@ pathological: external support is needed.
 from __future__ import annotations
 
 import enum
+import functools
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import threading
 import time
@@ -63,9 +65,67 @@ class Planned:
         return self.plan is not None
 
 
+class Question(NamedTuple):
+    """What one planner call asks (the key of the answers a game keeps)."""
+
+    state: State
+    goal: m.Formula
+    action_set: ActionSet
+    avoid: tuple[HazardSchema, ...]
+    visible: frozenset[str]
+    config: str | None
+
+    @property
+    def task(self) -> tuple:
+        """What the compiled task depends on (the configuration aside)."""
+        return self[:5]
+
+
+class GameMemo:
+    """What is the same in every game on one domain and problem, kept for the games this
+    process plays on them (the episodes of a batch play one scenario again and again).
+
+    Pure computations only: the ground sources of a hazard, and verdicts of the validator
+    on a plan for an exact question (the same plan, from the same state, for the same
+    task).  Never a planner's answer: a search may time out or fail, and a game must not
+    play differently for what the process played before.
+    """
+
+    ENTRIES_KEPT = 4096  # per table, the oldest dropped first
+
+    def __init__(self):
+        self.sources: dict[tuple, tuple | None] = {}  # (hazard name, static facts of its source) -> ground_sources
+        self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
+        self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
+
+    @staticmethod
+    def keep(table: dict, key, value) -> None:
+        while len(table) >= GameMemo.ENTRIES_KEPT:
+            del table[next(iter(table))]
+        table[key] = value
+
+
+GAMES_KEPT = 16  # the game memos of this process, the oldest dropped first
+_GAMES: dict[tuple[AuthoredDomain, m.Problem], GameMemo] = {}
+_GAMES_LOCK = threading.Lock()
+
+
+def game_memo(authored: AuthoredDomain, problem: m.Problem) -> GameMemo:
+    """The memo of the games on ``authored`` and ``problem`` (equal values share one)."""
+    key = (authored, problem)
+    with _GAMES_LOCK:
+        memo = _GAMES.get(key)
+        if memo is None:
+            while len(_GAMES) >= GAMES_KEPT:
+                del _GAMES[next(iter(_GAMES))]
+            memo = _GAMES[key] = GameMemo()
+        return memo
+
+
 class Planner:
     def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False,
-                 fluents: frozenset[str] = frozenset(), every_action: bool = False):
+                 fluents: frozenset[str] = frozenset(), every_action: bool = False,
+                 memo: GameMemo | None = None):
         self.request = request
         # The agent's own plans: over its visible actions, or (no partition: the all-visible
         # design) over every action, the empowering ones included, none hidden.
@@ -76,7 +136,7 @@ class Planner:
         self._exists_cache: dict[tuple, bool] = {}
         self._answers: dict[tuple, PlanResult] = {}  # query -> validated answer (route "cache")
         self._asked: dict[tuple, PlanResult] = {}  # the same question asked again: a lookup
-        self._source_cache: dict[tuple, tuple | None] = {}
+        self.memo = GameMemo() if memo is None else memo  # shared by the games on one domain and problem
         self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)
         self._grounded: GroundedTask | None | bool = None  # False: the translation failed
         self._lock = threading.Lock()
@@ -85,7 +145,8 @@ class Planner:
     def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest,
                      every_action: bool = False) -> "Planner":
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
-                   fluents=authored.fluent_predicates, every_action=every_action)
+                   fluents=authored.fluent_predicates, every_action=every_action,
+                   memo=game_memo(authored, problem))
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -99,55 +160,67 @@ class Planner:
               avoid: tuple[HazardSchema, ...] = (), config: str | None = None) -> PlanResult:
         """One planner call: the answer kept for the same question, else the fast path or a fresh call."""
         start = time.perf_counter()
-        key = (state, goal, action_set, avoid, knowledge.visible, config)
+        key = Question(state, goal, action_set, avoid, knowledge.visible, config)
         known = self._asked.get(key)
         if known is not None:  # a lookup: nothing compiled, nothing grounded
             return replace(known, route="cache", planner_s=time.perf_counter() - start)
-        result = self._answer(knowledge, state, goal, action_set, avoid, config)
+        result = self._answer(knowledge, key)
         if self.request.route is Route.AUTO and (not result.status.is_failure
                                                  or result.status is PlanStatus.UNSUPPORTED):
             self._asked[key] = result
         return result
 
-    def _answer(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
-                avoid: tuple[HazardSchema, ...], config: str | None) -> PlanResult:
-        task = compile_task(knowledge.authored, knowledge.problem, action_set, visible=knowledge.visible,
-                            init=state, goal=goal, avoid=avoid)
-        request = self.request if config is None else replace(self.request, config=config)
-        result = self._solve(knowledge, task, state, goal, action_set, avoid, request)
+    def _answer(self, knowledge: Knowledge, q: Question) -> PlanResult:
+        """The answer to ``q``; its task is compiled only when a fresh call or the validator needs it."""
+        task = functools.cache(lambda: compile_task(knowledge.authored, knowledge.problem, q.action_set,
+                                                    visible=q.visible, init=q.state, goal=q.goal, avoid=q.avoid))
+        request = self.request if q.config is None else replace(self.request, config=q.config)
+        result = self._solve(knowledge, q, task, request)
         if result.status is PlanStatus.UNSUPPORTED and request.config == "optimal":
             # LM-cut supports neither conditional effects nor the axioms Fast Downward
             # makes of "not in a hazard source"; blind A* supports both and is as exact.
-            result = self._solve(knowledge, task, state, goal, action_set, avoid, replace(request, config=BLIND))
+            result = self._solve(knowledge, q, task, replace(request, config=BLIND))
         return result
 
-    def _solve(self, knowledge: Knowledge, task: CompiledTask, state: State, goal: m.Formula,
-               action_set: ActionSet, avoid: tuple[HazardSchema, ...], request: PlanRequest) -> PlanResult:
+    def _solve(self, knowledge: Knowledge, q: Question, task, request: PlanRequest) -> PlanResult:
         """The fast path (a lookup, or a search on the task grounded once), else a fresh call."""
         if request.route is not Route.AUTO:
-            return run_planner(task, request)
+            return run_planner(task(), request)
         start = time.perf_counter()
-        query = self._query(knowledge, state, goal, action_set, avoid)
+        query = self._query(knowledge, q.state, q.goal, q.action_set, q.avoid)
         grounded = self._grounding(knowledge) if query is not None else None
         if grounded is None:
-            return run_planner(task, request)
+            return run_planner(task(), request)
         key = (query, request.config)
         known = self._answers.get(key)
         if known is not None:
             return replace(known, route="cache", planner_s=time.perf_counter() - start)
         result = grounded.solve(query, search_config(request.config), request.timeout, request.memory_mb)
         if result is None:
-            return run_planner(task, request)
+            return run_planner(task(), request)
         if result.status.is_failure and result.status is not PlanStatus.UNSUPPORTED:
             # the fast path failed (an unsupported configuration is the caller's to change):
             # a fresh call, which may answer
             self.faults.append(f"{result.engine}: {result.status.value}"
                                + (f" ({result.reason})" if result.reason else "") + "; fell back to a fresh call")
-            return run_planner(task, request)
+            return run_planner(task(), request)
         if result.status is PlanStatus.SOLVED:
-            result = checked(task, result)
+            result = self._validated(q, task, result)
         if not result.status.is_failure or result.status is PlanStatus.UNSUPPORTED:  # answers, kept
             self._answers[key] = result
+        return result
+
+    def _validated(self, q: Question, task, result: PlanResult) -> PlanResult:
+        """``solve.checked``: the plan validated against the task of ``q``, once per game memo
+        for the same task and steps (the verdict, cost and hidden steps are the same in every game)."""
+        key = (q.task, result.plan.steps)
+        known = self.memo.validated.get(key)
+        if known is not None:
+            plan, hidden = known
+            return replace(result, plan=plan, hidden_steps=hidden)
+        result = checked(task(), result)
+        if result.status is PlanStatus.SOLVED:
+            self.memo.keep(self.memo.validated, key, (result.plan, result.hidden_steps))
         return result
 
     def _query(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
@@ -194,9 +267,10 @@ class Planner:
         """``ground_sources``, once per hazard and static facts of its source."""
         preds = {a.predicate for a in m.atoms_of(h.source)} - self.fluents
         key = (h.name, frozenset(a for a in state if a.predicate in preds))
-        if key not in self._source_cache:
-            self._source_cache[key] = ground_sources(h, self.semantics, state, self.fluents)
-        return self._source_cache[key]
+        sources = self.memo.sources
+        if key not in sources:
+            self.memo.keep(sources, key, ground_sources(h, self.semantics, state, self.fluents))
+        return sources[key]
 
     def _grounding(self, knowledge: Knowledge) -> GroundedTask | None:
         """The game's task grounded once (None if the translator could not)."""
