@@ -1,0 +1,575 @@
+"""Deep resilience: k successive hazards, and strong-cyclic and strong policies.
+
+**The nondeterministic state graph** (``explore_outcomes``) holds the states reachable
+from a mission's starts.  For each state s that is not a goal state and each ground
+action a of the action set applicable in s (Act_v following the visibility of s, as
+everywhere in the analysis), the *outcome set* of the step (s, a) follows the
+environment (``environment.py``) and the hazard-trigger convention:
+
+- a's own successor a(s), always first;
+- the consequence h(s) of every ground hazard h that strikes when a is executed in s
+  (``GroundHazard.strikes_on``): a triggered hazard replaces the action's effect and
+  applies to the state before it;
+- the consequence h(t) of every unrestricted ground hazard h whose source holds in
+  t = a(s): a hazard without triggers strikes after any step, in the state the step
+  led to, so it counts at every state of a path, the goal state included (the step
+  that reaches the goal can be thrown off it).
+
+One hazard per step, as in the environment: a hazard's consequence is not struck again
+before the next step.  The start counts as the one-step analysis counts it: the
+*initial states* of a mission are its starts and the consequences of the unrestricted
+hazards whose source holds there (each of those is one hazard already).  Goal states
+end the mission and are not expanded.
+
+**k-resilience.**  R_0 is the states with a route to a goal state -- a plan: steps
+along the actions' own successors (CoR of the one-step analysis); R_k the states with a
+route all of whose steps (s_i, a_i) have every hazard outcome in R_{k-1}: every state
+a plan reaches through up to k hazards keeps a route.  A mission is *k-resilient* when
+each of its starts is in R_k and each consequence of a hazard at a start is in R_{k-1}
+(R_{-1} is every state).  R_0 contains R_1 contains ...; once R_k = R_{k-1} every later
+R is the same, the limit R_inf.  Depth 0 is "a plan exists"; depth 1 is exactly "not
+fragile" in the one-step analysis (some plan all of whose counting hazards leave a plan).
+
+**Strong-cyclic** (the goal reached under fairness): the greatest fixpoint
+X = mu Y. G + {s : some step (s, a) has all its outcomes in X and one in Y}.  **Strong**
+(acyclic): the least fixpoint S_0 = G, S_{i+1} = S_i + {s : some step (s, a) has all its
+outcomes in S_i}.  Each comes with a policy (state -> step) that makes progress: the step
+by which the fixpoint's backward search reached the state first (``Policy``).
+
+R_inf is contained in the strong-cyclic states (a step of an R_inf route progresses
+through its own successor, and all its outcomes stay in R_inf), and equals the states
+with a strong-cyclic policy whose progress follows the actions' own successors.  It is
+smaller where progress needs a hazard to strike: FOND tireworld's ``changetire`` lists
+its empty outcome first, so with that outcome as the intended one the tire is changed
+only by a "hazard", and the car is strong-cyclic but not 1-resilient.
+
+**Past the state limit** the states found but not expanded (the frontier) are unknown.
+Every fixpoint above grows with the steps available, so each verdict is computed twice:
+with the frontier as dead ends (a "yes" is then proven) and as goal states (a "no" is
+then proven); when they differ the verdict is None.  A policy is given only when proven.
+"""
+
+from __future__ import annotations
+
+from array import array
+from collections import deque
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Callable, Iterable, Sequence
+
+from .encoding import Condition
+from .ground import GroundTask
+from .graph import Progress
+from .successors import SuccessorGenerator, action_generator
+from .system import ActionChoice, System
+
+Say = Callable[[str], None]
+
+
+# ---------------------------------------------------------------- the graph
+
+
+@dataclass(frozen=True)
+class OutcomeGraph:
+    """The nondeterministic state graph of one mission: steps (s, a) with their outcome sets.
+
+    States are numbered in the order found; the steps of state i are
+    ``steps(i)``, the outcomes of step k ``outcomes(k)``, the first of which is the
+    action's own successor (``outcome_hazard`` -1; a hazard outcome names its ground
+    hazard).  Goal states and states past the state limit have no steps.
+    """
+
+    task: GroundTask
+    states: list[int]  # the encoded state of every id
+    ids: dict[int, int] = field(repr=False)
+    goal: bytearray = field(repr=False)
+    step_offsets: array = field(repr=False)
+    step_action: array = field(repr=False)  # ground action index of each step
+    outcome_offsets: array = field(repr=False)
+    outcome_target: array = field(repr=False)
+    outcome_hazard: array = field(repr=False)  # ground hazard index of each outcome, -1: the action's own
+    starts: tuple[int, ...]
+    arrivals: tuple[tuple[int, ...], ...]  # per start: the consequences of the unrestricted hazards there
+    expanded: int  # states whose steps were generated (goal states count as expanded)
+    complete: bool
+
+    def __len__(self) -> int:
+        return len(self.states)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.step_action)
+
+    @property
+    def n_outcomes(self) -> int:
+        return len(self.outcome_target)
+
+    def steps(self, i: int) -> range:
+        return range(self.step_offsets[i], self.step_offsets[i + 1])
+
+    def outcomes(self, k: int) -> range:
+        return range(self.outcome_offsets[k], self.outcome_offsets[k + 1])
+
+    @property
+    def initial(self) -> tuple[int, ...]:
+        """The initial states: the starts and the consequences of the hazards at them."""
+        return tuple(dict.fromkeys((*self.starts, *(t for ts in self.arrivals for t in ts))))
+
+    @cached_property
+    def step_source(self) -> array:
+        src = array("i", bytes(4 * self.n_steps))
+        off = self.step_offsets
+        for i in range(len(self.states)):
+            for k in range(off[i], off[i + 1]):
+                src[k] = i
+        return src
+
+    @cached_property
+    def frontier(self) -> bytearray:
+        """The states found but not expanded, the goal states aside."""
+        out = bytearray(len(self.states))
+        for i in range(self.expanded, len(self.states)):
+            out[i] = not self.goal[i]
+        return out
+
+    @cached_property
+    def reverse_all(self) -> tuple[array, array]:
+        """For each state, the steps having it among their outcomes (compressed rows)."""
+        return self._reverse(own_only=False)
+
+    @cached_property
+    def reverse_own(self) -> tuple[array, array]:
+        """For each state, the steps whose own successor it is (compressed rows)."""
+        return self._reverse(own_only=True)
+
+    def _reverse(self, own_only: bool) -> tuple[array, array]:
+        pairs = []
+        off = self.outcome_offsets
+        for k in range(self.n_steps):
+            for j in (range(off[k], off[k] + 1) if own_only else range(off[k], off[k + 1])):
+                pairs.append((self.outcome_target[j], k))
+        pairs.sort()
+        offsets = array("i", bytes(4 * (len(self.states) + 1)))
+        for t, _ in pairs:
+            offsets[t + 1] += 1
+        for i in range(len(self.states)):
+            offsets[i + 1] += offsets[i]
+        return offsets, array("i", (k for _, k in pairs))
+
+
+class _Builder:
+    """The arrays of an outcome graph while it is explored."""
+
+    def __init__(self, task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition):
+        self.task, self.goal_condition = task, goal
+        self.succ = action_generator(task, actions)
+        chosen = [(i, h) for i, h in enumerate(task.hazards) if h.schema in hazards]
+        self.triggered = SuccessorGenerator(task, ((i, h.source, h.effect) for i, h in chosen
+                                                   if not h.counts_at(None)))
+        after = [(i, h.source, h.effect) for i, h in chosen if h.counts_at(None)]
+        self.unrestricted = SuccessorGenerator(task, after) if after else None
+        self._after: dict[int, list[tuple[int, int]]] = {}
+        self.states: list[int] = []
+        self.ids: dict[int, int] = {}
+        self.goal = bytearray()
+        self.s_off, self.s_act = array("i", [0]), array("i")
+        self.o_off, self.o_tgt, self.o_hz = array("i", [0]), array("i"), array("i")
+
+    def id(self, state: int) -> int:
+        j = self.ids.get(state)
+        if j is None:
+            j = self.ids[state] = len(self.states)
+            self.states.append(state)
+            self.goal.append(self.goal_condition.holds(state))
+        return j
+
+    def after(self, state: int) -> list[tuple[int, int]]:
+        """(hazard, consequence) of the unrestricted hazards whose source holds in ``state``."""
+        if self.unrestricted is None:
+            return []
+        found = self._after.get(state)
+        if found is None:
+            found = self._after[state] = self.unrestricted(state)
+        return found
+
+    def expand(self, i: int) -> None:
+        """The steps of state ``i`` with their outcome sets (none at a goal state)."""
+        s = self.states[i]
+        if not self.goal[i]:
+            true = self.task.encoding.true_atoms(s)
+            here = self.triggered(s, true)
+            acts, hazards = self.task.actions, self.task.hazards
+            for a, t in self.succ(s, true):
+                outs = {t: -1}
+                for h, u in here:
+                    if u not in outs and hazards[h].strikes_on(acts[a]):
+                        outs[u] = h
+                for h, u in self.after(t):
+                    outs.setdefault(u, h)
+                self.s_act.append(a)
+                for u, h in outs.items():
+                    self.o_tgt.append(self.id(u))
+                    self.o_hz.append(h)
+                self.o_off.append(len(self.o_tgt))
+        self.s_off.append(len(self.s_act))
+
+
+def explore_outcomes(task: GroundTask, actions: frozenset[str], starts: Iterable[int], hazards: frozenset[str],
+                     goal: Condition, limit: int | None = None, progress: Progress | None = None,
+                     every: int = 20_000) -> OutcomeGraph:
+    """The nondeterministic state graph from ``starts`` (encoded states) for one goal.
+
+    ``actions`` and ``hazards`` are schema names (the action set, the hazards that count).
+    Stops once more than ``limit`` states are known (the graph is then incomplete).
+    """
+    b = _Builder(task, actions, hazards, goal)
+    start_ids = tuple(dict.fromkeys(b.id(s) for s in starts))
+    arrivals = tuple(tuple(dict.fromkeys(b.id(t) for _, t in b.after(b.states[c]))) for c in start_ids)
+    i = 0
+    while i < len(b.states):
+        if limit is not None and len(b.states) > limit:
+            break
+        b.expand(i)
+        i += 1
+        if progress is not None and i % every == 0:
+            progress(i, len(b.states))
+    complete = i == len(b.states)
+    for _ in range(i, len(b.states)):
+        b.s_off.append(len(b.s_act))
+    if progress is not None:
+        progress(i, len(b.states))
+    return OutcomeGraph(task, b.states, b.ids, b.goal, b.s_off, b.s_act, b.o_off, b.o_tgt, b.o_hz, start_ids,
+                        arrivals, i, complete)
+
+
+# ---------------------------------------------------------------- fixpoints
+
+
+def _backward(g: OutcomeGraph, goal: bytearray, allowed: bytearray | None,
+              own_only: bool) -> tuple[bytearray, list[int]]:
+    """States with a route to a goal state through ``allowed`` steps (None: all), each
+    step followed along its own successor (``own_only``) or any outcome; and the step
+    by which each was reached first (-1 at goal states)."""
+    n = len(g)
+    offsets, into = g.reverse_own if own_only else g.reverse_all
+    src = g.step_source
+    mark = bytearray(goal)
+    toward = [-1] * n
+    queue = deque(i for i in range(n) if goal[i])
+    while queue:
+        v = queue.popleft()
+        for r in range(offsets[v], offsets[v + 1]):
+            k = into[r]
+            u = src[k]
+            if mark[u] or (allowed is not None and not allowed[k]):
+                continue
+            mark[u] = 1
+            toward[u] = k
+            queue.append(u)
+    return mark, toward
+
+
+def _allowed(g: OutcomeGraph, inside: bytearray, hazards_only: bool) -> bytearray:
+    """The steps all of whose outcomes (hazard outcomes only, when asked) lie ``inside``."""
+    off, tgt = g.outcome_offsets, g.outcome_target
+    out = bytearray(g.n_steps)
+    skip = 1 if hazards_only else 0
+    for k in range(g.n_steps):
+        out[k] = all(inside[tgt[j]] for j in range(off[k] + skip, off[k + 1]))
+    return out
+
+
+@dataclass(frozen=True)
+class Levels:
+    """R_0, R_1, ... as far as computed; ``stable``: the last one is the limit R_inf."""
+
+    sets: tuple[bytearray, ...]
+    stable: bool
+
+    def at(self, k: int) -> bytearray | None:
+        """R_k (None for k = -1: every state); past the computed ones only when stable."""
+        if k < 0:
+            return None
+        if k < len(self.sets):
+            return self.sets[k]
+        if not self.stable:
+            raise ValueError(f"R_{k} was not computed")
+        return self.sets[-1]
+
+    @property
+    def limit(self) -> bytearray:
+        if not self.stable:
+            raise ValueError("the limit R_inf was not reached")
+        return self.sets[-1]
+
+
+def resilience_levels(g: OutcomeGraph, goal: bytearray, depth: int | None) -> Levels:
+    """R_0 .. R_depth (None: up to the limit), stopping early once R_k = R_{k-1}."""
+    sets: list[bytearray] = []
+    allowed = None
+    while True:
+        r, _ = _backward(g, goal, allowed, own_only=True)
+        if sets and r == sets[-1]:
+            return Levels(tuple(sets), True)
+        sets.append(r)
+        if depth is not None and len(sets) > depth:
+            return Levels(tuple(sets), False)
+        allowed = _allowed(g, r, hazards_only=True)
+
+
+def strong_cyclic(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:
+    """The states with a strong-cyclic policy (the greatest fixpoint) and its progress step."""
+    inside = bytearray(b"\x01") * len(g)
+    while True:
+        found, toward = _backward(g, goal, _allowed(g, inside, hazards_only=False), own_only=False)
+        if found == inside:
+            return found, toward
+        inside = found
+
+
+def strong(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:
+    """The states with a strong (acyclic) policy (the least fixpoint) and its step: one
+    whose outcomes all entered the fixpoint earlier."""
+    off = g.outcome_offsets
+    missing = array("i", (off[k + 1] - off[k] for k in range(g.n_steps)))
+    offsets, into = g.reverse_all
+    src = g.step_source
+    mark = bytearray(goal)
+    toward = [-1] * len(g)
+    queue = deque(i for i in range(len(g)) if goal[i])
+    while queue:
+        v = queue.popleft()
+        for r in range(offsets[v], offsets[v + 1]):
+            k = into[r]
+            missing[k] -= 1
+            u = src[k]
+            if missing[k] == 0 and not mark[u]:
+                mark[u] = 1
+                toward[u] = k
+                queue.append(u)
+    return mark, toward
+
+
+# ---------------------------------------------------------------- policies
+
+
+@dataclass(frozen=True)
+class Policy:
+    """A policy of one mission: the step it takes in each state it can reach from the
+    initial states (goal states end it).  ``kind`` is "strong" or "strong-cyclic"."""
+
+    kind: str
+    graph: OutcomeGraph = field(repr=False)
+    initial: tuple[int, ...]
+    step: dict[int, int]  # state id -> step index of the graph
+
+    @property
+    def size(self) -> int:
+        """The states where the policy acts."""
+        return len(self.step)
+
+    def states(self) -> list[int]:
+        """Every state the policy reaches (goal states included), in the order found."""
+        seen = dict.fromkeys(self.initial)
+        queue = deque(seen)
+        while queue:
+            u = queue.popleft()
+            k = self.step.get(u)
+            if k is None:
+                continue
+            for j in self.graph.outcomes(k):
+                t = self.graph.outcome_target[j]
+                if t not in seen:
+                    seen[t] = None
+                    queue.append(t)
+        return list(seen)
+
+
+def _policy(kind: str, g: OutcomeGraph, toward: list[int]) -> Policy:
+    """The policy ``toward`` defines, on the states it reaches from the initial states."""
+    step: dict[int, int] = {}
+    queue = deque(g.initial)
+    seen = set(queue)
+    while queue:
+        u = queue.popleft()
+        if g.goal[u]:
+            continue
+        k = toward[u]
+        if k < 0:
+            raise AssertionError(f"state {u} is in the fixpoint but has no step")
+        step[u] = k
+        for j in g.outcomes(k):
+            t = g.outcome_target[j]
+            if t not in seen:
+                seen.add(t)
+                queue.append(t)
+    return Policy(kind, g, g.initial, step)
+
+
+# ---------------------------------------------------------------- one mission, one system
+
+
+@dataclass(frozen=True)
+class MissionDepth:
+    """The deep verdicts of one mission (None: left open by the state limit)."""
+
+    name: str
+    graph: OutcomeGraph | None  # None: the mission's starts are unknown
+    levels: tuple[bool | None, ...]  # k-resilient for k = 0, 1, ..; with ``stable`` the last holds on
+    stable: bool  # the levels reached the limit R_inf
+    k_resilient: bool | None
+    strong_cyclic: bool | None
+    strong: bool | None
+    policy: Policy | None  # the strong policy if one exists, else the strong-cyclic one
+
+
+@dataclass(frozen=True)
+class DeepResult:
+    depth: int | None  # None: inf
+    choice: ActionChoice
+    missions: tuple[MissionDepth, ...]
+
+    @property
+    def k_resilient(self) -> bool | None:
+        return all3(m.k_resilient for m in self.missions)
+
+    @property
+    def strong_cyclic(self) -> bool | None:
+        return all3(m.strong_cyclic for m in self.missions)
+
+    @property
+    def strong(self) -> bool | None:
+        return all3(m.strong for m in self.missions)
+
+    @property
+    def complete(self) -> bool:
+        return all(m.graph is not None and m.graph.complete for m in self.missions)
+
+
+def all3(values: Iterable[bool | None]) -> bool | None:
+    """Three-valued conjunction: False if any is False, else None if any is None."""
+    values = list(values)
+    if False in values:
+        return False
+    return None if None in values else True
+
+
+def _decided(lower: bool, upper: bool) -> bool | None:
+    """A verdict from its proven-yes and proven-no bounds."""
+    return True if lower else (False if not upper else None)
+
+
+def _k_holds(levels: Levels, k: int, g: OutcomeGraph) -> bool:
+    """Every start in R_k and every consequence of a hazard at a start in R_{k-1}."""
+    here, before = levels.at(k), levels.at(k - 1)
+    return all(here[c] and all(before is None or before[t] for t in ts) for c, ts in zip(g.starts, g.arrivals))
+
+
+def _level_verdicts(g: OutcomeGraph, bounds: list[bytearray], depth: int | None) -> tuple[
+        tuple[bool | None, ...], bool]:
+    """k-resilience for k = 0, 1, .. up to ``depth``, or (None) up to the first k from which
+    it no longer changes; and whether that limit was reached."""
+    computed = [resilience_levels(g, goal, depth) for goal in bounds]
+    stable = all(lv.stable for lv in computed)
+    # once stable, k = len(sets) has R_k = R_{k-1} = R_inf for both bounds: the limit's verdict
+    last = max(len(lv.sets) for lv in computed) - (0 if stable else 1)
+    if depth is not None:
+        last = min(last, depth)
+    return tuple(_decided(_k_holds(computed[0], k, g), _k_holds(computed[-1], k, g))
+                 for k in range(last + 1)), stable
+
+
+def analyze_mission(name: str, g: OutcomeGraph, depth: int | None) -> MissionDepth:
+    """The deep verdicts of one mission on its outcome graph."""
+    bounds = [g.goal] if g.complete else [g.goal, bytearray(x | y for x, y in zip(g.goal, g.frontier))]
+    levels, stable = _level_verdicts(g, bounds, depth)
+    k_res = levels[-1] if depth is None else levels[min(depth, len(levels) - 1)]
+    policy = None
+    verdicts = []
+    for kind, fixpoint in (("strong", strong), ("strong-cyclic", strong_cyclic)):
+        (low, toward), (high, _) = fixpoint(g, bounds[0]), fixpoint(g, bounds[-1])
+        proven = all(low[i] for i in g.initial)
+        verdicts.append(_decided(proven, all(high[i] for i in g.initial)))
+        if proven and policy is None:
+            policy = _policy(kind, g, toward)
+    return MissionDepth(name, g, levels, stable, k_res, verdicts[1], verdicts[0], policy)
+
+
+def analyze_depth(system: System, depth: int | None, starts: Sequence[Sequence[int] | None],
+                  choice: ActionChoice | None = None, limit: int | None = None,
+                  progress: Progress | None = None, say: Say | None = None) -> DeepResult:
+    """The deep verdicts of every mission under ``choice`` (default: the visible actions).
+
+    ``starts`` gives each mission's start states (encoded); None for a mission whose
+    starts are unknown (it starts where the previous one ends, and the one-step
+    analysis could not tell where: its verdicts are None).
+    """
+    choice = choice or system.visible_only()
+    task = system.ground
+    out = []
+    for ms, ss in zip(system.missions, starts):
+        if ss is None:
+            out.append(MissionDepth(ms.name, None, (), False, None, None, None, None))
+            continue
+        if say is not None:
+            say(f"exploring the nondeterministic state graph of mission '{ms.name}' ({choice.label})")
+        g = explore_outcomes(task, choice.actions, ss, ms.hazards, task.condition(ms.goal), limit, progress)
+        out.append(analyze_mission(ms.name, g, depth))
+    return DeepResult(depth, choice, tuple(out))
+
+
+# ---------------------------------------------------------------- words
+
+
+def depth_label(depth: int | None) -> str:
+    return "inf" if depth is None else str(depth)
+
+
+def describe(r: DeepResult) -> list[str]:
+    """The deep verdicts in plain words, one line each."""
+    k = depth_label(r.depth)
+    lines = [f"deep resilience ({r.choice.label}, depth {k}): {_k_words(r.k_resilient, r.depth)}; "
+             f"strong-cyclic policy: {_yes(r.strong_cyclic)}; strong policy: {_yes(r.strong)}"]
+    for m in r.missions:
+        lines.append("  " + _mission_words(m, r.depth))
+    return lines
+
+
+def _yes(v: bool | None) -> str:
+    return {True: "yes", False: "no", None: "unknown (state limit)"}[v]
+
+
+def _k_words(v: bool | None, depth: int | None) -> str:
+    if depth is None:
+        what = "resilient to any number of successive hazards (k-resilient for every k)"
+    elif depth == 0:
+        what = "0-resilient (a plan exists)"
+    else:
+        what = (f"{depth}-resilient (every state a plan reaches through up to {depth} "
+                f"hazard{'s' * (depth != 1)} keeps a plan)")
+    return f"{what}: {_yes(v)}"
+
+
+def _mission_words(m: MissionDepth, depth: int | None) -> str:
+    if m.graph is None:
+        return f"mission '{m.name}': its start states are unknown (the one-step analysis stopped at the state limit)"
+    g = m.graph
+    size = f"{len(g)} states, {g.n_steps} steps"
+    if not g.complete:
+        size += f", state limit reached after {g.expanded} expanded"
+    pol = (f"{m.policy.kind} policy over {m.policy.size} state{'s' * (m.policy.size != 1)}" if m.policy
+           else "no strong or strong-cyclic policy")
+    return f"mission '{m.name}' ({size}): {_levels_words(m)}; {pol}"
+
+
+def _levels_words(m: MissionDepth) -> str:
+    """The levels in words (they hold for k = 0 .. some k, then no longer: R_k decreases)."""
+    lv = m.levels
+    held = sum(1 for v in lv if v)
+    if held == len(lv):
+        return "k-resilient for every k" if m.stable else f"k-resilient for k = 0 .. {held - 1}"
+    if held == 0:
+        return "no plan from the start" if lv[0] is False else "whether a plan exists is unknown (state limit)"
+    if lv[held] is None:
+        return f"k-resilient for k = 0 .. {held - 1}; for k = {held} unknown (state limit)"
+    return f"k-resilient for k = 0 .. {held - 1}, not for k >= {held}"

@@ -1,0 +1,332 @@
+"""Deep resilience (analysis/deep.py) against brute force, the one-step analysis and a
+policy validator of its own.
+
+The random systems are the oracle's (test_oracle.py: states, labelled actions, hazards
+with and without triggers, one or two missions), written as authored PDDL and run
+through the whole pipeline.  Here the explicit system gives the outcome sets straight
+from the hazard-trigger convention, and brute force reads the definitions literally:
+R_k by enumerating simple routes, strong-cyclic and strong by enumerating every policy.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+from itertools import product
+
+import pytest
+from hypothesis import event, given, settings
+
+import oracle
+from policy_validator import PolicyError, validate
+from test_oracle import SETTINGS, Random, build, systems
+from antifragile_pddl.analysis import deep
+from antifragile_pddl.analysis.evaluate import evaluate
+from antifragile_pddl.analysis.policy import policy_document
+from antifragile_pddl.analysis.system import System, from_problem
+from antifragile_pddl.authoring.declarations import parse_authored
+from antifragile_pddl.authoring.scenario import override
+from antifragile_pddl.pddl import model as m
+from antifragile_pddl.pddl.reader import parse_problem
+from antifragile_pddl.pddl.sexpr import Source
+
+# ---------------------------------------------------------------- brute force on the explicit system
+
+
+class Explicit:
+    """The outcome sets of one mission of an explicit system, by the convention: a step's own
+    target, the triggered hazards at its source it triggers, the unrestricted ones at its target."""
+
+    def __init__(self, sysx: oracle.ExplicitSystem, goal: frozenset[int], active: frozenset[str]):
+        self.n, self.goal = sysx.n, goal
+        unrestricted = [h for h in sysx.hazards if h.name in active and h.triggers is None]
+        triggered = [h for h in sysx.hazards if h.name in active and h.triggers is not None]
+        self.after = {s: {h.consequence for h in unrestricted if h.source == s} for s in range(sysx.n)}
+        self.steps: dict[int, list[tuple[int, frozenset[int]]]] = {s: [] for s in range(sysx.n)}
+        for e in sysx.edges:
+            if e.source in goal:
+                continue  # the mission ends at a goal state
+            hz = {h.consequence for h in triggered if h.source == e.source and e.action in h.triggers}
+            self.steps[e.source].append((e.target, frozenset({e.target} | hz | self.after[e.target])))
+
+    def routes_ok(self, s: int, ok_step) -> bool:
+        """Is there a simple route from ``s`` along own targets through steps ``ok_step`` accepts?"""
+        def rec(u: int, seen: frozenset[int]) -> bool:
+            if u in self.goal:
+                return True
+            return any(t not in seen and ok_step(outs) and rec(t, seen | {t}) for t, outs in self.steps[u])
+        return rec(s, frozenset({s}))
+
+    def levels(self) -> list[frozenset[int]]:
+        """R_0, R_1, ... literally, until R_k = R_{k-1} (the last is the limit)."""
+        everything = frozenset(range(self.n))
+        out = [frozenset(s for s in range(self.n) if self.routes_ok(s, lambda outs: True))]
+        while True:
+            prev = out[-1]
+            nxt = frozenset(s for s in everything if self.routes_ok(s, lambda outs: outs <= prev))
+            if nxt == prev:
+                return out
+            out.append(nxt)
+
+    def k_resilient(self, levels: list[frozenset[int]], start: int, k: int | None) -> bool:
+        def r(j: int) -> frozenset[int]:
+            return frozenset(range(self.n)) if j < 0 else levels[min(j, len(levels) - 1)]
+        k = len(levels) if k is None else k
+        return start in r(k) and self.after[start] <= r(k - 1)
+
+    def policies(self):
+        """Every policy: each non-goal state takes one of its steps or none."""
+        states = [s for s in range(self.n) if s not in self.goal]
+        for choice in product(*([None, *range(len(self.steps[s]))] for s in states)):
+            yield {s: self.steps[s][c] for s, c in zip(states, choice) if c is not None}
+
+    def has_policy(self, initial: set[int], kind: str) -> bool:
+        return any(self.works(p, initial, kind) for p in self.policies())
+
+    def works(self, policy, initial: set[int], kind: str) -> bool:
+        """Closed from ``initial``; every state reaches a goal (through any outcome, or through
+        own targets for "own"); acyclic for "strong"."""
+        seen, stack = set(initial), list(initial)
+        while stack:
+            u = stack.pop()
+            if u in self.goal:
+                continue
+            if u not in policy:
+                return False
+            for t in policy[u][1]:
+                if t not in seen:
+                    seen.add(t)
+                    stack.append(t)
+        succ = {u: ({policy[u][0]} if kind == "own" else set(policy[u][1])) if u in policy else set() for u in seen}
+        if not all(self._reaches_goal(u, succ) for u in seen):
+            return False
+        return kind != "strong" or not self._cyclic(seen, {u: set(policy[u][1]) if u in policy else set()
+                                                           for u in seen})
+
+    def _reaches_goal(self, u: int, succ) -> bool:
+        seen, stack = {u}, [u]
+        while stack:
+            v = stack.pop()
+            if v in self.goal:
+                return True
+            for t in succ[v]:
+                if t not in seen:
+                    seen.add(t)
+                    stack.append(t)
+        return False
+
+    @staticmethod
+    def _cyclic(nodes, succ) -> bool:
+        done: set[int] = set()
+
+        def rec(u: int, path: set[int]) -> bool:
+            if u in path:
+                return True
+            if u in done:
+                return False
+            found = any(rec(t, path | {u}) for t in succ[u])
+            done.add(u)
+            return found
+        return any(rec(u, set()) for u in nodes)
+
+
+# ---------------------------------------------------------------- the pipeline on the same systems
+
+
+def starts_of(r: Random) -> list[frozenset[int]]:
+    """Each mission's start places: its own, or where the previous one ends (the oracle's)."""
+    out, prev = [], frozenset()
+    for ms in r.missions:
+        starts = frozenset({ms.start}) if ms.start is not None else prev
+        out.append(starts)
+        prev = oracle.ends(r.system, starts, ms.goal, ms.active)
+    return out
+
+
+def encoded(system: System, place: int) -> int:
+    ms = replace(system.missions[0], start=override(system.base, (m.Atom("at", (f"s{place}",)),)))
+    return system.start_state(ms, system.visible_only())
+
+
+def one_start(system: System, i: int, place: int, depth: int | None) -> deep.MissionDepth:
+    starts = [[encoded(system, place)] if j == i else None for j in range(len(system.missions))]
+    return deep.analyze_depth(system, depth, starts).missions[i]
+
+
+@settings(max_examples=220, **SETTINGS)
+@given(systems())
+def test_deep_verdicts_agree_with_brute_force(r: Random) -> None:
+    system = build(r)
+    for i, (ms, starts) in enumerate(zip(r.missions, starts_of(r))):
+        x = Explicit(r.system, ms.goal, ms.active)
+        levels = x.levels()
+        for c in sorted(starts):
+            got = one_start(system, i, c, None)
+            assert got.graph.complete
+            initial = {c} | x.after[c]
+            for k in range(len(levels) + 2):
+                assert got.levels[min(k, len(got.levels) - 1)] == x.k_resilient(levels, c, k), (k, c, r)
+            assert got.k_resilient == x.k_resilient(levels, c, None)
+            assert got.strong_cyclic == x.has_policy(initial, "strong-cyclic"), (c, r)
+            assert got.strong == x.has_policy(initial, "strong"), (c, r)
+            # R_inf: exactly the strong-cyclic policies progressing along own successors; within SC
+            assert got.k_resilient == x.has_policy(initial, "own"), (c, r)
+            assert not got.k_resilient or got.strong_cyclic
+            assert not got.strong or got.strong_cyclic
+            # depth 0 is "a plan exists", depth 1 "not fragile" of the one-step analysis
+            one = oracle.classify_start(r.system, c, ms.goal, ms.active)
+            assert got.levels[0] == oracle.has_plan(r.system, c, ms.goal)
+            assert got.levels[min(1, len(got.levels) - 1)] == (not one.fragile), (c, r)
+            for depth in (0, 1, 2):
+                assert one_start(system, i, c, depth).k_resilient == x.k_resilient(levels, c, depth)
+            if got.policy is not None:
+                check_policy(system, i, c, got)
+            event(f"k-resilient {got.k_resilient}, strong-cyclic {got.strong_cyclic}, strong {got.strong}")
+            event(f"limit after {len(levels)} levels")
+
+
+def check_policy(system: System, i: int, place: int, got: deep.MissionDepth) -> None:
+    ms = system.missions[i]
+    doc = policy_document(system, ms, system.visible_only(), got.policy)
+    assert doc["kind"] == ("strong" if got.strong else "strong-cyclic")
+    start = override(system.base, (m.Atom("at", (f"s{place}",)),)) | {
+        m.Atom(v) for v in system.visible_only().visibility}
+    validate(doc, system.authored, system.problem, goal=ms.goal, start=start, hazards=ms.hazards)
+
+
+# ---------------------------------------------------------------- hand-built systems
+
+LOOP = """\
+;@ (:hazard lucky :parameters (?a ?b - place) :triggers (wait)
+;@   :source (and (at ?a) (lift ?a ?b)) :effect (and (not (at ?a)) (at ?b)))
+;@ (:hazard slip :parameters (?a ?b - place) :triggers (move)
+;@   :source (and (at ?a) (slide ?a ?b)) :effect (and (not (at ?a)) (at ?b)))
+(define (domain loop)
+  (:requirements :strips :typing)
+  (:types place)
+  (:predicates (at ?p - place) (road ?a ?b - place) (lift ?a ?b - place) (slide ?a ?b - place)
+               (bench ?p - place))
+  (:action move :parameters (?a ?b - place)
+    :precondition (and (at ?a) (road ?a ?b)) :effect (and (not (at ?a)) (at ?b)))
+  (:action wait :parameters (?a - place) :precondition (and (at ?a) (bench ?a)) :effect (and)))
+"""
+
+
+def loop_system(init: str) -> System:
+    authored = parse_authored(Source("loop.pddl", LOOP))
+    problem = parse_problem(Source("loop-p.pddl", f"""(define (problem p) (:domain loop)
+      (:objects start mid side goal dead - place) (:init (at start) {init}) (:goal (at goal)))"""), authored.domain)
+    return from_problem(authored, problem, "loop-p.pddl")
+
+
+def deep_of(system: System, depth: int | None = None, limit: int | None = None) -> deep.DeepResult:
+    e = evaluate(system, system.visible_only())
+    starts = [[e.graph.states[i] for i in ms.starts] for ms in e.result.missions]
+    return deep.analyze_depth(system, depth, starts, limit=limit)
+
+
+def test_a_hazard_that_helps_is_strong_cyclic_but_not_a_plan():
+    """Waiting on the bench does nothing; a lucky lift (a hazard) takes the robot to the goal.
+    Under fairness the goal is reached (strong-cyclic), but no plan reaches it (not 0-resilient)."""
+    r = deep_of(loop_system("(bench start) (lift start goal)"))
+    assert (r.k_resilient, r.strong_cyclic, r.strong) == (False, True, False)
+    assert not any(r.missions[0].levels)
+    assert r.missions[0].policy.kind == "strong-cyclic" and r.missions[0].policy.size == 1
+
+
+def test_strong_resilient_and_levels():
+    """start -> mid -> goal; the move from mid can slip to side, from which a road leads to goal,
+    whose move can slip back to mid: every k, strong-cyclic, not strong (side and mid loop)."""
+    r = deep_of(loop_system("(road start mid) (road mid goal) (slide mid side) (road side goal) (slide side mid)"))
+    assert (r.k_resilient, r.strong_cyclic, r.strong) == (True, True, False)
+    r = deep_of(loop_system("(road start mid) (road mid goal) (slide mid side) (road side goal)"))
+    assert (r.k_resilient, r.strong_cyclic, r.strong) == (True, True, True)
+    assert r.missions[0].policy.kind == "strong" and r.missions[0].policy.size == 3
+
+
+def test_depth_counts_successive_hazards():
+    """start -> mid -> goal; the move from mid can slip to side, and the move back from side to
+    mid can slip to a dead end: one hazard leaves a plan, two may not."""
+    r = deep_of(loop_system("(road start mid) (road mid goal) (slide mid side) (road side mid) (slide side dead)"),
+                depth=5)
+    assert r.missions[0].levels == (True, True, False, False) and r.missions[0].stable
+    assert (r.k_resilient, r.strong_cyclic, r.strong) == (False, False, False)
+    assert deep_of(r_system := loop_system("(road start mid) (road mid goal) (slide mid side) (road side mid) "
+                                           "(slide side dead)"), depth=1).k_resilient is True
+    assert deep_of(r_system, depth=0).missions[0].levels == (True,)
+    assert "k-resilient for k = 0 .. 1, not for k >= 2" in "\n".join(deep.describe(r))
+
+
+def test_state_limit_leaves_verdicts_open_or_proves_them():
+    system = loop_system("(road start mid) (road mid goal) (slide mid side) (road side goal)")
+    full = deep_of(system)
+    for limit in (1, 2, 3, 4):
+        r = deep_of(system, limit=limit)
+        for a, b in ((r.k_resilient, full.k_resilient), (r.strong_cyclic, full.strong_cyclic),
+                     (r.strong, full.strong)):
+            assert a is None or a == b
+    assert deep_of(system, limit=1).strong is None
+
+
+# ---------------------------------------------------------------- the validator can fail
+
+
+def strong_cyclic_doc():
+    system = loop_system("(road start mid) (road mid goal) (slide mid side) (road side goal) (slide side mid)")
+    r = deep_of(system)
+    return system, policy_document(system, system.missions[0], system.visible_only(), r.missions[0].policy)
+
+
+def test_the_validator_accepts_a_true_policy():
+    system, doc = strong_cyclic_doc()
+    validate(doc, system.authored, system.problem)
+
+
+def corrupt_action(doc):
+    s = next(s for s in doc["states"] if s["action"] == "(move mid goal)")
+    s["action"] = "(move mid side)"  # no road from mid to side
+
+
+def drop_outcome(doc):
+    s = next(s for s in doc["states"] if len(s["outcomes"]) > 1)
+    s["outcomes"].pop()
+    s["causes"].pop()
+
+
+def claim_strong(doc):
+    doc["kind"] = "strong"
+
+
+def open_end(doc):
+    s = next(s for s in doc["states"] if s["action"] == "(move side goal)")
+    s["action"], s["outcomes"], s["causes"] = None, [], []
+    doc["size"] -= 1
+
+
+def wrong_start(doc):
+    doc["initial"] = [next(s["id"] for s in doc["states"] if "(at mid)" in s["atoms"])]
+
+
+@pytest.mark.parametrize("corrupt", [corrupt_action, drop_outcome, claim_strong, open_end, wrong_start])
+def test_the_validator_rejects_a_corrupted_policy(corrupt):
+    system, doc = strong_cyclic_doc()
+    bad = copy.deepcopy(doc)
+    corrupt(bad)
+    with pytest.raises(PolicyError):
+        validate(bad, system.authored, system.problem)
+
+
+def test_the_validator_rejects_a_policy_that_never_reaches_the_goal():
+    """A closed policy that loops: waiting on the bench forever, with the lucky lift removed."""
+    system = loop_system("(bench start) (lift start goal)")
+    r = deep_of(system)
+    doc = policy_document(system, system.missions[0], system.visible_only(), r.missions[0].policy)
+    validate(doc, system.authored, system.problem)
+    other = loop_system("(bench start)")
+    with pytest.raises(PolicyError):
+        validate(doc, other.authored, other.problem)
+    loops = copy.deepcopy(doc)
+    s = loops["states"][0]
+    s["outcomes"], s["causes"] = [s["id"]], [None]
+    with pytest.raises(PolicyError, match="outcomes listed|no goal state"):
+        validate(loops, system.authored, system.problem)
