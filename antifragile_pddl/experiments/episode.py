@@ -16,9 +16,12 @@ import socket
 import threading
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .spec import Job
+
+if TYPE_CHECKING:
+    from ..authoring.scenario import Scenario
 
 # A process plays one episode at a time: a Dask worker started with several threads would
 # otherwise run episodes side by side in one interpreter, and the planning layer's caches
@@ -81,16 +84,49 @@ def _shown(job: Job, path: Path, out: Path) -> str:
 
 def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
     """The missions' metrics, and the error when the game stopped (a planner failure)."""
-    from ..agent.episode import load, run_game
+    from ..agent.episode import run_game
     from ..planning.solve import PlanRequest
     from .designs import run_options
     from .metrics import mission_metrics
 
-    scenario = load(str(job.source.domain), str(path))
+    scenario = _scenario(str(job.source.domain), str(path))
     result = run_game(scenario, run_options(job.design, scenario), PlanRequest(config="optimal"),
                       seed=job.seed)
     missions = mission_metrics(result.trace.events, scenario.authored)
     return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
+
+
+# The scenarios this process has read, and the files they were read from as they were then:
+# the episodes of a batch play each scenario many times (designs x seeds), and a Scenario is
+# a frozen value no game changes.
+SCENARIOS_KEPT = 64
+_SCENARIOS: dict[tuple[str, str], tuple[dict[str, tuple | None], "Scenario"]] = {}
+
+
+def _scenario(domain: str, path: str) -> "Scenario":
+    """``agent.episode.load``, read again only when a file it read has changed since."""
+    from ..agent.episode import load
+
+    kept = _SCENARIOS.get((domain, path))
+    if kept is not None and all(_stamp(f) == stamp for f, stamp in kept[0].items()):
+        return kept[1]
+    scenario = load(domain, path)
+    read = {path, scenario.authored.source.name if scenario.authored.source else domain}
+    if scenario.problem.loc is not None:
+        read.add(scenario.problem.loc.file)
+    while len(_SCENARIOS) >= SCENARIOS_KEPT:
+        del _SCENARIOS[next(iter(_SCENARIOS))]
+    _SCENARIOS[(domain, path)] = ({f: _stamp(f) for f in sorted(read)}, scenario)
+    return scenario
+
+
+def _stamp(path: str) -> tuple | None:
+    """What says a file is as it was: its inode, size and modification time (None if gone)."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_ino, st.st_size, st.st_mtime_ns
 
 
 def error_text(e: BaseException) -> str:
