@@ -37,6 +37,7 @@ from ..authoring.policy import Mode
 
 
 BLIND = "astar(blind())"
+_source_at = functools.lru_cache(maxsize=256)(hazard_source_at)  # built once per hazard
 
 
 class Guarantee(enum.Enum):
@@ -253,7 +254,7 @@ class Planner:
         parts = goal.parts if isinstance(goal, m.And) else (goal,)
         rest, guards = [], []
         for p in parts:
-            h = next((h for h in knowledge.authored.hazards if p == m.Not(hazard_source_at(h))), None)
+            h = next((h for h in knowledge.authored.hazards if p == m.Not(_source_at(h))), None)
             if h is None:
                 rest.append(p)
                 continue

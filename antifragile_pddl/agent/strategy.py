@@ -9,6 +9,7 @@ is a target to plan for, or the rest of the earlier plan to run as it was.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 from ..authoring.compiler import hazard_source_at
 from ..authoring.declarations import HazardSchema
@@ -33,8 +34,12 @@ class EarlierPlan:
     states: tuple[State, ...]
 
 
+# "the state is a source of h" (``hazard_source_at``), built once per hazard
+source_at = lru_cache(maxsize=256)(hazard_source_at)
+
+
 def in_hazard_area(semantics: Semantics, hazards: tuple[HazardSchema, ...], state: State) -> bool:
-    return any(semantics.holds(hazard_source_at(h), state, {}) for h in hazards if not h.strikes_after_steps)
+    return any(semantics.holds(source_at(h), state, {}) for h in hazards if not h.strikes_after_steps)
 
 
 def legs(strategy: Strategy, goal: m.Formula, earlier: EarlierPlan | None, reached: int,
@@ -60,7 +65,7 @@ def legs(strategy: Strategy, goal: m.Formula, earlier: EarlierPlan | None, reach
 
 def leave_target(hazards: tuple[HazardSchema, ...]) -> m.Formula:
     """Anywhere that is not the source of a known hazard with triggers."""
-    return m.conjoin(*(m.Not(hazard_source_at(h)) for h in hazards if not h.strikes_after_steps))
+    return m.conjoin(*(m.Not(source_at(h)) for h in hazards if not h.strikes_after_steps))
 
 
 def _fluents(state: State, fluents: set[str]) -> State:
