@@ -16,6 +16,7 @@ from ..errors import InputError
 from . import model as m
 
 State = frozenset  # of model.Atom
+INDEXES_KEPT = 4  # states whose atoms a Semantics keeps indexed by predicate
 
 
 class _Pools(dict):
@@ -64,7 +65,8 @@ class Semantics:
         self.object_type = {o.name: o.type for o in (*domain.constants, *problem.objects)}
         self.numeric = {(t.name, t.args): v for t, v in problem.numeric_init}
         self.types_of = self._ancestors(parents)
-        self._last_index: tuple[State, dict] | None = None
+        self._of_type: dict[tuple[str, str], bool] = {}
+        self._indexes: list[tuple[State, dict[str, list[tuple[str, ...]]]]] = []  # the latest first
 
     def _ancestors(self, parents: dict[str, str]) -> dict[str, set[str]]:
         out: dict[str, set[str]] = {}
@@ -78,8 +80,12 @@ class Semantics:
 
     def is_of_type(self, obj: str, type_: str) -> bool:
         """Is ``obj`` of ``type_`` (of one of its members, for an either type)?"""
-        types = self.types_of.get(self.object_type.get(obj, "object"), {"object"})
-        return any(t in types for t in m.type_alternatives(type_))
+        key = (obj, type_)
+        known = self._of_type.get(key)
+        if known is None:
+            types = self.types_of.get(self.object_type.get(obj, "object"), {"object"})
+            known = self._of_type[key] = any(t in types for t in m.type_alternatives(type_))
+        return known
 
     def bindings(self, params: tuple[m.Typed, ...]) -> Iterator[dict[str, str]]:
         pools = [self.objects_of.get(p.type, []) for p in params]
@@ -93,11 +99,16 @@ class Semantics:
             if f.predicate == "=":
                 a, b = (binding.get(x, x) for x in f.args)
                 return a == b
-            return f.ground(binding) in state
+            if binding and any(x in binding for x in f.args):
+                return f.ground(binding) in state
+            return f in state  # nothing to bind: the atom itself
+        if isinstance(f, m.And):
+            for p in f.parts:
+                if not self.holds(p, state, binding):
+                    return False
+            return True
         if isinstance(f, m.Not):
             return not self.holds(f.arg, state, binding)
-        if isinstance(f, m.And):
-            return all(self.holds(p, state, binding) for p in f.parts)
         if isinstance(f, m.Or):
             return any(self.holds(p, state, binding) for p in f.parts)
         if isinstance(f, m.Imply):
@@ -115,22 +126,29 @@ class Semantics:
         A join: the positive atoms of the body's conjunction are matched against
         the state's atoms one after another, so only bindings the state supports
         are tried (a hazard with six parameters has 300,000 groundings on the
-        robot grid, of which a handful match).
+        robot grid, of which a handful match); an atom whose arguments are all
+        bound by then is looked up.  Once they hold, the other conjuncts are checked.
         """
         binding = {k: v for k, v in (binding or {}).items() if all(k != p.name for p in params)}  # shadowing
         index = self._index(state)
         wanted = {p.name: p.type for p in params}
-        atoms = [c for c in m.conjuncts(body) if isinstance(c, m.Atom) and c.predicate != "="]
+        parts = m.conjuncts(body)
+        atoms = [c for c in parts if isinstance(c, m.Atom) and c.predicate != "="]
+        others = [c for c in parts if not isinstance(c, m.Atom) or c.predicate == "="]
 
         def extend(i: int, b: dict[str, str]) -> Iterator[dict[str, str]]:
             if i == len(atoms):
                 rest = tuple(p for p in params if p.name not in b)
                 for extra in self.bindings(rest):
                     full = {**b, **extra}
-                    if self.holds(body, state, full):
+                    if all(self.holds(c, state, full) for c in others):
                         yield {p.name: full[p.name] for p in params}
                 return
             atom = atoms[i]
+            if not any(x in wanted and x not in b for x in atom.args):  # nothing left to bind
+                if atom.ground(b) in state:
+                    yield from extend(i + 1, b)
+                return
             for args in index.get(atom.predicate, ()):
                 if len(args) != len(atom.args):
                     continue
@@ -149,13 +167,14 @@ class Semantics:
         yield from extend(0, binding)
 
     def _index(self, state: State) -> dict[str, list[tuple[str, ...]]]:
-        cached = self._last_index
-        if cached is not None and cached[0] is state:
-            return cached[1]
-        index: dict[str, list[tuple[str, ...]]] = {}
+        """The arguments of ``state``'s atoms by predicate (kept for the last few states)."""
+        for kept, index in self._indexes:
+            if kept is state:
+                return index
+        index = {}
         for a in state:
             index.setdefault(a.predicate, []).append(a.args)
-        self._last_index = (state, index)
+        self._indexes = [(state, index), *self._indexes[:INDEXES_KEPT - 1]]
         return index
 
     def unsatisfied(self, f: m.Formula, state: State, binding: dict[str, str]) -> list[m.Formula]:
