@@ -143,18 +143,32 @@ class OutcomeGraph:
         return self._reverse(own_only=True)
 
     def _reverse(self, own_only: bool) -> tuple[array, array]:
-        pairs = []
+        """Steps by outcome state, in compressed rows (a counting sort: no comparisons)."""
+        off, tgt, n = self.outcome_offsets, self.outcome_target, len(self.states)
+        entries = array("i", (off[k] for k in range(self.n_steps))) if own_only else range(len(tgt))
+        count = array("i", bytes(4 * (n + 1)))
+        for j in entries:
+            count[tgt[j] + 1] += 1
+        for i in range(n):
+            count[i + 1] += count[i]
+        fill = array("i", count)
+        into = array("i", bytes(4 * count[n]))
+        step = self.outcome_step
+        for j in entries:
+            t = tgt[j]
+            into[fill[t]] = step[j]
+            fill[t] += 1
+        return count, into
+
+    @cached_property
+    def outcome_step(self) -> array:
+        """The step of each outcome."""
+        out = array("i", bytes(4 * len(self.outcome_target)))
         off = self.outcome_offsets
         for k in range(self.n_steps):
-            for j in (range(off[k], off[k] + 1) if own_only else range(off[k], off[k + 1])):
-                pairs.append((self.outcome_target[j], k))
-        pairs.sort()
-        offsets = array("i", bytes(4 * (len(self.states) + 1)))
-        for t, _ in pairs:
-            offsets[t + 1] += 1
-        for i in range(len(self.states)):
-            offsets[i + 1] += offsets[i]
-        return offsets, array("i", (k for _, k in pairs))
+            for j in range(off[k], off[k + 1]):
+                out[j] = k
+        return out
 
 
 class _Builder:
@@ -169,6 +183,7 @@ class _Builder:
         after = [(i, h.source, h.effect) for i, h in chosen if h.counts_at(None)]
         self.unrestricted = SuccessorGenerator(task, after) if after else None
         self._after: dict[int, list[tuple[int, int]]] = {}
+        self._strikes: dict[tuple[int, int], bool] = {}
         self.states: list[int] = []
         self.ids: dict[int, int] = {}
         self.goal = bytearray()
@@ -192,17 +207,23 @@ class _Builder:
             found = self._after[state] = self.unrestricted(state)
         return found
 
+    def strikes(self, h: int, a: int) -> bool:
+        """``GroundHazard.strikes_on``, asked once per (ground hazard, ground action)."""
+        known = self._strikes.get((h, a))
+        if known is None:
+            known = self._strikes[(h, a)] = self.task.hazards[h].strikes_on(self.task.actions[a])
+        return known
+
     def expand(self, i: int) -> None:
         """The steps of state ``i`` with their outcome sets (none at a goal state)."""
         s = self.states[i]
         if not self.goal[i]:
             true = self.task.encoding.true_atoms(s)
             here = self.triggered(s, true)
-            acts, hazards = self.task.actions, self.task.hazards
             for a, t in self.succ(s, true):
                 outs = {t: -1}
                 for h, u in here:
-                    if u not in outs and hazards[h].strikes_on(acts[a]):
+                    if u not in outs and self.strikes(h, a):
                         outs[u] = h
                 for h, u in self.after(t):
                     outs.setdefault(u, h)
@@ -318,12 +339,21 @@ def resilience_levels(g: OutcomeGraph, goal: bytearray, depth: int | None) -> Le
 
 
 def strong_cyclic(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:
-    """The states with a strong-cyclic policy (the greatest fixpoint) and its progress step."""
+    """The states with a strong-cyclic policy (the greatest fixpoint) and its progress step.
+
+    X starts as every state; each round keeps the states with a route to the goal through
+    steps all of whose outcomes are in X, and drops the steps with an outcome it removed."""
     inside = bytearray(b"\x01") * len(g)
+    alive = bytearray(b"\x01") * g.n_steps
+    offsets, into = g.reverse_all
     while True:
-        found, toward = _backward(g, goal, _allowed(g, inside, hazards_only=False), own_only=False)
+        found, toward = _backward(g, goal, alive, own_only=False)
         if found == inside:
             return found, toward
+        for v in range(len(g)):
+            if inside[v] and not found[v]:
+                for r in range(offsets[v], offsets[v + 1]):
+                    alive[into[r]] = 0
         inside = found
 
 
@@ -487,7 +517,8 @@ def analyze_mission(name: str, g: OutcomeGraph, depth: int | None) -> MissionDep
     policy = None
     verdicts = []
     for kind, fixpoint in (("strong", strong), ("strong-cyclic", strong_cyclic)):
-        (low, toward), (high, _) = fixpoint(g, bounds[0]), fixpoint(g, bounds[-1])
+        low, toward = fixpoint(g, bounds[0])
+        high = fixpoint(g, bounds[-1])[0] if len(bounds) > 1 else low
         proven = all(low[i] for i in g.initial)
         verdicts.append(_decided(proven, all(high[i] for i in g.initial)))
         if proven and policy is None:

@@ -330,3 +330,77 @@ def test_the_validator_rejects_a_policy_that_never_reaches_the_goal():
     s["outcomes"], s["causes"] = [s["id"]], [None]
     with pytest.raises(PolicyError, match="outcomes listed|no goal state"):
         validate(loops, system.authored, system.problem)
+
+
+# ---------------------------------------------------------------- real FOND instances
+
+
+def fond_system(benchmarks, family: str, problem: str, domain: str = "domain.pddl",
+                intended: dict[str, int] | None = None) -> System:
+    from antifragile_pddl.authoring.declarations import read_authored
+    from antifragile_pddl.pddl.reader import read_problem
+
+    d, p = benchmarks / "fond" / family / domain, benchmarks / "fond" / family / problem
+    authored = read_authored(d, intended)
+    return from_problem(authored, read_problem(p, authored.domain), str(p))
+
+
+def deep_from_start(system: System, depth: int | None = None, limit: int | None = None) -> deep.DeepResult:
+    choice = system.visible_only()
+    return deep.analyze_depth(system, depth, [[system.start_state(ms, choice)] for ms in system.missions],
+                              limit=limit)
+
+
+def validated(system: System, r: deep.DeepResult) -> dict:
+    doc = policy_document(system, system.missions[0], system.visible_only(), r.missions[0].policy)
+    validate(doc, system.authored, system.problem)
+    return doc
+
+
+@pytest.mark.parametrize("family, problem, strong", [
+    ("triangle-tireworld", "p01.pddl", True), ("triangle-tireworld", "p02.pddl", True),
+    ("tireworld", "p03.pddl", False),
+    ("corner-cases", "repeat-state-problem.pddl", False)])
+def test_fond_instances_with_a_strong_cyclic_policy(benchmarks, family, problem, strong):
+    """Strong-cyclic, as every planner of the cfond-asp records found (repeat-state: by hand)."""
+    domain = "repeat-state-domain.pddl" if family == "corner-cases" else "domain.pddl"
+    system = fond_system(benchmarks, family, problem, domain)
+    r = deep_from_start(system)
+    assert r.complete and r.strong_cyclic is True and r.strong is strong
+    doc = validated(system, r)
+    assert doc["kind"] == ("strong" if strong else "strong-cyclic")
+
+
+def test_tireworld_p01_has_no_strong_cyclic_policy(benchmarks):
+    """The first move can leave a flat tire where there is no spare: every planner of the cfond-asp
+    records answers "no solution" for tireworld 01 (PRP's policy of 6 states is not a solution)."""
+    r = deep_from_start(fond_system(benchmarks, "tireworld", "p01.pddl"))
+    assert r.complete and (r.k_resilient, r.strong_cyclic, r.strong) == (False, False, False)
+    assert r.missions[0].levels[0] is True and r.missions[0].policy is None
+
+
+def test_the_intended_outcome_decides_k_but_not_strong_cyclic(benchmarks):
+    """tireworld's changetire lists its empty outcome first: changing the tire is then a "hazard",
+    no plan gets past a flat tire, and the car is strong-cyclic but not 1-resilient.  With the
+    change as the intended outcome R_inf is the strong-cyclic set again."""
+    first = deep_from_start(fond_system(benchmarks, "tireworld", "p03.pddl"))
+    second = deep_from_start(fond_system(benchmarks, "tireworld", "p03.pddl", intended={"changetire": 2}))
+    assert (first.k_resilient, first.strong_cyclic) == (False, True)
+    assert first.missions[0].levels[:2] == (True, False)
+    assert (second.k_resilient, second.strong_cyclic, second.strong) == (True, True, False)
+
+
+def test_fond_state_limit_is_sound(benchmarks):
+    system = fond_system(benchmarks, "triangle-tireworld", "p02.pddl")
+    full = deep_from_start(system)
+    seen = set()
+    for limit in (50, 300, 700):
+        r = deep_from_start(system, limit=limit)
+        assert not r.complete
+        for got, want in ((r.k_resilient, full.k_resilient), (r.strong_cyclic, full.strong_cyclic),
+                          (r.strong, full.strong)):
+            assert got in (None, want)
+            seen.add(got)
+        if r.missions[0].policy is not None:
+            validated(system, r)
+    assert None in seen
