@@ -86,18 +86,19 @@ class GameMemo:
     """What is the same in every game on one domain and problem, kept for the games this
     process plays on them (the episodes of a batch play one scenario again and again).
 
-    Pure computations only: the ground sources of a hazard, and verdicts of the validator
-    on a plan for an exact question (the same plan, from the same state, for the same
-    task).  Never a planner's answer: a search may time out or fail, and a game must not
+    Pure computations only: the envelope task's translation, the ground sources of a
+    hazard, and verdicts of the validator on a plan for an exact question (the same plan,
+    from the same state, for the same task).  Never a planner's answer: a search may time out or fail, and a game must not
     play differently for what the process played before.
     """
 
     ENTRIES_KEPT = 4096  # per table, the oldest dropped first
 
     def __init__(self):
-        self.sources: dict[tuple, tuple | None] = {}  # (hazard name, static facts of its source) -> ground_sources
+        self.sources: dict[tuple, tuple | None] = {}  # (hazard name, static facts) -> ground_sources
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
+        self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
 
     @staticmethod
     def keep(table: dict, key, value) -> None:
@@ -138,6 +139,7 @@ class Planner:
         self._answers: dict[tuple, PlanResult] = {}  # query -> validated answer (route "cache")
         self._asked: dict[tuple, PlanResult] = {}  # the same question asked again: a lookup
         self.memo = GameMemo() if memo is None else memo  # shared by the games on one domain and problem
+        self._last_static: tuple[State, State] | None = None
         self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)
         self._grounded: GroundedTask | None | bool = None  # False: the translation failed
         self._lock = threading.Lock()
@@ -233,7 +235,8 @@ class Planner:
             schemas = frozenset(a.name for a in domain.actions)
         vis = set(knowledge.authored.visibility_predicates)
         visible = vis if action_set is ActionSet.ALL else knowledge.visible
-        init = frozenset(a for a in state if a.predicate not in vis) | {m.Atom(v) for v in visible}
+        told = [a for a in state if a.predicate in vis]  # visibility the state holds: `visible` says it
+        init = frozenset(state).difference(told) | {m.Atom(v) for v in visible}
         avoided = []
         for h in avoid:
             if h.trigger_args:
@@ -254,7 +257,8 @@ class Planner:
         parts = goal.parts if isinstance(goal, m.And) else (goal,)
         rest, guards = [], []
         for p in parts:
-            h = next((h for h in knowledge.authored.hazards if p == m.Not(_source_at(h))), None)
+            h = None if not isinstance(p, m.Not) else \
+                next((h for h in knowledge.authored.hazards if p == m.Not(_source_at(h))), None)
             if h is None:
                 rest.append(p)
                 continue
@@ -265,23 +269,32 @@ class Planner:
         return m.conjoin(*rest), tuple(guards)
 
     def _sources(self, h: HazardSchema, state: State):
-        """``ground_sources``, once per hazard and static facts of its source."""
-        preds = {a.predicate for a in m.atoms_of(h.source)} - self.fluents
-        key = (h.name, frozenset(a for a in state if a.predicate in preds))
+        """``ground_sources``, once per hazard and static facts (those of its source among them)."""
+        key = (h.name, self._static(state))
         sources = self.memo.sources
         if key not in sources:
             self.memo.keep(sources, key, ground_sources(h, self.semantics, state, self.fluents))
         return sources[key]
+
+    def _static(self, state: State) -> State:
+        """The atoms of ``state`` no action or hazard changes (for the last state asked about)."""
+        kept = self._last_static
+        if kept is None or kept[0] is not state:
+            kept = self._last_static = (state, frozenset(state).difference(
+                [a for a in state if a.predicate in self.fluents]))
+        return kept[1]
 
     def _grounding(self, knowledge: Knowledge) -> GroundedTask | None:
         """The game's task grounded once (None if the translator could not)."""
         with self._lock:
             if self._grounded is None:
                 try:
-                    self._grounded = GroundedTask.translate(envelope(knowledge.authored, knowledge.problem),
-                                                            self.request.timeout)
+                    self._grounded = self.memo.grounded or GroundedTask.translate(
+                        envelope(knowledge.authored, knowledge.problem), self.request.timeout)
                 except PlannerFailure:
                     self._grounded = False
+                else:
+                    self.memo.grounded = self._grounded
             return self._grounded or None
 
     def _planned(self, knowledge: Knowledge, result, guarantee: Guarantee | None) -> Planned:
