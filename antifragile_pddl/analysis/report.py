@@ -5,12 +5,44 @@ from __future__ import annotations
 from typing import Any
 
 from .analyze import Analysis, PlanReport
+from .deep import DeepResult, MissionDepth, depth_label
 from .verdicts import Properties, Witness
 from .ground import GroundTask
 from .unlock import Unlock
 
 
-def to_json(a: Analysis) -> dict[str, Any]:
+def to_json(a: Analysis, deep: DeepResult | None = None, policy: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The analysis as JSON; with ``deep`` (``--depth``) the deep verdicts too, and the size
+    and kind of ``policy`` (the policy document of the chosen mission, None: none)."""
+    out = _one_step_json(a)
+    if deep is not None:
+        out.update(_deep_json(deep, policy))
+    return out
+
+
+def _deep_json(d: DeepResult, policy: dict[str, Any] | None) -> dict[str, Any]:
+    return {
+        "depth": depth_label(d.depth) if d.depth is None else d.depth,
+        "k_resilient": d.k_resilient,
+        "strong_cyclic": d.strong_cyclic,
+        "strong": d.strong,
+        "policy_kind": policy["kind"] if policy else None,
+        "policy_size": policy["size"] if policy else None,
+        "deep": {"actions": d.choice.label, "complete": d.complete,
+                 "missions": [_deep_mission(m) for m in d.missions]},
+    }
+
+
+def _deep_mission(m: MissionDepth) -> dict[str, Any]:
+    g = m.graph
+    return {"name": m.name, "states": len(g) if g else None, "expanded": g.expanded if g else None,
+            "steps": g.n_steps if g else None, "outcomes": g.n_outcomes if g else None,
+            "complete": g.complete if g else False, "levels": list(m.levels), "levels_stable": m.stable,
+            "k_resilient": m.k_resilient, "strong_cyclic": m.strong_cyclic, "strong": m.strong,
+            "policy_kind": m.policy.kind if m.policy else None, "policy_size": m.policy.size if m.policy else None}
+
+
+def _one_step_json(a: Analysis) -> dict[str, Any]:
     task = a.system.ground
     g = a.visible.graph
     return {

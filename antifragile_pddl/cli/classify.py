@@ -3,22 +3,46 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import click
 
-from ..errors import ExitCode, InputError, PlannerFailure
-from .common import allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, note
+from ..errors import ExitCode, InputError, Loc, PlannerFailure
+from .common import allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, intended_option, note
+
+
+class Depth(click.ParamType):
+    """``--depth``: an integer K >= 0, or ``inf`` (None)."""
+
+    name = "K|inf"
+
+    def convert(self, value, param, ctx):
+        if value is None or isinstance(value, int):
+            return value
+        text = str(value).strip().lower()
+        if text in ("inf", "infinity"):
+            return "inf"
+        try:
+            k = int(text)
+        except ValueError:
+            self.fail(f"{value!r} is neither an integer K >= 0 nor 'inf'", param, ctx)
+        if k < 0:
+            self.fail(f"{k} is below 0: give an integer K >= 0 (successive hazards) or 'inf'", param, ctx)
+        return k
 
 
 @click.command("classify")
 @click.argument("domain", type=click.Path(dir_okay=False))
-@click.option("--problem", type=click.Path(dir_okay=False), help="One mission: the problem's init and goal.")
+@click.argument("problem_file", metavar="[PROBLEM]", required=False, type=click.Path(dir_okay=False))
+@click.option("--problem", type=click.Path(dir_okay=False),
+              help="One mission: the problem's init and goal (or give PROBLEM after DOMAIN).")
 @click.option("--scenario", type=click.Path(dir_okay=False), help="The missions of a scenario file (TOML).")
 @click.option("--plan", "plan_file", type=click.Path(dir_okay=False),
               help="Classify this IPC plan (for --mission); default: a fresh visible plan from Fast Downward.")
 @click.option("--no-plan", is_flag=True, help="Classify no plan, only the system.")
 @click.option("--mission", type=click.IntRange(min=1), default=1, show_default=True,
-              help="The mission the plan is for.")
+              help="The mission the plan (and --policy) is for.")
 @click.option("--hazards", type=click.Choice(["known", "all"]), default="all", show_default=True,
               help="known: the agent's knowledge (the problem's init); all: the true world "
                    "(the scenario's world facts added).")
@@ -30,10 +54,17 @@ from .common import allow_domain_mismatch_option, atomic_write, check_output_fil
               help="Seconds for each planner call.")
 @click.option("--json", "as_json", is_flag=True, help="The analysis as JSON on stdout.")
 @click.option("--graph", "graph_file", type=click.Path(dir_okay=False),
-              help="Write the explored visible-only state graph as GraphML (Gephi, yEd) to this file.")
+              help="Write the explored visible-only state graph as GraphML (Gephi, yEd) to this file; "
+                   "with --depth the policy graph (GraphML, or a PNG for a FILE.png).")
+@click.option("--depth", type=Depth(), default=None,
+              help="Deep resilience: K successive hazards (an integer >= 0) or 'inf'; also decides "
+                   "strong-cyclic and strong policies.")
+@click.option("--policy", "policy_file", type=click.Path(dir_okay=False),
+              help="With --depth: write the policy (strong if one exists, else strong-cyclic) as JSON.")
+@intended_option
 @allow_domain_mismatch_option
-def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, state_limit, unlock, timeout,
-            as_json, graph_file, allow_domain_mismatch) -> None:
+def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission, hazards, state_limit, unlock,
+            timeout, as_json, graph_file, depth, policy_file, intended, allow_domain_mismatch) -> None:
     """Classify the system (and a plan) as fragile, robust or resilient; find minimal unlock sets.
 
     Exit 0 when decided and not pathological, 1 when the visible-only system is
@@ -41,50 +72,152 @@ def command(domain, problem, scenario, plan_file, no_plan, mission, hazards, sta
     support needed), 2 for bad input, 3 when the state limit and the planner
     leave a verdict open, or the planner times out or fails.
 
+    With --depth K the report adds deep resilience: whether every state a plan
+    reaches through up to K successive hazards keeps a plan (K = inf: any number),
+    and whether a strong-cyclic (goal reached under fairness) and a strong (acyclic)
+    policy exist; --policy and --graph write the policy.  A FOND domain (oneof) is
+    read determinised: its other outcomes are hazards (--intended ACTION=K).
+
     Example:
 
     \b
         afplan classify domains/warehouse/domain.pddl --problem problems/warehouse/p01.pddl
+        afplan classify domains/warehouse/domain.pddl problems/warehouse/p01.pddl --no-plan --depth inf
     """
     from ..analysis import analyze as an
     from ..analysis.report import to_json, to_text
 
-    if (problem is None) == (scenario is None):
-        raise InputError("give exactly one of --problem and --scenario")
+    problem = _one_problem(problem_file, problem, scenario)
     if plan_file and no_plan:
         raise InputError("--plan and --no-plan exclude each other")
-    if graph_file:
-        check_output_file(graph_file, "--graph")
-    system = _system(domain, problem, scenario, hazards, allow_domain_mismatch)
+    _check_deep_outputs(depth, policy_file, graph_file)
+    system = _system(domain, problem, scenario, hazards, intended, allow_domain_mismatch)
     plan = _read_plan(plan_file)
+    limit = state_limit or an.DEFAULT_STATE_LIMIT
     try:
         result = an.analyze(system, plan=plan, plan_source=plan_file or "", plan_mission=mission - 1,
-                            fresh_plan=not no_plan, state_limit=state_limit or an.DEFAULT_STATE_LIMIT,
+                            fresh_plan=not no_plan, state_limit=limit,
                             unlock=an.UnlockChoice(unlock), timeout=timeout, progress=_progress(), say=_say())
     except PlannerFailure as e:  # a timeout is no answer about the design: never a verdict
         note(str(e))
         raise SystemExit(int(ExitCode.PLANNER_FAILURE)) from None
-    if graph_file:
+    deep = _deep(system, result, depth, limit, mission) if depth is not None else None
+    failed = _write_outputs(result, deep, graph_file, policy_file)
+    if as_json:
+        emit_json(to_json(result, deep.result if deep else None, deep.document if deep else None))
+    else:
+        click.echo(to_text(result))
+        if deep is not None:
+            from ..analysis.deep import describe
+
+            click.echo("\n".join(describe(deep.result)))
+    if failed is not None:
+        raise failed
+    _exit(result, deep.result if deep else None)
+
+
+def _one_problem(positional: str | None, option: str | None, scenario: str | None) -> str | None:
+    """The problem file, given after DOMAIN or with --problem (not both), unless a scenario is."""
+    if positional and option:
+        raise InputError("give the problem once: after DOMAIN or with --problem")
+    problem = positional or option
+    if (problem is None) == (scenario is None):
+        raise InputError("give exactly one of --problem and --scenario (or the problem after DOMAIN)")
+    return problem
+
+
+def _check_deep_outputs(depth, policy_file: str | None, graph_file: str | None) -> None:
+    """Before any work: --policy and a PNG --graph need --depth; every output file is writable."""
+    if policy_file and depth is None:
+        raise InputError("--policy needs --depth (the policy is the deep analysis's)")
+    if graph_file and graph_file.lower().endswith(".png") and depth is None:
+        raise InputError("--graph FILE.png draws the policy graph: give --depth (without it, "
+                         "--graph writes the state graph as GraphML)", Loc(graph_file))
+    check_output_file(graph_file, "--graph")
+    check_output_file(policy_file, "--policy")
+
+
+@dataclass(frozen=True)
+class _Deep:
+    """The deep analysis of a run and the policy document of the chosen mission (None: no policy)."""
+
+    result: Any  # analysis.deep.DeepResult (imported only when --depth is given)
+    document: dict | None
+    mission_name: str
+
+
+def _deep(system, result, depth, limit: int, mission: int) -> _Deep:
+    from ..analysis.deep import analyze_depth
+    from ..analysis.policy import policy_document
+
+    if not 1 <= mission <= len(system.missions):
+        raise InputError(f"there is no mission {mission} (the system has {len(system.missions)})",
+                         Loc(system.source))
+    choice = system.visible_only()
+    r = analyze_depth(system, None if depth == "inf" else depth, _deep_starts(system, result, choice),
+                      choice, limit, _progress(), _say())
+    m = r.missions[mission - 1]
+    doc = policy_document(system, system.missions[mission - 1], choice, m.policy) if m.policy else None
+    return _Deep(r, doc, m.name)
+
+
+def _deep_starts(system, result, choice) -> list:
+    """Each mission's start states: its own, or where the previous one ends as the one-step
+    analysis found (None when it stopped at the state limit)."""
+    graph, found = result.visible.graph, result.visible.result
+    out = []
+    for i, ms in enumerate(system.missions):
+        if ms.start is not None:
+            out.append([system.start_state(ms, choice)])
+        elif found is not None:
+            out.append([graph.states[j] for j in found.missions[i].starts])
+        else:
+            out.append(None)
+    return out
+
+
+def _write_outputs(result, deep: _Deep | None, graph_file: str | None, policy_file: str | None):
+    """Write --graph and --policy; return the error of an output that could not be drawn."""
+    import json
+
+    if deep is not None and deep.document is None and (graph_file or policy_file):
+        note(f"mission '{deep.mission_name}' has no strong or strong-cyclic policy: "
+             f"{' and '.join(f for f in (graph_file, policy_file) if f)} not written")
+        return None
+    if policy_file:
+        atomic_write(policy_file, json.dumps(deep.document, indent=1) + "\n", "--policy")
+    if not graph_file:
+        return None
+    if deep is None:
         from ..analysis.export import graphml
 
         atomic_write(graph_file, graphml(result), "--graph")
-    if as_json:
-        emit_json(to_json(result))
+    elif graph_file.lower().endswith(".png"):
+        from ..render.policy import draw_policy
+
+        try:
+            draw_policy(deep.document, graph_file)
+        except InputError as e:
+            return e
     else:
-        click.echo(to_text(result))
-    _exit(result)
+        from ..analysis.policy import graphml as policy_graphml
+
+        atomic_write(graph_file, policy_graphml(deep.document), "--graph")
+    return None
 
 
-def _system(domain: str, problem: str | None, scenario: str | None, hazards: str, allow_domain_mismatch: bool):
+def _system(domain: str, problem: str | None, scenario: str | None, hazards: str, intended: tuple[str, ...],
+            allow_domain_mismatch: bool):
     from ..analysis.system import HazardKnowledge, from_problem, from_scenario
     from ..authoring.declarations import read_authored
+    from ..authoring.fond import parse_intended
     from ..authoring.scenario import read_scenario
     from ..pddl.reader import read_problem
 
     knowledge = HazardKnowledge(hazards)
     if scenario:
         return from_scenario(read_scenario(scenario, domain, allow_domain_mismatch), knowledge)
-    authored = read_authored(domain)
+    authored = read_authored(domain, parse_intended(intended))
     prob = read_problem(problem, authored.domain, allow_domain_mismatch)
     return from_problem(authored, prob, problem, knowledge)
 
@@ -95,7 +228,7 @@ def _read_plan(plan_file: str | None):
     return read_plan(plan_file) if plan_file else None
 
 
-def _exit(result) -> None:
+def _exit(result, deep=None) -> None:
     """The exit code of an analysis: 1 pathological, 3 undecided (0 otherwise)."""
     if not result.visible.complete:
         note(result.notes[0] + "; the planner answered what the notes say")
@@ -103,6 +236,9 @@ def _exit(result) -> None:
         raise SystemExit(int(ExitCode.NOT_ACHIEVED))
     if result.properties.fragile is None or (result.properties.fragile and result.antifragile is None):
         note("undecided within the state limit (see the notes)")
+        raise SystemExit(int(ExitCode.PLANNER_FAILURE))
+    if deep is not None and None in (deep.k_resilient, deep.strong_cyclic, deep.strong):
+        note("deep resilience undecided within the state limit")
         raise SystemExit(int(ExitCode.PLANNER_FAILURE))
 
 
