@@ -15,10 +15,15 @@ The pipeline, one module per stage:
 - ``analyze``: the whole analysis of one system, as ``afplan classify`` runs it;
 - ``report``: the analysis as JSON and as text;
 - ``export``: the state graph as GraphML (``afplan classify --graph``);
+- ``deep``: deep resilience (``afplan classify --depth``) -- the nondeterministic state
+  graph (each step's outcome set: the action's own successor and the hazards that strike
+  on it), k-resilience for k successive hazards, strong-cyclic and strong policies;
+- ``policy``: a deep policy as a document (``--policy``) and as a graph (``--graph``);
 - ``guarantee``: plans robust or resilient against the declared hazards (``afplan plan --mode``).
 
 The brute-force oracle straight from the definitions lives with the tests
-(``tests/analysis/oracle.py``), independent of all of this.
+(``tests/analysis/oracle.py``), and so does the validator of deep policies
+(``tests/analysis/policy_validator.py``), independent of all of this.
 
 See docs/analysis.md for the conventions and their reasons.
 """
