@@ -33,6 +33,7 @@ from ..planning.plans import Plan, Step
 from ..planning.solve import PlanRequest, Route, checked, plan as run_planner
 from ..planning.results import PlanResult, PlanStatus, search_config
 from .knowledge import Knowledge
+from .routes import ResilientRoutes
 from ..authoring.policy import Mode
 
 
@@ -99,6 +100,7 @@ class GameMemo:
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
+        self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
 
     @staticmethod
     def keep(table: dict, key, value) -> None:
@@ -315,6 +317,9 @@ class Planner:
         With ``fallback``, robust falls back to resilient (and resilient to robust),
         then to best effort; without it, only the mode asked for will do."""
         hazards = knowledge.hazards_to_avoid()
+        routed = self._route(knowledge, state, goal, hazards) if mode is not Mode.ROBUST or not fallback else None
+        if routed is not None:
+            return self._planned(knowledge, routed, Guarantee.RESILIENT)
         if not hazards:
             r = self._call(knowledge, state, goal, self.own)
             return self._planned(knowledge, r, Guarantee.NONE_NEEDED)
@@ -344,6 +349,27 @@ class Planner:
         if fallback and plain is not None and plain.status is PlanStatus.SOLVED:
             return replace(self._planned(knowledge, plain, Guarantee.BEST_EFFORT), planner_s=spent)
         return Planned(None, None, knowledge.visible_actions(), spent)
+
+    def _route(self, knowledge: Knowledge, state: State, goal: m.Formula,
+               hazards: tuple[HazardSchema, ...]) -> PlanResult | None:
+        """A resilient route, validated, where the domain has chance outcomes (FOND): a plan
+        that every outcome on the way leaves another such plan for (``routes.py``)."""
+        routes = self.memo.routes
+        if routes is None:
+            routes = self.memo.routes = ResilientRoutes(knowledge.authored, knowledge.problem)
+        if not routes or self.own is not ActionSet.VISIBLE:
+            return None
+        start = time.perf_counter()
+        plan = routes.route(state, goal, knowledge.visible, frozenset(h.name for h in hazards))
+        if plan is None:
+            return None
+        q = Question(state, goal, self.own, (), knowledge.visible, None)
+        task = functools.cache(lambda: compile_task(knowledge.authored, knowledge.problem, q.action_set,
+                                                    visible=q.visible, init=q.state, goal=q.goal))
+        result = PlanResult(PlanStatus.SOLVED, plan, "afplan (resilient route, deep analysis)",
+                            time.perf_counter() - start, route="route")
+        result = self._validated(q, task, result)
+        return result if result.status is PlanStatus.SOLVED else None
 
     def fewest_hidden(self, knowledge: Knowledge, state: State, goal: m.Formula,
                       mode: Mode | None) -> tuple[Planned, frozenset[str]]:

@@ -338,6 +338,15 @@ def resilience_levels(g: OutcomeGraph, goal: bytearray, depth: int | None) -> Le
         allowed = _allowed(g, r, hazards_only=True)
 
 
+def resilient_routes(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:
+    """R_inf, and for each of its states the step of a route to the goal inside it: a
+    step whose hazard outcomes all stay in R_inf, progressing by its own successor (so
+    that following the steps by own successors is a plan, and every hazard on the way
+    leaves another such route).  Sound past the state limit: the frontier has no route."""
+    inside = resilience_levels(g, goal, None).limit
+    return _backward(g, goal, _allowed(g, inside, hazards_only=True), own_only=True)
+
+
 def strong_cyclic(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:
     """The states with a strong-cyclic policy (the greatest fixpoint) and its progress step.
 
