@@ -28,6 +28,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 from ..authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
+from ..authoring.declarations import HazardSchema
 from ..authoring.scenario import Mission, Scenario
 from ..environment import Environment
 from ..errors import PlannerFailure
@@ -457,7 +458,7 @@ class Manager:
         for h in k.hazards_to_avoid():
             if h.probability is not None:
                 continue  # a chance outcome of its trigger (FOND): no area to leave, the action may work next time
-            if in_hazard_area(self.semantics, (h,), k.belief):
+            if self._in_hazard_area(h, k.belief):
                 for r in authored.roles:
                     if r.visibility and h.counts_at(r.action) and not h.strikes_after_steps:
                         should_hide.setdefault(r.visibility, f"{r.action} triggers {h.name} here")
@@ -472,8 +473,17 @@ class Manager:
         return k.with_hidden_here(frozenset(hidden))
 
     def _left_hazard_area(self, k: Knowledge) -> bool:
-        return bool(k.hidden_here) and not any(
-            in_hazard_area(self.semantics, (h,), k.belief) for h in k.hazards_to_avoid())
+        return bool(k.hidden_here) and not any(self._in_hazard_area(h, k.belief) for h in k.hazards_to_avoid())
+
+    def _in_hazard_area(self, h: HazardSchema, belief: State) -> bool:
+        """``in_hazard_area`` for one hazard, kept in the game memo by the belief's fluent atoms
+        and static facts (these change only when the agent learns a fact: one object each)."""
+        memo = self.planner.memo
+        fluent = frozenset(a for a in belief if a.predicate in self.fluents)
+        key = (h.name, fluent, memo.interned(belief - fluent))
+        if key not in memo.areas:
+            memo.keep(memo.areas, key, in_hazard_area(self.semantics, (h,), belief))
+        return memo.areas[key]
 
     # ================================================================ plans
 

@@ -88,9 +88,10 @@ class GameMemo:
     process plays on them (the episodes of a batch play one scenario again and again).
 
     Pure computations only: the envelope task's translation, the ground sources of a
-    hazard, and verdicts of the validator on a plan for an exact question (the same plan,
-    from the same state, for the same task).  Never a planner's answer: a search may time out or fail, and a game must not
-    play differently for what the process played before.
+    hazard, whether a belief is in a hazard's area, and verdicts of the validator on a plan
+    for an exact question (the same plan, from the same state, for the same task).  Never a
+    planner's answer: a search may time out or fail, and a game must not play differently
+    for what the process played before.
     """
 
     ENTRIES_KEPT = 4096  # per table, the oldest dropped first
@@ -100,7 +101,17 @@ class GameMemo:
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
+        self.areas: dict[tuple, bool] = {}  # (hazard name, fluent atoms, static facts) -> in its area
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
+        self._statics: dict[State, State] = {}  # one object per distinct set of static facts
+
+    def interned(self, static: State) -> State:
+        """The one kept object equal to ``static`` (keys that share it cost its memory once)."""
+        known = self._statics.get(static)
+        if known is None:
+            self.keep(self._statics, static, static)
+            known = static
+        return known
 
     @staticmethod
     def keep(table: dict, key, value) -> None:
