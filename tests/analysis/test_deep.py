@@ -404,3 +404,37 @@ def test_fond_state_limit_is_sound(benchmarks):
         if r.missions[0].policy is not None:
             validated(system, r)
     assert None in seen
+
+
+RECORDED = ("beam-walk", "doors", "faults-ipc08", "tireworld", "triangle-tireworld", "blocksworld-ipc08")
+
+
+def recorded_verdicts(benchmarks) -> dict[tuple[str, str], bool]:
+    """(domain, instance) -> strong-cyclic, from the cfond-asp records: True when some planner found
+    a policy (status 1), False when every planner answered that there is none (status 0)."""
+    import csv
+
+    status: dict[tuple[str, str], list[int]] = {}
+    with open(benchmarks / "fond" / "_results" / "cfond-asp" / "cfond_benchexec_stats.csv") as f:
+        for row in csv.DictReader(f):
+            status.setdefault((row["domain"], row["instance"]), []).append(int(row["status"]))
+    return {k: 1 in v for k, v in status.items() if 1 in v or all(s == 0 for s in v)}
+
+
+def test_strong_cyclic_agrees_with_the_recorded_planners_wherever_decided(benchmarks):
+    """Every instance of the recorded families that the analysis decides within 1,500 states
+    (the others are the benchmark's business, bench/): the strong-cyclic verdict is the records'."""
+    records = recorded_verdicts(benchmarks)
+    compared = 0
+    for family in RECORDED:
+        folder = benchmarks / "fond" / family
+        for problem in sorted(folder.glob("p*.pddl")):
+            key = (family, problem.stem[1:].zfill(2))
+            domain = "domain.pddl" if (folder / "domain.pddl").exists() else "d" + problem.name[1:]
+            system = fond_system(benchmarks, family, problem.name, domain)
+            r = deep_from_start(system, limit=1_500)
+            if r.strong_cyclic is None or key not in records:
+                continue
+            assert r.strong_cyclic == records[key], key
+            compared += 1
+    assert compared >= 30
