@@ -163,21 +163,28 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
     queue = collections.deque(jobs)
     deaths: collections.Counter[str] = collections.Counter()
     workers: list[_Worker] = []
+
+    def give(i: int) -> None:
+        """The next job to worker ``i`` if it is idle (a fresh worker if it died idle)."""
+        w = workers[i]
+        if w.job is not None or not queue:
+            return
+        if w.process.poll() is not None:  # died idle (killed from outside): replace it
+            _reap(w)
+            workers[i] = w = _start(str(out_dir))
+        w.job = queue.popleft()
+        try:
+            w.conn.send(w.job)
+        except OSError:  # it died before it got the job: not the job's fault
+            queue.appendleft(w.job)
+            w.job = None
+
     try:
         for _ in range(min(n, len(jobs))):
             workers.append(_start(str(out_dir)))
         while not stop.is_set() and (queue or any(w.job for w in workers)):
-            for i, w in enumerate(workers):
-                if w.job is None and queue:
-                    if w.process.poll() is not None:  # died idle (killed from outside): replace it
-                        _reap(w)
-                        workers[i] = w = _start(str(out_dir))
-                    w.job = queue.popleft()
-                    try:
-                        w.conn.send(w.job)
-                    except OSError:  # it died before it got the job: not the job's fault
-                        queue.appendleft(w.job)
-                        w.job = None
+            for i in range(len(workers)):
+                give(i)
             busy = [w.conn for w in workers if w.job is not None]
             ready = multiprocessing.connection.wait(busy, POLL_S) if busy else []
             for i, w in enumerate(workers):
@@ -186,6 +193,8 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
                 result = _receive(w)
                 if result is not None:
                     w.job = None
+                    if not stop.is_set():
+                        give(i)  # its next job first: it plays while the record is written (fsync)
                     record(result)
                     continue
                 job, code = w.job, _reap(w)  # its end of the pipe closed: it died
