@@ -64,7 +64,8 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     start = time.perf_counter()
     env = Environment(scenario, seed)
     planner = Planner.for_scenario(scenario.authored, scenario.problem, request,
-                                   every_action=options.design is Design.ALL_VISIBLE)
+                                   every_action=options.design is Design.ALL_VISIBLE,
+                                   routes=options.design is Design.ANTIFRAGILE)
     try:
         check_reachable(scenario, planner)
         failure = None

@@ -140,12 +140,13 @@ def game_memo(authored: AuthoredDomain, problem: m.Problem) -> GameMemo:
 class Planner:
     def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False,
                  fluents: frozenset[str] = frozenset(), every_action: bool = False,
-                 memo: GameMemo | None = None):
+                 memo: GameMemo | None = None, routes: bool = False):
         self.request = request
         # The agent's own plans: over its visible actions, or (no partition: the all-visible
         # design) over every action, the empowering ones included, none hidden.
         self.own = ActionSet.ALL if every_action else ActionSet.VISIBLE
         self.semantics = semantics
+        self.routes = routes  # follow resilient routes where actions have chance outcomes (the antifragile agent)
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self.fluents = fluents  # predicates actions or hazards change: the rest is static
         self._exists_cache: dict[tuple, bool] = {}
@@ -159,10 +160,10 @@ class Planner:
 
     @classmethod
     def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest,
-                     every_action: bool = False) -> "Planner":
+                     every_action: bool = False, routes: bool = False) -> "Planner":
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
                    fluents=authored.fluent_predicates, every_action=every_action,
-                   memo=game_memo(authored, problem))
+                   memo=game_memo(authored, problem), routes=routes)
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -365,6 +366,8 @@ class Planner:
                hazards: tuple[HazardSchema, ...]) -> PlanResult | None:
         """A resilient route, validated, where the domain has chance outcomes (FOND): a plan
         that every outcome on the way leaves another such plan for (``routes.py``)."""
+        if not self.routes:
+            return None
         routes = self.memo.routes
         if routes is None:
             routes = self.memo.routes = ResilientRoutes(knowledge.authored, knowledge.problem)

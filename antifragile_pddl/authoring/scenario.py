@@ -108,7 +108,12 @@ def problem_scenario(authored: AuthoredDomain, problem_path: str | Path,
     no scenario file)."""
     problem = read_problem(problem_path, authored.domain, allow_domain_mismatch)
     return Scenario(str(problem_path), authored, problem,
-                    (Mission(problem.name, problem.goal, loc=problem.loc),))
+                    (Mission(problem.name, problem.goal, loc=problem.loc),), max_hazards=PROBLEM_MAX_HAZARDS)
+
+
+# A FOND action's other outcomes strike often (tireworld: one move in two), so a problem's
+# mission may meet many hazards before its goal: the agent asks for help only after this many.
+PROBLEM_MAX_HAZARDS = 100
 
 
 # ---------------------------------------------------------------- reading

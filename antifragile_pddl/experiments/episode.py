@@ -41,8 +41,9 @@ def record_of(job: Job, status: str = OK, error: str | None = None, scenario: st
               worker: str | None = None) -> dict[str, Any]:
     """The record of ``job``, every key present (a failure found outside the episode -- its
     worker died -- is recorded with the same keys)."""
-    if scenario is None and job.source.file is not None:
-        scenario = str(job.source.file)
+    named = job.source.file or job.source.problem
+    if scenario is None and named is not None:
+        scenario = str(named)
     return {"id": job.id, "family": job.family, "world": job.world, "design": job.design.name,
             "scenario": scenario, "seed": job.seed, "status": status, "error": error,
             "missions": missions or [], "elapsed_s": elapsed_s, "worker": worker}
@@ -79,7 +80,8 @@ def _shown(job: Job, path: Path, out: Path) -> str:
             return p.relative_to(o).as_posix()
         except ValueError:
             pass
-    return str(job.source.file if job.source.file is not None else path)
+    named = job.source.file or job.source.problem
+    return str(named if named is not None else path)
 
 
 def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
@@ -89,7 +91,7 @@ def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
     from .designs import run_options
     from .metrics import mission_metrics
 
-    scenario = _scenario(str(job.source.domain), str(path))
+    scenario = _scenario(str(job.source.domain), str(path), job.source.problem is not None)
     result = run_game(scenario, run_options(job.design, scenario), PlanRequest(config="optimal"),
                       seed=job.seed)
     missions = mission_metrics(result.trace.events, scenario.authored)
@@ -100,23 +102,24 @@ def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
 # the episodes of a batch play each scenario many times (designs x seeds), and a Scenario is
 # a frozen value no game changes.
 SCENARIOS_KEPT = 64
-_SCENARIOS: dict[tuple[str, str], tuple[dict[str, tuple | None], "Scenario"]] = {}
+_SCENARIOS: dict[tuple[str, str, bool], tuple[dict[str, tuple | None], "Scenario"]] = {}
 
 
-def _scenario(domain: str, path: str) -> "Scenario":
-    """``agent.episode.load``, read again only when a file it read has changed since."""
+def _scenario(domain: str, path: str, problem: bool = False) -> "Scenario":
+    """``agent.episode.load`` (of a scenario file, or of a problem file's one-mission
+    scenario), read again only when a file it read has changed since."""
     from ..agent.episode import load
 
-    kept = _SCENARIOS.get((domain, path))
+    kept = _SCENARIOS.get((domain, path, problem))
     if kept is not None and all(_stamp(f) == stamp for f, stamp in kept[0].items()):
         return kept[1]
-    scenario = load(domain, path)
+    scenario = load(domain, None, problem=path) if problem else load(domain, path)
     read = {path, scenario.authored.source.name if scenario.authored.source else domain}
     if scenario.problem.loc is not None:
         read.add(scenario.problem.loc.file)
     while len(_SCENARIOS) >= SCENARIOS_KEPT:
         del _SCENARIOS[next(iter(_SCENARIOS))]
-    _SCENARIOS[(domain, path)] = ({f: _stamp(f) for f in sorted(read)}, scenario)
+    _SCENARIOS[(domain, path, problem)] = ({f: _stamp(f) for f in sorted(read)}, scenario)
     return scenario
 
 

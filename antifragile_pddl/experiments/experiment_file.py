@@ -16,6 +16,11 @@ The format (``tests/experiments/small.toml`` is a complete, commented example)::
     file = "../problems/robot/scenario.toml"
     # domain = "..."                  # only for a scenario file that names no domain
 
+    [[scenario]]                      # a problem file's one-mission scenario (any domain:
+    name = "faults-01"                # a FOND benchmark's other outcomes strike as hazards)
+    domain = "../../shared/benchmarks/fond/faults-ipc08/d01.pddl"
+    problem = "../../shared/benchmarks/fond/faults-ipc08/p01.pddl"
+
     [[scenario]]                      # seeded generated robot worlds
     name = "grid-8x8"
     domain = "../domains/robot/domain.pddl"
@@ -52,7 +57,7 @@ from pathlib import Path
 from typing import Any
 
 from ..authoring.declarations import read_authored
-from ..authoring.scenario import read_scenario
+from ..authoring.scenario import problem_scenario, read_scenario
 from ..authoring.toml_text import TomlText, decode
 from ..errors import InputError, read_input_bytes
 from .designs import parse_design
@@ -62,7 +67,8 @@ from .worlds import HAZARDS
 _TOP = ("name", "seeds", "designs", "scenario")
 _FILE_KEYS = ("name", "file", "domain")
 _WORLD_KEYS = ("name", "domain", "count", "world_seed", "world")
-_SCENARIO_KEYS = tuple(dict.fromkeys(_FILE_KEYS + _WORLD_KEYS))
+_PROBLEM_KEYS = ("name", "domain", "problem")
+_SCENARIO_KEYS = tuple(dict.fromkeys(_FILE_KEYS + _WORLD_KEYS + _PROBLEM_KEYS))
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 # (low, high) of each world parameter; high None: no upper bound
 _INT_RANGES = {"width": (3, 40), "height": (3, 40), "oil": (0, None), "ice": (0, None), "sand": (0, None),
@@ -198,8 +204,10 @@ class _Reader:
             return self.scenario_file(t, i, name)
         if "domain" not in t:
             raise self.error(f"scenario '{name}' needs a 'file' (a scenario file) or a 'domain' "
-                             "(generated robot worlds)", "scenario", i)
+                             "(with a 'problem' file, or generated robot worlds)", "scenario", i)
         domain = self.file_key(t, i, "domain", "domain")
+        if "problem" in t:
+            return self.problem_file(t, i, name, domain)
         self.robot_domain(domain, i)
         count = t.get("count", 1)
         if not _int(count) or count < 1:
@@ -221,6 +229,20 @@ class _Reader:
         source = scenario.authored.source
         used = Path(_absolute(Path(source.name))) if source is not None else domain
         return ScenarioSource(name, used, file=file)
+
+    def problem_file(self, t: dict, i: int, name: str, domain: Path) -> ScenarioSource:
+        """A problem file's one-mission scenario (``afplan run DOMAIN --problem PROBLEM``)."""
+        for k in t:
+            if k not in _PROBLEM_KEYS:
+                raise self.error(f"'{k}' is not for a scenario that names a 'problem'",
+                                 "scenario" if k != "world" else "scenario.world", i,
+                                 k if k != "world" else None, at_key=True)
+        problem = self.file_key(t, i, "problem", "problem")
+        try:
+            problem_scenario(read_authored(domain), problem)
+        except InputError as e:
+            raise self.error(f"scenario '{name}' is bad: {e}", "scenario", i, "problem") from None
+        return ScenarioSource(name, domain, problem=problem)
 
     def file_key(self, t: dict, i: int, key: str, what: str) -> Path:
         value = t[key]

@@ -415,7 +415,7 @@ def cluster_notes(client) -> list[str]:
 def _absolute(job: Job, cwd: Path) -> Job:
     """The job with its files named from the root: a Dask worker runs in a directory of its own."""
     source = job.source
-    files = {"domain": source.domain, "file": source.file}
+    files = {"domain": source.domain, "file": source.file, "problem": source.problem}
     fixed = {k: (v if v is None or Path(v).is_absolute() else cwd / v) for k, v in files.items()}
     return dataclasses.replace(job, source=dataclasses.replace(source, **fixed))
 
@@ -462,8 +462,9 @@ def _dask_record(future, job: Job) -> dict:
     status = future.status
     if status == "finished":
         result = future.result()
-        if job.source.file is not None and result.get("scenario") is not None:
-            result["scenario"] = str(job.source.file)  # as the experiment names it, not from the root
+        named = job.source.file or job.source.problem
+        if named is not None and result.get("scenario") is not None:
+            result["scenario"] = str(named)  # as the experiment names it, not from the root
         return result
     if status == "error":
         e = future.exception()

@@ -31,11 +31,12 @@ class WorldParams:
 
 @dataclass(frozen=True)
 class ScenarioSource:
-    """Scenarios of one family: a scenario file, or ``count`` generated worlds."""
+    """Scenarios of one family: a scenario file, a problem file, or ``count`` generated worlds."""
 
     name: str  # the family, as results and reports name it
     domain: Path
     file: Path | None = None  # a scenario TOML (e.g. problems/robot/scenario.toml)
+    problem: Path | None = None  # a problem file: its one-mission scenario (a FOND benchmark, say)
     world: WorldParams | None = None  # else: generated worlds
     count: int = 1  # generated worlds: world seeds world_seed, world_seed + 1, ...
     world_seed: int = 0

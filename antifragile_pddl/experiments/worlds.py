@@ -126,6 +126,8 @@ def scenario_path(source: ScenarioSource, world: int, out_dir: Path) -> Path:
     (seed ``world_seed + world``) written under ``out_dir / <family>``."""
     if source.file is not None:
         return Path(source.file)
+    if source.problem is not None:
+        return Path(source.problem)
     if source.world is None:
         raise ValueError(f"scenario family '{source.name}' has neither a file nor world parameters")
     return generate(source.world, source.world_seed + world, source.domain, Path(out_dir) / source.name)
