@@ -88,13 +88,14 @@ class GameMemo:
     process plays on them (the episodes of a batch play one scenario again and again).
 
     Pure computations only: the envelope task's translation, the ground sources of a
-    hazard, whether a belief is in a hazard's area, and verdicts of the validator on a plan
-    for an exact question (the same plan, from the same state, for the same task).  Never a
-    planner's answer: a search may time out or fail, and a game must not play differently
+    hazard, whether a belief is in a hazard's area, the states a plan visits and a hazard's
+    consequences by the agent's model, and verdicts of the validator on a plan for an exact
+    question (the same plan, from the same state, for the same task).  Never a planner's
+    answer: a search may time out or fail, and a game must not play differently
     for what the process played before.
     """
 
-    ENTRIES_KEPT = 4096  # per table, the oldest dropped first
+    ENTRIES_KEPT = 1024  # per table, the oldest dropped first
 
     def __init__(self):
         self.sources: dict[tuple, tuple | None] = {}  # (hazard name, static facts) -> ground_sources
@@ -102,6 +103,8 @@ class GameMemo:
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
         self.areas: dict[tuple, bool] = {}  # (hazard name, fluent atoms, static facts) -> in its area
+        self.walks: dict[tuple, tuple] = {}  # (state, steps) -> the states visited, the total-cost
+        self.consequences: dict[tuple, tuple] = {}  # (hazard name, state, next step) -> the states it leaves
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
         self._statics: dict[State, State] = {}  # one object per distinct set of static facts
 
@@ -120,7 +123,7 @@ class GameMemo:
         table[key] = value
 
 
-GAMES_KEPT = 16  # the game memos of this process, the oldest dropped first
+GAMES_KEPT = 4  # the game memos of this process, the oldest dropped first (a batch plays one world at a time)
 _GAMES: dict[tuple[AuthoredDomain, m.Problem], GameMemo] = {}
 _GAMES_LOCK = threading.Lock()
 
@@ -424,26 +427,39 @@ class Planner:
 
     def path(self, state: State, plan: Plan) -> list[State]:
         """The states a plan visits from ``state``, by the agent's model of the actions."""
-        out = [state]
-        for step in plan.steps:
-            out.append(self.semantics.apply(step.action, step.args, out[-1]).state)
-        return out
+        return list(self._walk(state, plan.steps)[0])
 
     def cost(self, state: State, plan: Plan) -> float:
         """What ``plan`` costs from ``state``: its total-cost, or its length for a task without a metric."""
         if self.unit_cost:
             return float(len(plan))
-        total, s = 0.0, state
-        for step in plan.steps:
-            out = self.semantics.apply(step.action, step.args, s)
-            total, s = total + out.cost, out.state
-        return total
+        return self._walk(state, plan.steps)[1]
+
+    def _walk(self, state: State, steps: tuple[Step, ...]) -> tuple[tuple[State, ...], float]:
+        """The states ``steps`` visit from ``state`` and their total-cost (kept in the game memo)."""
+        key = (state, steps)
+        known = self.memo.walks.get(key)
+        if known is None:
+            states, total = [state], 0.0
+            for step in steps:
+                out = self.semantics.apply(step.action, step.args, states[-1])
+                states.append(out.state)
+                total += out.cost
+            known = (tuple(states), total)
+            self.memo.keep(self.memo.walks, key, known)
+        return known
 
     def consequences(self, knowledge: Knowledge, s: State, nxt: Step | None) -> list[State]:
-        """Where the known hazards can leave the agent from ``s`` when its next step is ``nxt``."""
+        """Where the known hazards can leave the agent from ``s`` when its next step is ``nxt``
+        (each hazard's, kept in the game memo)."""
         out = []
         for h in knowledge.hazards_to_avoid():
-            out += h.consequences(self.semantics, s, nxt and nxt.action, nxt.args if nxt else ())
+            key = (h.name, s, nxt)
+            known = self.memo.consequences.get(key)
+            if known is None:
+                known = tuple(h.consequences(self.semantics, s, nxt and nxt.action, nxt.args if nxt else ()))
+                self.memo.keep(self.memo.consequences, key, known)
+            out += known
         return out
 
     def reachable(self, knowledge: Knowledge, t: State, goal: m.Formula) -> tuple[bool, float]:
