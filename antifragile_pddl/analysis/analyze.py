@@ -87,7 +87,8 @@ def analyze(system: System, *, plan: Plan | None = None, plan_source: str = "", 
 
     visible = ev(system.visible_only())
     everything = ev(system.everything())
-    _reject_impossible(system, everything, timeout)
+    if not any(h.probability is not None for h in system.hazards):  # else a chance outcome may get there
+        _reject_impossible(system, everything, timeout)
     if visible.complete:
         props = visible.result.properties
     else:

@@ -19,6 +19,7 @@ deletes first, then adds, effect conditions evaluated in the old state.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from itertools import product
 from typing import Iterable, Iterator
 
@@ -78,7 +79,7 @@ class GroundHazard:
             return True
         return (action.schema, action.args) in self.bound
 
-    @property
+    @cached_property
     def bound_schemas(self) -> frozenset[str]:
         assert self.declared is not None
         return frozenset(a for a, _ in self.declared.trigger_args)
