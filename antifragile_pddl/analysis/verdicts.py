@@ -53,8 +53,8 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from .encoding import Condition
-from .ground import GroundTask
-from .graph import StateGraph
+from .ground import GroundAction, GroundTask
+from .graph import StateGraph, bound_actions
 
 
 class Verdict(enum.Enum):
@@ -144,7 +144,7 @@ def _backward(graph: StateGraph, goal: bytearray, blocked: bytearray | None = No
     mark = bytearray(n)
     toward = [-1] * n
     offsets, into = graph.reverse
-    src, schema = graph.edge_source, graph.edge_schema
+    src, schema, action = graph.edge_source, graph.edge_schema, graph.edge_action
     queue = deque()
     for v in range(n):
         if goal[v] and not (blocked and blocked[v]):
@@ -157,12 +157,17 @@ def _backward(graph: StateGraph, goal: bytearray, blocked: bytearray | None = No
             u = src[k]
             if mark[u] or (blocked and blocked[u]):
                 continue
-            if blocked_steps and schema[k] in blocked_steps.get(u, ()):
+            if blocked_steps and _blocks(blocked_steps.get(u, ()), schema[k], action[k]):
                 continue
             mark[u] = 1
             toward[u] = k
             queue.append(u)
     return mark, toward
+
+
+def _blocks(steps, schema: str, action: int) -> bool:
+    """Is a step (its schema, its ground action) among ``steps`` (names and ground actions)?"""
+    return schema in steps or action in steps
 
 
 def forward(graph: StateGraph, starts: Sequence[int]) -> tuple[bytearray, list[int]]:
@@ -215,8 +220,11 @@ class _Mission:
         n = len(graph)
         self.bad = bytearray(n)
         self.hazardous = bytearray(n)
-        self.bad_steps: dict[int, set[str]] = {}
-        self.hazard_steps: dict[int, set[str]] = {}
+        # the steps a hazard counts before: schema names, or ground actions (ints) for a
+        # hazard bound to its trigger's arguments (``_blocks``)
+        self.bad_steps: dict[int, set[str | int]] = {}
+        self.hazard_steps: dict[int, set[str | int]] = {}
+        bound = bound_actions(graph.task)
         self.at: dict[int, list[tuple[int, int, bool]]] = {}  # state -> (hazard, consequence, fatal)
         hz, cor = graph.task.hazards, self.cor
         for i in range(graph.expanded):
@@ -232,16 +240,17 @@ class _Mission:
                     if fatal:
                         self.bad[i] = 1
                 else:
-                    names = {a for a in graph.actions if h.counts_at(a)}
+                    names = {a for a in graph.actions if h.counts_at(a) and a not in h.bound_schemas}
+                    names |= bound.get(graph.hazard_index[k], frozenset())
                     self.hazard_steps.setdefault(i, set()).update(names)
                     if fatal:
                         self.bad_steps.setdefault(i, set()).update(names)
 
-    def counting(self, i: int, next_schema: str | None) -> list[tuple[int, int, bool]]:
-        """The hazards counting at state ``i`` when the plan's next action is ``next_schema``."""
+    def counting(self, i: int, nxt: GroundAction | None) -> list[tuple[int, int, bool]]:
+        """The hazards counting at state ``i`` when the plan's next action is ``nxt``."""
         hz = self.graph.task.hazards
         return [(h, t, fatal) for h, t, fatal in self.at.get(i, ())
-                if hz[h].counts_at(next_schema)]
+                if hz[h].strikes_on(nxt)]
 
     def plan_to_goal(self, u: int, toward: list[int]) -> list[int]:
         """Edges of the walk ``toward`` gives from ``u`` to a goal state."""
@@ -267,7 +276,7 @@ class _Mission:
         g = self.graph
         states = [start] + [g.edge_target[k] for k in edges]
         for pos, i in enumerate(states):
-            nxt = g.edge_schema[edges[pos]] if pos < len(edges) else None
+            nxt = g.task.actions[g.edge_action[edges[pos]]] if pos < len(edges) else None
             for h, t, fatal in self.counting(i, nxt):
                 if fatal or not only_fatal:
                     return Witness(WitnessKind.HAZARD, "", None, (), pos, g.states[i], h,
@@ -342,7 +351,8 @@ def _resilience_violation(ms: _Mission, reach: bytearray, parent: list[int]) -> 
             edges = head + ms.plan_to_goal(u, ms.toward)
         else:
             names = ms.bad_steps[u]
-            step = next((k for k in g.edges(u) if g.edge_schema[k] in names and cor[g.edge_target[k]]), None)
+            step = next((k for k in g.edges(u) if _blocks(names, g.edge_schema[k], g.edge_action[k])
+                         and cor[g.edge_target[k]]), None)
             if step is None:
                 continue
             edges = head + [step] + ms.plan_to_goal(g.edge_target[step], ms.toward)
@@ -366,10 +376,10 @@ def _ends(ms: _Mission, starts: Sequence[int]) -> list[int]:
     while queue:
         u = queue.popleft()
         steps = [k for k in g.edges(u) if cor[g.edge_target[k]]]
-        names = {g.edge_schema[k] for k in steps}
+        taken = [g.task.actions[g.edge_action[k]] for k in steps]
         nxt = [g.edge_target[k] for k in steps]
         for h, t, fatal in ms.at.get(u, ()):
-            if not fatal and hz[h].counts_before_any(names):
+            if not fatal and (hz[h].counts_at(None) or any(hz[h].strikes_on(a) for a in taken)):
                 nxt.append(t)
         for v in nxt:
             if not seen[v]:
