@@ -83,6 +83,17 @@ class Question(NamedTuple):
         return self[:5]
 
 
+class HashedOnce(tuple):
+    """A tuple that computes its hash once: a hazard's ground sources (hundreds of atoms) are
+    part of every query that avoids it, and a query is hashed at every lookup."""
+
+    def __hash__(self) -> int:
+        known = self.__dict__.get("hash")
+        if known is None:
+            known = self.__dict__["hash"] = tuple.__hash__(self)
+        return known
+
+
 class GameMemo:
     """What is the same in every game on one domain and problem, kept for the games this
     process plays on them (the episodes of a batch play one scenario again and again).
@@ -290,7 +301,8 @@ class Planner:
         key = (h.name, self._static(state))
         sources = self.memo.sources
         if key not in sources:
-            self.memo.keep(sources, key, ground_sources(h, self.semantics, state, self.fluents))
+            found = ground_sources(h, self.semantics, state, self.fluents)
+            self.memo.keep(sources, key, None if found is None else HashedOnce(found))
         return sources[key]
 
     def _static(self, state: State) -> State:
