@@ -127,11 +127,14 @@ class GameMemo:
             known = static
         return known
 
+    _lock = threading.Lock()  # the Manager's concurrent task (W = Later) plans too
+
     @staticmethod
     def keep(table: dict, key, value) -> None:
-        while len(table) >= GameMemo.ENTRIES_KEPT:
-            del table[next(iter(table))]
-        table[key] = value
+        with GameMemo._lock:
+            while len(table) >= GameMemo.ENTRIES_KEPT:
+                del table[next(iter(table))]
+            table[key] = value
 
 
 GAMES_KEPT = 4  # the game memos of this process, the oldest dropped first (a batch plays one world at a time)
