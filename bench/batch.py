@@ -10,9 +10,10 @@
   (``planning_s``) against the batch's wall time.
 
 Peak memory is the largest resident set of any one process of the run (``ru_maxrss`` of
-the children). Prints a table, writes ``bench/results/batch.json``.
+the children); the load average before and after each run says whether other work shared
+the machine. Prints a table, writes ``bench/results/batch.json`` (or ``--json PATH``).
 
-    .venv/bin/python bench/batch.py [--episodes 1000] [--full]
+    .venv/bin/python bench/batch.py [--episodes 1000] [--full] [--no-dask] [--json PATH]
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ file = "{ROOT / 'problems/robot/scenario.toml'}"
 
 def batch(exp: Path, out: Path, *args: str) -> dict:
     shutil.rmtree(out, ignore_errors=True)
+    load = os.getloadavg()[0]  # other work on the machine shows here (a shared machine)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run([str(BIN / "afplan"), "batch", str(exp), "-o", str(out), *args],
@@ -70,6 +72,9 @@ def batch(exp: Path, out: Path, *args: str) -> dict:
         "episode_median_s": round(statistics.median(episode_s), 4),
         "episode_sum_s": round(sum(episode_s), 2), "planning_sum_s": round(sum(planning), 2),
         "peak_rss_mb": round(after.ru_maxrss / 1024, 1),
+        "cpu_per_episode_ms": round(((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+                                    * 1000 / max(1, len(records)), 1),
+        "load_before": round(load, 2), "load_after": round(os.getloadavg()[0], 2),
     }
 
 
@@ -110,13 +115,17 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=1000)
     ap.add_argument("--full", action="store_true", help="also experiments/antifragility.toml, 2 workers")
+    ap.add_argument("--no-dask", action="store_true", help="skip the local Dask cluster")
+    ap.add_argument("--json", type=Path, default=RESULTS / "batch.json",
+                    help="where the results go (default: bench/results/batch.json)")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="afplan-bench-batch-"))
     try:
         exp = experiment(args.episodes, tmp / "bench.toml")
         rows = {"1 worker": batch(exp, tmp / "w1", "--workers", "1"),
-                "2 workers": batch(exp, tmp / "w2", "--workers", "2"),
-                "dask, 2 workers": with_dask(exp, tmp / "dask")}
+                "2 workers": batch(exp, tmp / "w2", "--workers", "2")}
+        if not args.no_dask:
+            rows["dask, 2 workers"] = with_dask(exp, tmp / "dask")
         if args.full:
             rows["antifragility.toml, 2 workers"] = batch(ROOT / "experiments/antifragility.toml", tmp / "full",
                                                          "--workers", "2")
@@ -126,16 +135,17 @@ def main() -> int:
     per_1000 = two["wall_s"] * 1000 / max(1, two["episodes"])
     print(f"afplan batch throughput on {os.cpu_count()} cores, {platform.processor() or platform.machine()}, "
           f"Python {platform.python_version()}")
-    print(f"{'run':<32} {'episodes':>8} {'wall s':>8} {'ep/s':>7} {'CPU s':>8} {'median ep s':>11} "
-          f"{'planning s':>10} {'peak MiB':>8}")
+    print(f"{'run':<32} {'episodes':>8} {'wall s':>8} {'ep/s':>7} {'CPU s':>8} {'CPU ms/ep':>9} "
+          f"{'median ep s':>11} {'planning s':>10} {'peak MiB':>8} {'load':>9}")
     for name, r in rows.items():
         print(f"{name:<32} {r['episodes']:>8} {r['wall_s']:>8} {r['episodes_per_s']:>7} {r['cpu_s']:>8} "
-              f"{r['episode_median_s']:>11} {r['planning_sum_s']:>10} {r['peak_rss_mb']:>8}")
+              f"{r['cpu_per_episode_ms']:>9} {r['episode_median_s']:>11} {r['planning_sum_s']:>10} "
+              f"{r['peak_rss_mb']:>8} {r['load_before']:>4}-{r['load_after']:<4}")
     verdict = "PASS" if per_1000 < TARGET_S else "MISS"
     print(f"1000 case-study episodes with 2 workers: {per_1000:.1f} s (target < {TARGET_S:.0f} s): {verdict}; "
           f"2 workers / 1 worker: {rows['1 worker']['wall_s'] / two['wall_s']:.2f}x")
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "batch.json").write_text(json.dumps(
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(
         {"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "cpus": os.cpu_count(), "python": platform.python_version(),
          "rows": rows, "per_1000_two_workers_s": round(per_1000, 1), "target_s": TARGET_S, "verdict": verdict},
         indent=1) + "\n")
