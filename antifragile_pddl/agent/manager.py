@@ -479,7 +479,7 @@ class Manager:
         """``in_hazard_area`` for one hazard, kept in the game memo by the belief's fluent atoms
         and static facts (these change only when the agent learns a fact: one object each)."""
         memo = self.planner.memo
-        fluent = frozenset(a for a in belief if a.predicate in self.fluents)
+        fluent = frozenset([a for a in belief if a.predicate in self.fluents])
         key = (h.name, fluent, memo.interned(belief - fluent))
         if key not in memo.areas:
             memo.keep(memo.areas, key, in_hazard_area(self.semantics, (h,), belief))

@@ -59,7 +59,7 @@ def merge(expected: State, observation: Observation) -> State:
 def covered(state: State, patterns: frozenset[Pattern]) -> State:
     """The atoms of ``state`` the patterns cover (the predicates first: most are not sensed)."""
     sensed = _by_predicate(patterns)
-    return State(a for a in state if a.predicate in sensed and _matches(a, patterns))
+    return State([a for a in state if a.predicate in sensed and _matches(a, patterns)])
 
 
 @lru_cache(maxsize=1 << 16)

@@ -96,7 +96,9 @@ def hold(path: str | Path) -> Iterator[TraceLock]:
 
 def atoms(state, keep=None) -> list[str]:
     """A state as sorted atom strings (only predicates in ``keep`` when given)."""
-    return sorted(str(a) for a in state if keep is None or a.predicate in keep)
+    if keep is None:
+        return sorted([str(a) for a in state])
+    return sorted([str(a) for a in state if a.predicate in keep])
 
 
 def atom_of(text: str) -> m.Atom:
