@@ -1,0 +1,189 @@
+#!/usr/bin/env python3
+"""Deep resilience on the FOND benchmarks, beside the FOND planners' recorded results.
+
+    .venv/bin/python bench/fond.py [--timeout 60] [--memory-mb 2048] [--only tireworld]
+
+For every instance of ../shared/benchmarks/fond (beam-walk, blocksworld-ipc08, doors,
+faults-ipc08, tireworld, triangle-tireworld; faults pairs dNN with pNN) it runs
+``afplan classify DOMAIN PROBLEM --depth inf --json`` in its own process under the time
+and memory limits, and records the strong-cyclic verdict, the states explored, the wall
+time and the peak memory (the child's own ru_maxrss).  Beside them: what cfond-asp's
+benchexec records say of the instance (status 1 for some planner: a strong-cyclic
+policy exists; every planner false: expected unsolvable) and PRP's and PAL's recorded
+times.  Their machine is not this one: the time ratios compare orders of magnitude.
+
+Writes bench/results/fond.json (after each instance, marked partial until the end).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+FOND = ROOT.parent / "shared" / "benchmarks" / "fond"
+RECORDS = FOND / "_results" / "cfond-asp" / "cfond_benchexec_stats.csv"
+OUT = HERE / "results" / "fond.json"
+DOMAINS = ("beam-walk", "blocksworld-ipc08", "doors", "faults-ipc08", "tireworld", "triangle-tireworld")
+
+
+def instances(only: set[str] | None) -> list[tuple[str, str, Path, Path]]:
+    """(domain family, instance number, domain file, problem file) of every shared instance."""
+    out = []
+    for family in DOMAINS:
+        if only and family not in only:
+            continue
+        folder = FOND / family
+        for problem in sorted(folder.glob("p[0-9]*.pddl")):
+            number = problem.stem[1:]
+            domain = folder / "domain.pddl"
+            if not domain.is_file():
+                domain = folder / f"d{number}.pddl"
+            out.append((family, number, domain, problem))
+    return out
+
+
+def records() -> dict[tuple[str, str], dict[str, dict]]:
+    """cfond-asp's benchexec rows by (domain, instance), then by solver."""
+    out: dict[tuple[str, str], dict[str, dict]] = {}
+    with RECORDS.open() as f:
+        for row in csv.DictReader(f):
+            out.setdefault((row["domain"], row["instance"]), {})[row["solver"]] = row
+    return out
+
+
+def expected(rows: dict[str, dict]) -> bool | None:
+    """Strong-cyclic per the records: True if some planner found a policy, False if every
+    planner answered (solved False with a definite status), None when none decided."""
+    if any(r["status"] == "1" for r in rows.values()):
+        return True
+    if rows and all(r["status"] == "0" for r in rows.values()):
+        return False
+    return None
+
+
+# Runs the analysis and prints its peak memory (its own ru_maxrss, KiB) as the last line of stderr.
+_WRAPPER = ("import resource, subprocess, sys; r = subprocess.run(sys.argv[1:]); "
+            "print('peak-kib', resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); "
+            "sys.exit(r.returncode)")
+
+
+def classify(domain: Path, problem: Path, timeout: float, memory_mb: int) -> dict:
+    """One analysis in its own process: the JSON it printed, wall time, peak memory."""
+    def limit() -> None:
+        cap = memory_mb * 1024 * 1024
+        resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+
+    cmd = [sys.executable, "-c", _WRAPPER, str(ROOT / ".venv" / "bin" / "afplan"), "classify", str(domain),
+           str(problem), "--depth", "inf", "--json"]
+    start = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=limit,
+                         start_new_session=True)
+    try:
+        out, err = p.communicate(timeout=timeout)
+        timed_out = False
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, 9)
+        out, err = p.communicate()
+        timed_out = True
+    seconds = time.perf_counter() - start
+    rec: dict = {"seconds": round(seconds, 3), "exit": p.returncode, "timed_out": timed_out}
+    lines = err.strip().splitlines()
+    if lines and lines[-1].startswith("peak-kib "):
+        rec["peak_mib"] = round(int(lines.pop().split()[1]) / 1024, 1)
+    if not timed_out and p.returncode in (0, 1, 3):  # 3: a verdict left open, the report says which
+        try:
+            rec["report"] = json.loads(out)
+        except ValueError:
+            rec["error"] = (lines or ["no JSON on stdout"])[-1][:300]
+    elif not timed_out:
+        rec["error"] = (lines or ["(no message)"])[-1][:300]
+    return rec
+
+
+def verdict(rec: dict) -> bool | None:
+    rep = rec.get("report")
+    return rep.get("strong_cyclic") if isinstance(rep, dict) else None
+
+
+def states(rec: dict) -> int | None:
+    """The states of the nondeterministic state graphs explored (every mission's)."""
+    rep = rec.get("report")
+    deep = rep.get("deep") if isinstance(rep, dict) else None
+    if not isinstance(deep, dict):
+        return None
+    return sum(m.get("states") or 0 for m in deep.get("missions", []))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--timeout", type=float, default=60.0, help="seconds per instance (default 60)")
+    ap.add_argument("--memory-mb", type=int, default=2048, help="address-space limit per instance (MiB)")
+    ap.add_argument("--only", action="append", help="a domain family (repeatable)")
+    args = ap.parse_args()
+    if not FOND.is_dir():
+        print(f"bench/fond.py: the FOND benchmarks are absent ({FOND})", file=sys.stderr)
+        return 2
+    recs = records()
+    rows = []
+    print(f"{'instance':28} {'afplan':>7} {'records':>7} {'agree':>5} {'s':>7} {'states':>8} {'MiB':>6} "
+          f"{'PRP s':>7} {'PAL s':>7}")
+    for family, number, domain, problem in instances(set(args.only) if args.only else None):
+        rec = classify(domain, problem, args.timeout, args.memory_mb)
+        record = recs.get((family, number), {})
+        exp = expected(record)
+        got = verdict(rec)
+        row = {"domain": family, "instance": number, "strong_cyclic": got, "expected": exp,
+               "agrees": None if got is None or exp is None else got == exp, "states": states(rec),
+               **{k: v for k, v in rec.items() if k != "report"},
+               "prp_s": _float(record.get("PRP", {}).get("cputime")),
+               "pal_s": _float(record.get("PAL", {}).get("cputime")),
+               "prp_solved": record.get("PRP", {}).get("solved"), "pal_solved": record.get("PAL", {}).get("solved")}
+        rows.append(row)
+        _save(rows, args, partial=True)
+        print(f"{family + ' ' + number:28} {_yn(got):>7} {_yn(exp):>7} {_yn(row['agrees']):>5} "
+              f"{rec['seconds']:7.2f} {str(row['states'] or '-'):>8} {str(rec.get('peak_mib', '-')):>6} "
+              f"{_num(row['prp_s']):>7} {_num(row['pal_s']):>7}" + ("  TIMEOUT" if rec["timed_out"] else "")
+              + (f"  {rec['error']}" if "error" in rec else ""), flush=True)
+    _save(rows, args, partial=False)
+    decided = [r for r in rows if r["agrees"] is not None]
+    print(f"\n{len(decided)} of {len(rows)} decided and compared; {sum(r['agrees'] for r in decided)} agree; "
+          f"{sum(r['timed_out'] for r in rows)} timed out (limit {args.timeout:.0f} s, {args.memory_mb} MiB)")
+    print(f"wrote {OUT.relative_to(ROOT)}")
+    return 0
+
+
+def _save(rows: list[dict], args, partial: bool) -> None:
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    data = {"partial": partial, "timeout_s": args.timeout, "memory_mb": args.memory_mb,
+            "machine": os.uname().machine, "cores": os.cpu_count(), "instances": rows}
+    tmp = OUT.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    tmp.replace(OUT)
+
+
+def _float(x) -> float | None:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return None
+
+
+def _yn(v) -> str:
+    return "-" if v is None else ("yes" if v else "no")
+
+
+def _num(v) -> str:
+    return "-" if v is None else f"{v:.2f}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
