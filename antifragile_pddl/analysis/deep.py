@@ -53,15 +53,18 @@ from __future__ import annotations
 
 from array import array
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Callable, Iterable, Sequence
 
 from .encoding import Condition
 from .ground import GroundTask
 from .graph import Progress
 from .successors import SuccessorGenerator, action_generator
 from .system import ActionChoice, System
+
+if TYPE_CHECKING:
+    from .policy_search import SearchedPolicy
 
 Say = Callable[[str], None]
 
@@ -214,19 +217,26 @@ class _Builder:
             known = self._strikes[(h, a)] = self.task.hazards[h].strikes_on(self.task.actions[a])
         return known
 
+    def steps(self, s: int) -> list[tuple[int, dict[int, int]]]:
+        """The steps of encoded state ``s``: (ground action, {outcome state: ground hazard,
+        -1 for the action's own successor, which comes first})."""
+        out = []
+        true = self.task.encoding.true_atoms(s)
+        here = self.triggered(s, true)
+        for a, t in self.succ(s, true):
+            outs = {t: -1}
+            for h, u in here:
+                if u not in outs and self.strikes(h, a):
+                    outs[u] = h
+            for h, u in self.after(t):
+                outs.setdefault(u, h)
+            out.append((a, outs))
+        return out
+
     def expand(self, i: int) -> None:
         """The steps of state ``i`` with their outcome sets (none at a goal state)."""
-        s = self.states[i]
         if not self.goal[i]:
-            true = self.task.encoding.true_atoms(s)
-            here = self.triggered(s, true)
-            for a, t in self.succ(s, true):
-                outs = {t: -1}
-                for h, u in here:
-                    if u not in outs and self.strikes(h, a):
-                        outs[u] = h
-                for h, u in self.after(t):
-                    outs.setdefault(u, h)
+            for a, outs in self.steps(self.states[i]):
                 self.s_act.append(a)
                 for u, h in outs.items():
                     self.o_tgt.append(self.id(u))
@@ -460,6 +470,7 @@ class MissionDepth:
     strong_cyclic: bool | None
     strong: bool | None
     policy: Policy | None  # the strong policy if one exists, else the strong-cyclic one
+    searched: "SearchedPolicy | None" = None  # past the limit: the policy a search from the start found
 
 
 @dataclass(frozen=True)
@@ -553,8 +564,19 @@ def analyze_depth(system: System, depth: int | None, starts: Sequence[Sequence[i
             continue
         if say is not None:
             say(f"exploring the nondeterministic state graph of mission '{ms.name}' ({choice.label})")
-        g = explore_outcomes(task, choice.actions, ss, ms.hazards, task.condition(ms.goal), limit, progress)
-        out.append(analyze_mission(ms.name, g, depth))
+        goal = task.condition(ms.goal)
+        g = explore_outcomes(task, choice.actions, ss, ms.hazards, goal, limit, progress)
+        found = analyze_mission(ms.name, g, depth)
+        if found.strong_cyclic is None:  # the limit cut the graph: search for a policy from the start
+            from .policy_search import search_policy
+
+            if say is not None:
+                say(f"searching for a strong-cyclic policy of mission '{ms.name}' from its start")
+            searched = search_policy(task, choice.actions, [g.states[i] for i in g.initial], ms.hazards, goal,
+                                     limit or 300_000)
+            found = replace(found, strong_cyclic=searched.strong_cyclic,
+                            searched=searched if searched.policy else None)
+        out.append(found)
     return DeepResult(depth, choice, tuple(out))
 
 
@@ -597,8 +619,14 @@ def _mission_words(m: MissionDepth, depth: int | None) -> str:
     size = f"{len(g)} states, {g.n_steps} steps"
     if not g.complete:
         size += f", state limit reached after {g.expanded} expanded"
-    pol = (f"{m.policy.kind} policy over {m.policy.size} state{'s' * (m.policy.size != 1)}" if m.policy
-           else "no strong or strong-cyclic policy")
+    if m.policy:
+        pol = f"{m.policy.kind} policy over {m.policy.size} state{'s' * (m.policy.size != 1)}"
+    elif m.searched:
+        pol = f"strong-cyclic policy over {len(m.searched.policy)} states, found by a search from the start"
+    elif m.strong_cyclic is None:
+        pol = "no policy proven within the state limit"
+    else:
+        pol = "no strong or strong-cyclic policy"
     return f"mission '{m.name}' ({size}): {_levels_words(m)}; {pol}"
 
 

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..pddl.writer import write_formula
 from .deep import Policy
+from .policy_search import SearchedPolicy
 from .system import ActionChoice, MissionSpec, System
 
 if TYPE_CHECKING:
@@ -44,6 +45,30 @@ def policy_document(system: System, mission: MissionSpec, choice: ActionChoice, 
             "causes": [None if g.outcome_hazard[j] < 0 else str(task.hazards[g.outcome_hazard[j]])
                        for j in outcomes],
         })
+    return _document(system, mission, choice, policy.kind, policy.size, [new[i] for i in policy.initial], states)
+
+
+def searched_document(system: System, mission: MissionSpec, choice: ActionChoice,
+                      searched: SearchedPolicy) -> dict[str, Any]:
+    """A policy ``policy_search`` found, as the same JSON object (its states encoded, not ids)."""
+    task = system.ground
+    goal = task.condition(mission.goal)
+    order = searched.states()
+    new = {old: i for i, old in enumerate(order)}
+    states = []
+    for old in order:
+        a, outs = searched.policy.get(old, (None, ()))
+        causes = (searched.causes or {}).get(old, ())
+        states.append({"id": new[old], "atoms": task.show(old), "goal": goal.holds(old),
+                       "action": str(task.actions[a]) if a is not None else None,
+                       "outcomes": [new[t] for t in outs],
+                       "causes": [None if h < 0 else str(task.hazards[h]) for h in causes]})
+    return _document(system, mission, choice, "strong-cyclic", len(searched.policy),
+                     [new[i] for i in searched.initial], states)
+
+
+def _document(system: System, mission: MissionSpec, choice: ActionChoice, kind: str, size: int,
+              initial: list[int], states: list[dict[str, Any]]) -> dict[str, Any]:
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -54,9 +79,9 @@ def policy_document(system: System, mission: MissionSpec, choice: ActionChoice, 
         "goal": write_formula(mission.goal),
         "hazards": sorted(mission.hazards),
         "actions": choice.label,
-        "kind": policy.kind,
-        "size": policy.size,
-        "initial": [new[i] for i in policy.initial],
+        "kind": kind,
+        "size": size,
+        "initial": initial,
         "states": states,
     }
 

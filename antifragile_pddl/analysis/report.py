@@ -39,7 +39,8 @@ def _deep_mission(m: MissionDepth) -> dict[str, Any]:
             "steps": g.n_steps if g else None, "outcomes": g.n_outcomes if g else None,
             "complete": g.complete if g else False, "levels": list(m.levels), "levels_stable": m.stable,
             "k_resilient": m.k_resilient, "strong_cyclic": m.strong_cyclic, "strong": m.strong,
-            "policy_kind": m.policy.kind if m.policy else None, "policy_size": m.policy.size if m.policy else None}
+            "policy_kind": m.policy.kind if m.policy else None, "policy_size": m.policy.size if m.policy else None,
+            "searched_policy_size": len(m.searched.policy) if m.searched else None}
 
 
 def _one_step_json(a: Analysis) -> dict[str, Any]:

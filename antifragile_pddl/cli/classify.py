@@ -148,7 +148,7 @@ class _Deep:
 
 def _deep(system, result, depth, limit: int, mission: int) -> _Deep:
     from ..analysis.deep import analyze_depth
-    from ..analysis.policy import policy_document
+    from ..analysis.policy import policy_document, searched_document
 
     if not 1 <= mission <= len(system.missions):
         raise InputError(f"there is no mission {mission} (the system has {len(system.missions)})",
@@ -157,7 +157,8 @@ def _deep(system, result, depth, limit: int, mission: int) -> _Deep:
     r = analyze_depth(system, None if depth == "inf" else depth, _deep_starts(system, result, choice),
                       choice, limit, _progress(), _say())
     m = r.missions[mission - 1]
-    doc = policy_document(system, system.missions[mission - 1], choice, m.policy) if m.policy else None
+    doc = policy_document(system, system.missions[mission - 1], choice, m.policy) if m.policy else \
+        searched_document(system, system.missions[mission - 1], choice, m.searched) if m.searched else None
     return _Deep(r, doc, m.name)
 
 
