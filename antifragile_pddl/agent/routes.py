@@ -53,9 +53,9 @@ class ResilientRoutes:
         entry = self._graphs.get(key)
         if entry is None or entry[0].ground.encode(state | {m.Atom(v) for v in visible}) not in entry[2].ids:
             entry = self._graphs[key] = self._explore(state, goal, visible, hazards)
-        system, choice, g, inside, toward = entry
+        system, choice, g, toward = entry
         u = g.ids.get(system.ground.encode(state | {m.Atom(v) for v in choice.visibility}))
-        if u is None or not inside[u]:
+        if u is None or (toward[u] < 0 and not g.goal[u]):
             return None
         steps, task = [], system.ground
         while not g.goal[u]:
@@ -74,5 +74,5 @@ class ResilientRoutes:
         start = system.start_state(system.missions[0], choice)
         task = system.ground
         g = explore_outcomes(task, choice.actions, [start], hazards, task.condition(goal), STATE_LIMIT)
-        inside, toward = resilient_routes(g, g.goal)  # sound past the limit: the frontier has no route
-        return system, choice, g, inside, toward
+        toward = resilient_routes(g, g.goal)  # sound past the limit: the frontier has no route
+        return system, choice, g, toward

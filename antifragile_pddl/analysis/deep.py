@@ -348,13 +348,35 @@ def resilience_levels(g: OutcomeGraph, goal: bytearray, depth: int | None) -> Le
         allowed = _allowed(g, r, hazards_only=True)
 
 
-def resilient_routes(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:
-    """R_inf, and for each of its states the step of a route to the goal inside it: a
-    step whose hazard outcomes all stay in R_inf, progressing by its own successor (so
-    that following the steps by own successors is a plan, and every hazard on the way
-    leaves another such route).  Sound past the state limit: the frontier has no route."""
+def resilient_routes(g: OutcomeGraph, goal: bytearray) -> list[int]:
+    """For each state of R_inf the step of a route to the goal inside it (-1 at goal states
+    and outside): a step whose hazard outcomes all stay in R_inf and whose own successor
+    is one step nearer the goal (so following the steps by own successors is a plan, and
+    every hazard on the way leaves another such route).  Among such steps the one of the
+    lowest ground action, so that the route from a state depends on the states reachable
+    from it, not on where the graph was explored from.  Sound past the state limit: the
+    frontier has no route."""
     inside = resilience_levels(g, goal, None).limit
-    return _backward(g, goal, _allowed(g, inside, hazards_only=True), own_only=True)
+    allowed = _allowed(g, inside, hazards_only=True)
+    reached, toward = _backward(g, goal, allowed, own_only=True)
+    dist = [-1] * len(g)
+    for u in range(len(g)):  # distances along the first-found steps: the BFS layers
+        chain = []
+        while dist[u] < 0 and reached[u]:
+            if goal[u]:
+                dist[u] = 0
+                break
+            chain.append(u)
+            u = g.outcome_target[g.outcome_offsets[toward[u]]]
+        for v in reversed(chain):
+            dist[v] = dist[g.outcome_target[g.outcome_offsets[toward[v]]]] + 1
+    best = [-1] * len(g)
+    for u in range(len(g)):
+        if dist[u] > 0:
+            best[u] = min((k for k in g.steps(u) if allowed[k]
+                           and dist[g.outcome_target[g.outcome_offsets[k]]] == dist[u] - 1),
+                          key=lambda k: g.step_action[k])
+    return best
 
 
 def strong_cyclic(g: OutcomeGraph, goal: bytearray) -> tuple[bytearray, list[int]]:

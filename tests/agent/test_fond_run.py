@@ -88,3 +88,22 @@ def test_afplan_run_with_a_problem_file():
     both = subprocess.run([sys.executable, "-m", "antifragile_pddl", "run", TRIANGLE[0], "--problem", TRIANGLE[1],
                            "--scenario", "x.toml"], capture_output=True, text=True)
     assert both.returncode == 2 and "not both" in both.stderr
+
+
+def test_a_game_plays_the_same_whatever_the_process_played_before():
+    """The outcome graphs behind the routes are kept for the process (the games of a batch
+    share them), explored from wherever the first game asked: a route must not depend on it."""
+    from antifragile_pddl.agent import planner
+
+    files = (str(FOND / "triangle-tireworld" / "domain.pddl"), str(FOND / "triangle-tireworld" / "p03.pddl"))
+
+    def trace(seed):
+        _, r = play(Design.ANTIFRAGILE, seed, files)
+        return [{k: v for k, v in e.items() if not k.endswith("_s")} for e in r.trace.events]
+
+    planner._GAMES.clear()
+    fresh = {seed: trace(seed) for seed in (7, 8)}
+    planner._GAMES.clear()
+    for seed in (3, 4, 5):
+        trace(seed)
+    assert {seed: trace(seed) for seed in (8, 7)} == fresh
