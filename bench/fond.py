@@ -162,7 +162,12 @@ def main() -> int:
 
 
 def _save(rows: list[dict], args, partial: bool) -> None:
+    """Write the results; with --only, the other families' rows of the last run are kept."""
     OUT.parent.mkdir(parents=True, exist_ok=True)
+    if args.only and OUT.is_file():
+        kept = [r for r in json.loads(OUT.read_text()).get("instances", []) if r["domain"] not in args.only]
+        order = {f: i for i, f in enumerate(DOMAINS)}
+        rows = sorted(kept + rows, key=lambda r: (order.get(r["domain"], 99), r["instance"]))
     data = {"partial": partial, "timeout_s": args.timeout, "memory_mb": args.memory_mb,
             "machine": os.uname().machine, "cores": os.cpu_count(), "instances": rows}
     tmp = OUT.with_suffix(".json.tmp")
