@@ -474,13 +474,14 @@ def parse_problem(src: Source, domain: m.Domain, allow_domain_mismatch: bool = F
         raise src.error(nodes[0], "the problem has no ':goal' section")
     dname, domain_loc = _problem_domain(src, parts.domain, domain, allow_domain_mismatch)
     names = _object_names(domain, parts.objects)
+    implicit = _implicit_objects(domain, names)
+    names |= {o.name for o in implicit}
     scope = Scope.of_problem(src, domain, names)
-    _check_domain_names(domain, names)
     init, numeric = _init(src, scope, parts.init)
     goal = formula(scope, parts.goal[1])
     metric = _metric(src, scope, parts.metric) if parts.metric is not None else None
-    return m.Problem(name, dname, parts.requirements, parts.objects, init, numeric, goal, metric, src.loc(0),
-                     domain_loc)
+    return m.Problem(name, dname, parts.requirements, parts.objects + implicit, init, numeric, goal, metric,
+                     src.loc(0), domain_loc)
 
 
 @dataclass
@@ -555,13 +556,21 @@ def _metric(src: Source, scope: Scope, node: SList) -> m.Metric:
     return m.Metric(node[1].lower(), scope.function_term(node[2]), src.loc(node))
 
 
-def _check_domain_names(domain: m.Domain, names: set[str]) -> None:
+def _implicit_objects(domain: m.Domain, names: set[str]) -> tuple[m.Typed, ...]:
+    """Names a domain's actions use as constants but nobody declares (FOND first-responders'
+    ``hurt`` and ``healthy``): objects of the problem, of the type of the predicate argument
+    where each first appears, as Fast Downward's translator takes them."""
+    decl = {p.name: p for p in domain.predicates}
+    found: dict[str, m.Typed] = {}
     for a in domain.actions:
         for atom in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect)):
-            for arg in atom.args:
-                if not arg.startswith("?") and arg not in names:
-                    raise InputError(f"unknown constant '{arg}' (neither a domain constant "
-                                     "nor an object of the problem)", atom.loc)
+            for i, arg in enumerate(atom.args):
+                if arg.startswith("?") or arg in names or arg in found:
+                    continue
+                p = decl.get(atom.predicate)
+                found[arg] = m.Typed(arg, p.parameters[i].type if p and i < len(p.parameters) else "object",
+                                     atom.loc)
+    return tuple(found.values())
 
 
 def _init(src: Source, scope: Scope, sec: SList | None):

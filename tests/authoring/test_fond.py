@@ -222,3 +222,32 @@ def test_compile_writes_the_determinised_domain_that_reads_back(tmp_path):
 def test_determinise_keeps_a_deterministic_domain_as_it_is(tmp_path):
     robot = read_authored(Path(__file__).resolve().parents[2] / "domains" / "robot" / "domain.pddl")
     assert determinise(robot) == robot
+
+
+@needs_fond
+def test_undeclared_constants_of_a_real_file_are_objects_of_their_argument_type():
+    """first-responders (the corner case every FOND planner answers unsolvable) uses `hurt` and
+    `healthy` in its actions without declaring them; Fast Downward's translator takes them as
+    objects, and so does afplan, typed by the predicate argument where they appear."""
+    from antifragile_pddl.pddl.reader import read_problem
+
+    folder = FOND / "corner-cases" / "unsolvable" / "first-responders-1_1-w2"
+    authored = read_authored(folder / "dom.pddl")
+    problem = read_problem(folder / "prob.pddl", authored.domain)
+    implicit = {o.name: o.type for o in problem.objects if o.name in ("hurt", "healthy")}
+    assert implicit == {"hurt": "status", "healthy": "status"}
+
+
+def test_the_unsolvable_corner_case_has_no_strong_cyclic_policy():
+    from antifragile_pddl.analysis.deep import analyze_depth
+    from antifragile_pddl.analysis.system import from_problem
+    from antifragile_pddl.pddl.reader import read_problem
+
+    if not FOND.is_dir():
+        pytest.skip(f"the FOND benchmarks are absent ({FOND})")
+    folder = FOND / "corner-cases" / "unsolvable" / "first-responders-1_1-w2"
+    authored = read_authored(folder / "dom.pddl")
+    system = from_problem(authored, read_problem(folder / "prob.pddl", authored.domain), "prob.pddl")
+    choice = system.visible_only()
+    r = analyze_depth(system, None, [[system.start_state(ms, choice)] for ms in system.missions], choice)
+    assert r.complete and r.strong_cyclic is False and r.strong is False
