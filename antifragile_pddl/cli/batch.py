@@ -75,8 +75,9 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
                 note(f"{len(selected) - len(todo)} of {len(selected)} episodes recorded already; running "
                      f"the other {len(todo)}")
             if todo:
+                n = min(workers or runner.cores(), len(todo))
                 on = (f"the Dask cluster at {scheduler}" if client is not None
-                      else f"{min(workers or runner.cores(), len(todo))} local worker processes")
+                      else f"{n} local worker process{'es' * (n != 1)}")
                 note(f"{len(todo)} episodes on {on}")
             progress = runner.Progress(len(todo))
             start = time.perf_counter()
