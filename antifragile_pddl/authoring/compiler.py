@@ -241,17 +241,7 @@ def hazard_source_at(h: HazardSchema, taken: frozenset[str] = frozenset()) -> m.
     Parameters named like a variable in ``taken`` (an action's parameters) are
     renamed, so that no reader need get shadowing right.
     """
-    if not h.parameters:
-        return h.source
-    mapping, params = {}, []
-    for p in h.parameters:
-        name, k = p.name, 1
-        while name in taken or name in mapping.values():
-            k += 1
-            name = f"{p.name}-{k}"
-        mapping[p.name] = name
-        params.append(replace(p, name=name))
-    return m.Exists(tuple(params), _renamed(h.source, mapping))
+    return _quantified(h.source, h.parameters, taken, {})
 
 
 def _source_before(h: HazardSchema, a: m.Action, taken: frozenset[str]) -> m.Formula:
@@ -270,18 +260,26 @@ def _source_before(h: HazardSchema, a: m.Action, taken: frozenset[str]) -> m.For
             equal.append(m.Atom("=", (p.name, mapping[term])))
         else:
             mapping[term] = p.name
-    params = []
-    for q in h.parameters:  # the quantified rest, renamed away from the action's parameters
-        if q.name in mapping:
-            continue
-        name, k = q.name, 1
+    rest = tuple(q for q in h.parameters if q.name not in mapping)
+    return m.conjoin(*equal, _quantified(h.source, rest, taken, mapping))
+
+
+def _quantified(source: m.Formula, params: tuple[m.Typed, ...], taken: frozenset[str],
+                mapping: dict[str, str]) -> m.Formula:
+    """``source`` renamed by ``mapping``, with ``params`` quantified, each renamed away from
+    ``taken`` and from the names ``mapping`` already gives."""
+    if not params and not mapping:
+        return source
+    fresh = []
+    for p in params:
+        name, k = p.name, 1
         while name in taken or name in mapping.values():
             k += 1
-            name = f"{q.name}-{k}"
-        mapping[q.name] = name
-        params.append(replace(q, name=name))
-    rest = replace(h, parameters=tuple(params), source=_renamed(h.source, mapping))
-    return m.conjoin(*equal, hazard_source_at(rest, taken))
+            name = f"{p.name}-{k}"
+        mapping[p.name] = name
+        fresh.append(replace(p, name=name))
+    body = _renamed(source, mapping)
+    return m.Exists(tuple(fresh), body) if fresh else body
 
 
 def _renamed(f: m.Formula, mapping: dict[str, str]) -> m.Formula:
