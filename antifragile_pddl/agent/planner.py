@@ -22,7 +22,7 @@ from typing import NamedTuple
 import threading
 import time
 
-from ..authoring.compiler import ActionSet, CompiledTask, compile_task, ground_sources, hazard_source_at
+from ..authoring.compiler import ActionSet, compile_task, ground_sources, hazard_source_at
 from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
 from ..authoring.envelope import envelope
 from ..errors import PlannerFailure
@@ -154,6 +154,12 @@ def game_memo(authored: AuthoredDomain, problem: m.Problem) -> GameMemo:
         return memo
 
 
+def _compiled(knowledge: Knowledge, q: Question):
+    """The task of ``q``, compiled when first asked for (a lookup or a grounded search needs none)."""
+    return functools.cache(lambda: compile_task(knowledge.authored, knowledge.problem, q.action_set,
+                                                visible=q.visible, init=q.state, goal=q.goal, avoid=q.avoid))
+
+
 class Planner:
     def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False,
                  fluents: frozenset[str] = frozenset(), every_action: bool = False,
@@ -206,8 +212,7 @@ class Planner:
 
     def _answer(self, knowledge: Knowledge, q: Question) -> PlanResult:
         """The answer to ``q``; its task is compiled only when a fresh call or the validator needs it."""
-        task = functools.cache(lambda: compile_task(knowledge.authored, knowledge.problem, q.action_set,
-                                                    visible=q.visible, init=q.state, goal=q.goal, avoid=q.avoid))
+        task = _compiled(knowledge, q)
         request = self.request if q.config is None else replace(self.request, config=q.config)
         result = self._solve(knowledge, q, task, request)
         if result.status is PlanStatus.UNSUPPORTED and request.config == "optimal":
@@ -396,8 +401,7 @@ class Planner:
         if plan is None:
             return None
         q = Question(state, goal, self.own, (), knowledge.visible, None)
-        task = functools.cache(lambda: compile_task(knowledge.authored, knowledge.problem, q.action_set,
-                                                    visible=q.visible, init=q.state, goal=q.goal))
+        task = _compiled(knowledge, q)
         result = PlanResult(PlanStatus.SOLVED, plan, "afplan (resilient route, deep analysis)",
                             time.perf_counter() - start, route="route")
         result = self._validated(q, task, result)

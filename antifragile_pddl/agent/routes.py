@@ -50,11 +50,13 @@ class ResilientRoutes:
         hazards the agent knows of, counted as the chance ones are."""
         hazards = self.chance | known
         key = (goal, visible, hazards)
+        atoms = state | {m.Atom(v) for v in visible}  # the visibility of the system explored: ``visible``
         entry = self._graphs.get(key)
-        if entry is None or entry[0].ground.encode(state | {m.Atom(v) for v in visible}) not in entry[2].ids:
+        u = None if entry is None else entry[2].ids.get(entry[0].ground.encode(atoms))
+        if u is None:
             entry = self._graphs[key] = self._explore(state, goal, visible, hazards)
-        system, choice, g, toward = entry
-        u = g.ids.get(system.ground.encode(state | {m.Atom(v) for v in choice.visibility}))
+            u = entry[2].ids.get(entry[0].ground.encode(atoms))
+        system, _, g, toward = entry
         if u is None or (toward[u] < 0 and not g.goal[u]):
             return None
         steps, task = [], system.ground

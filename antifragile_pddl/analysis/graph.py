@@ -202,7 +202,7 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
     true_atoms = task.encoding.true_atoms
     act_schema = [a.schema for a in task.actions]
     b = _Builder(starts)
-    bound = bound_actions(task)
+    bound = task.bound_actions
     i = 0
     while i < len(b.states):
         if limit is not None and len(b.states) > limit:
@@ -218,13 +218,3 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
         progress(i, len(b.states))
     return StateGraph(task, frozenset(actions), frozenset(hazard_schemas), b.states, b.ids, b.e_off, b.e_act,
                       b.e_tgt, b.h_off, b.h_idx, b.h_tgt, b.start_ids, i, complete)
-
-
-def bound_actions(task: GroundTask) -> dict[int, frozenset[int]]:
-    """For each ground hazard bound to its triggers' arguments, the ground actions
-    (by index) it strikes on (``GroundHazard.strikes_on``)."""
-    out = {}
-    for h, hz in enumerate(task.hazards):
-        if hz.bound is not None:
-            out[h] = frozenset(task.action_index[t] for t in hz.bound if t in task.action_index)
-    return out

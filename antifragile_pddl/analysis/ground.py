@@ -118,6 +118,13 @@ class GroundTask:
     def show(self, state: int) -> list[str]:
         return sorted(str(a) for a in self.fluents(state))
 
+    @cached_property
+    def bound_actions(self) -> dict[int, frozenset[int]]:
+        """For each ground hazard bound to its triggers' arguments, the ground actions (by
+        index) it strikes on (``GroundHazard.strikes_on``)."""
+        return {h: frozenset(self.action_index[t] for t in hz.bound if t in self.action_index)
+                for h, hz in enumerate(self.hazards) if hz.bound is not None}
+
 
 def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ...],
            starts: Iterable[frozenset[m.Atom]], extra_fluents: Iterable[str] = ()) -> GroundTask:

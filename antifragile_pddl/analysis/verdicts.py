@@ -54,7 +54,7 @@ from typing import Callable, Sequence
 
 from .encoding import Condition
 from .ground import GroundAction, GroundTask
-from .graph import StateGraph, bound_actions
+from .graph import StateGraph
 
 
 class Verdict(enum.Enum):
@@ -224,7 +224,7 @@ class _Mission:
         # hazard bound to its trigger's arguments (``_blocks``)
         self.bad_steps: dict[int, set[str | int]] = {}
         self.hazard_steps: dict[int, set[str | int]] = {}
-        bound = bound_actions(graph.task)
+        bound = graph.task.bound_actions
         self.at: dict[int, list[tuple[int, int, bool]]] = {}  # state -> (hazard, consequence, fatal)
         hz, cor = graph.task.hazards, self.cor
         for i in range(graph.expanded):
