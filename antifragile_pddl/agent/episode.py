@@ -14,6 +14,7 @@ from ..authoring.scenario import Scenario, problem_scenario, read_scenario
 from .trace import Trace
 from .manager import Manager, RunOptions, RunSummary
 from .planner import Planner
+from .memory import Session
 from .design import Design
 from ..authoring.policy import Recommendation
 
@@ -55,12 +56,13 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
-             trace_path: str | Path | None = None, listener=None) -> RunResult:
+             trace_path: str | Path | None = None, listener=None, memory: Session | None = None) -> RunResult:
     """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event.
 
     A scenario refused on input (a waypoint nothing reaches) raises before the trace is
     opened, so an earlier trace at the same path stays as it was; a planner failure while
-    checking it is a run that stopped, and is traced as one."""
+    checking it is a run that stopped, and is traced as one.  With a ``memory`` the
+    antifragile agent starts each mission from what it holds and writes back what it learns."""
     start = time.perf_counter()
     env = Environment(scenario, seed)
     planner = Planner.for_scenario(scenario.authored, scenario.problem, request,
@@ -76,11 +78,13 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
                problem=scenario.problem.loc.file if scenario.problem.loc else None,
                seed=env.seed, design=options.design.value, strategy=options.strategy.value,
                recommendation=str(options.recommendation), max_hazards=options.max_hazards,
-               overrides={k: str(v) for k, v in sorted(options.overrides.items())})
+               overrides={k: str(v) for k, v in sorted(options.overrides.items())},
+               **({} if memory is None else {"memory": {"agent": memory.agent, "run": memory.run,
+                                                          "domain": memory.domain, "world": memory.world}}))
     summary = None
     if failure is None:
         try:
-            summary = Manager(scenario, env, options, trace, planner).run()
+            summary = Manager(scenario, env, options, trace, planner, memory).run()
         except PlannerFailure as e:
             failure = e
         except BaseException as e:

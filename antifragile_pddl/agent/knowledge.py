@@ -46,6 +46,7 @@ class HazardRecord:
     hazard: str | None = None  # the hazard schema the Analyzer identified
     hazard_class: str | None = None
     source_facts: frozenset[m.Atom] = frozenset()  # the world facts of its source (e.g. the oil)
+    origin: str | None = field(default=None, compare=False)  # "agent@run" when recalled from a memory
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from .analyzer import Analyzer, Assessment
 from .design import Design
 from .executor import Execution, Executor, InvalidPlan
 from .knowledge import Knowledge, LearnedClass, Response
+from .memory import Session
 from .monitor import Monitor, merge
 from .planner import Guarantee, Planned, Planner
 from .strategy import EarlierPlan, Leg, in_hazard_area, legs
@@ -105,8 +106,9 @@ class TransientFailure(PlannerFailure):
 
 class Manager:
     def __init__(self, scenario: Scenario, environment: Environment, options: RunOptions,
-                 trace: Trace, planner: Planner):
+                 trace: Trace, planner: Planner, memory: Session | None = None):
         self.scenario, self.env, self.options, self.trace = scenario, environment, options, trace
+        self.memory = memory
         authored = scenario.authored
         self.antifragile = options.design is Design.ANTIFRAGILE
         self.semantics = Semantics(authored.domain, scenario.problem)
@@ -123,16 +125,56 @@ class Manager:
     # ================================================================ the game
 
     def run(self) -> RunSummary:
-        k = Knowledge.initial(self.scenario.authored, self.scenario.problem, frozenset(), self._start_visibility())
+        self.start_visible = self._start_visibility()
+        k = Knowledge.initial(self.scenario.authored, self.scenario.problem, frozenset(), self.start_visible)
         outcomes = []
         with ThreadPoolExecutor(max_workers=1, thread_name_prefix="afplan-later") as pool:
             self._pool = pool
             for number, mission in self.env.missions():
+                self._number = number
+                k = self._recall(k, number)
+                k = self._regain(k, number)
                 k, outcome = self._mission(k.with_belief(self._observe_all(k, mission)), number, mission)
+                self._remember(k)
                 outcomes.append(outcome)
             for future, _ in self._pending:
                 future.cancel()
         return RunSummary(tuple(outcomes), k.visible_actions(), k)
+
+    # ================================================================ memory
+
+    def _recall(self, k: Knowledge, number: int) -> Knowledge:
+        """What the memory holds that the agent does not, before mission ``number``."""
+        if self.memory is None or not self.antifragile:
+            return k
+        k, got = self.memory.recall(k, number)
+        if got:
+            self.trace.emit("recalled", mission=number, facts=[
+                {"kind": r.fact.kind, "key": r.fact.key, "agent": r.agent, "run": r.run,
+                 "other_agent": r.agent != self.memory.agent} for r in got])
+        return k
+
+    def _regain(self, k: Knowledge, number: int) -> Knowledge:
+        """Capabilities recalled as unlocked for good: achieved with the empowering actions
+        before the mission, the world of this run not having been empowered yet."""
+        needed = k.internal_goals - k.visible
+        if not needed or not self.antifragile or self._pending:
+            return k
+        planned = self._checked(self.planner.empower(k, k.belief | self._observe_all(k), needed))
+        if not planned.found:
+            return k
+        self._emit_plan(number, "empower", planned, note="capabilities the memory says were unlocked for good")
+        ex = self.executor.run(planned.plan, k, number, None, self._visibility)
+        return ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+
+    def _remember(self, k: Knowledge) -> None:
+        """Write what the agent has learned and the memory does not hold yet."""
+        if self.memory is None or not self.antifragile:
+            return
+        new = self.memory.remember(k, self.start_visible, self._number)
+        if new:
+            self.trace.emit("remembered", mission=self._number, facts=[
+                {"kind": f.kind, "key": f.key} for f in new])
 
     def _start_visibility(self) -> frozenset[str]:
         authored = self.scenario.authored
@@ -181,7 +223,8 @@ class Manager:
         state at first, its static facts later: the world has moved on), what it learned,
         where the mission starts when it names a start, what it sees."""
         init = self.scenario.problem.init
-        told = frozenset(a for a in init if not k.belief or a.predicate not in self.fluents)
+        first, self._observed = not getattr(self, "_observed", False), True
+        told = frozenset(a for a in init if first or a.predicate not in self.fluents)
         belief = told | k.belief
         if mission is not None:
             belief = self.scenario.start_state(mission, belief)
@@ -333,7 +376,9 @@ class Manager:
                             to=a.response.name.lower(),
                             reason=f"{a.schema} struck again at a known source")
             k = k.escalate(a.hazard_class, a.response)
-        return self._sync_hazard_area(k)
+        k = self._sync_hazard_area(k)
+        self._remember(k)
+        return k
 
     def _improve(self, k: Knowledge, number: int, goal: m.Formula, a: Assessment | None, rec: Recommendation,
                  todo: list[Leg] | None) -> tuple[Knowledge, Planned | Stop]:
@@ -344,6 +389,7 @@ class Manager:
             return k, pred_v
         if a is not None and a.identified is not None:
             k = k.learn_class(LearnedClass(a.hazard_class, frozenset(a.handle), rec, frozenset(pred_v)))
+            self._remember(k)
         needed = frozenset(pred_v) - k.visible
         k = k.with_internal_goals(k.internal_goals | needed)
         if needed and rec.when is Timing.LATER:

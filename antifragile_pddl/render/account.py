@@ -8,6 +8,8 @@ numbers it gives are theirs).  Counts ("10 steps") are counts.
 
 from __future__ import annotations
 
+import collections
+
 from typing import Any, Iterable
 
 
@@ -89,7 +91,31 @@ def _end(e) -> list[str]:
             f"{' '.join(e['visible'])}; {e['elapsed_s']:.1f} s"]
 
 
+_FACT_WORDS = {"source": "known source", "hazard": "hazard record", "avoid": "avoided hazard",
+               "class": "hazard class", "escalation": "escalation", "unlocked": "unlocked predicate"}
+
+
+def _facts(facts: list[dict]) -> str:
+    kinds = collections.Counter(f["kind"] for f in facts)
+    return ", ".join(plural(n, _FACT_WORDS.get(k, k)) for k, n in sorted(kinds.items()))
+
+
+def _recalled(e) -> list[str]:
+    facts = e["facts"]
+    others = sorted({f["agent"] for f in facts if f["other_agent"]})
+    out = [f"  memory: recalled {plural(len(facts), 'fact')} ({_facts(facts)})"
+           + (f", from {' '.join(others)}" if others else ", from earlier runs")]
+    out += [f"    {f['kind']} {f['key']}" + (f"  [from {f['agent']}]" if f["other_agent"] else "")
+            for f in facts if f["kind"] in ("source", "class", "unlocked") and len(f["key"]) < 80]
+    return out
+
+
+def _remembered(e) -> list[str]:
+    return [f"  memory: wrote {_facts(e['facts'])}"]
+
+
 _WRITERS = {
+    "recalled": _recalled, "remembered": _remembered,
     "run": _run, "mission": _mission, "plan": _plan, "hazard": _hazard, "escalation": _escalation,
     "analysis": _analysis, "goal_achieved": _goal_achieved, "end": _end,
     "visibility": lambda e: [f"  visibility: {e['predicate']} {'on' if e['on'] else 'off'} "
