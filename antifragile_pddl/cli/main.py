@@ -57,6 +57,8 @@ def _register() -> None:
         main.add_command(module.command)
     from .report import command as report; main.add_command(report)  # noqa: E702  (afplan report: one line)
     from .batch import command as batch; main.add_command(batch)  # noqa: E702  (afplan batch: one line)
+    from .knowledge import command as knowledge; main.add_command(knowledge)  # noqa: E702  (afplan knowledge: one line)
+    from .fleet import command as fleet; main.add_command(fleet)  # noqa: E702  (afplan fleet: one line)
 
 
 _register()

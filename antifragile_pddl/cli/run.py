@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 import click
@@ -43,9 +44,16 @@ def _enum(cls):
               help="auto: replan on the task grounded once (a fresh call where that cannot serve); "
                    "up: a fresh unified-planning call per replan; driver: a fresh Fast Downward driver call.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
+@click.option("--knowledge", "store", metavar="STORE",
+              help="Start from what this knowledge store holds and write back what the agent learns: an "
+                   "SQLite file (created if missing) or a postgresql:// URL. See 'afplan knowledge'.")
+@click.option("--agent", "agent_name", default="agent-1", show_default=True,
+              help="The agent's name in the knowledge store.")
+@click.option("--world", "world_name", metavar="NAME",
+              help="The world's name in the knowledge store (default: the problem's name).")
 @allow_domain_mismatch_option
 def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
-            mode, planner, config, route, timeout, allow_domain_mismatch) -> None:
+            mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
     With no option, runs the paper's robot case study: the oil spill met on the
@@ -53,9 +61,14 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
     known one with the small actions and handles a new one at once, and an ice
     patch handled as the same hazard class.
 
-    Example:
+    With --knowledge, the antifragile agent remembers: a second run meets the
+    oil spills the first one found as known hazards, and plans around them.
 
+    Examples:
+
+    \b
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
+        afplan run domains/robot/domain.pddl --knowledge out/robot/knowledge.sqlite
     """
     from ..agent.episode import load, options_for, run_game
     from ..planning.solve import PlanRequest, Route
@@ -78,7 +91,8 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
                        Mode(mode) if mode else None)
     request = PlanRequest(planner, config, Route(route), timeout)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
-    result = run_game(sc, opts, request, seed, trace_path, listener)
+    with _memory(store, sc, opts, agent_name, world_name) as memory:
+        result = run_game(sc, opts, request, seed, trace_path, listener, memory)
     if figures_dir:
         _figures(sc, opts, request, seed, result, figures_dir)
     code = _exit_code(result)
@@ -88,11 +102,37 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
                    "missions": [_outcome(o) for o in s.missions] if s else None,
                    "visible": list(s.visible) if s else None,
                    "hazards": len([e for e in result.trace.events if e["type"] == "hazard"]),
+                   **({} if memory is None else {"memory": {
+                       "store": getattr(memory.memory, "where", store), "agent": memory.agent, "run": memory.run, "world": memory.world,
+                       "recalled": memory.recalled, "written": memory.written, "unfit": memory.unfit}}),
                    "elapsed_s": round(result.elapsed_s, 3)})
+    if memory is not None and memory.unfit:
+        note(f"--knowledge: {memory.unfit} recalled facts do not fit this domain and problem (edited since "
+             "they were learned?) and were not used")
     if result.stopped is not None:
         note(result.trace.events[-1]["reason"])
     if code is not ExitCode.SUCCESS:
         raise SystemExit(int(code))
+
+
+@contextlib.contextmanager
+def _memory(store, sc, opts, agent_name, world_name):
+    """The agent's Session on the knowledge store, or None without --knowledge."""
+    if store is None:
+        yield None
+        return
+    import uuid
+
+    from ..agent.memory import Session
+    from ..store import open_store
+
+    if opts.design is not Design.ANTIFRAGILE:
+        note(f"--knowledge: the {opts.design.value} agent neither learns nor recalls; the store is not used")
+        yield None
+        return
+    with open_store(store) as opened:
+        run = f"run-{uuid.uuid4().hex[:12]}"
+        yield Session(opened, sc.authored.domain.name, world_name or sc.problem.name, agent_name, run)
 
 
 def _exit_code(result) -> ExitCode:

@@ -8,7 +8,12 @@
   every step of the mission's plans but those of empowering plans (purpose ``empower``),
   which ``empowering`` and ``empowering_cost`` count;
 - ``hazards``: the hazards met (a ``hazard`` event each); ``hazards_before``: those
-  met in the missions before this one (the x of a learning curve);
+  met in the missions before this one (the x of a learning curve); ``surprises``: the
+  hazards that struck at a source the agent did not know of (not ``recurring``): a first
+  encounter that went wrong; a hazard at a source it knew -- met itself before, or recalled
+  from a memory -- is not a surprise;
+- ``recalled``: facts recalled from a memory before the mission; ``recalled_from_others``:
+  those another agent (of a fleet, or of an earlier run with another name) learned;
 - ``replans``: plans made to recover (purpose ``recovery:<leg>``);
 - ``planning_s``: the planner time of the mission's ``plan`` and ``contingencies`` events;
 - ``empowering``: empowering actions executed; ``unlocked``: visibility predicates those
@@ -32,7 +37,7 @@ from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 
 
-_SUMMED = ("steps", "cost", "hazards", "replans", "planning_s", "empowering", "empowering_cost", "unlocked",
+_SUMMED = ("steps", "cost", "hazards", "surprises", "recalled", "recalled_from_others", "replans", "planning_s", "empowering", "empowering_cost", "unlocked",
            "support_cost", "attempts")
 
 
@@ -81,7 +86,13 @@ def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
                 rec["empowering"] += 1
             state = e.get("state", state)
         elif kind == "hazard":
-            out.setdefault(e["mission"], _blank(e["mission"]))["hazards"] += 1
+            rec = out.setdefault(e["mission"], _blank(e["mission"]))
+            rec["hazards"] += 1
+            rec["surprises"] += not e.get("recurring")
+        elif kind == "recalled":
+            rec = out.setdefault(e["mission"], _blank(e["mission"]))
+            rec["recalled"] += len(e["facts"])
+            rec["recalled_from_others"] += sum(bool(f.get("other_agent")) for f in e["facts"])
         elif kind == "visibility":
             for a in shows.get(e["predicate"], ()):
                 (visible.add if e["on"] else visible.discard)(a)
@@ -130,7 +141,8 @@ def stopped_reason(events: list[dict]) -> str | None:
 
 def _blank(number: int, name: str | None = None) -> dict:
     return {"number": number, "name": name or f"mission {number}", "achieved": False, "reason": "",
-            "attempts": 0, "steps": 0, "cost": 0.0, "hazards": 0, "hazards_before": 0, "replans": 0,
+            "attempts": 0, "steps": 0, "cost": 0.0, "hazards": 0, "hazards_before": 0, "surprises": 0,
+            "recalled": 0, "recalled_from_others": 0, "replans": 0,
             "planning_s": 0.0, "empowering": 0, "empowering_cost": 0.0, "unlocked": 0, "support_cost": 0}
 
 
