@@ -1,0 +1,211 @@
+"""The knowledge store: where an agent's facts outlive its run, on SQLite or PostgreSQL.
+
+``open_store(spec)`` opens one: ``spec`` is a file path (an SQLite file, created when
+missing) or a ``postgresql://`` / ``postgres://`` URL.  Every store implements the
+agent's ``Memory`` protocol (``recall``, ``learn``) and what ``afplan knowledge`` needs to
+show, export, import and forget facts.
+
+One row a fact: (domain, world, kind, key) is its identity, so that learning a fact twice
+is learning it once (``learn`` is insert-only: a fact is never updated in place).  The
+store gives every fact an id, increasing, never reused (not even after ``forget``), and
+the time it was learned (``learned_at``, UTC, ISO 8601, fixed width so that it sorts).
+
+Every store carries a schema version (``SCHEMA_VERSION``): one written by a newer afplan is
+refused with a clear message, one written by an older afplan is migrated in one
+transaction.  A spec that is not a store (another file, a corrupt or truncated SQLite
+file, a server that cannot be reached) raises ``InputError`` naming it, and the store is
+left as it was: it is checked read-only before anything is written.
+"""
+
+from __future__ import annotations
+
+import abc
+import json
+from dataclasses import dataclass
+from datetime import date, datetime, timezone
+from typing import Any, Iterable, NamedTuple
+
+from ..agent.memory import DOMAIN_WIDE, Fact, Recalled
+
+FORMAT = "afplan-knowledge"  # the name every store (and every export) carries
+SCHEMA_VERSION = 1  # the schema this afplan writes and reads; older ones are migrated
+COLUMNS = ("id", "domain", "world", "kind", "key", "body", "mission", "agent", "run", "learned_at")
+
+
+def afplan_version() -> str:
+    from .. import __version__
+
+    return f"afplan {__version__}"
+
+
+def utc_now() -> str:
+    """Now, as the store writes ``learned_at``."""
+    return utc_iso(datetime.now(timezone.utc))
+
+
+def utc_iso(when: datetime | str) -> str:
+    """``when`` in UTC as ``YYYY-MM-DDTHH:MM:SS.ffffffZ`` (naive: taken as UTC already).
+
+    Fixed width, so that the text sorts as the time does: the stores compare it as text."""
+    if isinstance(when, str):
+        when = datetime.fromisoformat(when)  # ValueError for what is not ISO 8601
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=timezone.utc)
+    return when.astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+
+
+def parse_before(text: str) -> datetime:
+    """``YYYY-MM-DD`` (midnight UTC, the start of that day) or an ISO 8601 time (UTC when it
+    names no zone); ValueError otherwise."""
+    try:
+        d = date.fromisoformat(text)
+    except ValueError:
+        t = datetime.fromisoformat(text)
+        return t if t.tzinfo is not None else t.replace(tzinfo=timezone.utc)
+    return datetime(d.year, d.month, d.day, tzinfo=timezone.utc)
+
+
+class Count(NamedTuple):
+    domain: str
+    world: str  # DOMAIN_WIDE ("") for the domain-wide facts
+    kind: str
+    facts: int
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What a store holds, counted per (domain, world, kind)."""
+
+    store: str  # the path, or the URL with its password masked
+    backend: str  # "sqlite" or "postgresql"
+    schema_version: int
+    created_by: str  # "afplan X.Y.Z" that created the store
+    counts: tuple[Count, ...]
+
+    @property
+    def total(self) -> int:
+        return sum(c.facts for c in self.counts)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"store": self.store, "backend": self.backend, "format": FORMAT,
+                "schema_version": self.schema_version, "created_by": self.created_by, "total": self.total,
+                "counts": [c._asdict() for c in self.counts]}
+
+
+class KnowledgeStore(abc.ABC):
+    """A store of facts (implements ``agent.memory.Memory``).
+
+    A store object is one connection; it may be used from several threads (calls are
+    serialised) but not across a fork: each process opens its own."""
+
+    backend: str
+    where: str  # the path, or the URL with its password masked: what messages name
+
+    @abc.abstractmethod
+    def recall(self, domain: str, world: str, after: int = 0) -> list[Recalled]:
+        """The facts of ``domain`` whose world is ``world`` or ``DOMAIN_WIDE``, ids above
+        ``after``, by id."""
+
+    @abc.abstractmethod
+    def learn(self, domain: str, agent: str, run: str, fact: Fact) -> bool:
+        """Keep ``fact`` in its own transaction; False (and nothing written) when
+        (domain, fact.world, fact.kind, fact.key) is there already."""
+
+    @abc.abstractmethod
+    def facts(self, domain: str | None = None, world: str | None = None,
+              before: datetime | None = None) -> list[Recalled]:
+        """Every fact, by id; ``domain`` and ``world`` select exactly (``world=""``: the
+        domain-wide facts only), ``before`` the facts learned strictly before that time."""
+
+    @abc.abstractmethod
+    def forget(self, domain: str | None = None, world: str | None = None,
+               before: datetime | None = None) -> int:
+        """Delete the facts ``facts(domain, world, before)`` would give (no argument:
+        every fact), in one transaction; how many were deleted."""
+
+    @abc.abstractmethod
+    def add(self, recalled: Iterable[Recalled]) -> int:
+        """Insert facts as they are (agent, run, mission and learned_at kept; new ids), in
+        one transaction, skipping those known already; how many were new."""
+
+    @abc.abstractmethod
+    def summary(self, domain: str | None = None, world: str | None = None) -> Summary:
+        """Counts per (domain, world, kind), optionally of one domain and/or world."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Release the connection (the store may not be used after)."""
+
+    def __enter__(self) -> KnowledgeStore:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.where}>"
+
+
+def selection(domain: str | None, world: str | None, before: datetime | None,
+              mark: str) -> tuple[str, list[Any]]:
+    """The WHERE clause (``mark`` the driver's placeholder) selecting facts exactly."""
+    terms, params = [], []
+    if domain is not None:
+        terms.append(f"domain = {mark}")
+        params.append(domain)
+    if world is not None:
+        terms.append(f"world = {mark}")
+        params.append(world)
+    if before is not None:
+        terms.append(f"learned_at < {mark}")
+        params.append(utc_iso(before))
+    return (" WHERE " + " AND ".join(terms)) if terms else "", params
+
+
+SELECT = "SELECT " + ", ".join(COLUMNS) + " FROM {table}"
+INSERT = ("INSERT {verb} INTO {table} (domain, world, kind, key, body, mission, agent, run, learned_at) "
+          "VALUES ({marks}) {tail}")
+
+
+def row_values(domain: str, agent: str, run: str, fact: Fact, learned_at: str) -> tuple:
+    return (domain, fact.world, fact.kind, fact.key, fact.body_json(), int(fact.mission), agent, run, learned_at)
+
+
+def recalled_values(r: Recalled) -> tuple:
+    return row_values(r.domain, r.agent, r.run, r.fact, utc_iso(r.learned_at))
+
+
+def recalled_of(row: tuple) -> Recalled:
+    """A row in ``COLUMNS`` order."""
+    id_, domain, world, kind, key, body, mission, agent, run, learned_at = row
+    return Recalled(int(id_), domain, Fact(kind, key, json.loads(body), world, int(mission)), agent, run,
+                    learned_at)
+
+
+def counts_of(rows: Iterable[tuple]) -> tuple[Count, ...]:
+    return tuple(Count(d, w, k, int(n)) for d, w, k, n in rows)
+
+
+def is_url(spec: str) -> bool:
+    return spec.startswith(("postgresql://", "postgres://"))
+
+
+def open_store(spec: str, create: bool = True) -> KnowledgeStore:
+    """The store at ``spec``: a file path (SQLite) or a ``postgresql://`` URL.
+
+    ``create``: make a new store where there is none (a missing file, a database without
+    the afplan tables); without it, a missing store is an ``InputError`` ("no such
+    knowledge store") and nothing is created.  Raises ``InputError`` (naming the path, or
+    the URL with its password masked) for anything that is not a store this afplan reads."""
+    spec = str(spec)
+    if is_url(spec):
+        from .postgres import open_postgres
+
+        return open_postgres(spec, create)
+    from .sqlite import open_sqlite
+
+    return open_sqlite(spec, create)
+
+
+__all__ = ["COLUMNS", "DOMAIN_WIDE", "FORMAT", "SCHEMA_VERSION", "Count", "KnowledgeStore", "Summary",
+           "open_store", "parse_before", "utc_iso", "utc_now"]

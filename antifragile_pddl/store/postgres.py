@@ -1,0 +1,238 @@
+"""The server store: a PostgreSQL database (psycopg 3, ``pip install 'antifragile-pddl[postgres]'``).
+
+The same schema as the SQLite file (text compared byte by byte, as SQLite does: the
+identity and time columns are ``COLLATE "C"``), in two tables that share the database with whatever
+else it holds: ``afplan_facts`` (BIGINT identity ids, UNIQUE (domain, world, kind, key),
+``INSERT ... ON CONFLICT DO NOTHING``) and ``afplan_meta`` (the format, the schema version,
+the afplan that created it).  Creating and migrating take an advisory lock, so that
+processes opening a new database at once create it once.
+
+One caveat the SQLite store does not have: ids are handed out when a row is inserted, and
+concurrent transactions may commit in another order, so a row of a smaller id can become
+visible after one of a larger id.  ``recall(..., after=N)`` is therefore safe only between
+barriers (when no writer is in the middle of a write, e.g. between a fleet's rounds); a
+caller that cannot know recalls with ``after=0`` and drops the ids it has seen.
+
+The URL is never shown with its password: messages name it masked (``mask``).
+"""
+
+from __future__ import annotations
+
+import threading
+from contextlib import contextmanager
+from datetime import datetime
+from typing import Iterable, Iterator
+from urllib.parse import urlsplit, urlunsplit
+
+from ..agent.memory import DOMAIN_WIDE, Fact, Recalled
+from ..errors import InputError, Loc
+from .base import (FORMAT, INSERT, SCHEMA_VERSION, SELECT, KnowledgeStore, Summary, afplan_version,
+                   counts_of, recalled_of, recalled_values, row_values, selection, utc_now)
+
+CONNECT_TIMEOUT_S = 5
+LOCK = 0x61667061_6C616E  # pg_advisory_xact_lock key: creating or migrating the afplan tables
+
+MIGRATIONS: list[tuple[str, ...]] = [
+    (  # 0 -> 1: the first schema
+        "CREATE TABLE afplan_meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)",
+        "CREATE TABLE afplan_facts ("
+        " id BIGINT GENERATED ALWAYS AS IDENTITY PRIMARY KEY,"
+        " domain TEXT COLLATE \"C\" NOT NULL, world TEXT COLLATE \"C\" NOT NULL,"
+        " kind TEXT COLLATE \"C\" NOT NULL, key TEXT COLLATE \"C\" NOT NULL,"
+        " body TEXT NOT NULL, mission INTEGER NOT NULL DEFAULT 0,"
+        " agent TEXT NOT NULL, run TEXT NOT NULL, learned_at TEXT COLLATE \"C\" NOT NULL,"
+        " UNIQUE (domain, world, kind, key))",
+        "CREATE INDEX afplan_facts_recall ON afplan_facts (domain, world, id)",
+    ),
+]
+assert len(MIGRATIONS) == SCHEMA_VERSION
+
+
+def mask(url: str) -> str:
+    """``url`` with its password (in the user part or a ``password=`` parameter) as ***."""
+    try:
+        parts = urlsplit(url)
+    except ValueError:
+        return url.split("://", 1)[0] + "://***"
+    netloc = parts.netloc
+    if "@" in netloc:
+        user, host = netloc.rsplit("@", 1)
+        if ":" in user:
+            netloc = f"{user.split(':', 1)[0]}:***@{host}"
+    query = "&".join(f"{q.split('=', 1)[0]}=***" if q.split("=", 1)[0].lower() == "password" else q
+                     for q in parts.query.split("&")) if parts.query else ""
+    return urlunsplit((parts.scheme, netloc, parts.path, query, parts.fragment))
+
+
+def _password(url: str) -> str | None:
+    try:
+        from psycopg.conninfo import conninfo_to_dict
+
+        return conninfo_to_dict(url).get("password")
+    except Exception:
+        return None
+
+
+def _scrub(message: str, url: str) -> str:
+    secret = _password(url)
+    message = message.replace(url, mask(url))
+    if secret and len(secret) >= 3:
+        message = message.replace(secret, "***")
+    return " ".join(message.split())  # libpq's messages run over several lines
+
+
+def open_postgres(url: str, create: bool = True) -> PostgresStore:
+    loc = Loc(mask(url))
+    try:
+        import psycopg
+        from psycopg.conninfo import conninfo_to_dict
+    except ImportError:
+        raise InputError("a PostgreSQL knowledge store needs psycopg: pip install 'antifragile-pddl[postgres]'",
+                         loc) from None
+    try:
+        params = conninfo_to_dict(url)
+    except psycopg.Error as e:
+        raise InputError(f"not a PostgreSQL URL: {_scrub(str(e), url)}", loc) from None
+    params.setdefault("connect_timeout", CONNECT_TIMEOUT_S)
+    params.setdefault("application_name", "afplan")
+    try:
+        conn = psycopg.connect(**params, autocommit=True)
+    except psycopg.Error as e:
+        raise InputError(f"cannot connect to the knowledge store: {_scrub(str(e), url)}", loc) from None
+    try:
+        return PostgresStore(conn, url, loc, create)
+    except BaseException:
+        conn.close()
+        raise
+
+
+class PostgresStore(KnowledgeStore):
+    backend = "postgresql"
+
+    def __init__(self, conn, url: str, loc: Loc, create: bool):
+        import psycopg
+
+        self._psycopg = psycopg
+        self._conn = conn
+        self._url = url
+        self._loc = loc
+        self.where = str(loc)
+        self._lock = threading.RLock()
+        with self._errors():
+            with conn.transaction():  # read-only first: a store refused is left untouched
+                version = self._version()
+            if version is None and not create:
+                raise InputError("no such knowledge store (the database has no afplan_meta table)", loc)
+            if version != SCHEMA_VERSION:
+                self._migrate()
+
+    @contextmanager
+    def _errors(self) -> Iterator[None]:
+        try:
+            yield
+        except self._psycopg.Error as e:
+            raise InputError(f"knowledge store: {_scrub(str(e), self._url)}", self._loc) from None
+
+    def _version(self) -> int | None:
+        """The schema version (None: no afplan tables), or InputError for what this afplan cannot read."""
+        c = self._conn
+        meta_t, facts_t = c.execute("SELECT to_regclass('afplan_meta'), to_regclass('afplan_facts')").fetchone()
+        if meta_t is None:
+            if facts_t is not None:
+                raise InputError("not an afplan knowledge store: an afplan_facts table without afplan_meta",
+                                 self._loc)
+            return None
+        try:
+            meta = dict(c.execute("SELECT key, value FROM afplan_meta").fetchall())
+        except self._psycopg.Error as e:
+            raise InputError(f"not an afplan knowledge store: its afplan_meta table is not afplan's "
+                             f"({_scrub(str(e), self._url)})", self._loc) from None
+        if meta.get("format") != FORMAT:
+            raise InputError(f"not an afplan knowledge store: afplan_meta names the format "
+                             f"{meta.get('format')!r}, not {FORMAT!r}", self._loc)
+        try:
+            version = int(meta.get("schema_version", ""))
+        except ValueError:
+            raise InputError(f"damaged knowledge store: schema version {meta.get('schema_version')!r}",
+                             self._loc) from None
+        if version > SCHEMA_VERSION:
+            by = f", written by {meta['created_by']} or later" if "created_by" in meta else ""
+            raise InputError(f"knowledge store schema version {version}{by} is newer than this afplan reads "
+                             f"({SCHEMA_VERSION}): upgrade afplan", self._loc)
+        return version
+
+    def _migrate(self) -> None:
+        c = self._conn
+        with c.transaction():
+            c.execute("SELECT pg_advisory_xact_lock(%s)", (LOCK,))
+            version = self._version() or 0  # again: another process may have done it meanwhile
+            for v in range(version, SCHEMA_VERSION):
+                for statement in MIGRATIONS[v]:
+                    c.execute(statement)
+            if version == 0:
+                with c.cursor() as cur:
+                    cur.executemany("INSERT INTO afplan_meta (key, value) VALUES (%s, %s)",
+                                    [("format", FORMAT), ("created_by", afplan_version()),
+                                     ("created_at", utc_now())])
+            if version < SCHEMA_VERSION:
+                c.execute("INSERT INTO afplan_meta (key, value) VALUES ('schema_version', %s) "
+                          "ON CONFLICT (key) DO UPDATE SET value = EXCLUDED.value", (str(SCHEMA_VERSION),))
+
+    # -- Memory
+
+    def recall(self, domain: str, world: str, after: int = 0) -> list[Recalled]:
+        """As ``Memory.recall``; ``after`` is safe only between barriers (see the module)."""
+        with self._lock, self._errors():
+            rows = self._conn.execute(
+                SELECT.format(table="afplan_facts") +
+                " WHERE domain = %s AND world IN (%s, %s) AND id > %s ORDER BY id",
+                (domain, world, DOMAIN_WIDE, after)).fetchall()
+        return [recalled_of(r) for r in rows]
+
+    def learn(self, domain: str, agent: str, run: str, fact: Fact) -> bool:
+        values = row_values(domain, agent, run, fact, utc_now())
+        sql = INSERT.format(verb="", table="afplan_facts", marks=", ".join(["%s"] * 9), tail="ON CONFLICT DO NOTHING")
+        with self._lock, self._errors():
+            cur = self._conn.execute(sql, values)  # autocommit: a transaction of its own
+        return cur.rowcount == 1
+
+    # -- managing
+
+    def facts(self, domain: str | None = None, world: str | None = None,
+              before: datetime | None = None) -> list[Recalled]:
+        where, params = selection(domain, world, before, "%s")
+        with self._lock, self._errors():
+            rows = self._conn.execute(SELECT.format(table="afplan_facts") + where + " ORDER BY id",
+                                      params).fetchall()
+        return [recalled_of(r) for r in rows]
+
+    def forget(self, domain: str | None = None, world: str | None = None,
+               before: datetime | None = None) -> int:
+        where, params = selection(domain, world, before, "%s")
+        with self._lock, self._errors():
+            return self._conn.execute("DELETE FROM afplan_facts" + where, params).rowcount
+
+    def add(self, recalled: Iterable[Recalled]) -> int:
+        rows = [recalled_values(r) for r in recalled]
+        if not rows:
+            return 0
+        sql = INSERT.format(verb="", table="afplan_facts", marks=", ".join(["%s"] * 9), tail="ON CONFLICT DO NOTHING")
+        with self._lock, self._errors():
+            with self._conn.transaction(), self._conn.cursor() as cur:
+                cur.executemany(sql, rows)
+                return cur.rowcount
+
+    def summary(self, domain: str | None = None, world: str | None = None) -> Summary:
+        where, params = selection(domain, world, None, "%s")
+        with self._lock, self._errors():
+            c = self._conn
+            with c.transaction():
+                rows = c.execute("SELECT domain, world, kind, COUNT(*) FROM afplan_facts" + where +
+                                 " GROUP BY domain, world, kind ORDER BY domain, world, kind", params).fetchall()
+                meta = dict(c.execute("SELECT key, value FROM afplan_meta").fetchall())
+        return Summary(self.where, self.backend, int(meta.get("schema_version", SCHEMA_VERSION)),
+                       meta.get("created_by", "?"), counts_of(rows))
+
+    def close(self) -> None:
+        with self._lock:
+            self._conn.close()
