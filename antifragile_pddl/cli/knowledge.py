@@ -1,0 +1,182 @@
+"""``afplan knowledge``: see what a knowledge store holds, export it, import it, forget some of it."""
+
+from __future__ import annotations
+
+import click
+
+from .common import atomic_write, check_output_file, emit_json, note
+
+STORE_HELP = "STORE is an SQLite file or a postgresql://USER:PASSWORD@HOST/DB URL."
+
+
+def _before(ctx, param, value):
+    if value is None:
+        return None
+    from ..store.base import parse_before
+
+    try:
+        return parse_before(value)
+    except ValueError:
+        raise click.BadParameter(f"{value!r} is neither YYYY-MM-DD nor an ISO 8601 time") from None
+
+
+def _select_options(f):
+    f = click.option("--world", metavar="W", help="Only world W ('' for the domain-wide facts).")(f)
+    return click.option("--domain", metavar="D", help="Only domain D.")(f)
+
+
+@click.group("knowledge")
+def command() -> None:
+    """What agents learned and kept (afplan run --knowledge STORE): show, export, import, forget.
+
+    STORE is an SQLite file or a postgresql://USER:PASSWORD@HOST/DB URL. A fact belongs
+    to a domain and a world; the world of 'class' and 'avoid' facts is '' (domain-wide:
+    they hold in every world of the domain).
+    """
+
+
+@command.command("show")
+@click.argument("store", metavar="STORE")
+@_select_options
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout (described below).")
+def show(store, domain, world, as_json) -> None:
+    """Counts per domain, world and kind, then the facts (kind, key, who learned each,
+    in which run and mission, and when).
+
+    \b
+    --json prints {"store", "backend": "sqlite"|"postgresql", "format": "afplan-knowledge",
+    "schema_version", "created_by", "total": number of facts,
+    "counts": [{"domain", "world", "kind", "facts"}, ...],
+    "facts": [{"id", "domain", "world", "kind", "key", "body", "mission", "agent", "run",
+    "learned_at"}, ...]} (facts as afplan knowledge export writes them).
+    """
+    from ..store import open_store
+    from ..store.exchange import fact_json
+
+    with open_store(store, create=False) as s:
+        summary = s.summary(domain, world)
+        facts = s.facts(domain, world)
+    if as_json:
+        emit_json({**summary.to_json(), "facts": [fact_json(r) for r in facts]})
+        return
+    click.echo(_heading(summary, domain, world))
+    groups: dict[tuple[str, str], list] = {}
+    for r in facts:
+        groups.setdefault((r.domain, r.fact.world), []).append(r)
+    kind_w = max((len(r.fact.kind) for r in facts), default=0)
+    id_w = max((len(str(r.id)) for r in facts), default=0)
+    for (d, w), rs in groups.items():
+        click.echo(f"\n{_place(d, w)}: {_n(len(rs), 'fact')} "
+                   f"({', '.join(f'{c.facts} {c.kind}' for c in _by_kind(summary, d, w))})")
+        for r in rs:
+            f = r.fact
+            when = r.learned_at[:19].replace("T", " ") + " UTC"
+            click.echo(f"  #{r.id:<{id_w}}  {f.kind:<{kind_w}}  {_short(f.key)}  "
+                       f"(agent {r.agent}, run {r.run}, mission {f.mission}, {when})")
+
+
+def _heading(summary, domain, world) -> str:
+    name = {"sqlite": "SQLite", "postgresql": "PostgreSQL"}.get(summary.backend, summary.backend)
+    of = [x for x in (f"domain {domain}" if domain is not None else "",
+                      ("domain-wide" if world == "" else f"world {world}") if world is not None else "") if x]
+    return (f"{summary.store}: {name} knowledge store, schema version {summary.schema_version} "
+            f"(created by {summary.created_by}): {_n(summary.total, 'fact')}" + (f" of {', '.join(of)}" if of else ""))
+
+
+def _by_kind(summary, domain, world):
+    from ..agent.memory import KINDS
+
+    order = {k: i for i, k in enumerate(KINDS)}
+    return sorted((c for c in summary.counts if c.domain == domain and c.world == world),
+                  key=lambda c: (order.get(c.kind, len(order)), c.kind))
+
+
+def _place(domain: str, world: str) -> str:
+    return f"{domain}, domain-wide" if world == "" else f"{domain}, world {world}"
+
+
+def _n(n: int, what: str) -> str:
+    return f"{n} {what}{'s' * (n != 1)}"
+
+
+def _short(key: str, width: int = 72) -> str:
+    return key if len(key) <= width else key[:width - 3] + "..."
+
+
+@command.command("export")
+@click.argument("store", metavar="STORE")
+@click.option("-o", "--output", metavar="FILE", type=click.Path(dir_okay=False),
+              help="Write to FILE (default: stdout).")
+@_select_options
+def export(store, output, domain, world) -> None:
+    """Every fact of STORE (or of one domain or world) as JSON:
+    {"format": "afplan-knowledge", "version": 1, "facts": [...]}, each fact with every
+    column (id, domain, world, kind, key, body, mission, agent, run, learned_at).
+    afplan knowledge import reads it back."""
+    from ..store import open_store
+    from ..store.exchange import export_text
+
+    check_output_file(output, "-o")
+    with open_store(store, create=False) as s:
+        facts = s.facts(domain, world)
+        where = s.where
+    text = export_text(facts)
+    if output is None:
+        click.echo(text, nl=False)
+        return
+    atomic_write(output, text, "-o")
+    note(f"exported {_n(len(facts), 'fact')} of {where} to {output}")
+
+
+@command.command("import")
+@click.argument("store", metavar="STORE")
+@click.argument("file", type=click.Path(dir_okay=False))
+def import_(store, file) -> None:
+    """Add the facts of FILE (afplan knowledge export's JSON) to STORE, created if missing.
+
+    Facts keep who learned them, in which run and when, and get new ids; those STORE knows
+    already are skipped. All in one transaction: a bad FILE imports nothing."""
+    from ..store import open_store
+    from ..store.exchange import read_export
+
+    facts = read_export(file)  # the whole file checked before the store is even opened
+    with open_store(store, create=True) as s:
+        new = s.add(facts)
+        where = s.where
+    click.echo(f"imported {_n(len(facts), 'fact')} from {file} into {where}: {new} new, "
+               f"{len(facts) - new} already known")
+
+
+@command.command("forget")
+@click.argument("store", metavar="STORE")
+@_select_options
+@click.option("--before", metavar="YYYY-MM-DD|ISO", callback=_before,
+              help="Only facts learned before then (a date: its midnight UTC; a time without zone: UTC).")
+@click.option("--all", "everything", is_flag=True, help="Every fact of STORE.")
+def forget(store, domain, world, before, everything) -> None:
+    """Delete facts from STORE: those of a domain, a world, learned before a time (the
+    selectors combine: all must hold), or --all of them."""
+    from ..store import open_store
+
+    selected = domain is not None or world is not None or before is not None
+    if not selected and not everything:
+        raise click.UsageError("say which facts to forget: --domain, --world, --before, or --all for every fact")
+    if selected and everything:
+        raise click.UsageError("--all forgets every fact: it does not go with --domain, --world or --before")
+    with open_store(store, create=False) as s:
+        n = s.forget(domain, world, before)
+        where = s.where
+    what = [x for x in (f"domain {domain}" if domain is not None else "",
+                        ("domain-wide" if world == "" else f"world {world}") if world is not None else "",
+                        f"learned before {_when(before)}" if before is not None else "") if x]
+    if everything:
+        click.echo(f"forgot all {_n(n, 'fact')} in {where}")
+    else:
+        click.echo(f"forgot {_n(n, 'fact')} ({', '.join(what)}) in {where}")
+
+
+def _when(t) -> str:
+    from datetime import timezone
+
+    t = t.astimezone(timezone.utc)
+    return t.strftime("%Y-%m-%d %H:%M:%S" + (".%f" if t.microsecond else "") + " UTC")
