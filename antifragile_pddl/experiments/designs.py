@@ -8,6 +8,11 @@
   start, and its support cost is carried at every step.
 - ``antifragile``: the paper's agent with the scenario's own <W, D, M> and recovery
   strategy.
+- ``antifragile-memory``: the antifragile agent with a knowledge store carried from episode
+  to episode: the episode of the k-th seed starts from what the episodes of the seeds
+  before it (in the experiment's order) learned, on the same world.
+- ``fleet-<N>``: N antifragile agents (processes) on the world, sharing one store, each
+  beginning with a different mission (``experiments.fleet``); N from 1 to 64.
 - ``antifragile-<when>-<duration>-<mode>``: the paper's agent with <W, D, M> set for every
   hazard (when ``now`` | ``later``, duration ``current`` | ``all``, mode ``robust`` |
   ``resilient``) and the scenario's strategy; ``antifragile-<when>-<duration>-<mode>-<strategy>``
@@ -38,7 +43,12 @@ _BASE = {
                                         "cost carried every step"),
     "antifragile": (Design.ANTIFRAGILE, "the antifragile agent with the scenario's <W, D, M> and recovery "
                                         "strategy"),
+    "antifragile-memory": (Design.ANTIFRAGILE, "the antifragile agent remembering: each episode starts from "
+                                               "what the episodes of the earlier seeds learned on its world"),
 }
+FLEET_MAX = 64
+FLEET_DOC = (f"N antifragile agents (1 to {FLEET_MAX}) sharing one knowledge store, each beginning with "
+             "another mission (fleet-2, fleet-8, ...)")
 
 _WHEN = {Timing.NOW: "improves at once", Timing.LATER: "resets and improves between missions"}
 _DURATION = {Duration.CURRENT: "keeps what it unlocked for the current goal only",
@@ -68,7 +78,7 @@ DESIGNS: dict[str, str] = {name: doc for name, (_, doc) in _BASE.items()} | {
     name: doc for name, (_, _, doc) in _POLICIES.items()}
 """Every named design, with its one-line description (the order of ``design_names``)."""
 
-FORMS = ("plan-once", "visible-only", "all-visible", "antifragile",
+FORMS = ("plan-once", "visible-only", "all-visible", "antifragile", "antifragile-memory", "fleet-<N>",
          "antifragile-<when>-<duration>-<mode>[-<strategy>]")
 FORMS_HELP = ("when: now | later; duration: current | all; mode: robust | resilient; "
               "strategy: rejoin | leave-first | direct")
@@ -81,13 +91,27 @@ def design_names() -> list[str]:
 
 def describe(name: str) -> str:
     """The one-line description of a design (a KeyError for an unknown name)."""
+    n = _fleet_size(name)
+    if n:
+        return f"{n} antifragile agents sharing one knowledge store, each beginning with another mission"
     return DESIGNS[name]
+
+
+def _fleet_size(name: str) -> int:
+    """N of ``fleet-<N>`` (1 to FLEET_MAX), else 0."""
+    head, _, n = str(name).partition("-")
+    if head == "fleet" and n.isdigit() and n == str(int(n)) and 1 <= int(n) <= FLEET_MAX:
+        return int(n)
+    return 0
 
 
 def parse_design(name: str) -> DesignSpec:
     """The design a name stands for; a ValueError naming the valid forms for anything else."""
     if name in _BASE:
-        return DesignSpec(name, _BASE[name][0])
+        return DesignSpec(name, _BASE[name][0], memory=name == "antifragile-memory")
+    fleet = _fleet_size(name)
+    if fleet:
+        return DesignSpec(name, Design.ANTIFRAGILE, fleet=fleet)
     if name in _POLICIES:
         rec, strategy, _ = _POLICIES[name]
         return DesignSpec(name, Design.ANTIFRAGILE, strategy, rec)

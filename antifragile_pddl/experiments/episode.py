@@ -11,8 +11,10 @@ compared, and a resumed batch be checked against an uninterrupted one.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -91,11 +93,60 @@ def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
     from .designs import run_options
     from .metrics import mission_metrics
 
+    if job.design.fleet:
+        return _play_fleet(job, path)
     scenario = _scenario(str(job.source.domain), str(path), job.source.problem is not None)
-    result = run_game(scenario, run_options(job.design, scenario), PlanRequest(config="optimal"),
-                      seed=job.seed)
-    missions = mission_metrics(result.trace.events, scenario.authored)
-    return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
+    options, request = run_options(job.design, scenario), PlanRequest(config="optimal")
+    if not job.design.memory:
+        result = run_game(scenario, options, request, seed=job.seed)
+        missions = mission_metrics(result.trace.events, scenario)
+        return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
+    with _private_store() as store:
+        for episode, seed in enumerate((*job.chain, job.seed), 1):
+            session = _session(store, scenario, job, episode)
+            result = run_game(scenario, options, request, seed=seed, memory=session)
+            if result.stopped is not None:
+                return [], f"episode {episode} of the chain (seed {seed}) stopped: {result.stopped}"
+    missions = mission_metrics(result.trace.events, scenario)
+    for m in missions:
+        m["episode"] = len(job.chain) + 1
+    return missions, None
+
+
+def _session(store, scenario, job: Job, episode: int):
+    from ..agent.memory import Session
+
+    return Session(store, scenario.authored.domain.name, scenario.problem.name, "agent-1", f"{job.id}#{episode}")
+
+
+def _play_fleet(job: Job, path: Path) -> tuple[list[dict], str | None]:
+    """N agent processes on the job's world, sharing a store of their own."""
+    from .fleet import FleetSpec, run_fleet
+
+    src = job.source
+    with _private_store() as store:
+        spec = FleetSpec(str(src.domain), job.design.fleet, store.where, job.id,
+                         scenario=None if src.problem is not None else str(path),
+                         problem=str(path) if src.problem is not None else None, seed=job.seed)
+        store.close()
+        results = run_fleet(spec)
+    missions = [m | {"episode": 1} for r in results for m in r.missions]
+    stopped = [f"{r.agent}: {r.stopped}" for r in results if r.stopped]
+    return missions, ("the fleet stopped: " + "; ".join(stopped)) if stopped else None
+
+
+@contextlib.contextmanager
+def _private_store():
+    """A fresh SQLite knowledge store in a directory of its own, removed afterwards: an
+    episode's memory starts empty however often the episode is played (resume, retry)."""
+    from ..store import open_store
+
+    with tempfile.TemporaryDirectory(prefix="afplan-knowledge-") as d:
+        store = open_store(str(Path(d) / "knowledge.sqlite"))
+        try:
+            yield store
+        finally:
+            store.close()
 
 
 # The scenarios this process has read, and the files they were read from as they were then:

@@ -50,6 +50,8 @@ class DesignSpec:
     design: Design
     strategy: Strategy | None = None  # None: the scenario's
     recommendation: Recommendation | None = None  # None: the scenario's <W, D, M>
+    memory: bool = False  # antifragile-memory: knowledge carried from episode to episode (seed to seed)
+    fleet: int = 0  # fleet-<N>: N agents sharing one store
 
 
 @dataclass(frozen=True)
@@ -72,6 +74,7 @@ class Job:
     design: DesignSpec
     seed: int
     source: ScenarioSource
+    chain: tuple[int, ...] = ()  # antifragile-memory: the seeds played before this one, in order
 
 
 def jobs(experiment: Experiment) -> list[Job]:
@@ -81,6 +84,7 @@ def jobs(experiment: Experiment) -> list[Job]:
         worlds = source.count if source.world is not None else 1
         for w in range(worlds):
             for d in experiment.designs:
-                for seed in experiment.seeds:
-                    out.append(Job(f"{source.name}/{w}/{d.name}/{seed}", source.name, w, d, seed, source))
+                for i, seed in enumerate(experiment.seeds):
+                    chain = experiment.seeds[:i] if d.memory else ()
+                    out.append(Job(f"{source.name}/{w}/{d.name}/{seed}", source.name, w, d, seed, source, chain))
     return out

@@ -43,13 +43,24 @@ def games(case):
 
 def test_every_named_design_is_documented_and_parses_to_itself():
     names = design_names()
-    assert names[:4] == BASE and len(names) == 4 + 8 + 8 * 3 == len(set(names))
+    assert names[:4] == BASE and len(names) == 5 + 8 + 8 * 3 == len(set(names))
+    assert names[4] == "antifragile-memory" and parse_design("antifragile-memory").memory
     for name in names:
         spec = parse_design(name)
         assert spec.name == name and describe(name) == DESIGNS[name] and len(DESIGNS[name]) > 20
         assert "\n" not in DESIGNS[name]
     assert "antifragile-now-all-robust" in names and "antifragile-later-current-resilient-direct" in names
     assert "antifragile-now-current-resilient-leave-first" in names
+
+
+def test_fleet_designs_name_their_size():
+    for n in (1, 2, 8, 64):
+        spec = parse_design(f"fleet-{n}")
+        assert spec.fleet == n and spec.design is Design.ANTIFRAGILE and not spec.memory
+        assert describe(f"fleet-{n}").startswith(f"{n} antifragile agents")
+    for bad in ("fleet", "fleet-0", "fleet-65", "fleet-04", "fleet-x", "fleet-2-robust"):
+        with pytest.raises(ValueError, match="fleet-<N>"):
+            parse_design(bad)
 
 
 def test_design_names_mean_what_they_say():
