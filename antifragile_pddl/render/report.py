@@ -27,6 +27,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,17 +51,28 @@ LOG_SPREAD = 100.0  # designs this many times apart: a log scale
 DODGE = 0.05  # mission indices apart, design after design, in the plots against the mission index
 
 # The metrics of a mission, as episodes.jsonl names them (a missing one is unknown: NaN).
+# ``surprises``: hazards that struck at a source the agent did not know of (a first
+# encounter gone wrong); ``recalled``: facts recalled from the knowledge store before the
+# mission, ``recalled_from_others`` those of them another agent learned; ``episode``: the
+# episode's place in an antifragile-memory chain (1 = an empty store).
 MISSION_NUMBERS = ("cost", "steps", "hazards", "replans", "planning_s", "empowering", "unlocked",
-                   "support_cost", "attempts")
+                   "support_cost", "attempts", "surprises", "recalled", "recalled_from_others", "episode")
+AGENT = "agent-1"  # the agent of a mission that names none: the only one
+MEMORY = "antifragile-memory"
+NO_MEMORY = "antifragile"  # the same agent, starting every episode from nothing
+FLEET = re.compile(r"fleet-([1-9][0-9]*)")
+RATES = ("success", "surprise_free")  # per-seed fractions: their intervals are kept within [0, 1]
 
 SUMMARY_COLUMNS = [
-    "design", "family", "episodes", "failed_episodes", "seeds", "worlds", "missions",
+    "design", "family", "episodes", "failed_episodes", "seeds", "worlds", "agents", "missions",
     "success_rate", "success_rate_ci_low", "success_rate_ci_high",
     "cost_achieved", "cost_achieved_ci_low", "cost_achieved_ci_high",
     "hazards_per_mission", "replans_per_mission",
     "planning_s_per_mission", "planning_s_ci_low", "planning_s_ci_high",
     "empowering_per_mission", "unlocked_per_mission",
     "support_cost_per_mission", "support_cost_ci_low", "support_cost_ci_high",
+    "surprises_per_mission", "surprises_per_mission_ci_low", "surprises_per_mission_ci_high",
+    "surprise_free_rate", "surprise_free_rate_ci_low", "surprise_free_rate_ci_high",
     "interval",
 ]
 
@@ -117,12 +129,13 @@ def read_results(directory: str | Path) -> Results:
                              | {"missions": len(r["missions"])} for r in by_id.values()])
     rows = [{"id": r["id"], "family": r["family"], "world": r["world"], "design": r["design"],
              "seed": r["seed"], **m} for r in by_id.values() if r["status"] == "ok" for m in r["missions"]]
-    columns = ["id", "family", "world", "design", "seed", "number", "name", "achieved", *MISSION_NUMBERS]
+    columns = ["id", "family", "world", "design", "seed", "agent", "number", "name", "achieved", *MISSION_NUMBERS]
     missions = pd.DataFrame(rows, columns=columns)
     missions["achieved"] = missions["achieved"].astype(bool)
     for c in ("number", *MISSION_NUMBERS):
         missions[c] = pd.to_numeric(missions[c], errors="coerce").astype(float)
     missions["number"] = missions["number"].astype(int)
+    missions["agent"] = missions["agent"].astype(str)
     return Results(d, _experiment_name(d), episodes, missions, torn, len(records) - len(by_id))
 
 
@@ -216,8 +229,11 @@ def _episode(obj: Any, text: str, loc: Loc) -> dict:
             v = m.get(key)
             if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
                 raise fail(f"{where}.{key} must be a number or null, got {_kind(v)}", key, at)
+        agent = m.get("agent")
+        if agent is not None and (not isinstance(agent, str) or not agent):
+            raise fail(f"{where}.agent must be a non-empty string or null, got {_kind(agent)}", "agent", at)
         checked.append({"number": m["number"], "name": str(m.get("name", "")), "achieved": m["achieved"],
-                        **{k: m.get(k) for k in MISSION_NUMBERS}})
+                        "agent": agent or AGENT, **{k: m.get(k) for k in MISSION_NUMBERS}})
     return {"id": obj["id"], "family": family, "world": world, "design": obj["design"],
             "scenario": obj.get("scenario"), "seed": obj["seed"], "status": obj["status"],
             "error": obj.get("error"), "elapsed_s": obj.get("elapsed_s"), "missions": checked}
@@ -256,17 +272,25 @@ def t_interval(values, confidence: float = CONFIDENCE) -> tuple[float, float, fl
     return mean, float(low), float(high), n
 
 
-def per_seed(missions, by: list[str]):
-    """One row per ``by`` + seed: the fraction of missions achieved, the mean executed cost
-    of those achieved, and each metric's mean per mission -- the values intervals are over."""
+def surprise_free(missions):
+    """Per mission: 1.0 if achieved with no surprise, 0.0 if not, NaN if surprises were not recorded."""
+    return (missions["achieved"] & (missions["surprises"] == 0)).astype(float).where(missions["surprises"].notna())
+
+
+def per_seed(missions, by: list[str], unit: str = "seed"):
+    """One row per ``by`` + ``unit`` (the seed): the fraction of missions achieved, the mean
+    executed cost of those achieved, the fraction achieved with no surprise, and each
+    metric's mean per mission -- the values intervals are over.  A fleet's mission is an
+    agent's: every agent-mission of the seed counts once."""
     import pandas as pd
 
-    keys = [*by, "seed"]
-    g = missions.groupby(keys)
+    keys = [*by, unit]
+    g = missions.assign(surprise_free=surprise_free(missions)).groupby(keys)
     out = g.agg(missions=("achieved", "size"), success=("achieved", "mean"),
                 hazards=("hazards", "mean"), replans=("replans", "mean"), planning_s=("planning_s", "mean"),
                 empowering=("empowering", "mean"), unlocked=("unlocked", "mean"),
-                support_cost=("support_cost", "mean"))
+                support_cost=("support_cost", "mean"), surprises=("surprises", "mean"),
+                surprise_free=("surprise_free", "mean"))
     cost = missions[missions["achieved"]].groupby(keys)["cost"].mean().rename("cost")
     return pd.concat([out, cost], axis=1).reset_index()
 
@@ -280,7 +304,7 @@ def _interval_columns(frame, by: list[str], metrics: dict[str, str]):
         row = {}
         for metric, name in metrics.items():
             mean, low, high, n = t_interval(group[metric])
-            top = 1.0 if metric == "success" else math.inf
+            top = 1.0 if metric in RATES else math.inf
             if not math.isnan(low):
                 low, high = max(low, 0.0), min(high, top)
             row |= {name: mean, f"{name}_low": low, f"{name}_high": high, f"{name}_n": n}
@@ -299,7 +323,9 @@ def summary(results: Results):
         seeds=("seed", "nunique"), worlds=("world", "nunique")).reset_index()
     seeds = per_seed(results.missions, keys)
     stats = _interval_columns(seeds, keys, {"success": "success_rate", "cost": "cost_achieved",
-                                            "planning_s": "planning_s", "support_cost": "support_cost"})
+                                            "planning_s": "planning_s", "support_cost": "support_cost",
+                                            "surprises": "surprises_per_mission",
+                                            "surprise_free": "surprise_free_rate"})
     means = results.missions.groupby(keys).agg(
         missions=("achieved", "size"), hazards_per_mission=("hazards", "mean"),
         replans_per_mission=("replans", "mean"), empowering_per_mission=("empowering", "mean"),
@@ -311,11 +337,21 @@ def summary(results: Results):
         "cost_achieved_low": "cost_achieved_ci_low", "cost_achieved_high": "cost_achieved_ci_high",
         "planning_s": "planning_s_per_mission", "planning_s_low": "planning_s_ci_low",
         "planning_s_high": "planning_s_ci_high", "support_cost": "support_cost_per_mission",
-        "support_cost_low": "support_cost_ci_low", "support_cost_high": "support_cost_ci_high"})
+        "support_cost_low": "support_cost_ci_low", "support_cost_high": "support_cost_ci_high",
+        "surprises_per_mission_low": "surprises_per_mission_ci_low",
+        "surprises_per_mission_high": "surprises_per_mission_ci_high",
+        "surprise_free_rate_low": "surprise_free_rate_ci_low", "surprise_free_rate_high": "surprise_free_rate_ci_high"})
+    table["agents"] = [fleet_size(d) for d in table["design"]]
     table["interval"] = [_interval_words(n) for n in table["success_rate_n"].fillna(0).astype(int)]
     order = {d: i for i, d in enumerate(results.designs)}
     table = table.sort_values(["family", "design"], key=lambda c: c.map(order) if c.name == "design" else c)
     return table[SUMMARY_COLUMNS].reset_index(drop=True)
+
+
+def fleet_size(design: str) -> int:
+    """The agents of a design: N for ``fleet-N``, 1 for any other."""
+    m = FLEET.fullmatch(design)
+    return int(m.group(1)) if m else 1
 
 
 def _interval_words(n: int) -> str:
@@ -330,7 +366,9 @@ def summary_csv(table) -> str:
 
 def summary_text(table) -> str:
     """The short table for a terminal, a block per scenario family: episodes, success rate
-    and executed cost with their intervals, planning time and support cost per mission."""
+    and executed cost with their intervals, hazards (and surprises, when the batch recorded
+    them) per mission, planning time and support cost per mission.  A fleet's missions are
+    its agents' missions: its means are per agent-mission."""
     import pandas as pd
 
     def pct(m, lo, hi) -> str:
@@ -346,6 +384,8 @@ def summary_text(table) -> str:
     def plain(v, fmt: str) -> str:
         return "-" if pd.isna(v) else format(v, fmt)
 
+    surprises = table["surprises_per_mission"].notna().any()  # results of an older batch: the table as it was
+    fleets = (table["agents"] > 1).any()
     blocks = []
     for family, t in table.groupby("family", sort=False):
         rows = pd.DataFrame({
@@ -355,13 +395,14 @@ def summary_text(table) -> str:
             "cost if achieved": [num(*r) for r in zip(t["cost_achieved"], t["cost_achieved_ci_low"],
                                                       t["cost_achieved_ci_high"])],
             "hazards": [plain(v, ".2f") for v in t["hazards_per_mission"]],
+            **({"surprises": [plain(v, ".2f") for v in t["surprises_per_mission"]]} if surprises else {}),
             "planning s": [plain(v, ".3f") for v in t["planning_s_per_mission"]],
             "support": [plain(v, ".0f") for v in t["support_cost_per_mission"]],
         })
         worlds, seeds = int(t["worlds"].max()), int(t["seeds"].max())
         head = f"{family} ({worlds} world{'s' if worlds != 1 else ''}, {seeds} seed{'s' if seeds != 1 else ''}): " \
-               + ("means per mission, [95% t-interval over seeds]" if seeds > 1 else
-                  "means per mission; no confidence interval: one seed")
+               + ("means per mission" + (" (per agent-mission for a fleet)" if fleets else "")) \
+               + (", [95% t-interval over seeds]" if seeds > 1 else "; no confidence interval: one seed")
         widths = {c: max(len(c), *(len(v) for v in rows[c])) for c in rows.columns}
         text = rows.to_string(index=False, justify="left",
                               formatters={c: (lambda v, w=w: v.ljust(w)) for c, w in widths.items()})
