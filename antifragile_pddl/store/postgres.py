@@ -30,7 +30,7 @@ from .base import (FORMAT, INSERT, SCHEMA_VERSION, SELECT, KnowledgeStore, Summa
                    counts_of, recalled_of, recalled_values, row_values, selection, utc_now)
 
 CONNECT_TIMEOUT_S = 5
-LOCK = 0x61667061_6C616E  # pg_advisory_xact_lock key: creating or migrating the afplan tables
+LOCK = 0x61667061_6C616E  # pg_advisory_lock key: creating or migrating the afplan tables
 
 MIGRATIONS: list[tuple[str, ...]] = [
     (  # 0 -> 1: the first schema
@@ -136,9 +136,13 @@ class PostgresStore(KnowledgeStore):
     def _version(self) -> int | None:
         """The schema version (None: no afplan tables), or InputError for what this afplan cannot read."""
         c = self._conn
-        meta_t, facts_t = c.execute("SELECT to_regclass('afplan_meta'), to_regclass('afplan_facts')").fetchone()
-        if meta_t is None:
-            if facts_t is not None:
+        # pg_class read under the statement's snapshot (to_regclass goes by the backend's
+        # catalog cache, which may not have seen another process's tables yet)
+        tables = {r[0] for r in c.execute(
+            "SELECT c.relname FROM pg_catalog.pg_class c JOIN pg_catalog.pg_namespace n ON n.oid = c.relnamespace "
+            "WHERE c.relname IN ('afplan_meta', 'afplan_facts') AND n.nspname = current_schema()")}
+        if "afplan_meta" not in tables:
+            if "afplan_facts" in tables:
                 raise InputError("not an afplan knowledge store: an afplan_facts table without afplan_meta",
                                  self._loc)
             return None
@@ -163,20 +167,25 @@ class PostgresStore(KnowledgeStore):
 
     def _migrate(self) -> None:
         c = self._conn
-        with c.transaction():
-            c.execute("SELECT pg_advisory_xact_lock(%s)", (LOCK,))
-            version = self._version() or 0  # again: another process may have done it meanwhile
-            for v in range(version, SCHEMA_VERSION):
-                for statement in MIGRATIONS[v]:
-                    c.execute(statement)
-            if version == 0:
-                with c.cursor() as cur:
-                    cur.executemany("INSERT INTO afplan_meta (key, value) VALUES (%s, %s)",
-                                    [("format", FORMAT), ("created_by", afplan_version()),
-                                     ("created_at", utc_now())])
-            if version < SCHEMA_VERSION:
-                c.execute("INSERT INTO afplan_meta (key, value) VALUES ('schema_version', %s) "
-                          "ON CONFLICT (key) DO UPDATE SET value = EXCLUDED.value", (str(SCHEMA_VERSION),))
+        # The lock is taken before the transaction starts, so that the transaction sees what
+        # the process that held it before committed (a new store created once, not twice).
+        c.execute("SELECT pg_advisory_lock(%s)", (LOCK,))
+        try:
+            with c.transaction():
+                version = self._version() or 0  # again: another process may have done it meanwhile
+                for v in range(version, SCHEMA_VERSION):
+                    for statement in MIGRATIONS[v]:
+                        c.execute(statement)
+                if version == 0:
+                    with c.cursor() as cur:
+                        cur.executemany("INSERT INTO afplan_meta (key, value) VALUES (%s, %s)",
+                                        [("format", FORMAT), ("created_by", afplan_version()),
+                                         ("created_at", utc_now())])
+                if version < SCHEMA_VERSION:
+                    c.execute("INSERT INTO afplan_meta (key, value) VALUES ('schema_version', %s) "
+                              "ON CONFLICT (key) DO UPDATE SET value = EXCLUDED.value", (str(SCHEMA_VERSION),))
+        finally:
+            c.execute("SELECT pg_advisory_unlock(%s)", (LOCK,))
 
     # -- Memory
 
