@@ -160,8 +160,7 @@ class PostgresStore(KnowledgeStore):
             raise InputError(f"damaged knowledge store: schema version {meta.get('schema_version')!r}",
                              self._loc) from None
         if version > SCHEMA_VERSION:
-            by = f", written by {meta['created_by']} or later" if "created_by" in meta else ""
-            raise InputError(f"knowledge store schema version {version}{by} is newer than this afplan reads "
+                raise InputError(f"knowledge store schema version {version} is newer than this afplan reads "
                              f"({SCHEMA_VERSION}): upgrade afplan", self._loc)
         return version
 

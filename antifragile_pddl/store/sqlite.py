@@ -81,6 +81,10 @@ def _check(path: Path, loc: Loc) -> int:
     if head != HEADER:
         raise InputError("not a knowledge store: not an SQLite database (its first bytes say otherwise)", loc)
     opened = Path(f"{path}-wal").exists() and Path(f"{path}-shm").exists()
+    if not Path(f"{path}-wal").exists():
+        short = _truncated(path)
+        if short:
+            raise InputError(f"corrupt knowledge store: truncated ({short})", loc)
     uri = f"file:{quote(str(path.absolute()))}?mode=ro" + ("" if opened else "&immutable=1")
     try:
         conn = sqlite3.connect(uri, uri=True, timeout=BUSY_S)
@@ -95,11 +99,29 @@ def _check(path: Path, loc: Loc) -> int:
         except sqlite3.DatabaseError as e:
             raise InputError(f"corrupt knowledge store: {e} (a damaged or truncated SQLite file)", loc) from None
         if problems != ["ok"]:
-            more = f" (and {len(problems) - 1} more problems)" if len(problems) > 1 else ""
-            raise InputError(f"corrupt knowledge store: PRAGMA quick_check says: {problems[0]}{more}", loc)
+            lines = [ln for p in problems for ln in p.splitlines() if ln.strip() and not ln.startswith("***")]
+            lines = lines or problems
+            more = f" (and {len(lines) - 1} more problem{'s' * (len(lines) > 2)})" if len(lines) > 1 else ""
+            raise InputError(f"corrupt knowledge store: PRAGMA quick_check says: {lines[0]}{more}", loc)
         return _version(conn, version, tables, loc)
     finally:
         conn.close()
+
+
+def _truncated(path: Path) -> str:
+    """What is missing of a file shorter than its header says ('' when it is not)."""
+    with open(path, "rb") as f:
+        head = f.read(100)
+        size = f.seek(0, 2)
+    if len(head) < 100:
+        return f"{size} bytes, not even a whole SQLite header"
+    page = int.from_bytes(head[16:18], "big")
+    page = 65536 if page == 1 else page
+    pages = int.from_bytes(head[28:32], "big")
+    valid = head[24:28] == head[92:96] and pages > 0  # the header's page count is to be believed
+    if valid and size < pages * page:
+        return f"{size} bytes of the {pages * page} its header says"
+    return ""
 
 
 def _version(conn: sqlite3.Connection, version: int, tables: list[str], loc: Loc) -> int:
@@ -117,8 +139,7 @@ def _version(conn: sqlite3.Connection, version: int, tables: list[str], loc: Loc
         raise InputError(f"not an afplan knowledge store: its meta table names the format "
                          f"{meta.get('format')!r}, not {FORMAT!r}", loc)
     if version > SCHEMA_VERSION:
-        by = f", written by {meta['created_by']} or later" if "created_by" in meta else ""
-        raise InputError(f"knowledge store schema version {version}{by} is newer than this afplan reads "
+        raise InputError(f"knowledge store schema version {version} is newer than this afplan reads "
                          f"({SCHEMA_VERSION}): upgrade afplan", loc)
     if version < 1:
         raise InputError("damaged knowledge store: an afplan meta table but schema version 0", loc)

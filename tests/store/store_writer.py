@@ -70,12 +70,16 @@ def soak(spec: str, writer: int, seconds: float, shared: int, start_at: float, r
     return out
 
 
+_NOISE = "".join(random.Random(0).choices("abcdefghijklmnopqrstuvwxyz0123456789", k=1_000_000))
+
+
 def payload_fact(rng: random.Random, n: int, seed: int):
-    """A fact whose body says its own checksum (bodies up to 200 KB: writes of many pages)."""
+    """A fact whose body says its own checksum (bodies up to 100 KB: writes of many pages)."""
     from antifragile_pddl.agent.memory import Fact
 
-    size = rng.choice([10, 1000, 20_000, 200_000])
-    data = "".join(rng.choices("abcdefghijklmnopqrstuvwxyz0123456789", k=size))
+    size = rng.choice([10, 1000, 20_000, 100_000])
+    start = rng.randrange(len(_NOISE) - size)
+    data = f"{seed}:{n}:" + _NOISE[start:start + size]  # cheap to make: the writer's time goes in writing
     return Fact("hazard", f"{seed}:{n}", {"n": n, "data": data, "sha256": hashlib.sha256(data.encode()).hexdigest()},
                 f"world-{seed % 3}")
 
