@@ -201,10 +201,13 @@ class Session:
                 continue  # learned by a fleet mate this round: from the next round on
             self._seen.add(r.id)
             f = r.fact
-            self._known.add((f.kind, f.world, self._key(f.kind, f.key, r.run, r.agent)))
-            if r.run == self.run and r.agent == self.agent:
-                continue  # its own, already in its Knowledge
+            ident = (f.kind, f.world, self._key(f.kind, f.key, r.run, r.agent))
+            if ident in self._known:
+                continue  # its own, or one it learned itself while a fleet mate wrote it first
+            self._known.add(ident)
             new.append(r)
+        # In the order they were learned, not of the ids that concurrent writers drew.
+        new.sort(key=lambda r: (0, r.id) if r.run != self.run else (1, r.fact.mission, r.agent, r.fact.kind, r.fact.key))
         k, unfit = with_facts(k, new)
         self.recalled += len(new) - len(unfit)
         self.unfit += len(unfit)

@@ -59,7 +59,8 @@ def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
         kind = e.get("type")
         if kind == "mission":
             current = e["number"]
-            rec = out.setdefault(current, _blank(current, e.get("name", f"mission {current}")))
+            rec = out.setdefault(current, _blank(current))
+            rec["name"] = e.get("name", rec["name"])
             rec["attempts"] = max(rec["attempts"], e.get("attempt", 1))
             visible, executing, state = set(e.get("visible", ())), None, e.get("start")
         elif kind == "plan":
