@@ -4,7 +4,8 @@ A ``Fact`` is one piece of learned knowledge, immutable and self-describing, so 
 store can keep it as one row written in one transaction and a fleet can share it:
 
 - ``source``: a world fact the agent has seen (``(oil c1_1)``): a known hazard source;
-- ``hazard``: one (e, c) record of the history, as ``Knowledge.to_json`` writes it;
+- ``hazard``: one (e, c) record of the history, as ``Knowledge.to_json`` writes it, e and c
+  cut to their fluents (the static facts are the world's: its sources are ``source`` facts);
 - ``avoid``: a hazard schema the agent plans around;
 - ``class``: a learned hazard class (its schemas, recommendation, Pred_v(h));
 - ``escalation``: a class and how hard the agent pushes back against it;
@@ -30,6 +31,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 from ..pddl import model as m
+from ..pddl.semantics import State
 from .knowledge import HazardRecord, Knowledge, LearnedClass, Response, _rec, _rec_json, _record, _record_json
 from .trace import atom_of
 
@@ -89,8 +91,10 @@ def facts_of(k: Knowledge, world: str, start_visible: frozenset[str], mission: i
         if a.predicate not in fluents and a not in told:
             add("source", str(a), {"atom": str(a)})
     own = [r for r in k.history if r.origin is None and r.hazard is not None]
-    for n, r in enumerate(own):
-        add("hazard", f"{r.mission}:{r.step}:{n}", _record_json(r))
+    for n, r in enumerate(own):  # (e, c) as their fluents: the static facts are the world's, kept apart
+        add("hazard", f"{r.mission}:{r.step}:{n}", _record_json(replace(
+            r, expected=State(a for a in r.expected if a.predicate in fluents),
+            actual=State(a for a in r.actual if a.predicate in fluents))))
     for s in sorted(k.avoid):
         add("avoid", s, {"schema": s})
     for c in sorted(k.classes, key=lambda c: c.name):

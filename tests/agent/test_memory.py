@@ -77,8 +77,9 @@ def test_facts_of_a_knowledge_come_back_as_the_same_knowledge(tmp_path):
     assert back.avoid == k.avoid and back.classes == k.classes
     statics = lambda kn: {a for a in kn.belief if a.predicate in ("oil", "ice")}  # noqa: E731
     assert statics(back) == statics(k)
+    fluent = lambda s: {a for a in s if a.predicate in k.authored.fluent_predicates}  # noqa: E731
     assert [(r.hazard, r.step, r.expected, r.actual) for r in back.history] == \
-           [(r.hazard, r.step, r.expected, r.actual) for r in k.history]
+           [(r.hazard, r.step, fluent(r.expected), fluent(r.actual)) for r in k.history]  # e, c: their fluents
     assert all(r.origin == "agent-1@run-1" for r in back.history)
     assert back.internal_goals == {"visible-small-move", "visible-small-turn"}
 
