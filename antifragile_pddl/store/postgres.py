@@ -2,7 +2,7 @@
 
 The same schema as the SQLite file (text compared byte by byte, as SQLite does: the
 identity and time columns are ``COLLATE "C"``), in two tables that share the database with whatever
-else it holds: ``afplan_facts`` (BIGINT identity ids, UNIQUE (domain, world, kind, key),
+else it holds: ``afplan_facts`` (BIGINT identity ids, unique (domain, world, kind, md5(key)),
 ``INSERT ... ON CONFLICT DO NOTHING``) and ``afplan_meta`` (the format, the schema version,
 the afplan that created it).  Creating and migrating take an advisory lock, so that
 processes opening a new database at once create it once.
@@ -40,8 +40,10 @@ MIGRATIONS: list[tuple[str, ...]] = [
         " domain TEXT COLLATE \"C\" NOT NULL, world TEXT COLLATE \"C\" NOT NULL,"
         " kind TEXT COLLATE \"C\" NOT NULL, key TEXT COLLATE \"C\" NOT NULL,"
         " body TEXT NOT NULL, mission INTEGER NOT NULL DEFAULT 0,"
-        " agent TEXT NOT NULL, run TEXT NOT NULL, learned_at TEXT COLLATE \"C\" NOT NULL,"
-        " UNIQUE (domain, world, kind, key))",
+        " agent TEXT NOT NULL, run TEXT NOT NULL, learned_at TEXT COLLATE \"C\" NOT NULL)",
+        # UNIQUE (domain, world, kind, key), the key hashed: a B-tree entry holds at most
+        # 2704 bytes, and a class fact's key (its JSON) may be longer
+        "CREATE UNIQUE INDEX afplan_facts_identity ON afplan_facts (domain, world, kind, md5(key))",
         "CREATE INDEX afplan_facts_recall ON afplan_facts (domain, world, id)",
     ),
 ]

@@ -13,6 +13,7 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -53,13 +54,25 @@ def test_sigkill_mid_write_leaves_the_store_consistent(tmp_path):
     committed: set[str] = set()
     for round_ in range(ROUNDS):
         writers = [_writer(path, 100 * round_ + i) for i in range(2)]
-        time.sleep(rng.uniform(1.2, 2.4))  # imports take most of a second; then facts go in
+        lines: list[list[str]] = [[] for _ in writers]
+        readers = [threading.Thread(target=lambda w=w, got=got: got.extend(w.stdout), daemon=True)
+                   for w, got in zip(writers, lines)]
+        for t in readers:
+            t.start()
+        end = time.monotonic() + 60
+        while not all(lines) and time.monotonic() < end and all(w.poll() is None for w in writers):
+            time.sleep(0.01)  # until each has committed a fact (a loaded machine starts them slowly)
+        assert all(lines), "the writers wrote nothing: " + "".join(w.stderr.read() for w in writers if w.poll())[-2000:]
+        time.sleep(rng.uniform(0.1, 1.0))  # then, somewhere in the middle of a write
         for w in writers:
             w.send_signal(signal.SIGKILL)
-        for w in writers:
-            out, err = w.communicate(timeout=30)
-            assert w.returncode == -signal.SIGKILL, err[-2000:]
-            committed |= {json.loads(line)["key"] for line in out.splitlines() if line.endswith("}")}
+        for w, t in zip(writers, readers):
+            w.wait(timeout=30)
+            t.join(timeout=30)
+            assert w.returncode == -signal.SIGKILL, w.stderr.read()[-2000:]
+            w.stdout.close()
+            w.stderr.close()
+        committed |= {json.loads(line)["key"] for got in lines for line in got if line.endswith("}\n")}
         rows = _check(path)
         keys = [r[4] for r in rows]
         assert len(keys) == len(set(keys))
