@@ -21,20 +21,25 @@ from .common import check_output_dir, note
 def command(results_dir, out) -> None:
     """Report on a batch's results DIR (what afplan batch -o DIR wrote): per design and
     scenario family, success rate and executed cost with 95% confidence intervals over
-    seeds, hazards, replans, planning time, empowering and unlocked actions, and the
-    support cost carried.
+    seeds, hazards, replans, planning time, empowering and unlocked actions, the
+    support cost carried, and surprises (hazards at a source the agent did not know of)
+    with the rate of missions achieved with no surprise.  A fleet-N design's missions
+    are its agents' missions: its means are per agent-mission (column agents: N).
 
     Writes OUT/summary.csv (one row per design and family), learning-curve.png (success
     rate, executed cost and hazards met against the mission index: does mission k go
-    better once hazards have been met?), planning-time.png and support-cost.png; prints
-    the table.  Failed episodes are counted and left out of the means; a torn last line
+    better once hazards have been met?), planning-time.png and support-cost.png, and,
+    when the results have an antifragile-memory or fleet-N design, memory-and-fleet.png
+    (surprises and success episode after episode with memory; surprises and the
+    surprise-free rate against fleet size); prints the table and lists the files
+    written.  Failed episodes are counted and left out of the means; a torn last line
     of episodes.jsonl (a batch killed while writing) is ignored.
 
     Example:
 
         afplan report out/antifragility -o out/antifragility/report
     """
-    from ..render.report import read_results, report_files, summary_text
+    from ..render.report import OPTIONAL_FILES, read_results, report_files, summary_text
 
     check_output_dir(out, "-o")
     results = read_results(results_dir)
@@ -50,6 +55,14 @@ def command(results_dir, out) -> None:
     click.echo(summary_text(table))
     for name in files:
         note(f"wrote {Path(out) / name}")
+    for name in OPTIONAL_FILES:  # an earlier report's figure these results do not have: it would mislead
+        stale = Path(out) / name
+        if name not in files and stale.is_file():
+            try:
+                stale.unlink()
+                note(f"removed {stale}: an earlier report's (these results have no design it is about)")
+            except OSError as e:
+                note(f"could not remove {stale}, an earlier report's: {e.strerror or e}")
 
 
 def _publish(out: Path, files: dict[str, bytes]) -> None:

@@ -17,6 +17,20 @@ One seed gives no interval: the bounds are left empty and ``interval`` says why.
   mission index -- does mission k go better once hazards have been met?
 - ``planning_time(results)``, ``support_cost(results)``: per design, and against the
   mission index.
+- ``memory_and_fleet(results)``, only for results with an ``antifragile-memory`` or a
+  ``fleet-N`` design: surprises (hazards that struck at a source the agent did not know
+  of) and success against the episode index, the agent without memory as a flat
+  reference (``memory_curve``: for that design the seed is the episode's place in the
+  chain, so its intervals are over the family's worlds); surprises per agent-mission and
+  the surprise-free rate against the number of agents (``fleet_curve``: ``antifragile``
+  is 1 agent, ``fleet-N`` N; intervals over seeds, as in the table).
+
+A fleet's record holds every agent's missions (``agent``: "agent-1" to "agent-N"; a
+mission without one is agent-1's): its missions are agent-missions, and its means are
+per agent-mission.  Records of an older batch, without ``surprises``, ``recalled``,
+``recalled_from_others``, ``episode`` or ``agent``, report as they did: those numbers
+are unknown (NaN, empty in the CSV), and the text table shows surprises only when some
+design recorded them.
 
 Each plot comes back as PNG bytes (matplotlib's Agg backend); a family is a column of
 panels, and a design has the same colour and marker in every plot.
@@ -37,6 +51,8 @@ from ..errors import InputError, Loc
 
 CONFIDENCE = 0.95
 EPISODES = "episodes.jsonl"
+MEMORY_AND_FLEET = "memory-and-fleet.png"
+OPTIONAL_FILES = (MEMORY_AND_FLEET,)  # files of a report written only for some results
 
 # A design's colour is fixed by its name, so that it is the same in every plot (and in
 # every report with the same designs): the baselines and the paper's agent by name, the
@@ -315,8 +331,6 @@ def _interval_columns(frame, by: list[str], metrics: dict[str, str]):
 
 def summary(results: Results):
     """One row per design and scenario family, columns ``SUMMARY_COLUMNS``."""
-    import pandas as pd
-
     keys = ["design", "family"]
     eps = results.episodes.groupby(keys).agg(
         episodes=("id", "size"), failed_episodes=("status", lambda s: int((s == "failed").sum())),
@@ -654,8 +668,206 @@ def _fmt(v: float) -> str:
     return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.3g}"
 
 
+# ---------------------------------------------------------------- memory and fleets
+
+
+def has_memory_or_fleet(results: Results) -> bool:
+    """Whether the results have a design memory-and-fleet.png is about."""
+    return any(d == MEMORY or fleet_size(d) > 1 for d in results.designs)
+
+
+def memory_curve(results: Results):
+    """The antifragile-memory design against the episode index, and its reference.
+
+    Returns ``(curve, reference)``.  ``curve``: one row per family and episode index (the
+    mission's ``episode``; a record without one is placed by its seed's rank among the
+    design's seeds, as a batch chains them), with ``surprises`` (per mission) and
+    ``success`` (the fraction achieved), each with ``_low``, ``_high`` and ``_n``: the 95%
+    t-interval over the family's worlds -- the seed of a memory episode is its place in the
+    chain, so the worlds are the repetitions.  ``reference``: one row per family, the same
+    for the ``antifragile`` design (no memory: one value a world, the mean over its seeds;
+    the interval over the worlds)."""
+    import pandas as pd
+
+    metrics = {"surprises": "surprises", "success": "success"}
+    ms = results.missions
+    memory = ms[ms["design"] == MEMORY].copy()
+    if memory.empty:
+        curve = pd.DataFrame(columns=["family", "episode"])
+    else:
+        rank = memory.groupby("family")["seed"].rank(method="dense")
+        memory["episode"] = memory["episode"].fillna(rank).astype(int)
+        worlds = per_seed(memory, ["family", "episode"], unit="world")
+        curve = _interval_columns(worlds, ["family", "episode"], metrics)
+    plain = ms[ms["design"] == NO_MEMORY]
+    if plain.empty:
+        reference = pd.DataFrame(columns=["family"])
+    else:
+        seeds = per_seed(plain, ["family", "world"])
+        worlds = seeds.groupby(["family", "world"])[list(metrics)].mean().reset_index()
+        reference = _interval_columns(worlds, ["family"], metrics)
+    return curve, reference
+
+
+def fleet_curve(results: Results):
+    """Surprises per agent-mission and the surprise-free rate against the number of agents:
+    one row per family and design (``antifragile`` is 1 agent, ``fleet-N`` N), sorted by
+    ``agents``, each with ``_low``, ``_high`` and ``_n``: the 95% t-interval over seeds (as
+    in summary.csv)."""
+    import pandas as pd
+
+    ms = results.missions
+    chosen = ms[(ms["design"] == NO_MEMORY) | ms["design"].map(lambda d: fleet_size(d) > 1)]
+    if chosen.empty:
+        return pd.DataFrame(columns=["family", "design", "agents"])
+    seeds = per_seed(chosen, ["family", "design"])
+    curve = _interval_columns(seeds, ["family", "design"], {"surprises": "surprises",
+                                                            "surprise_free": "surprise_free"})
+    curve.insert(2, "agents", [fleet_size(d) for d in curve["design"]])
+    return curve.sort_values(["family", "agents"]).reset_index(drop=True)
+
+
+MEMORY_ROWS = (("surprises", "surprises per mission", 1.0), ("success", "success rate (%)", 100.0))
+FLEET_ROWS = (("surprises", "surprises per agent-mission", 1.0),
+              ("surprise_free", "surprise-free rate (%):\nachieved, no surprise", 100.0))
+
+
+def memory_and_fleet(results: Results) -> bytes:
+    """memory-and-fleet.png: does knowledge carried between episodes, or shared between agents,
+    spare the agent surprises?  The rows for memory (when the results have antifragile-memory):
+    surprises per mission and success rate against the episode index, the antifragile agent
+    without memory a flat dashed reference, bands over the family's worlds; the rows for
+    fleets (when they have a fleet-N): surprises per agent-mission and the surprise-free
+    rate against the number of agents, whiskers over seeds.  One column per family."""
+    from matplotlib.lines import Line2D
+
+    plt = _pyplot()
+    styles = design_styles(results.designs)
+    fleets = sorted((d for d in results.designs if fleet_size(d) > 1), key=fleet_size)
+    memory = MEMORY in results.designs
+    sections = ([("memory", r) for r in MEMORY_ROWS] if memory else []) + \
+               ([("fleet", r) for r in FLEET_ROWS] if fleets else [])
+    shown = [d for d in results.designs if d == NO_MEMORY or d == MEMORY or d in fleets]
+    cols = len(results.families)
+    fig, axes = plt.subplots(len(sections), cols, figsize=(4.9 * cols + 1.4, 2.75 * len(sections) + 2.0),
+                             squeeze=False, layout="constrained")
+    curve, reference = memory_curve(results) if memory else (None, None)
+    fcurve = fleet_curve(results) if fleets else None
+    for c, family in enumerate(results.families):
+        first = {"memory": True, "fleet": True}
+        for r, (section, (metric, label, scale)) in enumerate(sections):
+            ax = axes[r][c]
+            if section == "memory":
+                top = _memory_panel(ax, curve, reference, family, metric, scale, styles)
+                note = _over(curve[curve["family"] == family], metric, "world")
+                ax.set_xlabel(f"episode on the same world (seed k = episode k; 1 = empty memory)\n{note}",
+                              fontsize=9)
+                title = "Does memory help? Episode after episode"
+            else:
+                top = _fleet_panel(ax, fcurve, family, metric, scale, styles)
+                note = _over(fcurve[fcurve["family"] == family], metric, "seed")
+                ax.set_xlabel(f"agents sharing one store (1 = antifragile alone)\n{note}", fontsize=9)
+                title = "Does sharing help? Against fleet size"
+            if metric in RATES:
+                ax.set_ylim(-3, 103)
+            else:  # room above the highest point or whisker
+                ax.set_ylim(0, max(top * 1.12, 0.1))
+            if c == 0:
+                ax.set_ylabel(label)
+            if first[section]:
+                head = f"{_family_title(results, family)}\n" if r == 0 else ""
+                ax.set_title(head + title, fontsize=10)
+                first[section] = False
+            ax.grid(alpha=0.3)
+    fig.suptitle("Memory and sharing: does what was learned before spare the agent surprises?\n"
+                 f"{results.name} — a surprise: a hazard that struck at a source the agent did not know of",
+                 fontsize=11)
+    words = {NO_MEMORY: "antifragile: no memory, alone" + (" (dashed: reference)" if memory else ""),
+             MEMORY: "antifragile-memory: memory carried episode to episode"}
+    handles = [Line2D([], [], color=styles[d][0], marker=styles[d][1], linewidth=2,
+                      linestyle="--" if d == NO_MEMORY and memory else "-",
+                      label=words.get(d, f"{d}: {fleet_size(d)} agents sharing one store")) for d in shown]
+    fig.legend(handles=handles, title="design", loc="outside lower center", frameon=False, fontsize=9,
+               ncols=max(1, min(len(handles), int(fig.get_figwidth() / 4.2))))
+    return _png(fig)
+
+
+def _over(curve, metric: str, unit: str) -> str:
+    """What a panel's bands or whiskers are, in words."""
+    n = curve[f"{metric}_n"].max() if not curve.empty and f"{metric}_n" in curve else 0
+    n = 0 if n != n else int(n)  # NaN: nothing recorded
+    what = "bands" if unit == "world" else "whiskers"
+    if n >= 2:
+        return f"{what}: 95% t-interval over {n} {unit}s"
+    return f"one {unit}: no {what[:-1]}" if n == 1 else "not recorded"
+
+
+def _memory_panel(ax, curve, reference, family: str, metric: str, scale: float, styles) -> float:
+    """The memory design's line and band against the episode index, the reference dashed;
+    returns the highest value drawn (0: nothing)."""
+    drawn, top = False, 0.0
+    ref = reference[reference["family"] == family] if reference is not None and not reference.empty else reference
+    if ref is not None and not ref.empty and not math.isnan(ref[metric].iloc[0]):
+        colour = styles[NO_MEMORY][0]
+        value, low, high = (float(ref[k].iloc[0]) * scale for k in (metric, f"{metric}_low", f"{metric}_high"))
+        ax.axhline(value, color=colour, linestyle="--", linewidth=1.6, zorder=3)  # seen over the line it meets
+        top = value
+        if not math.isnan(low):
+            ax.axhspan(low, high, color=colour, alpha=0.07, linewidth=0)
+            top = max(top, high)
+        drawn = True
+    c = curve[curve["family"] == family].sort_values("episode") if not curve.empty else curve
+    c = c[c[metric].notna()] if not c.empty else c
+    if not c.empty:
+        colour, marker = styles[MEMORY]
+        x = c["episode"].astype(float)
+        ax.plot(x, c[metric] * scale, color=colour, marker=marker, linewidth=1.8, markersize=6, zorder=2)
+        top = max(top, float(c[metric].max()) * scale)
+        if c[f"{metric}_low"].notna().any():
+            ax.fill_between(x, c[f"{metric}_low"] * scale, c[f"{metric}_high"] * scale, color=colour,
+                            alpha=0.15, linewidth=0)
+            top = max(top, float(c[f"{metric}_high"].max()) * scale)
+        episodes = sorted(int(e) for e in c["episode"])
+        ax.set_xticks(episodes if len(episodes) <= 12 else episodes[::max(1, len(episodes) // 10)])
+        ax.set_xlim(episodes[0] - 0.3, episodes[-1] + 0.3)
+        drawn = True
+    if not drawn:
+        _no_data(ax)
+    return top
+
+
+def _fleet_panel(ax, curve, family: str, metric: str, scale: float, styles) -> float:
+    """Points with whiskers against the number of agents (a log-2 axis), joined by a grey
+    line; returns the highest value drawn (0: nothing)."""
+    c = curve[(curve["family"] == family)]
+    c = c[c[metric].notna()] if not c.empty else c
+    if c.empty:
+        _no_data(ax)
+        return 0.0
+    x = c["agents"].astype(float).to_numpy()
+    values = c[metric].to_numpy(dtype=float) * scale
+    ax.plot(x, values, color="#999999", linewidth=1.2, zorder=1)
+    for xi, d, v, lo, hi in zip(x, c["design"], values, c[f"{metric}_low"] * scale, c[f"{metric}_high"] * scale):
+        colour, marker = styles[d]
+        err = None if math.isnan(lo) else [[v - lo], [hi - v]]
+        ax.errorbar([xi], [v], yerr=err, fmt=marker, color=colour, markersize=7, capsize=4, elinewidth=1.4,
+                    zorder=2)
+    ax.set_xscale("log", base=2)
+    sizes = sorted({int(a) for a in x})
+    ax.set_xticks(sizes, [str(a) for a in sizes])
+    ax.minorticks_off()
+    ax.set_xlim(sizes[0] / 1.35, sizes[-1] * 1.35)
+    highs = (c[f"{metric}_high"] * scale).dropna()
+    return float(max(values.max(), highs.max() if not highs.empty else 0.0))
+
+
 def report_files(results: Results):
-    """The summary table, and every file of the report by name: the table as CSV, the plots as PNG."""
+    """The summary table, and every file of the report by name: the table as CSV, the plots
+    as PNG; memory-and-fleet.png only when the results have an antifragile-memory or a
+    fleet-N design."""
     table = summary(results)
-    return table, {"summary.csv": summary_csv(table).encode(), "learning-curve.png": learning_curve(results),
-                   "planning-time.png": planning_time(results), "support-cost.png": support_cost(results)}
+    files = {"summary.csv": summary_csv(table).encode(), "learning-curve.png": learning_curve(results),
+             "planning-time.png": planning_time(results), "support-cost.png": support_cost(results)}
+    if has_memory_or_fleet(results):
+        files[MEMORY_AND_FLEET] = memory_and_fleet(results)
+    return table, files
