@@ -69,6 +69,10 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
         for message in runner.cluster_notes(client) if client is not None else ():
             note(message)
         with open_results(out_dir, exp.text, resume, {"jobs": len(selected), **where}) as results:
+            if exp.knowledge is not None:  # what the memory and fleet episodes start from
+                from ..experiments.knowledge import take_snapshot
+
+                take_snapshot(exp.knowledge, out_dir)
             done = results.recorded()
             todo = [j for j in selected if j.id not in done]
             if resume and done:

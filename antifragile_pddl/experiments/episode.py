@@ -11,15 +11,14 @@ compared, and a resumed batch be checked against an uninterrupted one.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import socket
-import tempfile
 import threading
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .knowledge import private_store
 from .spec import Job
 
 if TYPE_CHECKING:
@@ -61,7 +60,7 @@ def run_episode(job: Job, out_dir: str) -> dict[str, Any]:
         try:
             path = _scenario_file(job, out)
             scenario = _shown(job, path, out)
-            missions, error = _play(job, path)
+            missions, error = _play(job, path, out)
         except Exception as e:  # anything inside the episode is its failure, not the batch's
             error = error_text(e)
         return record_of(job, OK if error is None else FAILED, error, scenario, missions,
@@ -86,7 +85,7 @@ def _shown(job: Job, path: Path, out: Path) -> str:
     return str(named if named is not None else path)
 
 
-def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
+def _play(job: Job, path: Path, out: Path) -> tuple[list[dict], str | None]:
     """The missions' metrics, and the error when the game stopped (a planner failure)."""
     from ..agent.episode import run_game
     from ..planning.solve import PlanRequest
@@ -94,14 +93,14 @@ def _play(job: Job, path: Path) -> tuple[list[dict], str | None]:
     from .metrics import mission_metrics
 
     if job.design.fleet:
-        return _play_fleet(job, path)
+        return _play_fleet(job, path, out)
     scenario = _scenario(str(job.source.domain), str(path), job.source.problem is not None)
     options, request = run_options(job.design, scenario), PlanRequest(config="optimal")
     if not job.design.memory:
         result = run_game(scenario, options, request, seed=job.seed)
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
-    with _private_store() as store:
+    with private_store(job.knowledge, out) as store:
         for episode, seed in enumerate((*job.chain, job.seed), 1):
             session = _session(store, scenario, job, episode)
             result = run_game(scenario, options, request, seed=seed, memory=session)
@@ -119,34 +118,19 @@ def _session(store, scenario, job: Job, episode: int):
     return Session(store, scenario.authored.domain.name, scenario.problem.name, "agent-1", f"{job.id}#{episode}")
 
 
-def _play_fleet(job: Job, path: Path) -> tuple[list[dict], str | None]:
+def _play_fleet(job: Job, path: Path, out: Path) -> tuple[list[dict], str | None]:
     """N agent processes on the job's world, sharing a store of their own."""
     from .fleet import FleetSpec, run_fleet
 
     src = job.source
-    with _private_store() as store:
+    with private_store(job.knowledge, out) as store:
         spec = FleetSpec(str(src.domain), job.design.fleet, store.where, job.id,
                          scenario=None if src.problem is not None else str(path),
                          problem=str(path) if src.problem is not None else None, seed=job.seed)
-        store.close()
         results = run_fleet(spec)
     missions = [m | {"episode": 1} for r in results for m in r.missions]
     stopped = [f"{r.agent}: {r.stopped}" for r in results if r.stopped]
     return missions, ("the fleet stopped: " + "; ".join(stopped)) if stopped else None
-
-
-@contextlib.contextmanager
-def _private_store():
-    """A fresh SQLite knowledge store in a directory of its own, removed afterwards: an
-    episode's memory starts empty however often the episode is played (resume, retry)."""
-    from ..store import open_store
-
-    with tempfile.TemporaryDirectory(prefix="afplan-knowledge-") as d:
-        store = open_store(str(Path(d) / "knowledge.sqlite"))
-        try:
-            yield store
-        finally:
-            store.close()
 
 
 # The scenarios this process has read, and the files they were read from as they were then:

@@ -37,7 +37,9 @@ The format (``tests/experiments/small.toml`` is a complete, commented example)::
     missions = 4                      # 1 to 100
     hazard_probability = 1.0          # 0 to 1
 
-Top-level keys: ``name``, ``seeds`` (a non-empty list of distinct integers of at least
+Top-level keys: ``name``, ``knowledge`` (a knowledge store, an SQLite file or a
+``postgresql://`` URL: the ``antifragile-memory`` and ``fleet-<N>`` episodes start from what
+it held when the batch began and add what they learn to it), ``seeds`` (a non-empty list of distinct integers of at least
 0, or ``{ from, count }``), ``designs`` (a non-empty list of distinct design names:
 ``designs.design_names``) and at least one ``[[scenario]]``.  A scenario family has a
 ``name`` (distinct; letters, digits, ``.``, ``_`` and ``-``: it names results and a
@@ -64,7 +66,7 @@ from .designs import parse_design
 from .spec import DesignSpec, Experiment, ScenarioSource, WorldParams
 from .worlds import HAZARDS
 
-_TOP = ("name", "seeds", "designs", "scenario")
+_TOP = ("name", "seeds", "designs", "knowledge", "scenario")
 _FILE_KEYS = ("name", "file", "domain")
 _WORLD_KEYS = ("name", "domain", "count", "world_seed", "world")
 _PROBLEM_KEYS = ("name", "domain", "problem")
@@ -103,7 +105,31 @@ class _Reader:
         seeds = self.seeds(data)
         designs = self.designs(data)
         scenarios = self.scenarios(data)
-        return Experiment(self.path, name, scenarios, seeds, designs, self.text)
+        knowledge = self.knowledge(data)
+        return Experiment(self.path, name, scenarios, seeds, designs, self.text, knowledge)
+
+    def knowledge(self, data: dict) -> str | None:
+        """The experiment's knowledge store (a path relative to this file, or a URL), checked:
+        an existing store must be one this afplan reads; a new one, creatable."""
+        if "knowledge" not in data:
+            return None
+        value = data["knowledge"]
+        if not isinstance(value, str) or not value.strip():
+            raise self.error("'knowledge' must be a store: an SQLite file or a postgresql:// URL", key="knowledge")
+        from ..store.base import is_url
+
+        spec = value if is_url(value) else str((self.path.parent / value).absolute())
+        if not is_url(spec) and not Path(spec).exists():
+            if not Path(spec).parent.is_dir():
+                raise self.error(f"knowledge store {value}: no directory {Path(spec).parent}", key="knowledge")
+            return spec
+        from ..store import open_store
+
+        try:
+            open_store(spec, create=False).close()
+        except InputError as e:
+            raise self.error(f"knowledge store: {e}", key="knowledge") from None
+        return spec
 
     # ---- seeds and designs
 

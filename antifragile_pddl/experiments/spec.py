@@ -62,6 +62,7 @@ class Experiment:
     seeds: tuple[int, ...]
     designs: tuple[DesignSpec, ...]
     text: str = field(default="", compare=False, repr=False)  # the file as read (copied into the results)
+    knowledge: str | None = None  # a store the memory and fleet episodes start from and add to
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,7 @@ class Job:
     seed: int
     source: ScenarioSource
     chain: tuple[int, ...] = ()  # antifragile-memory: the seeds played before this one, in order
+    knowledge: str | None = None  # memory and fleet designs: the experiment's store
 
 
 def jobs(experiment: Experiment) -> list[Job]:
@@ -86,5 +88,7 @@ def jobs(experiment: Experiment) -> list[Job]:
             for d in experiment.designs:
                 for i, seed in enumerate(experiment.seeds):
                     chain = experiment.seeds[:i] if d.memory else ()
-                    out.append(Job(f"{source.name}/{w}/{d.name}/{seed}", source.name, w, d, seed, source, chain))
+                    store = experiment.knowledge if d.memory or d.fleet else None
+                    out.append(Job(f"{source.name}/{w}/{d.name}/{seed}", source.name, w, d, seed, source, chain,
+                                   store))
     return out
