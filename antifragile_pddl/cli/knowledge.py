@@ -32,6 +32,15 @@ def command() -> None:
     STORE is an SQLite file or a postgresql://USER:PASSWORD@HOST/DB URL. A fact belongs
     to a domain and a world; the world of 'class' and 'avoid' facts is '' (domain-wide:
     they hold in every world of the domain).
+
+    The examples read the store that 'afplan run domains/robot/domain.pddl
+    --knowledge out/robot/knowledge.sqlite' writes.
+
+    Examples:
+
+    \b
+        afplan knowledge show out/robot/knowledge.sqlite
+        afplan knowledge export out/robot/knowledge.sqlite -o out/robot/knowledge.json
     """
 
 
@@ -64,6 +73,7 @@ def show(store, domain, world, as_json) -> None:
     for r in facts:
         groups.setdefault((r.domain, r.fact.world), []).append(r)
     kind_w = max((len(r.fact.kind) for r in facts), default=0)
+    key_w = min(max((len(r.fact.key) for r in facts), default=0), 40)
     id_w = max((len(str(r.id)) for r in facts), default=0)
     for (d, w), rs in groups.items():
         click.echo(f"\n{_place(d, w)}: {_n(len(rs), 'fact')} "
@@ -71,7 +81,7 @@ def show(store, domain, world, as_json) -> None:
         for r in rs:
             f = r.fact
             when = r.learned_at[:19].replace("T", " ") + " UTC"
-            click.echo(f"  #{r.id:<{id_w}}  {f.kind:<{kind_w}}  {_short(f.key)}  "
+            click.echo(f"  #{r.id:<{id_w}}  {f.kind:<{kind_w}}  {_short(f.key):<{key_w}}  "
                        f"(agent {r.agent}, run {r.run}, mission {f.mission}, {when})")
 
 
