@@ -1,0 +1,187 @@
+#!/usr/bin/env python3
+"""Knowledge store latency (not a timed test): one agent's reads and writes, SQLite and PostgreSQL.
+
+For each backend, one process, one connection, every call timed alone:
+
+- write: ``learn`` of a new fact, every one the store is filled with (its own transaction: BEGIN IMMEDIATE .. COMMIT on SQLite,
+  an autocommitted INSERT .. ON CONFLICT DO NOTHING on PostgreSQL), while the store fills up
+  to ``--worlds`` worlds of ``--facts`` facts each (plus the domain-wide ones);
+- write, known: ``learn`` of a fact the store has already (answers False, writes nothing);
+- read: ``recall`` of one world (its facts and the domain-wide ones), worlds drawn at random;
+- open: ``open_store`` of the filled store (the SQLite file is checked read-only first:
+  header, ``PRAGMA quick_check``, meta table; then opened read-write).
+
+SQLite is a file in the system's temporary directory (WAL, synchronous=NORMAL: what the
+store ships with); PostgreSQL a server started here the way the tests start theirs
+(tests/store/pg_server.py), with its default durability (fsync on, synchronous_commit on),
+over its Unix socket.  Medians and 99th percentiles in milliseconds; the machine is shared,
+so the load average before and after is recorded.  Prints a table and writes
+``bench/results/store.json`` (or ``--json PATH``).
+
+    .venv/bin/python bench/store.py [--worlds 50] [--facts 100] [--writes 2000] [--reads 1000] [--only sqlite]
+
+(The fleet's throughput with 1, 2, 4 and 8 agents is to come beside these figures.)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "bench" / "results"
+sys.path.insert(0, str(ROOT / "tests" / "store"))
+
+import pg_server  # noqa: E402  (tests/store/pg_server.py: the server the tests start)
+
+from antifragile_pddl.agent.memory import DOMAIN_WIDE, Fact  # noqa: E402
+from antifragile_pddl.store import open_store  # noqa: E402
+
+DOMAIN = "robot"
+WIDE = 20  # domain-wide facts (avoid, class) every recall returns too
+
+
+def stats(seconds: list[float]) -> dict:
+    ms = sorted(s * 1000 for s in seconds)
+    p99 = statistics.quantiles(ms, n=100, method="inclusive")[98] if len(ms) > 1 else ms[0]
+    return {"n": len(ms), "median_ms": round(statistics.median(ms), 4), "p99_ms": round(p99, 4),
+            "mean_ms": round(statistics.fmean(ms), 4), "max_ms": round(ms[-1], 4)}
+
+
+def fact(world: int, n: int) -> Fact:
+    kind = ("source", "hazard", "unlocked", "escalation")[n % 4]
+    body = {"atom": f"(oil c{world}_{n})", "mission": n // 10, "step": n % 10, "note": "x" * 80}
+    return Fact(kind, f"(oil c{world}_{n})", body, f"seed-{world}", mission=n // 10)
+
+
+def wide(n: int) -> Fact:
+    if n % 2:
+        return Fact("avoid", f"hazard-{n}", {"schema": f"hazard-{n}"}, DOMAIN_WIDE)
+    body = {"name": f"class-{n}", "schemas": [f"hazard-{n}", f"hazard-{n + 1}"], "visibility": ["oil-visible"],
+            "recommendation": {"kind": "avoid"}}
+    return Fact("class", json.dumps(body, sort_keys=True), body, DOMAIN_WIDE)
+
+
+def measure(spec: str, args) -> dict:
+    rng = random.Random(1)
+    todo = [wide(n) for n in range(WIDE)] + [fact(w, n) for n in range(args.facts) for w in range(args.worlds)]
+    load = os.getloadavg()[0]
+    with open_store(spec) as s:
+        for f in todo[:50]:  # warm-up: connection, statement caches, the first pages
+            s.learn(DOMAIN, "agent-1", "bench", f)
+        new, known, reads = [], [], []
+        timed = todo[50:]
+        for f in timed:
+            t = time.perf_counter()
+            assert s.learn(DOMAIN, "agent-1", "bench", f)
+            new.append(time.perf_counter() - t)
+        for f in rng.sample(todo, min(args.writes, len(todo))):
+            t = time.perf_counter()
+            assert not s.learn(DOMAIN, "agent-2", "bench", f)
+            known.append(time.perf_counter() - t)
+        sizes = set()
+        for _ in range(args.reads):
+            world = f"seed-{rng.randrange(args.worlds)}"
+            t = time.perf_counter()
+            got = s.recall(DOMAIN, world)
+            reads.append(time.perf_counter() - t)
+            sizes.add(len(got))
+        total = s.summary().total
+    opens = []
+    for _ in range(args.opens):
+        t = time.perf_counter()
+        open_store(spec, create=False).close()
+        opens.append(time.perf_counter() - t)
+    size = Path(spec).stat().st_size if "://" not in spec else None
+    return {"facts_in_store": total, "facts_per_recall": sorted(sizes), "store_bytes": size,
+            "write_new": stats(new), "write_known": stats(known), "recall": stats(reads), "open": stats(opens),
+            "load_before": round(load, 2), "load_after": round(os.getloadavg()[0], 2)}
+
+
+def machine() -> dict:
+    model = platform.processor() or ""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        fs = subprocess.run(["df", "--output=fstype", tempfile.gettempdir()], capture_output=True,
+                            text=True).stdout.split()[-1]
+    except (OSError, IndexError):
+        fs = None
+    import sqlite3
+
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()
+    return {"cpus": os.cpu_count(), "cpu_model": model, "python": platform.python_version(),
+            "platform": platform.platform(), "sqlite": sqlite3.sqlite_version, "tmp_filesystem": fs,
+            "git_head": commit}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--writes", type=int, default=2000, help="writes of known facts timed (every new one is)")
+    ap.add_argument("--reads", type=int, default=1000, help="recalls timed")
+    ap.add_argument("--worlds", type=int, default=50)
+    ap.add_argument("--facts", type=int, default=100, help="facts per world")
+    ap.add_argument("--opens", type=int, default=50, help="open_store calls timed")
+    ap.add_argument("--only", choices=["sqlite", "postgresql"])
+    ap.add_argument("--json", type=Path, default=RESULTS / "store.json")
+    args = ap.parse_args()
+    out: dict = {"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "machine": machine(),
+                 "params": {"writes": args.writes, "reads": args.reads, "worlds": args.worlds,
+                            "facts_per_world": args.facts, "domain_wide": WIDE, "opens": args.opens},
+                 "backends": {}}
+    if args.only in (None, "sqlite"):
+        with tempfile.TemporaryDirectory(prefix="afplan-bench-store-") as tmp:
+            print("sqlite ...", flush=True)
+            out["backends"]["sqlite"] = measure(str(Path(tmp) / "knowledge.db"), args)
+    if args.only in (None, "postgresql"):
+        try:
+            with pg_server.postgres_server() as server:
+                print("postgresql ...", flush=True)
+                import psycopg
+
+                with psycopg.connect(server.url()) as c:
+                    version = c.execute("SHOW server_version").fetchone()[0]
+                out["backends"]["postgresql"] = {"server_version": version,
+                                                 **measure(server.create_database("afplan_bench"), args)}
+        except pg_server.Unavailable as e:
+            out["backends"]["postgresql"] = {"error": str(e)}
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(out, indent=1) + "\n")
+    m = out["machine"]
+    print()
+    print(f"afplan knowledge store latency -- {m['cpus']} cores, {m['cpu_model']}, Python {m['python']}, "
+          f"SQLite {m['sqlite']}, temporary files on {m['tmp_filesystem']}")
+    print(f"{args.worlds} worlds x {args.facts} facts + {WIDE} domain-wide; medians and p99 in ms")
+    print()
+    print("| backend | write new: median | p99 | write known: median | p99 | recall a world: median | p99 "
+          "| facts a recall | open: median | p99 | load before/after |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, r in out["backends"].items():
+        if "error" in r:
+            print(f"| {name} | {r['error']} |")
+            continue
+        w, k, rd, o = r["write_new"], r["write_known"], r["recall"], r["open"]
+        print(f"| {name} | {w['median_ms']:.3f} | {w['p99_ms']:.3f} | {k['median_ms']:.3f} | {k['p99_ms']:.3f} "
+              f"| {rd['median_ms']:.3f} | {rd['p99_ms']:.3f} | {'/'.join(map(str, r['facts_per_recall']))} "
+              f"| {o['median_ms']:.2f} | {o['p99_ms']:.2f} | {r['load_before']}/{r['load_after']} |")
+    print(f"\nwrote {args.json.relative_to(ROOT) if args.json.is_relative_to(ROOT) else args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
