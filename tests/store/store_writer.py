@@ -42,6 +42,7 @@ def soak(spec: str, writer: int, seconds: float, shared: int, start_at: float, r
         store = open_store(spec)  # all at once: the first ones create the store
         opened = time.monotonic()
         n = 0
+        mine: list = []
         while time.time() < deadline:
             fact = Fact("hazard", f"{writer}:{n}", {"writer": writer, "n": n}, world, mission=writer)
             if not store.learn(DOMAIN, f"agent-{writer}", "soak", fact):
@@ -51,10 +52,13 @@ def soak(spec: str, writer: int, seconds: float, shared: int, start_at: float, r
             out["unique"] = n
             if order:
                 out["shared_new"] += store.learn(DOMAIN, f"agent-{writer}", "soak", order.pop())
-            if n % 500 == 0:
-                mine = [r for r in store.recall(DOMAIN, world) if r.fact.kind == "hazard"]
+            if n % 200 == 0:  # it reads back what it wrote (the ids above the last it saw: its own
+                # facts were committed one after the other, so none of a smaller id can come later)
+                got = [r for r in store.recall(DOMAIN, world, after=mine[-1].id if mine else 0)
+                       if r.fact.kind == "hazard"]
+                mine += got
                 out["recalls"] += 1
-                if len(mine) != n or [r.fact.body["n"] for r in mine] != list(range(n)):
+                if len(mine) != n or [r.fact.body["n"] for r in got] != list(range(n - len(got), n)):
                     out["errors"].append(f"recalled {len(mine)} of its {n} facts, or out of order")
                     break
             if time.monotonic() - opened > reopen_s:  # a process opening the store while others write
