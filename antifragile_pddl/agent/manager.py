@@ -109,6 +109,7 @@ class Manager:
                  trace: Trace, planner: Planner, memory: Session | None = None):
         self.scenario, self.env, self.options, self.trace = scenario, environment, options, trace
         self.memory = memory
+        self._number = 0  # the mission being played
         authored = scenario.authored
         self.antifragile = options.design is Design.ANTIFRAGILE
         self.semantics = Semantics(authored.domain, scenario.problem)
@@ -223,7 +224,7 @@ class Manager:
         state at first, its static facts later: the world has moved on), what it learned,
         where the mission starts when it names a start, what it sees."""
         init = self.scenario.problem.init
-        first, self._observed = not getattr(self, "_observed", False), True
+        first = not any(a.predicate in self.fluents for a in k.belief)  # recalled facts are static
         told = frozenset(a for a in init if first or a.predicate not in self.fluents)
         belief = told | k.belief
         if mission is not None:

@@ -211,3 +211,12 @@ def intended_option(f):
     return click.option("--intended", multiple=True, metavar="ACTION=K",
                         help="A FOND action's intended outcome (K from 1; default the first listed); "
                              "its other outcomes are hazards. Repeatable.")(f)
+
+
+def store_parents(spec: str | None, option: str = "--knowledge") -> None:
+    """A new SQLite store's missing directories, created (a URL, or a store that exists, is
+    left to ``open_store`` to check); an InputError when they cannot be."""
+    if spec is None or "://" in spec or Path(spec).exists():
+        return
+    _check_under(Path(spec), option, "knowledge store")
+    _make_parents(Path(spec), option)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ExitCode
-from .common import check_output_dir, emit_json, note
+from .common import check_output_dir, emit_json, note, store_parents
 
 
 @click.command("fleet")
@@ -62,6 +62,7 @@ def command(domain, n, store, scenario, problem, seed, design, run_name, world_n
     except ValueError as e:
         raise click.BadParameter(str(e), param_hint="--design") from None
     check_output_dir(trace_dir, "--trace-dir")
+    store_parents(store)
     spec = FleetSpec(domain, n, store, run_name or f"fleet-{uuid.uuid4().hex[:12]}", scenario, problem, seed,
                      design, trace_dir, world=world_name, rotate=not no_rotate)
 

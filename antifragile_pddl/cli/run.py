@@ -10,7 +10,7 @@ import click
 from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
-from .common import (allow_domain_mismatch_option, check_output_dir, check_output_file, emit_json, hold_trace,
+from .common import (allow_domain_mismatch_option, store_parents, check_output_dir, check_output_file, emit_json, hold_trace,
                      intended_option, note)
 
 
@@ -130,6 +130,7 @@ def _memory(store, sc, opts, agent_name, world_name):
         note(f"--knowledge: the {opts.design.value} agent neither learns nor recalls; the store is not used")
         yield None
         return
+    store_parents(store)
     with open_store(store) as opened:
         run = f"run-{uuid.uuid4().hex[:12]}"
         yield Session(opened, sc.authored.domain.name, world_name or sc.problem.name, agent_name, run)

@@ -81,7 +81,7 @@ def _run_example(line: str, work: Path) -> subprocess.CompletedProcess:
 
 
 # Commands whose examples read what another command's example writes, after it.
-AFTER = {"report": "batch"}
+AFTER = {"report": "batch", "knowledge": "run"}
 
 
 @pytest.fixture(scope="module")
