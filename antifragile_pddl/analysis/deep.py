@@ -43,6 +43,14 @@ smaller where progress needs a hazard to strike: FOND tireworld's ``changetire``
 its empty outcome first, so with that outcome as the intended one the tire is changed
 only by a "hazard", and the car is strong-cyclic but not 1-resilient.
 
+**Merged states.**  The analysis explores the graph of *relevant parts* (``relevance.py``):
+a state with the atoms no step from it can ever read cleared, so that triangle-tireworld's
+states do not multiply with the spares left behind on one-way roads.  That graph is an
+exact quotient (a bisimulation): every verdict above is the same on it.  Its policy acts
+on a state through its relevant part; the policy reported lists the states themselves
+(``listed_policy``), when they are at most ``LISTED``: the fixpoint's policy when it
+reaches at most ``FIRST_LISTED`` states, else one chosen to reach few (``_compact``).
+
 **Past the state limit** the states found but not expanded (the frontier) are unknown.
 Every fixpoint above grows with the steps available, so each verdict is computed twice:
 with the frontier as dead ends (a "yes" is then proven) and as goal states (a "no" is
@@ -60,7 +68,8 @@ from typing import TYPE_CHECKING, Callable, Iterable, Sequence
 from .encoding import Condition
 from .ground import GroundTask
 from .graph import Progress
-from .successors import SuccessorGenerator, action_generator
+from .relevance import Relevance
+from .successor_index import IndexedSuccessors
 from .system import ActionChoice, System
 
 if TYPE_CHECKING:
@@ -95,6 +104,13 @@ class OutcomeGraph:
     arrivals: tuple[tuple[int, ...], ...]  # per start: the consequences of the unrestricted hazards there
     expanded: int  # states whose steps were generated (goal states count as expanded)
     complete: bool
+    relevance: Relevance | None = field(default=None, repr=False)  # states merged by their relevant parts
+    origins: tuple[int, ...] = ()  # the encoded start states given (before merging)
+
+    @property
+    def merged(self) -> bool:
+        """Some states stand for others (their relevant parts, ``relevance.py``)."""
+        return self.relevance is not None and self.relevance.merged
 
     def __len__(self) -> int:
         return len(self.states)
@@ -177,14 +193,18 @@ class OutcomeGraph:
 class _Builder:
     """The arrays of an outcome graph while it is explored."""
 
-    def __init__(self, task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition):
+    def __init__(self, task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition,
+                 merge: bool = False):
         self.task, self.goal_condition = task, goal
-        self.succ = action_generator(task, actions)
+        self.relevance = Relevance(task, actions, hazards, goal) if merge else None
+        self.project = self.relevance.project if self.relevance is not None else None
+        self.succ = IndexedSuccessors(task, ((i, a.pre, a.effect) for i, a in enumerate(task.actions)
+                                             if a.schema in actions))
         chosen = [(i, h) for i, h in enumerate(task.hazards) if h.schema in hazards]
-        self.triggered = SuccessorGenerator(task, ((i, h.source, h.effect) for i, h in chosen
-                                                   if not h.counts_at(None)))
+        self.triggered = IndexedSuccessors(task, ((i, h.source, h.effect) for i, h in chosen
+                                                  if not h.counts_at(None)))
         after = [(i, h.source, h.effect) for i, h in chosen if h.counts_at(None)]
-        self.unrestricted = SuccessorGenerator(task, after) if after else None
+        self.unrestricted = IndexedSuccessors(task, after) if after else None
         self._after: dict[int, list[tuple[int, int]]] = {}
         self._strikes: dict[tuple[int, int], bool] = {}
         self.states: list[int] = []
@@ -194,6 +214,8 @@ class _Builder:
         self.o_off, self.o_tgt, self.o_hz = array("i", [0]), array("i"), array("i")
 
     def id(self, state: int) -> int:
+        if self.project is not None:
+            state = self.project(state)
         j = self.ids.get(state)
         if j is None:
             j = self.ids[state] = len(self.states)
@@ -221,22 +243,29 @@ class _Builder:
         """The steps of encoded state ``s``: (ground action, {outcome state: ground hazard,
         -1 for the action's own successor, which comes first})."""
         out = []
-        true = self.task.encoding.true_atoms(s)
-        here = self.triggered(s, true)
-        for a, t in self.succ(s, true):
+        here = self.triggered(s)
+        project = self.project
+        if project is not None:  # outcomes by their relevant parts (two may become one)
+            here = [(h, project(u)) for h, u in here]
+        for a, t in self.succ(s):
+            if project is not None:
+                t = project(t)
             outs = {t: -1}
             for h, u in here:
                 if u not in outs and self.strikes(h, a):
                     outs[u] = h
             for h, u in self.after(t):
-                outs.setdefault(u, h)
+                outs.setdefault(project(u) if project is not None else u, h)
             out.append((a, outs))
         return out
 
-    def expand(self, i: int) -> None:
-        """The steps of state ``i`` with their outcome sets (none at a goal state)."""
+    def expand(self, i: int, only: int | None = None) -> None:
+        """The steps of state ``i`` with their outcome sets (none at a goal state); with
+        ``only``, the step of that ground action alone."""
         if not self.goal[i]:
             for a, outs in self.steps(self.states[i]):
+                if only is not None and a != only:
+                    continue
                 self.s_act.append(a)
                 for u, h in outs.items():
                     self.o_tgt.append(self.id(u))
@@ -244,16 +273,24 @@ class _Builder:
                 self.o_off.append(len(self.o_tgt))
         self.s_off.append(len(self.s_act))
 
+    def graph(self, starts: tuple[int, ...], arrivals: tuple[tuple[int, ...], ...], expanded: int, complete: bool,
+              origins: tuple[int, ...]) -> OutcomeGraph:
+        return OutcomeGraph(self.task, self.states, self.ids, self.goal, self.s_off, self.s_act, self.o_off,
+                            self.o_tgt, self.o_hz, starts, arrivals, expanded, complete, self.relevance, origins)
+
 
 def explore_outcomes(task: GroundTask, actions: frozenset[str], starts: Iterable[int], hazards: frozenset[str],
                      goal: Condition, limit: int | None = None, progress: Progress | None = None,
-                     every: int = 20_000) -> OutcomeGraph:
+                     every: int = 20_000, merge: bool = False) -> OutcomeGraph:
     """The nondeterministic state graph from ``starts`` (encoded states) for one goal.
 
     ``actions`` and ``hazards`` are schema names (the action set, the hazards that count).
-    Stops once more than ``limit`` states are known (the graph is then incomplete).
+    Stops once more than ``limit`` states are known (the graph is then incomplete).  With
+    ``merge`` a state is its relevant part (``relevance.py``): the graph is the exact
+    quotient, and its states need not be the ones reached (``OutcomeGraph.merged``).
     """
-    b = _Builder(task, actions, hazards, goal)
+    b = _Builder(task, actions, hazards, goal, merge)
+    starts = tuple(starts)
     start_ids = tuple(dict.fromkeys(b.id(s) for s in starts))
     arrivals = tuple(tuple(dict.fromkeys(b.id(t) for _, t in b.after(b.states[c]))) for c in start_ids)
     i = 0
@@ -269,8 +306,7 @@ def explore_outcomes(task: GroundTask, actions: frozenset[str], starts: Iterable
         b.s_off.append(len(b.s_act))
     if progress is not None:
         progress(i, len(b.states))
-    return OutcomeGraph(task, b.states, b.ids, b.goal, b.s_off, b.s_act, b.o_off, b.o_tgt, b.o_hz, start_ids,
-                        arrivals, i, complete)
+    return b.graph(start_ids, arrivals, i, complete, starts)
 
 
 # ---------------------------------------------------------------- fixpoints
@@ -456,6 +492,135 @@ class Policy:
         return list(seen)
 
 
+def initial_states(g: OutcomeGraph) -> list[int]:
+    """The encoded initial states (the starts and the consequences of the hazards at them),
+    the states themselves, not their relevant parts."""
+    if not g.merged:
+        return [g.states[i] for i in g.initial]
+    rel = g.relevance
+    b = _Builder(g.task, rel.actions, rel.hazards, rel.goal)
+    return list(dict.fromkeys((*g.origins, *(t for s in g.origins for _, t in b.after(s)))))
+
+
+LISTED = 20_000  # a policy reaching more states than this is not listed state by state
+FIRST_LISTED = 1_000  # past this the fixpoint's own policy gives way to one that merges more
+
+
+def listed_policy(policy: Policy, cap: int = LISTED) -> Policy | None:
+    """A policy of a merged graph on the states themselves: each state takes the step of its
+    relevant part, from the start states given (the policy of the quotient is one of the
+    original graph, ``relevance.py``).  None when it reaches more than ``cap`` states."""
+    g = policy.graph
+    if not g.merged:
+        return policy
+    rel = g.relevance
+    b = _Builder(g.task, rel.actions, rel.hazards, rel.goal)
+    starts = tuple(dict.fromkeys(b.id(s) for s in g.origins))
+    arrivals = tuple(tuple(dict.fromkeys(b.id(t) for _, t in b.after(b.states[c]))) for c in starts)
+    step: dict[int, int] = {}
+    i = 0
+    while i < len(b.states):
+        if len(b.states) > cap:
+            return None
+        if not b.goal[i]:
+            k = policy.step[g.ids[rel.project(b.states[i])]]
+            step[i] = len(b.s_act)
+            b.expand(i, only=g.step_action[k])
+            assert len(b.s_act) == step[i] + 1, "a state and its relevant part have the same steps"
+        else:
+            b.expand(i)
+        i += 1
+    h = b.graph(starts, arrivals, i, True, g.origins)
+    return Policy(policy.kind, h, h.initial, step)
+
+
+def _compact(kind: str, g: OutcomeGraph, inside: bytearray, toward: list[int]) -> Policy | None:
+    """Another policy of the states ``inside`` (the fixpoint of ``kind``, reached by the steps
+    ``toward``), chosen to reach few states once unmerged: from the initial states, breadth
+    first, each state takes, among its steps with every outcome inside and none farther from
+    the goal than itself (the fixpoint's own step always among them), the one with the
+    fewest outcomes the policy does not hold yet (the fixpoint's own step first, then the
+    lowest ground action).  On triangle-tireworld that changes the tyre wherever there is a
+    spare, flat or not, so the spares left behind are the same whatever happened: a few
+    states per place.  None unless the result is a policy of its kind (a goal state
+    reachable inside it from every state; no cycle for a strong one)."""
+    off, tgt = g.outcome_offsets, g.outcome_target
+    alive = _allowed(g, inside, hazards_only=False)
+    rank = _distances(g, alive)
+    step: dict[int, int] = {}
+    seen = set(g.initial)
+    queue = deque(g.initial)
+    while queue:
+        u = queue.popleft()
+        if g.goal[u]:
+            continue
+        own = toward[u]
+        best, best_key = own, None
+        for k in g.steps(u):
+            outs = tgt[off[k]:off[k + 1]]
+            if k != own and not (alive[k] and all(rank[t] <= rank[u] for t in outs)):
+                continue
+            key = (sum(1 for t in set(outs) if t not in seen), k != own, g.step_action[k])
+            if best_key is None or key < best_key:
+                best, best_key = k, key
+        step[u] = best
+        for t in tgt[off[best]:off[best + 1]]:
+            if t not in seen:
+                seen.add(t)
+                queue.append(t)
+    found = Policy(kind, g, g.initial, step)
+    return found if _is_policy(found) else None
+
+
+def _distances(g: OutcomeGraph, allowed: bytearray) -> list[int]:
+    """Steps to a goal state through ``allowed`` steps, each followed along any outcome (-1: none)."""
+    offsets, into = g.reverse_all
+    src = g.step_source
+    dist = [-1] * len(g)
+    queue = deque(i for i in range(len(g)) if g.goal[i])
+    for i in queue:
+        dist[i] = 0
+    while queue:
+        v = queue.popleft()
+        for r in range(offsets[v], offsets[v + 1]):
+            k = into[r]
+            u = src[k]
+            if dist[u] < 0 and allowed[k]:
+                dist[u] = dist[v] + 1
+                queue.append(u)
+    return dist
+
+
+def _is_policy(p: Policy) -> bool:
+    """Every state reaches a goal state inside the policy; a strong one has no cycle."""
+    g = p.graph
+    states = p.states()
+    into: dict[int, list[int]] = {u: [] for u in states}
+    for u, k in p.step.items():
+        for j in g.outcomes(k):
+            into[g.outcome_target[j]].append(u)
+    if p.kind == "strong":  # Kahn's order from the goal states: every state placed iff no cycle
+        left = {u: len(set(g.outcome_target[j] for j in g.outcomes(k))) for u, k in p.step.items()}
+        queue = deque(u for u in states if g.goal[u])
+        placed = 0
+        while queue:
+            v = queue.popleft()
+            placed += 1
+            for u in set(into[v]):
+                left[u] -= 1
+                if left[u] == 0:
+                    queue.append(u)
+        return placed == len(states)
+    reach = {u for u in states if g.goal[u]}
+    queue = deque(reach)
+    while queue:
+        for u in into[queue.popleft()]:
+            if u not in reach:
+                reach.add(u)
+                queue.append(u)
+    return len(reach) == len(states)
+
+
 def _policy(kind: str, g: OutcomeGraph, toward: list[int]) -> Policy:
     """The policy ``toward`` defines, on the states it reaches from the initial states."""
     step: dict[int, int] = {}
@@ -493,6 +658,7 @@ class MissionDepth:
     strong: bool | None
     policy: Policy | None  # the strong policy if one exists, else the strong-cyclic one
     searched: "SearchedPolicy | None" = None  # past the limit: the policy a search from the start found
+    merged_policy: Policy | None = None  # on a merged graph: the policy of its states (relevant parts)
 
 
 @dataclass(frozen=True)
@@ -564,18 +730,26 @@ def analyze_mission(name: str, g: OutcomeGraph, depth: int | None) -> MissionDep
         proven = all(low[i] for i in g.initial)
         verdicts.append(_decided(proven, all(high[i] for i in g.initial)))
         if proven and policy is None:
-            policy = _policy(kind, g, toward)
-    return MissionDepth(name, g, levels, stable, k_res, verdicts[1], verdicts[0], policy)
+            policy, chosen = _policy(kind, g, toward), (kind, low, toward)
+    if policy is None or not g.merged:
+        return MissionDepth(name, g, levels, stable, k_res, verdicts[1], verdicts[0], policy)
+    listed = listed_policy(policy, FIRST_LISTED)
+    if listed is None:  # the fixpoint's own policy reaches too many states: one that merges them
+        kind, inside, toward = chosen
+        policy = _compact(kind, g, inside, toward) or policy
+        listed = listed_policy(policy, LISTED)
+    return MissionDepth(name, g, levels, stable, k_res, verdicts[1], verdicts[0], listed, merged_policy=policy)
 
 
 def analyze_depth(system: System, depth: int | None, starts: Sequence[Sequence[int] | None],
                   choice: ActionChoice | None = None, limit: int | None = None,
-                  progress: Progress | None = None, say: Say | None = None) -> DeepResult:
+                  progress: Progress | None = None, say: Say | None = None, merge: bool = True) -> DeepResult:
     """The deep verdicts of every mission under ``choice`` (default: the visible actions).
 
     ``starts`` gives each mission's start states (encoded); None for a mission whose
     starts are unknown (it starts where the previous one ends, and the one-step
-    analysis could not tell where: its verdicts are None).
+    analysis could not tell where: its verdicts are None).  ``merge``: explore the graph
+    of relevant parts (``relevance.py``; the same verdicts, fewer states).
     """
     choice = choice or system.visible_only()
     task = system.ground
@@ -587,15 +761,14 @@ def analyze_depth(system: System, depth: int | None, starts: Sequence[Sequence[i
         if say is not None:
             say(f"exploring the nondeterministic state graph of mission '{ms.name}' ({choice.label})")
         goal = task.condition(ms.goal)
-        g = explore_outcomes(task, choice.actions, ss, ms.hazards, goal, limit, progress)
+        g = explore_outcomes(task, choice.actions, ss, ms.hazards, goal, limit, progress, merge=merge)
         found = analyze_mission(ms.name, g, depth)
         if found.strong_cyclic is None:  # the limit cut the graph: search for a policy from the start
             from .policy_search import search_policy
 
             if say is not None:
                 say(f"searching for a strong-cyclic policy of mission '{ms.name}' from its start")
-            searched = search_policy(task, choice.actions, [g.states[i] for i in g.initial], ms.hazards, goal,
-                                     limit or 300_000)
+            searched = search_policy(task, choice.actions, initial_states(g), ms.hazards, goal, limit or 300_000)
             found = replace(found, strong_cyclic=searched.strong_cyclic,
                             searched=searched if searched.policy else None)
         out.append(found)
@@ -641,8 +814,13 @@ def _mission_words(m: MissionDepth, depth: int | None) -> str:
     size = f"{len(g)} states, {g.n_steps} steps"
     if not g.complete:
         size += f", state limit reached after {g.expanded} expanded"
+    if g.merged:
+        size += ", states merged by the atoms a step can still read"
     if m.policy:
         pol = f"{m.policy.kind} policy over {m.policy.size} state{'s' * (m.policy.size != 1)}"
+    elif m.merged_policy:
+        pol = (f"{m.merged_policy.kind} policy over {m.merged_policy.size} merged states (more than "
+               f"{LISTED} states once unmerged: not listed)")
     elif m.searched:
         pol = f"strong-cyclic policy over {len(m.searched.policy)} states, found by a search from the start"
     elif m.strong_cyclic is None:

@@ -16,6 +16,7 @@ from itertools import product
 
 import pytest
 from hypothesis import event, given, settings
+from hypothesis import strategies as st
 
 import oracle
 from policy_validator import PolicyError, validate
@@ -345,10 +346,11 @@ def fond_system(benchmarks, family: str, problem: str, domain: str = "domain.pdd
     return from_problem(authored, read_problem(p, authored.domain), str(p))
 
 
-def deep_from_start(system: System, depth: int | None = None, limit: int | None = None) -> deep.DeepResult:
+def deep_from_start(system: System, depth: int | None = None, limit: int | None = None,
+                    merge: bool = True) -> deep.DeepResult:
     choice = system.visible_only()
     return deep.analyze_depth(system, depth, [[system.start_state(ms, choice)] for ms in system.missions],
-                              limit=limit)
+                              limit=limit, merge=merge)
 
 
 def validated(system: System, r: deep.DeepResult) -> dict:
@@ -390,12 +392,14 @@ def test_the_intended_outcome_decides_k_but_not_strong_cyclic(benchmarks):
     assert (second.k_resilient, second.strong_cyclic, second.strong) == (True, True, False)
 
 
-def test_fond_state_limit_is_sound(benchmarks):
+@pytest.mark.parametrize("merge, limits", [(False, (50, 300, 700)), (True, (5, 15, 30))])
+def test_fond_state_limit_is_sound(benchmarks, merge, limits):
+    """triangle-tireworld p02: 946 states, 37 once merged."""
     system = fond_system(benchmarks, "triangle-tireworld", "p02.pddl")
     full = deep_from_start(system)
     seen = set()
-    for limit in (50, 300, 700):
-        r = deep_from_start(system, limit=limit)
+    for limit in limits:
+        r = deep_from_start(system, limit=limit, merge=merge)
         assert not r.complete
         for got, want in ((r.k_resilient, full.k_resilient), (r.strong_cyclic, full.strong_cyclic),
                           (r.strong, full.strong)):
@@ -438,3 +442,124 @@ def test_strong_cyclic_agrees_with_the_recorded_planners_wherever_decided(benchm
             assert r.strong_cyclic == records[key], key
             compared += 1
     assert compared >= 30
+
+
+# ---------------------------------------------------------------- merged states (relevance.py)
+
+
+SMALL = [("triangle-tireworld", "p01.pddl"), ("triangle-tireworld", "p02.pddl"), ("triangle-tireworld", "p03.pddl"),
+         ("doors", "p01.pddl"), ("doors", "p04.pddl"), ("faults-ipc08", "p03.pddl"), ("faults-ipc08", "p06.pddl"),
+         ("tireworld", "p01.pddl"), ("tireworld", "p03.pddl"), ("beam-walk", "p03.pddl")]
+
+
+def fond_instance(benchmarks, family: str, problem: str) -> System:
+    domain = "domain.pddl" if (benchmarks / "fond" / family / "domain.pddl").exists() else "d" + problem[1:]
+    return fond_system(benchmarks, family, problem, domain)
+
+
+def same_verdicts(a: deep.MissionDepth, b: deep.MissionDepth) -> None:
+    assert (a.levels, a.stable, a.k_resilient, a.strong_cyclic, a.strong) == \
+           (b.levels, b.stable, b.k_resilient, b.strong_cyclic, b.strong)
+
+
+@pytest.mark.parametrize("family, problem", SMALL)
+def test_merged_states_keep_every_verdict(benchmarks, family, problem):
+    """The graph of relevant parts against the states themselves, at every depth asked; the
+    policy listed from the merged graph passes the independent validator."""
+    system = fond_instance(benchmarks, family, problem)
+    for depth in (None, 1):
+        merged, plain = deep_from_start(system, depth), deep_from_start(system, depth, merge=False)
+        assert merged.complete and plain.complete and not plain.missions[0].graph.merged
+        same_verdicts(merged.missions[0], plain.missions[0])
+        assert len(merged.missions[0].graph) <= len(plain.missions[0].graph)
+    m = merged.missions[0]
+    if m.policy is not None:
+        validated(system, merged)
+        assert m.graph.merged == (m.merged_policy is not None)
+
+
+def test_triangle_tireworld_merges_its_spares_left_behind(benchmarks):
+    """p01-p03: 42, 946 and 19,562 states, 13, 37 and 71 merged; p05 and p08, which no limit let
+    the states themselves be explored, are decided on 169 and 391 merged states, and the policy
+    listed changes the tyre wherever a spare is (a few states per place, not one per pattern of
+    spares used), so the validator can replay it."""
+    for problem, n in (("p01.pddl", 13), ("p02.pddl", 37), ("p03.pddl", 71), ("p05.pddl", 169), ("p08.pddl", 391)):
+        system = fond_system(benchmarks, "triangle-tireworld", problem)
+        r = deep_from_start(system, limit=1_000)
+        m = r.missions[0]
+        assert r.complete and len(m.graph) == n and m.graph.merged
+        assert (r.k_resilient, r.strong_cyclic, r.strong) == (True, True, True)
+        assert m.policy is not None and m.policy.kind == "strong"
+        if problem in ("p03.pddl", "p08.pddl"):
+            doc = validated(system, r)
+            assert doc["size"] < 3 * n
+
+
+def test_the_indexed_successors_are_the_successor_generators(benchmarks):
+    """successor_index.py answers as successors.py, in its order, state by state."""
+    from antifragile_pddl.analysis.successor_index import IndexedSuccessors
+    from antifragile_pddl.analysis.successors import SuccessorGenerator
+
+    for family, problem in (("triangle-tireworld", "p03.pddl"), ("tireworld", "p02.pddl"),
+                            ("blocksworld-ipc08", "p01.pddl"), ("doors", "p03.pddl"), ("faults-ipc08", "p05.pddl")):
+        system = fond_instance(benchmarks, family, problem)
+        task, choice = system.ground, system.visible_only()
+        ops = [(i, a.pre, a.effect) for i, a in enumerate(task.actions) if a.schema in choice.actions]
+        hz = [(i, h.source, h.effect) for i, h in enumerate(task.hazards)]
+        pairs = [(SuccessorGenerator(task, ops), IndexedSuccessors(task, ops)),
+                 (SuccessorGenerator(task, hz), IndexedSuccessors(task, hz))]
+        start = system.start_state(system.missions[0], choice)
+        seen, queue = {start}, [start]
+        while queue and len(seen) < 600:
+            s = queue.pop()
+            for old, new in pairs:
+                assert new(s) == old(s)
+                for _, t in old(s):
+                    if t not in seen:
+                        seen.add(t)
+                        queue.append(t)
+
+
+TRIANGLE = """(define (domain triangle-tire)
+  (:requirements :typing :strips :non-deterministic)
+  (:types location)
+  (:predicates (vehicle-at ?loc - location) (spare-in ?loc - location) (road ?from - location ?to - location)
+               (not-flattire))
+  (:action move-car :parameters (?from - location ?to - location)
+    :precondition (and (vehicle-at ?from) (road ?from ?to) (not-flattire))
+    :effect (oneof (and (vehicle-at ?to) (not (vehicle-at ?from)))
+                   (and (vehicle-at ?to) (not (vehicle-at ?from)) (not (not-flattire)))))
+  (:action changetire :parameters (?loc - location)
+    :precondition (and (spare-in ?loc) (vehicle-at ?loc))
+    :effect (and (not (spare-in ?loc)) (not-flattire))))
+"""
+
+
+@st.composite
+def road_maps(draw):
+    """Up to 7 places, roads mostly one way (some back), spares here and there."""
+    n = draw(st.integers(2, 7))
+    roads = [(i, j) for i in range(n) for j in range(n) if i != j
+             and draw(st.sampled_from((True, False, False) if i < j else (False, False, False, False, True)))]
+    spares = [i for i in range(n) if draw(st.booleans())]
+    return n, roads, spares, draw(st.integers(1, n - 1))
+
+
+@settings(max_examples=120, **SETTINGS)
+@given(road_maps())
+def test_merged_states_keep_every_verdict_on_random_road_maps(case):
+    from antifragile_pddl.authoring.fond import determinise
+
+    n, roads, spares, goal = case
+    authored = determinise(parse_authored(Source("triangle.pddl", TRIANGLE)))
+    init = " ".join([f"(road l{i} l{j})" for i, j in roads] + [f"(spare-in l{i})" for i in spares])
+    problem = parse_problem(Source("p.pddl", f"""(define (problem p) (:domain triangle-tire)
+      (:objects {' '.join(f'l{i}' for i in range(n))} - location)
+      (:init (vehicle-at l0) (not-flattire) {init}) (:goal (vehicle-at l{goal})))"""), authored.domain)
+    system = from_problem(authored, problem, "p.pddl")
+    for depth in (None, 1, 2):
+        merged, plain = deep_from_start(system, depth), deep_from_start(system, depth, merge=False)
+        same_verdicts(merged.missions[0], plain.missions[0])
+    event(f"merged {merged.missions[0].graph.merged}, strong-cyclic {merged.strong_cyclic}")
+    if merged.missions[0].policy is not None:
+        validated(system, merged)

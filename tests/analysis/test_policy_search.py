@@ -24,7 +24,7 @@ def searched(system, budget: int = 100_000):
 def test_the_search_agrees_with_the_full_graph_and_its_policy_validates(benchmarks, family, problem):
     domain = "d03.pddl" if family == "faults-ipc08" else "domain.pddl"
     system = fond_system(benchmarks, family, problem, domain)
-    full = deep_from_start(system)
+    full = deep_from_start(system, merge=False)  # the search explores the states themselves
     found = searched(system)
     assert full.complete and found.strong_cyclic is full.strong_cyclic
     if found.strong_cyclic:
@@ -40,7 +40,7 @@ def test_a_budget_too_small_decides_nothing(benchmarks):
 
 def test_past_the_state_limit_the_deep_analysis_searches(benchmarks):
     system = fond_system(benchmarks, "triangle-tireworld", "p03.pddl")
-    r = deep_from_start(system, limit=8000)  # p03 has 19,562 states; its policy search needs 5,546
+    r = deep_from_start(system, limit=8000, merge=False)  # 19,562 states (71 merged); the search needs 5,546
     m = r.missions[0]
     assert not m.graph.complete and m.strong_cyclic is True and m.searched is not None
     validate(searched_document(system, system.missions[0], system.visible_only(), m.searched),
