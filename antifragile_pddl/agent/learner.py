@@ -30,8 +30,9 @@ from the observations, so every new one refines every schema.
 Strikes of one trigger (action and argument pattern) whose effects are equal up to renaming
 the non-trigger parameters form a *group*; a *class* is every group with the same effect up
 to renaming all parameters, named by its predicates and a digest of that shape.  The
-*negatives* of a group are the observations of its trigger that ended otherwise: quiet
-ones, and strikes whose change its effect cannot produce under any grounding.
+*negatives* of a group are the quiet observations of its trigger.  A strike of another
+group is not one: when several hazards can strike the environment draws one, so another
+hazard's strike says nothing of this one's source.
 
 **The two bounds**, over the literals above (each schema's trigger parameters bound to the
 step's arguments, as ``trigger_args`` says; the trigger's own precondition is implied by its
@@ -64,13 +65,14 @@ else it starts a new schema of the group (sequential covering, in the order obse
 no sound source holds at a negative.  Only triggers seen to strike have schemas.
 
 **Nondeterminism.** (D) is refuted for a group when one of its strikes' own literals (its
-most specific source) hold at a negative: the same situation, lifted, was followed by a
-different outcome (the same before-state and action is the special case).  Such a group is
-learned as one schema, its sound source the intersection of all its strikes; a negative may
-then be chance, so it rules nothing out and the complete source is ``(and)``; and the
-schema's ``probability`` is estimated from counts: its strikes over its strikes and the
-negatives at which its sound source holds.  Until a group is refuted its ``probability`` is
-None (the scenario's hazard probability applies): a FOND outcome seen once may force
+most specific source) hold at a negative: the same situation, lifted, went quietly once
+(the same before-state and action is the special case).  Such a group is learned as one
+schema, its sound source the intersection of all its strikes; a negative may then be
+chance, so it rules nothing out and the complete source is ``(and)``.  ``probability`` is
+estimated from counts whenever a situation where the sound source holds ended otherwise
+(quiet, or with a rival: another group's strike that its effect cannot produce): its
+strikes over its strikes and those situations.  It is None when none did (the scenario's
+hazard probability applies).  Until a group is refuted, a FOND outcome seen once may force
 literals that the next observations would show to be chance.  Inconsistent observations
 never raise.  A deviation whose observed state is the expected one is a quiet observation.
 """
@@ -302,34 +304,36 @@ def _learn(task: _Task, observations: tuple[_Observation, ...]) -> dict[str, tup
     names: set[str] = set()
     search = _Search(task)
     for key, members in groups.items():
-        negatives = _negatives(observations, key, observations[members[0]].strike)
+        first = observations[members[0]].strike
+        quiet = _situations(observations, key, first, quiet=True)
         deterministic = not any(search.holds(x.literals, x.params, fixed, before)
                                 for x in (observations[i].strike for i in members)
-                                for before, fixed, _ in _fixed(negatives, x.terms))
-        cls = _class_name(observations[members[0]].strike.shape)
-        for base, sound, grounded in _clusters(search, observations, members, negatives, deterministic):
+                                for before, fixed, _ in _fixed(quiet, x.terms))
+        rivals = _situations(observations, key, first, quiet=False)
+        cls = _class_name(first.shape)
+        for base, sound, grounded in _clusters(search, observations, members, quiet, deterministic):
             name = _unique(f"{cls}-{key[0]}", names)
-            situations = list(_fixed(negatives, base.terms))
-            probability = None
-            if not deterministic:
-                trials = sum(n for before, fixed, n in situations if search.holds(sound, base.params, fixed, before))
-                probability = len(grounded) / (len(grounded) + trials)
-            complete = search.forced(sound, base.params, situations) if deterministic else set()
+            negatives = list(_fixed(quiet, base.terms))
+            trials = sum(n for before, fixed, n in (*negatives, *_fixed(rivals, base.terms))
+                         if search.holds(sound, base.params, fixed, before))
+            probability = len(grounded) / (len(grounded) + trials) if trials else None
+            complete = search.forced(sound, base.params, negatives) if deterministic else set()
             for bound, source in (("sound", sound), ("complete", complete)):
-                schema = _schema(name, cls, key[0], base, source, probability)
+                schema = _schema(name, cls, key[0], base, observations[grounded[0][0]].before, source, probability)
                 kept = {p.name for p in schema.parameters}
                 members_of = tuple((i, tuple((p, o) for p, o in g.items() if p in kept)) for i, g in grounded)
                 out[bound].append(Learned(schema, members_of, deterministic))
     return {b: tuple(v) for b, v in out.items()}
 
 
-def _negatives(observations, key, first: _Strike) -> dict[tuple[State, Step], int]:
-    """The observations of the group's trigger that ended otherwise, each situation counted: quiet
-    ones, and strikes whose change the group's effect cannot produce under any grounding (a
-    strike it can produce may be the same hazard's, under another grounding)."""
+def _situations(observations, key, first: _Strike, quiet: bool) -> dict[tuple[State, Step], int]:
+    """The observations of the group's trigger that ended otherwise, each situation counted:
+    the quiet ones (the negatives), or the strikes of other groups whose change the group's
+    effect cannot produce under any grounding (its rivals: a strike it can produce may be its
+    own, under another grounding)."""
     out: dict[tuple[State, Step], int] = {}
     for o in observations:
-        if o.step.action != key[0] or (o.strike is not None and o.strike.group == key):
+        if o.step.action != key[0] or (o.strike is None) != quiet or (o.strike is not None and o.strike.group == key):
             continue
         if o.strike is not None and _produces(first, o.step, o.change):
             continue
@@ -433,14 +437,29 @@ def _merge(search, sound, first, x, before) -> tuple[frozenset[Lit], dict[str, s
     return best
 
 
-def _schema(name, cls, action, first: _Strike, source: frozenset[Lit], probability) -> HazardSchema:
+def _schema(name, cls, action, first: _Strike, before: State, source: frozenset[Lit], probability) -> HazardSchema:
     used = _vars(source) | _vars(first.effect) | set(first.terms)
     params = tuple(p for p in first.params if p.name in used)
-    lits = sorted(source, key=_key)
-    return HazardSchema(name, params, m.And(tuple(a if pos else m.Not(a) for pos, a in lits)),
+    return HazardSchema(name, params, m.And(tuple(a if pos else m.Not(a) for pos, a in _join_order(source, first, before))),
                         m.AndEffect(tuple(m.Add(a) if pos else m.Delete(a)
                                           for pos, a in sorted(first.effect, key=lambda l: (l[0],) + _key(l)[1:]))),
                         (action,), cls, None, ((action, first.terms),), probability)
+
+
+def _join_order(source: frozenset[Lit], first: _Strike, before: State) -> list[Lit]:
+    """The literals in the order a join binds them well (``Semantics.satisfying`` matches the
+    atoms as written): from the trigger parameters, the atom with fewest parameters unbound
+    next, of the rarer predicate (in the strike's state); negated literals last."""
+    sizes: dict[str, int] = {}
+    for a in before:
+        sizes[a.predicate] = sizes.get(a.predicate, 0) + 1
+    bound, left, out = set(first.terms), sorted((l for l in source if l[0]), key=_key), []
+    while left:
+        nxt = min(left, key=lambda l: (len(_vars([l]) - bound), sizes.get(l[1].predicate, 0)))
+        left.remove(nxt)
+        out.append(nxt)
+        bound |= _vars([nxt])
+    return out + sorted((l for l in source if not l[0]), key=_key)
 
 
 # ---------------------------------------------------------------- groundings at a state

@@ -175,6 +175,9 @@ def test_inconsistent_observations_are_kept_as_nondeterminism(robot):
         assert not y.deterministic and y.schema.source == m.And(())
         assert y.schema.probability == pytest.approx(1 / 3)
     assert model.learned()[0].deterministic  # the first model is as it was
+    rivals = model.observe(Transition(x.before, x.step, x.expected, jolted)).learned("complete")
+    assert len(rivals) == 2  # two hazards could strike; the environment drew one: no quiet step refutes either
+    assert all(y.deterministic and y.schema.probability == pytest.approx(1 / 2) for y in rivals)
     again = model.observe_quiet(x.before, x.step).observe(x.transition)
     assert [y.schema.probability for y in again.learned()] == [pytest.approx(2 / 3)]
 

@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""Learned hazard models against the number of hazard observations (docs/learning.md).
+
+    .venv/bin/python bench/learning.py [--runs 3] [--only robot,warehouse]
+
+For each family -- the robot case study (domains/robot), the warehouse (domains/warehouse),
+generated robot worlds (experiments.worlds.generate: oil, ice and sand) and three FOND
+benchmarks (their non-intended outcomes are the hazards) -- and each run (a walk seed; for
+the generated worlds, a world seed), a random walk of the real environment is observed
+until 50 strikes (at most 6000 steps).  After the 1st, 2nd, 5th, 10th, 20th and 50th
+strike the model learned so far (every quiet step before it included) is measured against
+the true hazards (experiments/learning_quality.py), for both bounds: syntactic precision
+and recall of sources and effects, and in 300 situations of another walk, agreement and
+strike precision and recall.  Means over the runs that reached that many strikes.
+
+Prints a table; writes bench/results/learning.json.  macq's OBSERVER is not compared:
+macq is not installed here (a benchmark extra, never a runtime dependency).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from statistics import mean
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT))
+
+from antifragile_pddl.agent.episode import load  # noqa: E402
+from antifragile_pddl.experiments.learning_quality import learn, quality, true_hazards, walk  # noqa: E402
+from antifragile_pddl.experiments.spec import WorldParams  # noqa: E402
+from antifragile_pddl.experiments.worlds import generate  # noqa: E402
+from antifragile_pddl.pddl.semantics import Semantics  # noqa: E402
+
+OUT = HERE / "results" / "learning.json"
+FOND = ROOT.parent / "shared" / "benchmarks" / "fond"
+ROBOT = ROOT / "domains" / "robot" / "domain.pddl"
+COUNTS = (1, 2, 5, 10, 20, 50)
+STEPS, SITUATIONS = 6000, 300
+FOND_FAMILIES = (("triangle-tireworld", "p03.pddl"), ("blocksworld-ipc08", "p03.pddl"), ("beam-walk", "p03.pddl"))
+WORLD = WorldParams(width=6, height=6, oil=2, ice=1, sand=1)
+FIELDS = ("source_precision", "source_recall", "effect_precision", "effect_recall",
+          "agreement", "strike_precision", "strike_recall")
+
+
+def families(runs: int, worlds_dir: Path) -> dict[str, list]:
+    """family -> [(scenario, walk seed)] for each run."""
+    out = {"robot": [(load(str(ROBOT), None), s) for s in range(1, runs + 1)],
+           "warehouse": [(load(str(ROOT / "domains" / "warehouse" / "domain.pddl"), None), s)
+                         for s in range(1, runs + 1)],
+           "worlds": [(load(str(ROBOT), str(generate(WORLD, s, ROBOT, worlds_dir))), s) for s in range(1, runs + 1)]}
+    if FOND.is_dir():
+        for family, problem in FOND_FAMILIES:
+            scenario = load(str(FOND / family / "domain.pddl"), None, problem=str(FOND / family / problem))
+            out[family] = [(scenario, s) for s in range(1, runs + 1)]
+    else:
+        print(f"bench/learning.py: the FOND benchmarks are absent ({FOND}): their rows are skipped", file=sys.stderr)
+    return out
+
+
+def measure(scenario, seed: int) -> dict[int, dict[str, dict]]:
+    """strike count -> bound -> overall scores, for one run."""
+    labelled = walk(scenario, seed, STEPS, strikes=max(COUNTS))
+    situations = [(x.before, x.step) for x in walk(scenario, seed + 1000, SITUATIONS)]
+    sem = Semantics(scenario.authored.domain, scenario.problem)
+    truth = true_hazards(scenario)
+    ends = [i + 1 for i, x in enumerate(labelled) if x.strike is not None]
+    out, model, fed = {}, None, 0
+    for k in COUNTS:
+        if k > len(ends):
+            break
+        model = learn(scenario, labelled[fed:ends[k - 1]], model)
+        fed = ends[k - 1]
+        part = labelled[:fed]
+        out[k] = {}
+        for bound in ("sound", "complete"):
+            q = quality(model, part, truth, situations, sem, bound)
+            out[k][bound] = {**{f: getattr(q.overall, f) for f in FIELDS}, "seen": q.seen, "declared": q.declared,
+                             "schemas": len(model.learned(bound))}
+    return out
+
+
+def averaged(results: list[dict]) -> list[dict]:
+    rows = []
+    for k in COUNTS:
+        reached = [r[k] for r in results if k in r]
+        if not reached:
+            continue
+        for bound in ("sound", "complete"):
+            row = {"k": k, "bound": bound, "runs": len(reached)}
+            for f in (*FIELDS, "seen", "declared", "schemas"):
+                values = [r[bound][f] for r in reached if r[bound][f] is not None]
+                row[f] = round(mean(values), 3) if values else None
+            rows.append(row)
+    return rows
+
+
+def table(rows_by_family: dict[str, list[dict]]) -> str:
+    def f(v):
+        return "  -  " if v is None else f"{v:5.2f}"
+
+    head = (f"{'family':<19} {'k':>3} {'runs':>4} | {'eff P':>5} {'eff R':>5} | sound: {'src P':>5} {'src R':>5} "
+            f"{'agree':>5} {'hitP':>5} {'hitR':>5} | complete: {'src P':>5} {'src R':>5} {'agree':>5} "
+            f"{'hitP':>5} {'hitR':>5} | seen")
+    lines = [head, "-" * len(head)]
+    for family, rows in rows_by_family.items():
+        for s, c in zip(rows[::2], rows[1::2]):
+            lines.append(f"{family:<19} {s['k']:>3} {s['runs']:>4} | {f(s['effect_precision'])} {f(s['effect_recall'])} | "
+                         f"       {f(s['source_precision'])} {f(s['source_recall'])} {f(s['agreement'])} "
+                         f"{f(s['strike_precision'])} {f(s['strike_recall'])} |           "
+                         f"{f(c['source_precision'])} {f(c['source_recall'])} {f(c['agreement'])} "
+                         f"{f(c['strike_precision'])} {f(c['strike_recall'])} | {s['seen']:.1f}/{s['declared']:.0f}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--only", default="", help="comma-separated families (robot, warehouse, worlds, "
+                                               + ", ".join(f for f, _ in FOND_FAMILIES) + ")")
+    args = ap.parse_args(argv)
+    start = time.perf_counter()
+    out: dict = {"settings": {"counts": COUNTS, "runs": args.runs, "steps": STEPS, "situations": SITUATIONS,
+                              "world": WORLD.__dict__}, "families": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        chosen = families(args.runs, Path(tmp))
+        wanted = set(filter(None, args.only.split(",")))
+        for family, runs in chosen.items():
+            if wanted and family not in wanted:
+                continue
+            t = time.perf_counter()
+            rows = averaged([measure(scenario, seed) for scenario, seed in runs])
+            out["families"][family] = {"rows": rows, "elapsed_s": round(time.perf_counter() - t, 1)}
+            print(f"{family}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+    out["elapsed_s"] = round(time.perf_counter() - start, 1)
+    print(table({k: v["rows"] for k, v in out["families"].items()}))
+    print(f"\nk: hazard observations (strikes); eff/src P R: syntactic precision and recall; agree: semantic "
+          f"agreement, hitP/hitR: strike precision/recall in {SITUATIONS} sampled situations; seen: true hazards "
+          f"seen to strike / active. {out['elapsed_s']:.0f} s")
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"wrote {OUT.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
