@@ -335,31 +335,38 @@ def _situations(observations, key, first: _Strike, quiet: bool) -> dict[tuple[St
     for o in observations:
         if o.step.action != key[0] or (o.strike is None) != quiet or (o.strike is not None and o.strike.group == key):
             continue
-        if o.strike is not None and _produces(first, o.step, o.change):
+        if o.strike is not None and _produces(first, o.step, o.before, o.change):
             continue
         out[(o.before, o.step)] = out.get((o.before, o.step), 0) + 1
     return out
 
 
-def _produces(first: _Strike, step: Step, change: frozenset[Lit]) -> bool:
-    """Can ``first``'s effect, its trigger parameters bound to ``step``'s arguments, be ``change``?"""
+def _produces(first: _Strike, step: Step, before: State, change: frozenset[Lit]) -> bool:
+    """Can ``first``'s effect, its trigger parameters bound to ``step``'s arguments, change
+    ``before`` just so?  Each literal either makes a change or, already so, none."""
     fixed: dict[str, str] = {}
     if len(step.args) != len(first.terms) or any(fixed.setdefault(t, a) != a for t, a in zip(first.terms, step.args)):
         return False
-    lits = sorted(first.effect, key=_key)
-    if len(lits) != len(change):
-        return False
+    after = (before - {a for pos, a in change if not pos}) | {a for pos, a in change if pos}
+    lits = sorted(first.effect, key=lambda l: (not l[0],) + _key(l)[1:])  # the adds bind most
 
     def match(i, b):
         if i == len(lits):
-            return _rename(first.effect, b) == change
+            ground = _rename(first.effect, b)
+            return (before - {a for pos, a in ground if not pos}) | {a for pos, a in ground if pos} == after
         pos, atom = lits[i]
-        for cpos, c in change:
-            if cpos != pos or c.predicate != atom.predicate:
-                continue
+        options = [a for p, a in change if p == pos and a.predicate == atom.predicate]
+        options += [a for a in before if a.predicate == atom.predicate] if pos else [None]
+        for target in options:
             nb = dict(b)
-            if all(nb.setdefault(x, v) == v for x, v in zip(atom.args, c.args)) and match(i + 1, nb):
-                return True
+            if target is None:  # a delete that changes nothing: some object makes its atom false
+                nb.update({x: "#none" for x in atom.args if x.startswith("?") and x not in nb})
+                if match(i + 1, nb):
+                    return True
+            elif len(target.args) == len(atom.args) and all(nb.setdefault(x, v) == v if x.startswith("?") else x == v
+                                                            for x, v in zip(atom.args, target.args)):
+                if match(i + 1, nb):
+                    return True
         return False
 
     return match(0, fixed)

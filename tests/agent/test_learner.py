@@ -159,12 +159,12 @@ def test_fond_outcomes_are_learned_as_hazards_with_their_chance(family, problem)
 
 
 def test_inconsistent_observations_are_kept_as_nondeterminism(robot):
-    """The same state and action, three outcomes: a slip, a jolt off-centre, and nothing."""
+    """The same state and action, three outcomes: a slip, the fine position lost, and nothing."""
     scenario = only(robot, "oil-slip")
     labelled = walk(scenario, 2, 2000, strikes=1)
     x = labelled[-1]
     centre = next(a for a in x.before if a.predicate == "fine-pos")
-    jolted = (x.before - {centre}) | {m.Atom("fine-pos", ("nw" if centre.args != ("nw",) else "ne",))}
+    jolted = x.before - {centre}  # an outcome no grounding of the slip gives (it always sets a fine position)
     model = HazardModel.empty(scenario.authored.domain, scenario.problem)
     model = model.observe(x.transition)
     assert model.learned()[0].deterministic
