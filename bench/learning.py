@@ -13,7 +13,8 @@ the true hazards (experiments/learning_quality.py), for both bounds: syntactic p
 and recall of sources and effects, and in 300 situations of another walk, agreement and
 strike precision and recall.  Means over the runs that reached that many strikes.
 
-Prints a table; writes bench/results/learning.json.  macq's OBSERVER is not compared:
+Prints a table; writes bench/results/learning.json (with --only, the other families are
+kept as their last run left them).  macq's OBSERVER is not compared:
 macq is not installed here (a benchmark extra, never a runtime dependency).
 """
 
@@ -110,9 +111,9 @@ def table(rows_by_family: dict[str, list[dict]]) -> str:
     lines = [head, "-" * len(head)]
     for family, rows in rows_by_family.items():
         for s, c in zip(rows[::2], rows[1::2]):
-            lines.append(f"{family:<19} {s['k']:>3} {s['runs']:>4} | {f(s['effect_precision'])} {f(s['effect_recall'])} | "
-                         f"       {f(s['source_precision'])} {f(s['source_recall'])} {f(s['agreement'])} "
-                         f"{f(s['strike_precision'])} {f(s['strike_recall'])} |           "
+            lines.append(f"{family:<19} {s['k']:>3} {s['runs']:>4} | {f(s['effect_precision'])} "
+                         f"{f(s['effect_recall'])} |        {f(s['source_precision'])} {f(s['source_recall'])} "
+                         f"{f(s['agreement'])} {f(s['strike_precision'])} {f(s['strike_recall'])} |           "
                          f"{f(c['source_precision'])} {f(c['source_recall'])} {f(c['agreement'])} "
                          f"{f(c['strike_precision'])} {f(c['strike_recall'])} | {s['seen']:.1f}/{s['declared']:.0f}")
     return "\n".join(lines)
@@ -143,6 +144,9 @@ def main(argv: list[str]) -> int:
           f"agreement, hitP/hitR: strike precision/recall in {SITUATIONS} sampled situations; seen: true hazards "
           f"seen to strike / active. {out['elapsed_s']:.0f} s")
     OUT.parent.mkdir(parents=True, exist_ok=True)
+    if args.only and OUT.is_file():  # the other families as their last run left them
+        kept = json.loads(OUT.read_text()).get("families", {})
+        out["families"] = {**kept, **out["families"]}
     OUT.write_text(json.dumps(out, indent=1) + "\n")
     print(f"wrote {OUT.relative_to(ROOT)}")
     return 0

@@ -83,7 +83,7 @@ import hashlib
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from itertools import permutations, product
-from typing import Iterator, Literal as Choice
+from typing import Iterator, Literal
 
 from ..authoring.declarations import AuthoredDomain, HazardSchema
 from ..authoring.writer import write_authored
@@ -91,7 +91,7 @@ from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Step
 
-Bound = Choice["complete", "sound"]
+Bound = Literal["complete", "sound"]
 BOUNDS: tuple[Bound, ...] = ("complete", "sound")
 Lit = tuple[bool, m.Atom]  # True: the atom holds; False: it does not (in a source); added/deleted (in an effect)
 MAX_RENAMINGS = 720  # effect renamings tried between tied parameters
@@ -447,7 +447,8 @@ def _merge(search, sound, first, x, before) -> tuple[frozenset[Lit], dict[str, s
 def _schema(name, cls, action, first: _Strike, before: State, source: frozenset[Lit], probability) -> HazardSchema:
     used = _vars(source) | _vars(first.effect) | set(first.terms)
     params = tuple(p for p in first.params if p.name in used)
-    return HazardSchema(name, params, m.And(tuple(a if pos else m.Not(a) for pos, a in _join_order(source, first, before))),
+    lits = _join_order(source, first, before)
+    return HazardSchema(name, params, m.And(tuple(a if pos else m.Not(a) for pos, a in lits)),
                         m.AndEffect(tuple(m.Add(a) if pos else m.Delete(a)
                                           for pos, a in sorted(first.effect, key=lambda l: (l[0],) + _key(l)[1:]))),
                         (action,), cls, None, ((action, first.terms),), probability)

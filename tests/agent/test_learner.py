@@ -116,7 +116,8 @@ def test_ice_slip_is_learned_with_ice_in_its_source(robot):
 def test_oil_and_ice_slips_of_one_shape_are_told_apart(robot):
     """One effect shape, one trigger, two true sources: the covering keeps two schemas, each
     complete bound naming its own surface, the class shared."""
-    aisle = Waypoint("west aisle", (m.Atom("at", ("c0_3",)), m.Atom("facing", ("north",)), m.Atom("fine-pos", ("mid",))))
+    aisle = Waypoint("west aisle", (m.Atom("at", ("c0_3",)), m.Atom("facing", ("north",)),
+                                    m.Atom("fine-pos", ("mid",))))
     scenario = replace(only(robot, "oil-slip", "ice-slip"), waypoints=(*robot.waypoints, aisle))  # ice is far
     sem = Semantics(scenario.authored.domain, scenario.problem)
     labelled = walk(scenario, 2, 3000, strikes=60)
