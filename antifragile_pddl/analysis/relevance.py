@@ -6,32 +6,35 @@ nondeterministic state graph multiplies past any limit while its shape stays tha
 one road map.  ``Relevance`` maps a state s to its *relevant part* alpha(s): s with the
 single-bit atoms cleared that no step from any state reachable from s can read.
 
-**What can be read.**  R(s) is the delete relaxation's closure from s with every
-single-bit atom assumed true (so it depends on the packed fields of s only: the
-vehicle's cell, say): the packed atoms (field values) reachable when every step whose
-packed requirements are reached fires and adds its packed values.  The steps are the
-ground actions of the action set and the ground hazards that count (a hazard's source
-is its precondition).  Read(s) is every single-bit atom a literal of such a step
-mentions (its precondition or source, the conditions of its conditional effects), plus
-the goal's; a condition with a remainder that is not a conjunction of literals reads
-every bit.  Packed fields are always kept.
+**What can be read.**  The steps are the ground actions of the action set and the ground
+hazards that count (a hazard's source is its precondition).  For a packed field (an
+exactly-one group: the vehicle's cell, say) and its value v in s, Reach_g(v) is the
+delete relaxation's closure of the field's values from v, a step firing once its
+requirements on this field are reached (every other atom assumed true): the values the
+field can take from s on.  The *live* steps of s are those whose requirements on each
+field lie in that field's Reach; Read(s) is every single-bit atom a literal of a live
+step mentions (its precondition or source, the conditions of its conditional effects),
+plus the goal's.  A condition with a remainder that is not a conjunction of literals
+reads every bit.  Packed fields are always kept.  (With one field this is exactly the
+relaxed closure from s with every single-bit atom assumed true; with several it is an
+over-approximation, cheap per state: an AND of per-field sets of steps.)
 
-**Why the quotient is exact** (a bisimulation).  A step applicable in s has its packed
-requirements among s's fields, hence in R(s), so it is among the steps above and every
-bit it reads is kept; a step that is not among them requires a packed value outside R(s),
-false in s.  So s and s' with alpha(s) = alpha(s') (hence the same fields, the same R and
-Read, and the same kept bits) have the same applicable actions, hazard sources and goal
-value, and each step leads them to states t, t' that agree on every bit except bits of
-neither Read(s) nor written by the step.  Every state u reachable from s has its fields
-in R(s), so R(u) is a subset of R(s) and Read(u) of Read(s): alpha(t) = alpha(t').  Hence
-every verdict of the deep analysis (R_k, strong-cyclic, strong) is the same on the graph
-of relevant parts as on the states themselves, and a policy of the quotient, applied to a
-state through its relevant part, is a policy of the original graph.
+**Why the quotient is exact** (a bisimulation).  Every state u reachable from s has each
+field's value in Reach_g(v) (a step changing a field is live on it from a reached value),
+so Reach_g of u's value is a subset, u's live steps are among s's and Read(u) is a subset
+of Read(s).  A step applicable in u is live (its field requirements hold in u).  So s and
+s' with alpha(s) = alpha(s') -- the same fields, hence the same live steps and Read, and
+the same bits of Read -- have the same applicable actions, hazard sources and goal value
+(a step that is not live requires a field value outside Reach, false in both), and each
+step leads them to states t, t' that agree on the fields and on every bit of Read(s)
+(bits outside it are neither read nor, if the step does not write them, changed alike):
+alpha(t) = alpha(t'), since Read(t) is a subset of Read(s).  Hence every verdict of the
+deep analysis (R_k, strong-cyclic, strong) is the same on the graph of relevant parts as
+on the states themselves, and a policy of the quotient, applied to a state through its
+relevant part, is a policy of the original graph.
 """
 
 from __future__ import annotations
-
-from typing import Iterable
 
 from .encoding import Condition, GroundEffect
 from .ground import GroundTask
@@ -46,75 +49,136 @@ class Relevance:
         self.fields = (1 << enc.base) - 1
         self.plain = ((1 << len(enc.plain)) - 1) << enc.base
         self._groups = enc.groups
-        self._place = enc.place
         steps: list[tuple[Condition, GroundEffect]] = [(a.pre, a.effect) for a in task.actions if a.schema in actions]
         steps += [(h.source, h.effect) for h in task.hazards if h.schema in hazards]
+        steps = [(c, e) for c, e in steps if not c.never]
         self._base_reads = self._reads(goal)
-        # per step: the packed values it requires, the bits it reads, the packed values it writes
-        needs: list[tuple[int, ...]] = []
-        self._step_reads: list[int] = []
-        self._step_adds: list[tuple[int, ...]] = []
-        code = self._code
-        for cond, eff in steps:
-            if cond.never:
-                continue
-            needs.append(tuple(code(a) for a in cond.atoms if enc.place[a][0] >= 0))
+        n = len(self._groups)
+        # per field: the steps requiring each value (a bit set over steps, and the value each
+        # writes), the steps with no requirement on it and the values they write
+        self._by_value: list[dict[int, list[int | None]]] = [{} for _ in range(n)]
+        self._mask_of: list[dict[int, int]] = [{} for _ in range(n)]
+        self._free: list[int] = [0] * n
+        self._free_writes: list[set[int]] = [set() for _ in range(n)]
+        readers: dict[int, int] = {}  # single bit -> the steps reading it (a bit set over steps)
+        everything = 0  # the steps reading every bit
+        for i, (cond, eff) in enumerate(steps):
+            need: dict[int, int] = {}
+            for a in cond.atoms:
+                g, v = enc.place[a]
+                if g >= 0:
+                    need[g] = v  # one value per field (two would make the condition never hold)
+            for g, grp in enumerate(self._groups):
+                w = (eff.add & grp.mask) >> grp.shift if eff.clear & grp.mask == grp.mask else None
+                if g in need:
+                    self._by_value[g].setdefault(need[g], []).append(w)
+                    self._mask_of[g][need[g]] = self._mask_of[g].get(need[g], 0) | (1 << i)
+                else:
+                    self._free[g] |= 1 << i
+                    if w is not None:
+                        self._free_writes[g].add(w)
             reads = self._reads(cond)
             for c, _, _ in eff.conditional:
                 reads |= self._reads(c)
-            self._step_reads.append(reads)
-            self._step_adds.append(tuple(self._packed_writes(eff)))
-        self._needs = needs
-        self._waiting: dict[int, list[int]] = {}
-        self._free: list[int] = []
-        for i, need in enumerate(needs):
-            if need:
-                for v in set(need):
-                    self._waiting.setdefault(v, []).append(i)
+            if reads == self.plain:
+                everything |= 1 << i
             else:
-                self._free.append(i)
+                x = reads
+                while x:
+                    low = x & -x
+                    readers[low] = readers.get(low, 0) | (1 << i)
+                    x ^= low
+        self._readers = sorted(readers.items())
+        self._everything = everything
+        self._all_steps = (1 << len(steps)) - 1
+        self._live: list[dict[int, int]] = [{} for _ in range(n)]  # per field: value -> the steps live from it
+        self._free_live: list[int] = [0] * n  # per field: the steps live from a value no step requires or writes
         self._keep: dict[int, int] = {}
         self.merged = False  # some state was mapped to another one
-
-    def _code(self, atom: int) -> int:
-        """A packed atom as (group << 20) | value."""
-        g, v = self._place[atom]
-        return (g << 20) | v
 
     def _reads(self, cond: Condition) -> int:
         if cond.rest is not None:
             return self.plain
         return (cond.mask | cond.neg) & self.plain
 
-    def _packed_writes(self, eff: GroundEffect) -> Iterable[int]:
-        for gi, g in enumerate(self._groups):
-            if eff.clear & g.mask == g.mask:
-                yield (gi << 20) | ((eff.add & g.mask) >> g.shift)
+    def _live_from(self, g: int, v: int) -> int:
+        """The steps whose requirement on field ``g`` is reachable from its value ``v``."""
+        if not self._live[g]:
+            self._close_field(g)
+        return self._live[g].get(v, self._free_live[g])
+
+    def _close_field(self, g: int) -> None:
+        """Every value's live steps at once: reachability in the field's transition graph
+        (value u -> w for a step requiring u and writing w), by its strongly connected
+        components in reverse topological order (Tarjan's, iterative)."""
+        by_value, mask_of = self._by_value[g], self._mask_of[g]
+        succ = {u: sorted({w for w in ws if w is not None}) for u, ws in by_value.items()}
+        nodes = sorted(set(succ) | {w for ws in succ.values() for w in ws} | self._free_writes[g])
+        index: dict[int, int] = {}
+        low: dict[int, int] = {}
+        on_stack: set[int] = set()
+        stack: list[int] = []
+        below: dict[int, int] = {}  # value -> the steps requiring a value reachable from it
+        for root in nodes:
+            if root in index:
+                continue
+            work = [(root, iter(succ.get(root, ())))]
+            index[root] = low[root] = len(index)
+            stack.append(root)
+            on_stack.add(root)
+            while work:
+                u, it = work[-1]
+                w = next(it, None)
+                if w is not None:
+                    if w not in index:
+                        index[w] = low[w] = len(index)
+                        stack.append(w)
+                        on_stack.add(w)
+                        work.append((w, iter(succ.get(w, ()))))
+                    elif w in on_stack:
+                        low[u] = min(low[u], index[w])
+                    continue
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[u])
+                if low[u] == index[u]:  # u roots a component: every later one it reaches is done
+                    comp = []
+                    while True:
+                        x = stack.pop()
+                        on_stack.discard(x)
+                        comp.append(x)
+                        if x == u:
+                            break
+                    members = set(comp)
+                    mask = 0
+                    for x in comp:
+                        mask |= mask_of.get(x, 0)
+                        for y in succ.get(x, ()):
+                            if y not in members:
+                                mask |= below[y]
+                    for x in comp:
+                        below[x] = mask
+        free = self._free[g]
+        for w in self._free_writes[g]:
+            free |= below[w]
+        self._free_live[g] = free
+        self._live[g] = {u: below[u] | free for u in nodes} or {-1: free}
 
     def keep(self, fields: int) -> int:
         """The bits kept in a state whose packed fields are ``fields``."""
         known = self._keep.get(fields)
         if known is not None:
             return known
-        reached = {(gi << 20) | ((fields & g.mask) >> g.shift) for gi, g in enumerate(self._groups)}
-        missing = [len(set(n)) for n in self._needs]
-        reads = self._base_reads
-        queue = list(reached)
-        fire = list(self._free)
-        while fire or queue:
-            while fire:
-                i = fire.pop()
-                reads |= self._step_reads[i]
-                for v in self._step_adds[i]:
-                    if v not in reached:
-                        reached.add(v)
-                        queue.append(v)
-            if queue:
-                v = queue.pop()
-                for i in self._waiting.get(v, ()):
-                    missing[i] -= 1
-                    if missing[i] == 0:
-                        fire.append(i)
+        live = self._all_steps
+        for g, grp in enumerate(self._groups):
+            live &= self._live_from(g, (fields & grp.mask) >> grp.shift)
+        if live & self._everything:
+            reads = self.plain
+        else:
+            reads = self._base_reads
+            for bit, readers in self._readers:
+                if live & readers:
+                    reads |= bit
         known = self._keep[fields] = self.fields | reads
         return known
 

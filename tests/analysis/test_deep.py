@@ -441,7 +441,7 @@ def test_strong_cyclic_agrees_with_the_recorded_planners_wherever_decided(benchm
                 continue
             assert r.strong_cyclic == records[key], key
             compared += 1
-    assert compared >= 30
+    assert compared >= 42  # every triangle-tireworld instance among them once states are merged
 
 
 # ---------------------------------------------------------------- merged states (relevance.py)
@@ -558,6 +558,60 @@ def test_merged_states_keep_every_verdict_on_random_road_maps(case):
       (:init (vehicle-at l0) (not-flattire) {init}) (:goal (vehicle-at l{goal})))"""), authored.domain)
     system = from_problem(authored, problem, "p.pddl")
     for depth in (None, 1, 2):
+        merged, plain = deep_from_start(system, depth), deep_from_start(system, depth, merge=False)
+        same_verdicts(merged.missions[0], plain.missions[0])
+    event(f"merged {merged.missions[0].graph.merged}, strong-cyclic {merged.strong_cyclic}")
+    if merged.missions[0].policy is not None:
+        validated(system, merged)
+
+
+GEARED = """(define (domain geared)
+  (:requirements :typing :strips :non-deterministic)
+  (:types location gear)
+  (:predicates (vehicle-at ?loc - location) (in-gear ?g - gear) (spare-in ?loc - location)
+               (road ?from - location ?to - location) (shift ?a - gear ?b - gear) (jack ?g - gear ?loc - location)
+               (not-flattire))
+  (:action move-car :parameters (?from - location ?to - location)
+    :precondition (and (vehicle-at ?from) (road ?from ?to) (not-flattire))
+    :effect (oneof (and (vehicle-at ?to) (not (vehicle-at ?from)))
+                   (and (vehicle-at ?to) (not (vehicle-at ?from)) (not (not-flattire)))))
+  (:action shift-gear :parameters (?a - gear ?b - gear)
+    :precondition (and (in-gear ?a) (shift ?a ?b))
+    :effect (oneof (and (in-gear ?b) (not (in-gear ?a))) (and)))
+  (:action changetire :parameters (?g - gear ?loc - location)
+    :precondition (and (spare-in ?loc) (vehicle-at ?loc) (in-gear ?g) (jack ?g ?loc))
+    :effect (and (not (spare-in ?loc)) (not-flattire))))
+"""
+
+
+@st.composite
+def geared_maps(draw):
+    """A road map and a gearbox (one-way shifts, mostly): a spare is usable only in the gears
+    that can jack it, so what a state can still read depends on both packed fields."""
+    n, roads, spares, goal = draw(road_maps())
+    k = draw(st.integers(2, 3))
+    shifts = [(0, 1)] + [(a, b) for a in range(k) for b in range(k) if (a, b) != (0, 1) and a != b
+                         and draw(st.booleans()) and (a < b or draw(st.booleans()))]
+    jacks = [(g, i) for g in range(k) for i in spares if draw(st.booleans())]
+    return n, roads, spares, goal, k, shifts, jacks
+
+
+@settings(max_examples=80, **SETTINGS)
+@given(geared_maps())
+def test_merged_states_keep_every_verdict_with_two_packed_fields(case):
+    from antifragile_pddl.authoring.fond import determinise
+
+    n, roads, spares, goal, k, shifts, jacks = case
+    authored = determinise(parse_authored(Source("geared.pddl", GEARED)))
+    init = " ".join([f"(road l{i} l{j})" for i, j in roads] + [f"(spare-in l{i})" for i in spares]
+                    + [f"(shift g{a} g{b})" for a, b in shifts] + [f"(jack g{g} l{i})" for g, i in jacks])
+    problem = parse_problem(Source("p.pddl", f"""(define (problem p) (:domain geared)
+      (:objects {' '.join(f'l{i}' for i in range(n))} - location {' '.join(f'g{g}' for g in range(k))} - gear)
+      (:init (vehicle-at l0) (in-gear g0) (not-flattire) {init}) (:goal (vehicle-at l{goal})))"""),
+                            authored.domain)
+    system = from_problem(authored, problem, "p.pddl")
+    event(f"{len(system.ground.encoding.groups)} packed fields")  # 2 unless no road or no shift is grounded
+    for depth in (None, 1):
         merged, plain = deep_from_start(system, depth), deep_from_start(system, depth, merge=False)
         same_verdicts(merged.missions[0], plain.missions[0])
     event(f"merged {merged.missions[0].graph.merged}, strong-cyclic {merged.strong_cyclic}")
