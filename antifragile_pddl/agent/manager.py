@@ -28,7 +28,8 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 from ..authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
-from ..authoring.declarations import HazardSchema
+from ..authoring.declarations import AuthoredDomain, HazardSchema
+from ..authoring.writer import write_authored
 from ..authoring.scenario import Mission, Scenario
 from ..environment import Environment
 from ..errors import PlannerFailure
@@ -39,9 +40,10 @@ from .analyzer import Analyzer, Assessment
 from .design import Design
 from .executor import Execution, Executor, InvalidPlan
 from .knowledge import Knowledge, LearnedClass, Response
+from .learner import HazardModel, Transition
 from .memory import Session
 from .monitor import Monitor, merge
-from .planner import Guarantee, Planned, Planner
+from .planner import Guarantee, Planned, Planner, hazard_bound
 from .strategy import EarlierPlan, Leg, in_hazard_area, legs
 from .trace import Trace, atoms, formula_text
 
@@ -54,6 +56,7 @@ class RunOptions:
     overrides: dict[str, Recommendation] = field(default_factory=dict)
     max_hazards: int = 12  # per mission attempt, before the agent asks for external support
     max_attempts: int = 3  # per mission, counting retries after a reset
+    hazards: str = "declared"  # "learn": the agent is given no hazard and learns them (the world keeps them)
 
 
 @dataclass(frozen=True)
@@ -104,37 +107,61 @@ class TransientFailure(PlannerFailure):
     configuration the planner does not support) stops the run."""
 
 
+def agent_view(authored: AuthoredDomain, options: RunOptions) -> AuthoredDomain:
+    """The domain as the agent is given it: with --hazards learn, without the hazards."""
+    return replace(authored, hazards=()) if options.hazards == "learn" else authored
+
+
+def declarations(authored: AuthoredDomain, model: HazardModel) -> str:
+    """The agent's learned hazards as ``;@ (:hazard ...)`` lines (as ``learner.to_declarations``
+    writes one bound's)."""
+    if not authored.hazards:
+        return ""
+    header = (f"hazards learned from {model.strikes} strike(s) and "
+              f"{len(model.observations) - model.strikes} quiet step(s)")
+    return write_authored(AuthoredDomain(authored.domain, (), authored.hazards), header).split("\n\n", 1)[0] + "\n"
+
+
 class Manager:
     def __init__(self, scenario: Scenario, environment: Environment, options: RunOptions,
                  trace: Trace, planner: Planner, memory: Session | None = None):
         self.scenario, self.env, self.options, self.trace = scenario, environment, options, trace
         self.memory = memory
         self._number = 0  # the mission being played
-        authored = scenario.authored
+        self.learning = options.hazards == "learn"
+        # the agent's own view of the domain: with --hazards learn, no hazard is declared to it
+        authored = self.authored = agent_view(scenario.authored, options)
         self.antifragile = options.design is Design.ANTIFRAGILE
         self.semantics = Semantics(authored.domain, scenario.problem)
-        self.fluents = set(authored.fluent_predicates)
+        self.fluents = set(scenario.authored.fluent_predicates)
         camera = environment.camera if scenario.environment.camera else None
         self.monitor = Monitor(authored, self.semantics, frozenset(self.fluents), camera)
-        self.analyzer = Analyzer(authored, self.semantics, options.overrides, options.recommendation,
-                                 scenario.environment.camera, scenario.problem.init)
+        self.analyzer = self._analyzer_for(authored)
         self.planner = planner
         self.executor = Executor(environment, self.monitor, self.semantics, trace, self.fluents,
                                  memo=planner.memo)
         self._pending: list[tuple[Future, str]] = []  # (b): empowering plans being prepared
+        if self.learning:
+            self.executor.on_quiet = self._quiet
+
+    def _analyzer_for(self, authored: AuthoredDomain) -> Analyzer:
+        return Analyzer(authored, self.semantics, self.options.overrides, self.options.recommendation,
+                        self.scenario.environment.camera, self.scenario.problem.init)
 
     # ================================================================ the game
 
     def run(self) -> RunSummary:
         self.start_visible = self._start_visibility()
-        k = Knowledge.initial(self.scenario.authored, self.scenario.problem, frozenset(), self.start_visible)
+        k = Knowledge.initial(self.authored, self.scenario.problem, frozenset(), self.start_visible)
+        if self.learning:
+            k = replace(k, hazard_model=HazardModel.empty(self.authored.domain, self.scenario.problem))
         outcomes = []
         with ThreadPoolExecutor(max_workers=1, thread_name_prefix="afplan-later") as pool:
             self._pool = pool
             for number, mission in self.env.missions():
                 self._number = number
                 k = self._recall(k, number)
-                k = self._regain(k, number)
+                k = self._regain(k, number, mission)
                 k, outcome = self._mission(k.with_belief(self._observe_all(k, mission)), number, mission)
                 self._remember(k)
                 outcomes.append(outcome)
@@ -155,13 +182,14 @@ class Manager:
                  "other_agent": r.agent != self.memory.agent} for r in got])
         return k
 
-    def _regain(self, k: Knowledge, number: int) -> Knowledge:
+    def _regain(self, k: Knowledge, number: int, mission: Mission) -> Knowledge:
         """Capabilities recalled as unlocked for good: achieved with the empowering actions
         before the mission, the world of this run not having been empowered yet."""
         needed = k.internal_goals - k.visible
         if not needed or not self.antifragile or self._pending:
             return k
-        planned = self._checked(self.planner.empower(k, k.belief | self._observe_all(k), needed))
+        k = k.with_belief(self._observe_all(k, mission))
+        planned = self._checked(self.planner.empower(k, k.belief, needed))
         if not planned.found:
             return k
         self._emit_plan(number, "empower", planned, note="capabilities the memory says were unlocked for good")
@@ -261,10 +289,10 @@ class Manager:
                 continue
             hazards += 1
             if self.options.design is Design.PLAN_ONCE:
-                k = self._learn_from(k, number, ex, self._assess(k, ex))  # traced as every hazard is
+                k, _ = self._hazard(k, number, ex)  # traced as every hazard is
                 return Attempt(k, steps, cost, hazards, Stop("a deviation from its only plan (plan-once never replans)"))
             if hazards > self.options.max_hazards:
-                k = self._learn_from(k, number, ex, self._assess(k, ex))
+                k, _ = self._hazard(k, number, ex)
                 return Attempt(k, steps, cost, hazards, Stop(
                     f"{hazards} hazards in one mission (max_hazards = {self.options.max_hazards}): "
                     "external support needed"))
@@ -309,8 +337,7 @@ class Manager:
 
     def _on_hazard(self, k: Knowledge, number: int, goal: m.Formula, ex: Execution, earlier: EarlierPlan,
                    reached: int) -> tuple[Knowledge, list[Leg] | Stop]:
-        a = self._assess(k, ex)
-        k = self._learn_from(k, number, ex, a)
+        k, a = self._hazard(k, number, ex)
         strategy = self.options.strategy if self.antifragile else Strategy.DIRECT
         todo = legs(strategy, goal, earlier, reached, k.hazards_to_avoid(), self.semantics, self.fluents, k.belief)
         if a.response < Response.UNLOCK:  # first: a plan within the current visible actions
@@ -351,15 +378,24 @@ class Manager:
             self.trace.emit("contingencies", mission=number, prepared=prepared,
                             planner_s=round(time.perf_counter() - start, 4))
 
+    def _hazard(self, k: Knowledge, number: int, ex: Execution) -> tuple[Knowledge, Assessment]:
+        """A deviation: learned from (--hazards learn), assessed, recorded."""
+        if self.learning:
+            k = self._observe_strike(k, number, ex)
+        a = self._assess(k, ex)
+        return self._learn_from(k, number, ex, a), a
+
     def _assess(self, k: Knowledge, ex: Execution) -> Assessment:
         if self.antifragile:
+            if k.authored is not self.analyzer.authored:  # learned hazards: the Analyzer of this set
+                self.analyzer = self._analyzer_for(k.authored)
             return self.analyzer.assess(k, ex.observation, self.fluents)
         return Assessment(None, None, (), self.options.recommendation, True, None, ex.observation.actual)
 
     def _learn_from(self, k: Knowledge, number: int, ex: Execution, a: Assessment) -> Knowledge:
         """Record what the hazard was, where, and how hard to push back from now on."""
         record, o = ex.hazard, ex.observation
-        hazard_class = self.scenario.authored.hazard(a.schema).hazard_class if a.schema else None
+        hazard_class = k.authored.hazard(a.schema).hazard_class if a.schema else None
         named = replace(record, hazard=a.schema, hazard_class=hazard_class,
                         source_facts=a.identified.source_facts if a.identified else frozenset())
         k = replace(k, history=k.history[:-1] + (named,)).with_belief(a.belief)
@@ -380,6 +416,74 @@ class Manager:
         k = self._sync_hazard_area(k)
         self._remember(k)
         return k
+
+    # ================================================================ --hazards learn
+
+    def _observe_strike(self, k: Knowledge, number: int, ex: Execution) -> Knowledge:
+        """The learner fed the deviation: the state before, the step, e and c (what the camera
+        recognised around the agent, static facts, held before the step as after it)."""
+        o = ex.observation
+        seen = o.camera
+        model = k.hazard_model.observe(Transition(o.before | seen, o.action, o.expected | seen, o.actual | seen))
+        k = self._adopt(k, model)
+        bounds = dict(k.hazard_bounds)
+        self.trace.emit("learned", mission=number, step=ex.hazard.step, strikes=model.strikes,
+                        quiet=len(model.observations) - model.strikes,
+                        hazards=[{"name": h.name, "hazard_class": h.hazard_class, "bound": bounds[h.name]}
+                                 for h in k.authored.hazards],
+                        declarations=declarations(k.authored, model))
+        return k
+
+    def _quiet(self, k: Knowledge, before: State, step) -> Knowledge:
+        """A step that went as expected: a negative for the hazards its action may trigger (the
+        learned schemas are recomputed only when it is the trigger of one)."""
+        model = k.hazard_model.observe_quiet(before, step)
+        if any(h.counts_at(step.action) for h in k.authored.hazards):
+            return self._adopt(k, model)
+        return replace(k, hazard_model=model)
+
+    def _adopt(self, k: Knowledge, model: HazardModel) -> Knowledge:
+        """The agent's hazards: each learned schema of the complete bound where its source names
+        a literal, else of the sound bound (a complete ``(and)`` would forbid every execution
+        of its trigger, with consequences anywhere), its trigger's precondition written into
+        its source (the learner leaves it to the trigger: here it says where the hazard's area
+        is, and what the Analyzer may match)."""
+        sound = {h.name: h for h in model.schemas("sound")}
+        chosen, bounds = [], []
+        for h in model.schemas("complete"):
+            use_complete = bool(m.conjuncts(h.source)) or h.name not in sound
+            chosen.append(self._with_trigger(h if use_complete else sound[h.name]))
+            bounds.append((h.name, "complete" if use_complete else "sound"))
+        return k.with_learned_hazards(model, tuple(chosen), tuple(bounds))
+
+    def _with_trigger(self, h: HazardSchema) -> HazardSchema:
+        if len(h.trigger_args) != 1:
+            return h
+        name, terms = h.trigger_args[0]
+        action = self.semantics.actions.get(name)
+        if action is None or terms != tuple(p.name for p in action.parameters):
+            return h  # a repeated argument: the precondition's parameters are not the schema's
+        parts = dict.fromkeys((*m.conjuncts(action.precondition), *m.conjuncts(h.source)))
+        return replace(h, source=m.conjoin(*parts))
+
+    def _sense_more(self, k: Knowledge, number: int) -> tuple[Knowledge, bool]:
+        """Make every hidden action visible with the empowering actions, for the sensors that
+        come with them (--hazards learn: what a learned hazard's effect does not say)."""
+        needed = frozenset(v for v in self.authored.visibility_predicates if v not in k.visible)
+        if not needed:
+            return k, False
+        planned = self._checked(self.planner.empower(k, k.belief, needed))
+        if not planned.found:
+            return k, False
+        self._emit_plan(number, "empower", planned, note="to sense what the learned hazard left unknown")
+        ex = self.executor.run(planned.plan, k, number, None, self._visibility)
+        k = ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+        if ex.observation is not None and ex.steps == len(planned.plan):
+            # its last step done, the new sensors see what the belief did not hold: no hazard
+            return replace(k, history=k.history[:-1]).with_belief(ex.observation.actual), True
+        if not ex.completed:
+            return k, False
+        return k.with_belief(merge(k.belief, self.monitor.observe(self.env.state, k.visible_actions()))), True
 
     def _improve(self, k: Knowledge, number: int, goal: m.Formula, a: Assessment | None, rec: Recommendation,
                  todo: list[Leg] | None) -> tuple[Knowledge, Planned | Stop]:
@@ -417,6 +521,13 @@ class Manager:
             return k, a.learned.visibility  # the class is known: no fresh analysis
         found, pred_v = self.planner.fewest_hidden(k, k.belief, target, rec.mode)
         self._checked(found)
+        if not found.found and self.learning:
+            # a hazard nobody declared leaves what the visible actions' sensors cannot see
+            # unknown (the robot's fine position): sense with every capability, then look again
+            k, sensed = self._sense_more(k, number)
+            if sensed:
+                found, pred_v = self.planner.fewest_hidden(k, k.belief, target, rec.mode)
+                self._checked(found)
         if not found.found:
             return k, Stop("external support needed: no plan even with every hidden action")
         pred_v, scope = self._for_all_missions(k, pred_v, rec)
@@ -527,7 +638,7 @@ class Manager:
         and static facts (these change only when the agent learns a fact: one object each)."""
         memo = self.planner.memo
         fluent = frozenset([a for a in belief if a.predicate in self.fluents])
-        key = (h.name, fluent, memo.interned(belief - fluent))
+        key = (memo.hazard_key(h), fluent, memo.interned(belief - fluent))
         if key not in memo.areas:
             memo.keep(memo.areas, key, in_hazard_area(self.semantics, (h,), belief))
         return memo.areas[key]
@@ -541,7 +652,8 @@ class Manager:
                 self.trace.emit("plan", mission=number, purpose="continue", actions=[str(s) for s in leg.plan.steps],
                                 visible=list(k.visible_actions()), mode="earlier plan",
                                 cost=self.planner.cost(k.belief, leg.plan), hidden_steps=0, engine="",
-                                note="the rest of the earlier plan", planner_s=0.0, route="cache")
+                                note="the rest of the earlier plan", planner_s=0.0, route="cache",
+                                **({"hazard_bound": hazard_bound(k)} if self.learning else {}))
                 return k, leg
             except InvalidPlan:  # the world moved on (new capabilities, new knowledge): plan afresh
                 leg = Leg("goal", goal)
@@ -555,7 +667,8 @@ class Manager:
         self.trace.emit("plan", mission=number, purpose=purpose, actions=[str(s) for s in planned.plan.steps],
                         visible=list(planned.visible_actions), mode=planned.guarantee.value if planned.guarantee else None,
                         cost=planned.plan.cost, hidden_steps=planned.hidden_steps, engine=planned.engine,
-                        note=note, planner_s=round(planned.planner_s, 4), route=planned.route)
+                        note=note, planner_s=round(planned.planner_s, 4), route=planned.route,
+                        **({"hazard_bound": planned.hazard_bound} if self.learning else {}))
 
     def _checked(self, planned: Planned) -> Planned:
         """A planner failure (timeout, crash) is reported as such, never as a verdict."""
