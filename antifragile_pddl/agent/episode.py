@@ -12,7 +12,7 @@ from ..planning.solve import PlanRequest
 from ..authoring.declarations import read_authored
 from ..authoring.scenario import Scenario, problem_scenario, read_scenario
 from .trace import Trace
-from .manager import Manager, RunOptions, RunSummary
+from .manager import Manager, RunOptions, RunSummary, agent_view
 from .planner import Planner
 from .memory import Session
 from .design import Design
@@ -44,7 +44,7 @@ def default_scenario(domain: str | Path) -> Path:
 
 
 def options_for(scenario: Scenario, design: Design, strategy=None, when=None, duration=None,
-                mode=None) -> RunOptions:
+                mode=None, hazards: str = "declared") -> RunOptions:
     """The run options: the scenario's, with any command-line override applied to every hazard."""
 
     def over(rec: Recommendation) -> Recommendation:
@@ -52,7 +52,7 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
     overrides = {h.schema: over(h.recommendation) for h in scenario.hazards if h.recommendation}
     return RunOptions(design, strategy or scenario.strategy, over(scenario.recommendation), overrides,
-                      max_hazards=scenario.max_hazards)
+                      max_hazards=scenario.max_hazards, hazards=hazards)
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
@@ -64,12 +64,15 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     checking it is a run that stopped, and is traced as one.  With a ``memory`` the
     antifragile agent starts each mission from what it holds and writes back what it learns."""
     start = time.perf_counter()
-    env = Environment(scenario, seed)
-    planner = Planner.for_scenario(scenario.authored, scenario.problem, request,
+    env = Environment(scenario, seed)  # the world: the hazards as declared
+    learning = options.hazards == "learn"
+    view = agent_view(scenario.authored, options)  # the agent's: none, when it learns them
+    planner = Planner.for_scenario(view, scenario.problem, request,
                                    every_action=options.design is Design.ALL_VISIBLE,
-                                   routes=options.design is Design.ANTIFRAGILE)
+                                   routes=options.design is Design.ANTIFRAGILE,
+                                   fluents=scenario.authored.fluent_predicates, learned=learning)
     try:
-        check_reachable(scenario, planner)
+        check_reachable(replace(scenario, authored=view) if learning else scenario, planner)
         failure = None
     except PlannerFailure as e:
         failure = e
@@ -79,6 +82,7 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
                seed=env.seed, design=options.design.value, strategy=options.strategy.value,
                recommendation=str(options.recommendation), max_hazards=options.max_hazards,
                overrides={k: str(v) for k, v in sorted(options.overrides.items())},
+               **({"hazards": "learn"} if learning else {}),
                **({} if memory is None else {"memory": {"agent": memory.agent, "run": memory.run,
                                                           "domain": memory.domain, "world": memory.world}}))
     summary = None

@@ -21,7 +21,7 @@ from ..environment import Environment, Strike
 from ..errors import InternalError
 from ..pddl import model as m
 from ..pddl.semantics import Semantics
-from ..planning.plans import Plan
+from ..planning.plans import Plan, Step
 from ..planning.validate import Validation, validate
 from .knowledge import HazardRecord, Knowledge
 from .monitor import Monitor, Observation, merge
@@ -59,6 +59,8 @@ class Executor:
         self.trace = trace
         self.fluents = fluents
         self.memo = GameMemo() if memo is None else memo  # the Planner's: shared by the games on one problem
+        # --hazards learn: told of every step that went as expected (knowledge, belief before, step)
+        self.on_quiet: Callable[[Knowledge, frozenset, Step], Knowledge] | None = None
 
     def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> None:
         """Validate ``plan`` from the belief: each step visible (or empowering) and applicable.
@@ -98,6 +100,8 @@ class Executor:
                 record = HazardRecord(expected, seen.actual, i, step, mission)
                 return Execution(knowledge.record(record), i + 1, False, seen)
             knowledge = knowledge.with_belief(seen.actual)
+            if self.on_quiet is not None:
+                knowledge = self.on_quiet(knowledge, before, step)
             if interrupt is not None and nxt is not None and interrupt(knowledge):
                 return Execution(knowledge, i + 1, False, interrupted=True)
         done = goal is None or self.semantics.holds(goal, knowledge.belief, {})

@@ -73,6 +73,10 @@ class Knowledge:
     hidden_here: frozenset[str] = frozenset()  # visibility hidden by domain knowledge in a hazard area
     switch_off: frozenset[str] = frozenset()  # D = Current: visibility to drop at the goal
     missions_seen: tuple[tuple[State, m.Formula], ...] = field(default=(), compare=False)
+    # --hazards learn: what the agent has observed of hazards nobody declared (a value:
+    # ``learner.HazardModel``), and which bound each learned schema in ``authored`` is of
+    hazard_model: Any = None
+    hazard_bounds: tuple[tuple[str, str], ...] = ()
 
     @classmethod
     def initial(cls, authored: AuthoredDomain, problem: m.Problem, belief: State,
@@ -132,6 +136,12 @@ class Knowledge:
 
     def with_switch_off(self, preds: frozenset[str]) -> "Knowledge":
         return replace(self, switch_off=frozenset(preds))
+
+    def with_learned_hazards(self, model: Any, hazards: tuple[HazardSchema, ...],
+                             bounds: tuple[tuple[str, str], ...]) -> "Knowledge":
+        """The hazard model refined, and the agent's hazards the schemas it learned."""
+        return replace(self, hazard_model=model, authored=replace(self.authored, hazards=hazards),
+                       hazard_bounds=bounds)
 
     def saw_mission(self, start: State, goal: m.Formula) -> "Knowledge":
         return replace(self, missions_seen=self.missions_seen + ((start, goal),))

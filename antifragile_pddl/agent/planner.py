@@ -61,6 +61,7 @@ class Planned:
     failure: str | None = None  # set when the planner itself failed (timeout, crash)
     route: str = ""  # where the plan came from: grounded, cache, up or driver
     transient: bool = False  # the failure may not recur (a timeout, out of memory, a crash)
+    hazard_bound: str | None = None  # learned hazards: the bound of those planned against (None: none)
 
     @property
     def found(self) -> bool:
@@ -109,6 +110,9 @@ class GameMemo:
     ENTRIES_KEPT = 1024  # per table, the oldest dropped first
 
     def __init__(self):
+        # Hazards are keyed by name when they are the author's (one schema per name in a
+        # game), by the schema itself when learned (a name's schema is refined as it learns)
+        self.by_schema = False
         self.sources: dict[tuple, tuple | None] = {}  # (hazard name, static facts) -> ground_sources
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
@@ -118,6 +122,9 @@ class GameMemo:
         self.consequences: dict[tuple, tuple] = {}  # (hazard name, state, next step) -> the states it leaves
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
         self._statics: dict[State, State] = {}  # one object per distinct set of static facts
+
+    def hazard_key(self, h: HazardSchema):
+        return h if self.by_schema else h.name
 
     def interned(self, static: State) -> State:
         """The one kept object equal to ``static`` (keys that share it cost its memory once)."""
@@ -154,6 +161,14 @@ def game_memo(authored: AuthoredDomain, problem: m.Problem) -> GameMemo:
         return memo
 
 
+def hazard_bound(knowledge: Knowledge) -> str | None:
+    """The bound of the learned hazards the agent plans around: "complete", "sound" or
+    "mixed" (None: none, or its hazards are declared)."""
+    bounds = dict(knowledge.hazard_bounds)
+    used = {bounds[h.name] for h in knowledge.hazards_to_avoid() if h.name in bounds}
+    return None if not used else used.pop() if len(used) == 1 else "mixed"
+
+
 def _compiled(knowledge: Knowledge, q: Question):
     """The task of ``q``, compiled when first asked for (a lookup or a grounded search needs none)."""
     return functools.cache(lambda: compile_task(knowledge.authored, knowledge.problem, q.action_set,
@@ -183,10 +198,16 @@ class Planner:
 
     @classmethod
     def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest,
-                     every_action: bool = False, routes: bool = False) -> "Planner":
+                     every_action: bool = False, routes: bool = False,
+                     fluents: frozenset[str] | None = None, learned: bool = False) -> "Planner":
+        """``learned``: the agent learns its hazards (``authored`` its own view, none declared):
+        the memo keys hazards by their schemas, and no resilient routes (built once per memo)."""
+        memo = game_memo(authored, problem)
+        if learned:
+            memo.by_schema = True
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
-                   fluents=authored.fluent_predicates, every_action=every_action,
-                   memo=game_memo(authored, problem), routes=routes)
+                   fluents=authored.fluent_predicates if fluents is None else fluents, every_action=every_action,
+                   memo=memo, routes=routes and not learned)
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -306,7 +327,7 @@ class Planner:
 
     def _sources(self, h: HazardSchema, state: State):
         """``ground_sources``, once per hazard and static facts (those of its source among them)."""
-        key = (h.name, self._static(state))
+        key = (self.memo.hazard_key(h), self._static(state))
         sources = self.memo.sources
         if key not in sources:
             found = ground_sources(h, self.semantics, state, self.fluents)
@@ -341,7 +362,8 @@ class Planner:
         plan = result.plan if result.status is PlanStatus.SOLVED else None
         return Planned(plan, guarantee if plan else None, knowledge.visible_actions(), result.planner_s,
                        result.engine, result.hidden_steps, failure, result.route,
-                       result.status in (PlanStatus.TIMEOUT, PlanStatus.MEMOUT, PlanStatus.ERROR))
+                       result.status in (PlanStatus.TIMEOUT, PlanStatus.MEMOUT, PlanStatus.ERROR),
+                       hazard_bound(knowledge))
 
     # ---------------------------------------------------------------- missions
 
@@ -383,7 +405,7 @@ class Planner:
                 return replace(self._planned(knowledge, found, g), planner_s=spent)
         if fallback and plain is not None and plain.status is PlanStatus.SOLVED:
             return replace(self._planned(knowledge, plain, Guarantee.BEST_EFFORT), planner_s=spent)
-        return Planned(None, None, knowledge.visible_actions(), spent)
+        return Planned(None, None, knowledge.visible_actions(), spent, hazard_bound=hazard_bound(knowledge))
 
     def _route(self, knowledge: Knowledge, state: State, goal: m.Formula,
                hazards: tuple[HazardSchema, ...]) -> PlanResult | None:
@@ -473,7 +495,7 @@ class Planner:
         (each hazard's, kept in the game memo)."""
         out = []
         for h in knowledge.hazards_to_avoid():
-            key = (h.name, s, nxt)
+            key = (self.memo.hazard_key(h), s, nxt)
             known = self.memo.consequences.get(key)
             if known is None:
                 known = tuple(h.consequences(self.semantics, s, nxt and nxt.action, nxt.args if nxt else ()))

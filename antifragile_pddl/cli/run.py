@@ -34,6 +34,11 @@ def _enum(cls):
               help="antifragile: the paper's agent; plan-once: executes its first plan, fails on a deviation; "
                    "visible-only: replans with the visible actions only; all-visible: every action visible "
                    "from the start.")
+@click.option("--hazards", "hazards", type=click.Choice(["declared", "learn"]), default="declared",
+              show_default=True,
+              help="declared: the agent is told the domain's ;@ hazards; learn: the world keeps them but "
+                   "the agent is told none and learns hazard schemas from the deviations it observes "
+                   "(docs/learning.md); each plan event of the trace says which bound it used.")
 @click.option("--strategy", type=_enum(Strategy), help="Recovery after a hazard (default: the scenario's).")
 @click.option("--when", type=_enum(Timing), help="Override W of every recommendation.")
 @click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")
@@ -52,8 +57,8 @@ def _enum(cls):
 @click.option("--world", "world_name", metavar="NAME",
               help="The world's name in the knowledge store (default: the problem's name).")
 @allow_domain_mismatch_option
-def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, strategy, when, duration,
-            mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch) -> None:
+def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, hazards, strategy,
+            when, duration, mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
     With no option, runs the paper's robot case study: the oil spill met on the
@@ -88,7 +93,7 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
     hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
     opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
                        Timing(when) if when else None, Duration(duration) if duration else None,
-                       Mode(mode) if mode else None)
+                       Mode(mode) if mode else None, hazards)
     request = PlanRequest(planner, config, Route(route), timeout)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     with _memory(store, sc, opts, agent_name, world_name) as memory:
@@ -128,6 +133,11 @@ def _memory(store, sc, opts, agent_name, world_name):
 
     if opts.design is not Design.ANTIFRAGILE:
         note(f"--knowledge: the {opts.design.value} agent neither learns nor recalls; the store is not used")
+        yield None
+        return
+    if opts.hazards == "learn":
+        note("--knowledge: not yet kept with --hazards learn (the learned hazards are not stored); "
+             "the store is not used")
         yield None
         return
     store_parents(store)

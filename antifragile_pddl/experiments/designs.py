@@ -11,6 +11,9 @@
 - ``antifragile-memory``: the antifragile agent with a knowledge store carried from episode
   to episode: the episode of the k-th seed starts from what the episodes of the seeds
   before it (in the experiment's order) learned, on the same world.
+- ``antifragile-learning``: the antifragile agent told none of the declared hazards (the
+  world keeps them): it learns hazard schemas from the deviations it observes and plans
+  around them (``afplan run --hazards learn``, docs/learning.md).
 - ``fleet-<N>``: N antifragile agents (processes) on the world, sharing one store, each
   beginning with a different mission (``experiments.fleet``); N from 1 to 64.
 - ``antifragile-<when>-<duration>-<mode>``: the paper's agent with <W, D, M> set for every
@@ -45,6 +48,8 @@ _BASE = {
                                         "strategy"),
     "antifragile-memory": (Design.ANTIFRAGILE, "the antifragile agent remembering: each episode starts from "
                                                "what the episodes of the earlier seeds learned on its world"),
+    "antifragile-learning": (Design.ANTIFRAGILE, "the antifragile agent told no hazard: it learns hazard schemas "
+                                                 "from the deviations it observes and plans around them"),
 }
 FLEET_MAX = 64
 FLEET_DOC = (f"N antifragile agents (1 to {FLEET_MAX}) sharing one knowledge store, each beginning with "
@@ -78,7 +83,8 @@ DESIGNS: dict[str, str] = {name: doc for name, (_, doc) in _BASE.items()} | {
     name: doc for name, (_, _, doc) in _POLICIES.items()}
 """Every named design, with its one-line description (the order of ``design_names``)."""
 
-FORMS = ("plan-once", "visible-only", "all-visible", "antifragile", "antifragile-memory", "fleet-<N>",
+FORMS = ("plan-once", "visible-only", "all-visible", "antifragile", "antifragile-memory", "antifragile-learning",
+         "fleet-<N>",
          "antifragile-<when>-<duration>-<mode>[-<strategy>]")
 FORMS_HELP = ("when: now | later; duration: current | all; mode: robust | resilient; "
               "strategy: rejoin | leave-first | direct")
@@ -108,7 +114,8 @@ def _fleet_size(name: str) -> int:
 def parse_design(name: str) -> DesignSpec:
     """The design a name stands for; a ValueError naming the valid forms for anything else."""
     if name in _BASE:
-        return DesignSpec(name, _BASE[name][0], memory=name == "antifragile-memory")
+        return DesignSpec(name, _BASE[name][0], memory=name == "antifragile-memory",
+                          learn=name == "antifragile-learning")
     fleet = _fleet_size(name)
     if fleet:
         return DesignSpec(name, Design.ANTIFRAGILE, fleet=fleet)
@@ -126,4 +133,4 @@ def run_options(spec: DesignSpec, scenario: Scenario) -> RunOptions:
     rec = spec.recommendation
     return options_for(scenario, spec.design, strategy=spec.strategy,
                        when=rec.when if rec else None, duration=rec.duration if rec else None,
-                       mode=rec.mode if rec else None)
+                       mode=rec.mode if rec else None, hazards="learn" if spec.learn else "declared")

@@ -52,6 +52,7 @@ class DesignSpec:
     recommendation: Recommendation | None = None  # None: the scenario's <W, D, M>
     memory: bool = False  # antifragile-memory: knowledge carried from episode to episode (seed to seed)
     fleet: int = 0  # fleet-<N>: N agents sharing one store
+    learn: bool = False  # antifragile-learning: the agent is told no hazard and learns them (--hazards learn)
 
 
 @dataclass(frozen=True)
