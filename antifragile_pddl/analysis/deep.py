@@ -197,7 +197,8 @@ class _Builder:
                  merge: bool = False):
         self.task, self.goal_condition = task, goal
         self.relevance = Relevance(task, actions, hazards, goal) if merge else None
-        self.project = self.relevance.project if self.relevance is not None else None
+        # no projection where no state can lose a bit (every bit read from every field value)
+        self.project = self.relevance.project if self.relevance is not None and not self.relevance.trivial else None
         self.succ = IndexedSuccessors(task, ((i, a.pre, a.effect) for i, a in enumerate(task.actions)
                                              if a.schema in actions))
         chosen = [(i, h) for i, h in enumerate(task.hazards) if h.schema in hazards]
@@ -205,8 +206,10 @@ class _Builder:
                                                   if not h.counts_at(None)))
         after = [(i, h.source, h.effect) for i, h in chosen if h.counts_at(None)]
         self.unrestricted = IndexedSuccessors(task, after) if after else None
+        self._triggered_ids = [i for i, h in chosen if not h.counts_at(None)]
         self._after: dict[int, list[tuple[int, int]]] = {}
         self._strikes: dict[tuple[int, int], bool] = {}
+        self._striking: dict[int, frozenset[int]] = {}
         self.states: list[int] = []
         self.ids: dict[int, int] = {}
         self.goal = bytearray()
@@ -239,6 +242,13 @@ class _Builder:
             known = self._strikes[(h, a)] = self.task.hazards[h].strikes_on(self.task.actions[a])
         return known
 
+    def striking(self, a: int) -> frozenset[int]:
+        """The triggered ground hazards that strike on ground action ``a``."""
+        known = self._striking.get(a)
+        if known is None:
+            known = self._striking[a] = frozenset(h for h in self._triggered_ids if self.strikes(h, a))
+        return known
+
     def steps(self, s: int) -> list[tuple[int, dict[int, int]]]:
         """The steps of encoded state ``s``: (ground action, {outcome state: ground hazard,
         -1 for the action's own successor, which comes first})."""
@@ -251,9 +261,11 @@ class _Builder:
             if project is not None:
                 t = project(t)
             outs = {t: -1}
-            for h, u in here:
-                if u not in outs and self.strikes(h, a):
-                    outs[u] = h
+            if here:
+                strike = self._striking.get(a) or self.striking(a)
+                for h, u in here:
+                    if u not in outs and h in strike:
+                        outs[u] = h
             for h, u in self.after(t):
                 outs.setdefault(project(u) if project is not None else u, h)
             out.append((a, outs))

@@ -172,15 +172,31 @@ class Relevance:
         live = self._all_steps
         for g, grp in enumerate(self._groups):
             live &= self._live_from(g, (fields & grp.mask) >> grp.shift)
-        if live & self._everything:
-            reads = self.plain
-        else:
-            reads = self._base_reads
-            for bit, readers in self._readers:
-                if live & readers:
-                    reads |= bit
+        reads = self.plain if live & self._everything else self._reads_of(live)
         known = self._keep[fields] = self.fields | reads
         return known
+
+    @property
+    def trivial(self) -> bool:
+        """No state loses a bit: every bit is read from every value of every field (then
+        ``project`` is the identity; a field's steps live from every value, as on a road
+        map one can drive around, is the common case)."""
+        found = self.__dict__.get("_trivial")
+        if found is None:
+            live = self._all_steps
+            for g, grp in enumerate(self._groups):
+                for v in range(len(grp.atoms)):
+                    live &= self._live_from(g, v)
+            found = bool(live & self._everything) or self._reads_of(live) == self.plain
+            self.__dict__["_trivial"] = found
+        return found
+
+    def _reads_of(self, live: int) -> int:
+        reads = self._base_reads
+        for bit, readers in self._readers:
+            if live & readers:
+                reads |= bit
+        return reads
 
     def project(self, s: int) -> int:
         """alpha(s): s with the bits no step from it can read cleared."""
