@@ -350,11 +350,16 @@ def _backward(g: OutcomeGraph, goal: bytearray, allowed: bytearray | None,
 
 def _allowed(g: OutcomeGraph, inside: bytearray, hazards_only: bool) -> bytearray:
     """The steps all of whose outcomes (hazard outcomes only, when asked) lie ``inside``."""
-    off, tgt = g.outcome_offsets, g.outcome_target
-    out = bytearray(g.n_steps)
-    skip = 1 if hazards_only else 0
-    for k in range(g.n_steps):
-        out[k] = all(inside[tgt[j]] for j in range(off[k] + skip, off[k + 1]))
+    flags = bytearray(map(inside.__getitem__, g.outcome_target))  # per outcome: inside
+    if hazards_only:
+        for k in range(g.n_steps):
+            flags[g.outcome_offsets[k]] = 1  # the action's own successor does not count
+    out = bytearray(b"\x01") * g.n_steps
+    step = g.outcome_step
+    j = flags.find(0)
+    while j >= 0:  # only the outcomes outside are visited
+        out[step[j]] = 0
+        j = flags.find(0, j + 1)
     return out
 
 

@@ -617,3 +617,15 @@ def test_merged_states_keep_every_verdict_with_two_packed_fields(case):
     event(f"merged {merged.missions[0].graph.merged}, strong-cyclic {merged.strong_cyclic}")
     if merged.missions[0].policy is not None:
         validated(system, merged)
+
+
+def test_a_policy_too_long_to_list_is_still_proven(benchmarks, monkeypatch):
+    """Past ``LISTED`` states the policy is not listed; the verdicts and the merged policy stay."""
+    monkeypatch.setattr(deep, "LISTED", 20)
+    monkeypatch.setattr(deep, "FIRST_LISTED", 20)
+    r = deep_from_start(fond_system(benchmarks, "triangle-tireworld", "p03.pddl"))
+    m = r.missions[0]
+    assert (r.strong_cyclic, r.strong) == (True, True) and m.policy is None
+    assert m.merged_policy.kind == "strong" and m.merged_policy.size == 34
+    assert "strong policy over 34 merged states (more than 20 states once unmerged: not listed)" in \
+        "\n".join(deep.describe(r))
