@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Deep resilience on the FOND benchmarks, beside the FOND planners' recorded results.
 
-    .venv/bin/python bench/fond.py [--timeout 60] [--memory-mb 2048] [--only tireworld]
+    .venv/bin/python bench/fond.py [--timeout 60] [--memory-mb 2048] [--only tireworld] [--no-deep-alone]
 
 For every instance of ../shared/benchmarks/fond (beam-walk, blocksworld-ipc08, doors,
 faults-ipc08, tireworld, triangle-tireworld; faults pairs dNN with pNN) it runs
 ``afplan classify DOMAIN PROBLEM --depth inf --json`` in its own process under the time
 and memory limits, and records the strong-cyclic verdict, the states explored, the wall
-time and the peak memory (the child's own ru_maxrss).  Beside them: what cfond-asp's
+time and the peak memory (the child's own ru_maxrss).  Then, in another process under
+the same limits, the deep analysis alone (``analysis.deep.analyze_depth`` from the
+problem's start with the command's state limit, the policy document included, timed
+inside the process: no one-step analysis, no Python start): where the command's time goes.  Beside them: what cfond-asp's
 benchexec records say of the instance (status 1 for some planner: a strong-cyclic
 policy exists; every planner false: expected unsolvable) and PRP's and PAL's recorded
 times.  Their machine is not this one: the time ratios compare orders of magnitude.
@@ -109,6 +112,45 @@ def classify(domain: Path, problem: Path, timeout: float, memory_mb: int) -> dic
     return rec
 
 
+# The deep analysis alone: read the instance, then time analyze_depth and the policy document.
+_DEEP_ALONE = """
+import json, sys, time
+from antifragile_pddl.analysis.analyze import DEFAULT_STATE_LIMIT
+from antifragile_pddl.analysis.deep import analyze_depth
+from antifragile_pddl.analysis.policy import policy_document, searched_document
+from antifragile_pddl.analysis.system import from_problem
+from antifragile_pddl.authoring.declarations import read_authored
+from antifragile_pddl.pddl.reader import read_problem
+authored = read_authored(sys.argv[1])
+system = from_problem(authored, read_problem(sys.argv[2], authored.domain), sys.argv[2])
+choice = system.visible_only()
+t = time.perf_counter()
+r = analyze_depth(system, None, [[system.start_state(ms, choice)] for ms in system.missions], choice,
+                  DEFAULT_STATE_LIMIT)
+m = r.missions[0]
+doc = (policy_document(system, system.missions[0], choice, m.policy) if m.policy else
+       searched_document(system, system.missions[0], choice, m.searched) if m.searched else None)
+print(json.dumps({"seconds": round(time.perf_counter() - t, 3), "strong_cyclic": r.strong_cyclic,
+                  "states": len(m.graph), "listed": doc["size"] if doc else None}))
+"""
+
+
+def deep_alone(domain: Path, problem: Path, timeout: float, memory_mb: int) -> dict:
+    """The deep analysis alone in its own process: its time (inside), verdict, states."""
+    def limit() -> None:
+        cap = memory_mb * 1024 * 1024
+        resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+
+    try:
+        p = subprocess.run([sys.executable, "-c", _DEEP_ALONE, str(domain), str(problem)], capture_output=True,
+                           text=True, timeout=timeout, preexec_fn=limit, cwd=ROOT)
+    except subprocess.TimeoutExpired:
+        return {"timed_out": True}
+    if p.returncode != 0:
+        return {"error": (p.stderr.strip().splitlines() or ["(no message)"])[-1][:300]}
+    return json.loads(p.stdout)
+
+
 def verdict(rec: dict) -> bool | None:
     rep = rec.get("report")
     return rep.get("strong_cyclic") if isinstance(rep, dict) else None
@@ -128,14 +170,15 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=60.0, help="seconds per instance (default 60)")
     ap.add_argument("--memory-mb", type=int, default=2048, help="address-space limit per instance (MiB)")
     ap.add_argument("--only", action="append", help="a domain family (repeatable)")
+    ap.add_argument("--no-deep-alone", action="store_true", help="skip timing the deep analysis alone")
     args = ap.parse_args()
     if not FOND.is_dir():
         print(f"bench/fond.py: the FOND benchmarks are absent ({FOND})", file=sys.stderr)
         return 2
     recs = records()
     rows = []
-    print(f"{'instance':28} {'afplan':>7} {'records':>7} {'agree':>5} {'s':>7} {'states':>8} {'MiB':>6} "
-          f"{'PRP s':>7} {'PAL s':>7}")
+    print(f"{'instance':28} {'afplan':>7} {'records':>7} {'agree':>5} {'s':>7} {'deep s':>7} {'states':>8} "
+          f"{'MiB':>6} {'PRP s':>7} {'PAL s':>7}")
     for family, number, domain, problem in instances(set(args.only) if args.only else None):
         rec = classify(domain, problem, args.timeout, args.memory_mb)
         record = recs.get((family, number), {})
@@ -147,10 +190,14 @@ def main() -> int:
                "prp_s": _float(record.get("PRP", {}).get("cputime")),
                "pal_s": _float(record.get("PAL", {}).get("cputime")),
                "prp_solved": record.get("PRP", {}).get("solved"), "pal_solved": record.get("PAL", {}).get("solved")}
+        if not args.no_deep_alone:
+            row["deep_alone"] = deep_alone(domain, problem, args.timeout, args.memory_mb)
         rows.append(row)
         _save(rows, args, partial=True)
+        alone = row.get("deep_alone", {}).get("seconds")
         print(f"{family + ' ' + number:28} {_yn(got):>7} {_yn(exp):>7} {_yn(row['agrees']):>5} "
-              f"{rec['seconds']:7.2f} {str(row['states'] or '-'):>8} {str(rec.get('peak_mib', '-')):>6} "
+              f"{rec['seconds']:7.2f} {_num(alone):>7} {str(row['states'] or '-'):>8} "
+              f"{str(rec.get('peak_mib', '-')):>6} "
               f"{_num(row['prp_s']):>7} {_num(row['pal_s']):>7}" + ("  TIMEOUT" if rec["timed_out"] else "")
               + (f"  {rec['error']}" if "error" in rec else ""), flush=True)
     _save(rows, args, partial=False)
