@@ -84,7 +84,7 @@ def test_text_says_it_in_words(benchmarks):
 
 
 def test_the_state_limit_leaves_deep_verdicts_null(benchmarks):
-    proc, out = classify_json(*triangle(benchmarks, "p02.pddl"), "--depth", "inf", "--state-limit", "100")
+    proc, out = classify_json(*triangle(benchmarks, "p02.pddl"), "--depth", "inf", "--state-limit", "10")
     assert proc.returncode == 3
     assert out["strong_cyclic"] is None and out["deep"]["complete"] is False
     assert out["k_resilient"] in (None, True) and out["policy_size"] is None
