@@ -1,9 +1,13 @@
-"""The fast successor generator: which ground operators apply in a state, and where each leads.
+"""Successor generators: which ground operators apply in a state, and where each leads.
 
-Operators are indexed by the two atoms of their precondition whose predicates
-have the most atoms (the least often true ones, such as the robot's cell and
-its offset in it), so a state only looks at the operators keyed by pairs of
-atoms true in it, and checks each with two mask tests.
+``action_generator`` and ``hazard_generator`` are what the analyses use; they build
+``successor_index.IndexedSuccessors``.  ``SuccessorGenerator`` is the reference it agrees
+with, state by state and in order (tests/analysis): operators indexed by the two atoms of
+their precondition whose predicates have the most atoms (the least often true ones, such
+as the robot's cell and its offset in it), so a state only looks at the operators keyed by
+pairs of atoms true in it, and checks each with two mask tests.  Where a predicate with
+many atoms is often true (triangle-tireworld's spares), that is a lookup per pair of them;
+the indexed generator files an operator under one atom it requires instead.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from typing import Iterable
 
 from .encoding import Condition, GroundEffect
 from .ground import GroundTask
+from .successor_index import IndexedSuccessors
 
 
 class SuccessorGenerator:
@@ -63,13 +68,14 @@ class SuccessorGenerator:
         return out
 
 
-def action_generator(task: GroundTask, schemas: frozenset[str]) -> SuccessorGenerator:
-    """Successors by the ground actions of the named action schemas."""
-    return SuccessorGenerator(task, ((i, a.pre, a.effect) for i, a in enumerate(task.actions)
-                                     if a.schema in schemas))
+def action_generator(task: GroundTask, schemas: frozenset[str]):
+    """Successors by the ground actions of the named action schemas (``IndexedSuccessors``:
+    this class's answers in its order, each operator filed under one atom it requires)."""
+    return IndexedSuccessors(task, ((i, a.pre, a.effect) for i, a in enumerate(task.actions)
+                                    if a.schema in schemas))
 
 
-def hazard_generator(task: GroundTask, schemas: frozenset[str]) -> SuccessorGenerator:
+def hazard_generator(task: GroundTask, schemas: frozenset[str]):
     """Hazard transitions (source state to consequence) of the named hazard schemas."""
-    return SuccessorGenerator(task, ((i, h.source, h.effect) for i, h in enumerate(task.hazards)
-                                     if h.schema in schemas))
+    return IndexedSuccessors(task, ((i, h.source, h.effect) for i, h in enumerate(task.hazards)
+                                    if h.schema in schemas))
