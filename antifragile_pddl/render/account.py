@@ -114,8 +114,13 @@ def _remembered(e) -> list[str]:
     return [f"  memory: wrote {_facts(e['facts'])}"]
 
 
+def _learned(e) -> list[str]:
+    schemas = ", ".join(f"{h['name']} ({h['bound']})" for h in e["hazards"]) or "none yet"
+    return [f"  learned from {plural(e['strikes'], 'strike')} and {plural(e['quiet'], 'quiet step')}: {schemas}"]
+
+
 _WRITERS = {
-    "recalled": _recalled, "remembered": _remembered,
+    "recalled": _recalled, "remembered": _remembered, "learned": _learned,
     "run": _run, "mission": _mission, "plan": _plan, "hazard": _hazard, "escalation": _escalation,
     "analysis": _analysis, "goal_achieved": _goal_achieved, "end": _end,
     "visibility": lambda e: [f"  visibility: {e['predicate']} {'on' if e['on'] else 'off'} "

@@ -395,8 +395,8 @@ def summary_text(table) -> str:
             return "-"
         return f"{m:.1f}" + (f" [{lo:.1f}, {hi:.1f}]" if not pd.isna(lo) else "")
 
-    def plain(v, fmt: str) -> str:
-        return "-" if pd.isna(v) else format(v, fmt)
+    def plain(v, fmt: str) -> str:  # rounded first: two means of the same numbers print alike
+        return "-" if pd.isna(v) else format(round(float(v), 9), fmt)
 
     surprises = table["surprises_per_mission"].notna().any()  # results of an older batch: the table as it was
     fleets = (table["agents"] > 1).any()

@@ -64,3 +64,18 @@ def test_the_run_line_names_the_domain_and_problem_when_the_trace_does():
 
 def test_steps_are_not_told():
     assert lines({"type": "step", "mission": 1, "index": 0, "action": "(move a b)", "state": []}) == []
+
+
+def test_memory_and_learning_events_are_told():
+    recalled = {"type": "recalled", "mission": 2, "facts": [
+        {"kind": "source", "key": "(oil c1_1)", "agent": "agent-2", "run": "f", "other_agent": True},
+        {"kind": "source", "key": "(oil c2_1)", "agent": "agent-1", "run": "f", "other_agent": False},
+        {"kind": "class", "key": "{...}", "agent": "agent-2", "run": "f", "other_agent": True}]}
+    out = lines(recalled)
+    assert out[0] == "  memory: recalled 3 facts (1 hazard class, 2 known sources), from agent-2"
+    assert "    source (oil c1_1)  [from agent-2]" in out and "    source (oil c2_1)" in out
+    assert lines({"type": "remembered", "mission": 1, "facts": [{"kind": "avoid", "key": "oil-slip"}]}) == \
+        ["  memory: wrote 1 avoided hazard"]
+    learned = {"type": "learned", "mission": 1, "step": 1, "strikes": 2, "quiet": 1, "declarations": "",
+               "hazards": [{"name": "h1", "hazard_class": "c", "bound": "sound"}]}
+    assert lines(learned) == ["  learned from 2 strikes and 1 quiet step: h1 (sound)"]
