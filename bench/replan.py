@@ -786,14 +786,9 @@ def bench_help(reps: int) -> dict:
 # ---------------------------------------------------------------- the report
 
 def machine() -> dict:
-    model = platform.processor() or ""
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from antifragile_pddl.experiments.results import cpu_model
+
+    model = cpu_model()
     import antifragile_pddl
 
     snapshot = os.environ.get(SNAPSHOT_ENV)

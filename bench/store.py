@@ -108,14 +108,9 @@ def measure(spec: str, args) -> dict:
 
 
 def machine() -> dict:
-    model = platform.processor() or ""
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from antifragile_pddl.experiments.results import cpu_model
+
+    model = cpu_model()
     try:
         fs = subprocess.run(["df", "--output=fstype", tempfile.gettempdir()], capture_output=True,
                             text=True).stdout.split()[-1]

@@ -192,9 +192,7 @@ class Manager:
         planned = self._checked(self.planner.empower(k, k.belief, needed))
         if not planned.found:
             return k
-        self._emit_plan(number, "empower", planned, note="capabilities the memory says were unlocked for good")
-        ex = self.executor.run(planned.plan, k, number, None, self._visibility)
-        return ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+        return self._run_empowering(k, number, planned, "capabilities the memory says were unlocked for good")[0]
 
     def _remember(self, k: Knowledge) -> None:
         """Write what the agent has learned and the memory does not hold yet."""
@@ -475,9 +473,7 @@ class Manager:
         planned = self._checked(self.planner.empower(k, k.belief, needed))
         if not planned.found:
             return k, False
-        self._emit_plan(number, "empower", planned, note="to sense what the learned hazard left unknown")
-        ex = self.executor.run(planned.plan, k, number, None, self._visibility)
-        k = ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+        k, ex = self._run_empowering(k, number, planned, "to sense what the learned hazard left unknown")
         if ex.observation is not None and ex.steps == len(planned.plan):
             # its last step done, the new sensors see what the belief did not hold: no hazard
             return replace(k, history=k.history[:-1]).with_belief(ex.observation.actual), True
@@ -560,10 +556,15 @@ class Manager:
         planned = self._checked(self.planner.empower(k, k.belief, needed))
         if not planned.found:
             return k, Stop(f"external support needed: no empowering plan achieves {sorted(needed)}")
-        self._emit_plan(number, "empower", planned)
-        ex = self.executor.run(planned.plan, k, number, None, self._visibility)
-        k = ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+        k, ex = self._run_empowering(k, number, planned)
         return k, None if ex.completed else Stop("a hazard struck while empowering")
+
+    def _run_empowering(self, k: Knowledge, number: int, planned: Planned,
+                        note: str = "") -> tuple[Knowledge, Execution]:
+        """Trace and execute an empowering plan; the internal goals it achieved are dropped."""
+        self._emit_plan(number, "empower", planned, note=note)
+        ex = self.executor.run(planned.plan, k, number, None, self._visibility)
+        return ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible), ex
 
     # ================================================================ (b) later, (d) current
 
@@ -585,10 +586,8 @@ class Manager:
             planned = self._checked(future.result())  # waiting keeps the trace the same run after run
             if not planned.found:
                 continue
-            self._emit_plan(number, "empower", planned, note=f"prepared concurrently for {what}")
             before = k.visible
-            ex = self.executor.run(planned.plan, k, number, None, self._visibility)
-            k = ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible)
+            k, _ = self._run_empowering(k, number, planned, f"prepared concurrently for {what}")
             if k.switch_off & k.visible:  # D = Current for a capability gained later
                 k = k.with_switch_off(k.switch_off | (k.visible - before))
         return k

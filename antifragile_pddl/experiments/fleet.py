@@ -22,17 +22,14 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing.connection
-import os
 import signal
 import subprocess
 import sys
-import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
 AGENT_SEED_STRIDE = 7919
-GRACE_S = 10.0
 
 
 @dataclass(frozen=True)
@@ -102,6 +99,8 @@ def prepare(spec: FleetSpec):
 def run_fleet(spec: FleetSpec, on_event: Callable[[dict], None] | None = None) -> list[AgentResult]:
     """Play the fleet to its end; one result per agent, in agent order.  ``on_event`` hears
     ``{"type": "round", "round": r, "waiting": n}`` and ``{"type": "agent_done", ...}``."""
+    from .runner import _exit_reason, _receive, _reap
+
     scenario = prepare(spec)
     rounds = len(scenario.missions)
     seed = spec.seed if spec.seed is not None else scenario.seed
@@ -157,18 +156,11 @@ class _Agent:
 
 
 def _start(spec: FleetSpec, i: int, seed: int) -> _Agent:
-    parent, child = multiprocessing.connection.Pipe()
-    root = str(Path(__file__).resolve().parents[2])
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
-    try:
-        process = subprocess.Popen(
-            [sys.executable, "-c", "from antifragile_pddl.experiments.fleet import agent_main; agent_main()",
-             str(child.fileno()), str(os.getpid())],
-            pass_fds=[child.fileno()], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env)
-    finally:
-        child.close()
-    parent.send((asdict(spec), i, seed))
-    return _Agent(i, seed, process, parent)
+    from .runner import spawn
+
+    process, conn = spawn("from antifragile_pddl.experiments.fleet import agent_main; agent_main()")
+    conn.send((asdict(spec), i, seed))
+    return _Agent(i, seed, process, conn)
 
 
 def agent_main() -> None:
@@ -221,47 +213,17 @@ def play_agent(spec: FleetSpec, i: int, seed: int, before_mission: Callable[[int
     missions = mission_metrics(result.trace.events, scenario)
     for m in missions:
         m["agent"] = name
-    return AgentResult(name, i, seed, tuple(missions), None if result.stopped is None else result.stopped,
+    return AgentResult(name, i, seed, tuple(missions), result.stopped,
                        session.recalled, sum(m["recalled_from_others"] for m in missions), session.written,
                        session.unfit, trace_path)
 
 
-def _receive(a: _Agent) -> Any:
-    try:
-        if not a.conn.closed and a.conn.poll(0):
-            return a.conn.recv()
-    except Exception:
-        pass
-    return None
-
-
-def _reap(a: _Agent) -> int | None:
-    try:
-        code = a.process.wait(GRACE_S)
-    except subprocess.TimeoutExpired:
-        a.process.kill()
-        code = a.process.wait()
-    a.conn.close()
-    return code
-
-
-def _exit_reason(code: int | None) -> str:
-    from .runner import _exit_reason as reason
-
-    return reason(code)
-
-
 def _stop(agents: list[_Agent]) -> None:
+    """Every agent gone: the live ones terminated (they unwind), stragglers killed."""
+    from .runner import _wait_or_kill
+
     for a in agents:
         if a.process.poll() is None:
             with contextlib.suppress(OSError):
                 a.process.terminate()
-    end = time.monotonic() + GRACE_S
-    for a in agents:
-        try:
-            a.process.wait(max(0.0, end - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            a.process.kill()
-            a.process.wait()
-        if not a.conn.closed:
-            a.conn.close()
+    _wait_or_kill(agents)

@@ -251,12 +251,13 @@ def versions() -> dict[str, Any]:
 
 
 def machine() -> dict[str, Any]:
-    return {"host": socket.gethostname(), "cores": os.cpu_count(), "cpu": _cpu_model(),
+    return {"host": socket.gethostname(), "cores": os.cpu_count(), "cpu": cpu_model(),
             "platform": platform.platform(), "python": platform.python_version(),
             "implementation": sys.implementation.name}
 
 
-def _cpu_model() -> str:
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo), as results and benchmarks record it."""
     try:
         for line in Path("/proc/cpuinfo").read_text(errors="replace").splitlines():
             if line.lower().startswith(("model name", "hardware", "cpu model")):

@@ -222,24 +222,29 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
 
 
 def _start(out_dir: str) -> _Worker:
-    """A worker: a fresh interpreter (not a fork of this process, which may hold threads),
-    running ``worker()`` on its end of a socket pair; in this process group, so that a Ctrl-C
-    or a kill of the group reaches it."""
+    """A worker: a fresh interpreter running ``worker()`` on its end of a pipe."""
+    return _Worker(*spawn("from antifragile_pddl.experiments.runner import worker; worker()", out_dir))
+
+
+def spawn(code: str, *args: str) -> tuple[subprocess.Popen, multiprocessing.connection.Connection]:
+    """A fresh interpreter (not a fork of this process, which may hold threads) running
+    ``code`` with ``sys.argv`` = its end of a pipe's fd, ``args``, this process's pid; in this
+    process group, so that a Ctrl-C or a kill of the group reaches it.  The batch's workers
+    and a fleet's agents are started so."""
     parent, child = multiprocessing.connection.Pipe()
     root = str(Path(__file__).resolve().parents[2])  # the afplan this process runs, first
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
     try:
-        process = subprocess.Popen(
-            [sys.executable, "-c", "from antifragile_pddl.experiments.runner import worker; worker()",
-             str(child.fileno()), out_dir, str(os.getpid())],
-            pass_fds=[child.fileno()], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env)
+        process = subprocess.Popen([sys.executable, "-c", code, str(child.fileno()), *args, str(os.getpid())],
+                                   pass_fds=[child.fileno()], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                   env=env)
     finally:
         child.close()
-    return _Worker(process, parent)
+    return process, parent
 
 
-def _receive(w: _Worker) -> dict | None:
-    """The worker's record, or None when it died (its pipe closed) before sending one."""
+def _receive(w) -> Any:
+    """What the process on ``w.conn`` sent, or None when it died (its pipe closed) before sending."""
     try:
         if not w.conn.closed and w.conn.poll(0):
             return w.conn.recv()
@@ -248,7 +253,8 @@ def _receive(w: _Worker) -> dict | None:
     return None
 
 
-def _reap(w: _Worker) -> int | None:
+def _reap(w) -> int | None:
+    """``w.process``'s exit code, its pipe closed (killed if it lingers after its pipe closed)."""
     try:
         code = w.process.wait(GRACE_S)
     except subprocess.TimeoutExpired:  # its pipe closed but it lives on: not to be trusted
@@ -279,8 +285,13 @@ def _stop_workers(workers: list[_Worker]) -> None:
         else:
             with contextlib.suppress(OSError):
                 w.process.terminate()
+    _wait_or_kill(workers)
+
+
+def _wait_or_kill(processes) -> None:
+    """Each ``.process`` waited for, together at most GRACE_S, then killed; each ``.conn`` closed."""
     end = time.monotonic() + GRACE_S
-    for w in workers:
+    for w in processes:
         try:
             w.process.wait(max(0.0, end - time.monotonic()))
         except subprocess.TimeoutExpired:
