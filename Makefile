@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: install demo test bench clean
+.PHONY: install demo test bench bench-macq-setup bench-macq clean
 
 $(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,21 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
+
+# macq's OBSERVER against the hazard learner (docs/learning.md): a benchmark extra in its own
+# venv, from bench/requirements-macq.lock only; never a dependency of afplan, make test or make bench.
+MACQ_VENV := bench/.venv-macq
+MACQ_STAMP := $(MACQ_VENV)/.installed-stamp
+
+$(MACQ_STAMP): bench/requirements-macq.lock
+	test -x $(MACQ_VENV)/bin/python || $(PYTHON) -m venv $(MACQ_VENV)
+	$(MACQ_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -r bench/requirements-macq.lock
+	touch $(MACQ_STAMP)
+
+bench-macq-setup: $(MACQ_STAMP)
+
+bench-macq: $(MACQ_STAMP)
+	PYTHONPATH=$(CURDIR) $(MACQ_VENV)/bin/python bench/macq_observer.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

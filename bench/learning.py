@@ -14,8 +14,8 @@ and recall of sources and effects, and in 300 situations of another walk, agreem
 strike precision and recall.  Means over the runs that reached that many strikes.
 
 Prints a table; writes bench/results/learning.json (with --only, the other families are
-kept as their last run left them).  macq's OBSERVER is not compared:
-macq is not installed here (a benchmark extra, never a runtime dependency).
+kept as their last run left them).  bench/macq_observer.py compares macq's OBSERVER on the
+same transitions (a benchmark extra in its own venv, never a runtime dependency).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import json
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from statistics import mean
 
@@ -64,13 +65,30 @@ def families(runs: int, worlds_dir: Path) -> dict[str, list]:
     return out
 
 
-def measure(scenario, seed: int) -> dict[int, dict[str, dict]]:
-    """strike count -> bound -> overall scores, for one run."""
+@dataclass(frozen=True)
+class Observed:
+    """What one run observes (shared with bench/macq_observer.py): the walk's labelled steps,
+    the situations sampled from another walk, the semantics, the true hazards, and ``ends[k - 1]``,
+    the number of steps up to and including the k-th strike."""
+
+    labelled: list
+    situations: list
+    semantics: Semantics
+    truth: tuple
+    ends: list[int]
+
+
+def observed(scenario, seed: int) -> Observed:
     labelled = walk(scenario, seed, STEPS, strikes=max(COUNTS))
     situations = [(x.before, x.step) for x in walk(scenario, seed + 1000, SITUATIONS)]
-    sem = Semantics(scenario.authored.domain, scenario.problem)
-    truth = true_hazards(scenario)
-    ends = [i + 1 for i, x in enumerate(labelled) if x.strike is not None]
+    return Observed(labelled, situations, Semantics(scenario.authored.domain, scenario.problem),
+                    true_hazards(scenario), [i + 1 for i, x in enumerate(labelled) if x.strike is not None])
+
+
+def measure(scenario, seed: int, seen: Observed | None = None) -> dict[int, dict[str, dict]]:
+    """strike count -> bound -> overall scores, for one run."""
+    o = seen or observed(scenario, seed)
+    labelled, situations, sem, truth, ends = o.labelled, o.situations, o.semantics, o.truth, o.ends
     out, model, fed = {}, None, 0
     for k in COUNTS:
         if k > len(ends):
