@@ -1,0 +1,121 @@
+"""``afplan train``: episodes with deliberate hazards, the steady state probed before and after."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import InputError, Loc
+from .common import allow_domain_mismatch_option, check_output_file, emit_json, note
+
+DEFAULT_JOURNAL = "out/train/journal.jsonl"
+
+
+@click.command("train")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.option("--schedule", "schedule_path", required=True, type=click.Path(dir_okay=False),
+              help="Injection schedule (TOML): [[inject]] tables and a [steady_state] (docs/training.md).")
+@click.option("--scenario", type=click.Path(dir_okay=False),
+              help="Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
+@click.option("--problem", type=click.Path(dir_okay=False),
+              help="Play the one-mission scenario of this problem file instead.")
+@click.option("--episodes", type=click.IntRange(min=1), default=3, show_default=True,
+              help="Episodes to play; episode E plays with seed --seed + E - 1.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the first episode.")
+@click.option("--hazards", type=click.Choice(["declared", "learn"]), default="learn", show_default=True,
+              help="declared: the agent is told the domain's ;@ hazards; learn: it learns them from "
+                   "what it observes (docs/learning.md).")
+@click.option("--knowledge", "store", metavar="STORE",
+              help="Knowledge store the injected games learn into, as with 'afplan run --knowledge' "
+                   "(the control games read it and never write to it).")
+@click.option("--agent", "agent_name", default="agent-1", show_default=True,
+              help="The agent's name in the knowledge store.")
+@click.option("--world", "world_name", metavar="NAME",
+              help="The world's name in the knowledge store (default: the problem's name).")
+@click.option("--journal", "journal_path", type=click.Path(dir_okay=False), default=DEFAULT_JOURNAL,
+              show_default=True, help="The journal (JSON Lines, one line an episode, appended as each ends).")
+@click.option("--resume", is_flag=True,
+              help="Continue the journal: play only the episodes it does not hold (it must be of the same "
+                   "schedule, domain, scenario, seed and --hazards).")
+@click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
+@click.option("--json", "as_json", is_flag=True, help="A JSON summary on stdout.")
+@allow_domain_mismatch_option
+def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, store, agent_name, world_name,
+            journal_path, resume, config, timeout, as_json, allow_domain_mismatch) -> None:
+    """Train the antifragile agent with deliberate hazards; exit 0 when the steady state held.
+
+    Each episode plays the scenario twice with the same seed: a control game without
+    injections, then a game with the schedule's deliberate hazards.  The steady state
+    (the schedule's [steady_state]: missions achieved, executed cost against the
+    control's) is probed in both; an episode deviated when the injected game misses
+    it.  The journal gets one line an episode, as each ends.
+
+    Exit codes: 0 the steady state held in every episode, 1 it deviated in one,
+    2 bad input, 3 planner failure.
+
+    Run it again with --resume (and more --episodes) to go on where it stopped.
+
+    Example:
+
+    \b
+        afplan train domains/robot/domain.pddl --schedule experiments/schedules/robot-spills.toml --hazards declared --episodes 1 --journal out/train/robot.jsonl
+    """
+    from ..agent.design import Design
+    from ..agent.episode import load, options_for
+    from ..agent.memory import Session
+    from ..authoring.schedule import read_schedule
+    from ..experiments.training import exit_status, train
+    from ..planning.solve import PlanRequest, Route
+    from .run import _memory
+
+    if problem and scenario:
+        raise click.UsageError("give --scenario or --problem, not both")
+    check_output_file(journal_path, "--journal")
+    journal = Path(journal_path)
+    if not resume and journal.exists() and journal.stat().st_size > 0:
+        raise InputError("--journal: the journal exists: pass --resume to continue it, or give another "
+                         "--journal", Loc(str(journal)))
+    sc = load(domain, scenario, allow_domain_mismatch, problem)
+    given = Path(domain).resolve()
+    used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
+    if used != given:
+        raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
+    objects = {o.name for o in sc.problem.objects} | {c.name for c in sc.authored.domain.constants}
+    schedule = read_schedule(schedule_path, sc.authored, objects, sc.problem.init)
+    opts = options_for(sc, Design.ANTIFRAGILE, hazards=hazards)
+    request = PlanRequest("fast-downward", config, Route.AUTO, timeout)
+
+    def progress(r: dict) -> None:
+        note(f"episode {r['episode']}/{episodes} (seed {r['seed']}): {_line(r)}")
+
+    with _memory(store, sc, opts, agent_name, world_name) as base:
+        factory = None if base is None else (
+            lambda e: Session(base.memory, base.domain, base.world, base.agent, f"{base.run}#{e}"))
+        records = train(sc, schedule, episodes, seed, opts, request, factory, journal_path, progress, resume)
+    code = exit_status(records)
+    held = sum(1 for r in records if r["status"] == "completed" and not r["deviated"])
+    if as_json:
+        emit_json({"exit": code, "experiment": schedule.path, "journal": str(journal_path),
+                   "episodes": len(records), "held": held,
+                   "deviated": sum(1 for r in records if r["deviated"]),
+                   "failed": sum(1 for r in records if r["status"] == "failed"),
+                   "records": records})
+    else:
+        for r in records:
+            click.echo(f"episode {r['episode']} (seed {r['seed']}): {_line(r)}")
+        click.echo(f"steady state held in {held} of {len(records)} episodes; journal: {journal_path}")
+    if code:
+        raise SystemExit(code)
+
+
+def _line(r: dict) -> str:
+    before, after = r["steady_states"]["before"], r["steady_states"]["after"]
+    text = f"before {before['achieved']}/{before['missions']} cost {before['cost']:g}"
+    if after is not None:
+        text += f", after {after['achieved']}/{after['missions']} cost {after['cost']:g}"
+    text += f", {r['injected']} injected of {len(r['hazards'])} hazards"
+    if r["status"] == "failed":
+        return text + f": failed ({r['error']})"
+    return text + (": deviated" if r["deviated"] else ": held")
