@@ -4,8 +4,9 @@ Identification matches the Monitor's observation -- the state before, the
 action, the state expected and the atoms observed -- against the declared
 hazard schemas: a schema explains the deviation when it counts for that action
 (``HazardSchema.counts_at``), its source can hold in the state before, and its
-consequence agrees with what the Monitor observed.  The source may need world
-facts the agent cannot sense (oil under the robot, a gusty cell): predicates
+consequence agrees with what the Monitor observed (and, after a cost violation, its
+effect's ``(increase (total-cost) N)`` is what the step cost more than expected).
+The source may need world facts the agent cannot sense (oil under the robot, a gusty cell): predicates
 that only hazard sources mention and of which the problem gives no atom.
 Unless the camera shows them, the Analyzer
 assumes any of them may hold and prefers the explanation that needs the fewest
@@ -128,8 +129,11 @@ class Analyzer:
         for b in self.semantics.satisfying(h.parameters, h.source, state | assumed):
             if any(b.get(k) != v for k, v in fixed.items()):
                 continue  # a trigger bound to other arguments than the step's
-            t = self.semantics.apply_effect(h.effect, state, b).state
+            outcome = self.semantics.apply_effect(h.effect, state, b)
+            t = outcome.state
             if State(a for a in t if observation.covers(a)) != observation.atoms:
+                continue
+            if observation.cost is not None and not _explains_cost(outcome.cost, observation.cost):
                 continue
             facts = frozenset(a.ground(b) for a in m.atoms_of(h.source)
                               if a.predicate in self.unsensed)
@@ -160,6 +164,13 @@ class Analyzer:
         if learned is not None:
             return learned.recommendation
         return self.recommendations.get(schema, self.default) if schema else self.default
+
+
+def _explains_cost(added: float, cost: tuple[float, float]) -> bool:
+    """Does a hazard effect that adds ``added`` explain a step that cost ``executed``, not
+    ``expected``?  The step's own cost is paid whichever effect takes place."""
+    expected, executed = cost
+    return abs(expected + added - executed) <= 1e-6 * max(1.0, abs(executed))
 
 
 def _unsensed_predicates(authored: AuthoredDomain) -> set[str]:

@@ -74,7 +74,16 @@ estimated from counts whenever a situation where the sound source holds ended ot
 strikes over its strikes and those situations.  It is None when none did (the scenario's
 hazard probability applies).  Until a group is refuted, a FOND outcome seen once may force
 literals that the next observations would show to be chance.  Inconsistent observations
-never raise.  A deviation whose observed state is the expected one is a quiet observation.
+never raise.  A deviation whose observed state is the expected one is a quiet observation,
+unless it cost more than expected.
+
+**Cost.** A deviation may be a cost violation (the step cost more than the agent's model
+says, ``Transition.extra_cost``: executed - expected): the learned effect then also has
+``(increase (total-cost) d)``, d the extra cost, beside whatever state change there was (a
+*drag* changes nothing else: its change is the trigger's own).  The cost is part of the
+group and of the class shape (strikes with other costs are other groups, and rivals of
+each other), so the same situation seen quiet once and costlier once refutes (D) as any two
+outcomes do.
 """
 
 from __future__ import annotations
@@ -107,6 +116,7 @@ class Transition:
     action: Step
     expected: State
     observed: State
+    extra_cost: float = 0.0  # executed - expected cost, when the step cost more than expected
 
     @property
     def change(self) -> frozenset[Lit]:
@@ -135,6 +145,7 @@ class _Strike:
     effect: frozenset[Lit]
     literals: frozenset[Lit]
     binding: tuple[tuple[str, str], ...]
+    cost: float = 0.0  # what it adds to the step's cost
 
 
 @dataclass(frozen=True)
@@ -143,6 +154,7 @@ class _Observation:
     step: Step
     strike: _Strike | None  # None: the step went as expected
     change: frozenset[Lit] = frozenset()  # a strike's effect, ground
+    cost: float = 0.0  # a strike's extra cost
 
 
 class _Task:
@@ -175,10 +187,12 @@ class HazardModel:
 
     def observe(self, t: Transition) -> "HazardModel":
         """The model refined by one deviation."""
-        if t.observed == t.expected:
+        cost = _cost(t.extra_cost)
+        if t.observed == t.expected and not cost:
             return self.observe_quiet(t.before, t.action)
-        strike = _lift(self.task, t.before, t.action, t.change)
-        return replace(self, observations=self.observations + (_Observation(t.before, t.action, strike, t.change),))
+        strike = _lift(self.task, t.before, t.action, t.change, cost)
+        return replace(self, observations=self.observations + (
+            _Observation(t.before, t.action, strike, t.change, cost),))
 
     def observe_quiet(self, before: State, action: Step) -> "HazardModel":
         """The model refined by a step that went as expected."""
@@ -210,7 +224,7 @@ def to_declarations(model: HazardModel, bound: Bound = "complete") -> str:
 # ---------------------------------------------------------------- lifting one strike
 
 
-def _lift(task: _Task, before: State, step: Step, change: frozenset[Lit]) -> _Strike:
+def _lift(task: _Task, before: State, step: Step, change: frozenset[Lit], cost: float = 0.0) -> _Strike:
     action = next((a for a in task.domain.actions if a.name == step.action), None)
     declared = action.parameters if action and len(action.parameters) == len(step.args) else \
         tuple(m.Typed(f"?a{i}") for i in range(1, len(step.args) + 1))
@@ -248,7 +262,10 @@ def _lift(task: _Task, before: State, step: Step, change: frozenset[Lit]) -> _St
     params = tuple(m.Typed(n, types[n]) for n in (*dict.fromkeys(terms), *fresh_names, *linked.values()))
     group_form, _ = _canonical(effect, _vars(effect) - trigger)
     shape, _ = _canonical(effect, _vars(effect))
-    return _Strike((step.action, terms, group_form), shape, terms, params, effect, frozenset(literals), binding)
+    if cost:  # the cost is part of the effect's shape (a class without one keeps its name)
+        shape += ((True, "total-cost", (f"{cost:g}",)),)
+    return _Strike((step.action, terms, group_form, cost), shape, terms, params, effect, frozenset(literals),
+                   binding, cost)
 
 
 def _negated_literals(task: _Task, before: State, binding) -> set[Lit]:
@@ -335,7 +352,7 @@ def _situations(observations, key, first: _Strike, quiet: bool) -> dict[tuple[St
     for o in observations:
         if o.step.action != key[0] or (o.strike is None) != quiet or (o.strike is not None and o.strike.group == key):
             continue
-        if o.strike is not None and _produces(first, o.step, o.before, o.change):
+        if o.strike is not None and o.cost == first.cost and _produces(first, o.step, o.before, o.change):
             continue
         out[(o.before, o.step)] = out.get((o.before, o.step), 0) + 1
     return out
@@ -448,10 +465,12 @@ def _schema(name, cls, action, first: _Strike, before: State, source: frozenset[
     used = _vars(source) | _vars(first.effect) | set(first.terms)
     params = tuple(p for p in first.params if p.name in used)
     lits = _join_order(source, first, before)
+    parts = tuple(m.Add(a) if pos else m.Delete(a)
+                  for pos, a in sorted(first.effect, key=lambda l: (l[0],) + _key(l)[1:]))
+    if first.cost:
+        parts += (m.Increase(m.FunctionTerm("total-cost"), first.cost),)
     return HazardSchema(name, params, m.And(tuple(a if pos else m.Not(a) for pos, a in lits)),
-                        m.AndEffect(tuple(m.Add(a) if pos else m.Delete(a)
-                                          for pos, a in sorted(first.effect, key=lambda l: (l[0],) + _key(l)[1:]))),
-                        (action,), cls, None, ((action, first.terms),), probability)
+                        m.AndEffect(parts), (action,), cls, None, ((action, first.terms),), probability)
 
 
 def _join_order(source: frozenset[Lit], first: _Strike, before: State) -> list[Lit]:
@@ -589,6 +608,14 @@ class _Search:
 
 
 # ---------------------------------------------------------------- small helpers
+
+
+def _cost(extra: float) -> float:
+    """An extra cost as a learned effect states it: 0 for none, an int when it is one."""
+    d = round(float(extra), 6)
+    if d <= 0:
+        return 0
+    return int(d) if d == int(d) else d
 
 
 def _key(l: Lit) -> tuple:

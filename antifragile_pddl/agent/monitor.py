@@ -12,6 +12,12 @@ and with the next action's precondition; a difference is a hazard, handed to
 the Manager as one Observation: the state before, the action, the expected
 state e, the observed atoms (hence the actual state c) and what the camera, if
 the scenario gives the agent one, recognises around it.
+
+It also compares what the step cost with what the agent's model says it costs:
+an executed cost above the expected one by more than the tolerance (the
+scenario's ``[agent] cost_tolerance``: executed > expected * (1 + tolerance))
+is a deviation too, a *cost violation*, even when the world is as expected; the
+Observation then carries ``cost = (expected, executed)``.
 """
 
 from __future__ import annotations
@@ -40,6 +46,7 @@ class Observation:
     expected: State = frozenset()  # e: the state the plan predicted
     deviation: bool = False  # the world is not as expected, or the next step cannot be taken
     camera: State = frozenset()  # what the camera recognised around the agent after a deviation
+    cost: tuple[float, float] | None = None  # (expected, executed): a cost violation
 
     def covers(self, atom: m.Atom) -> bool:
         return _matches(atom, self.patterns)
@@ -81,8 +88,9 @@ def _by_predicate(patterns: frozenset[Pattern]) -> dict[str, tuple[tuple[str | N
 
 class Monitor:
     def __init__(self, authored: AuthoredDomain, semantics: Semantics, fluents: frozenset[str] = frozenset(),
-                 camera: Camera | None = None):
+                 camera: Camera | None = None, cost_tolerance: float = 0.25):
         self.authored = authored
+        self.cost_tolerance = cost_tolerance
         self.semantics = semantics
         self.fluents = fluents
         self.camera = camera
@@ -106,18 +114,25 @@ class Monitor:
         return Observation(covered(world, patterns), patterns)
 
     def after_step(self, world: State, visible_actions: tuple[str, ...], before: State, step: Step,
-                   expected: State, next_step: Step | None) -> Observation:
-        """Observe after ``step``: a deviation when the world is not as expected or the next
-        step cannot be taken; the camera looks around the agent only then."""
+                   expected: State, next_step: Step | None,
+                   cost: tuple[float, float] | None = None) -> Observation:
+        """Observe after ``step``: a deviation when the world is not as expected, the next
+        step cannot be taken, or the step cost more than expected (``cost``: the expected
+        and the executed cost); the camera looks around the agent only then."""
         seen = self.observe(world, visible_actions)
         o = Observation(seen.atoms, seen.patterns, before, step, expected)
-        if self.consistent(expected, o, next_step):
+        violated = cost if cost is not None and self.cost_violated(*cost) else None
+        if violated is None and self.consistent(expected, o, next_step):
             return o
         camera = frozenset()
         if self.camera is not None:
             places = {x for a in (*before, *o.actual) if a.predicate in self.fluents for x in a.args}
             camera = self.camera(places)
-        return Observation(o.atoms, o.patterns, before, step, expected, True, camera)
+        return Observation(o.atoms, o.patterns, before, step, expected, True, camera, violated)
+
+    def cost_violated(self, expected: float, executed: float) -> bool:
+        """Did a step cost more than expected, beyond the tolerance?"""
+        return executed > expected * (1 + self.cost_tolerance) + 1e-9
 
     def consistent(self, expected: State, observation: Observation, next_step: Step | None) -> bool:
         """Is the world as the plan expected, and can the next action be taken?"""

@@ -2,7 +2,9 @@
 
 Event types: ``run``, ``mission``, ``plan``, ``step``, ``hazard``, ``analysis``,
 ``visibility``, ``reset``, ``goal_achieved``, ``mission_failed`` and a final
-``end`` (or ``stopped``, saying why a run ended early).  Every wall-clock
+``end`` (or ``stopped``, saying why a run ended early).  A ``hazard`` event of a
+step that cost more than expected (a cost violation) has ``cost_violation``:
+``{"expected": ..., "executed": ...}``; other hazard events have no such key.  Every wall-clock
 measurement sits under a key ending in ``_s``: drop those keys and two runs
 with the same seed give identical traces.
 
