@@ -22,13 +22,13 @@ from typing import NamedTuple
 import threading
 import time
 
-from ..authoring.compiler import ActionSet, compile_task, ground_sources, hazard_source_at
+from ..authoring.compiler import ActionSet, compile_task, ground_sources, ground_trigger_sources, hazard_source_at
 from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
 from ..authoring.envelope import envelope
 from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-from ..planning.grounded import Avoid, GroundedTask, Query
+from ..planning.grounded import Avoid, AvoidSteps, GroundedTask, Query
 from ..planning.plans import Plan, Step
 from ..planning.solve import PlanRequest, Route, checked, plan as run_planner
 from ..planning.results import PlanResult, PlanStatus, search_config
@@ -294,10 +294,14 @@ class Planner:
         visible = vis if action_set is ActionSet.ALL else knowledge.visible
         told = [a for a in state if a.predicate in vis]  # visibility the state holds: `visible` says it
         init = frozenset(state).difference(told) | {m.Atom(v) for v in visible}
-        avoided = []
+        avoided, steps = [], []
         for h in avoid:
-            if h.trigger_args:
-                return None  # bound to its trigger's arguments: the compiled guard says it exactly
+            if h.trigger_args:  # bound to its trigger's arguments: a guard on ground steps
+                bound = self._trigger_sources(h, state)
+                if bound is None:
+                    return None
+                steps.append(AvoidSteps(bound))
+                continue
             sources = self._sources(h, state)
             if sources is None:
                 return None
@@ -306,7 +310,7 @@ class Planner:
         goal, outside = self._outside_sources(knowledge, goal, state)
         if outside is None:
             return None
-        return Query(init, goal, schemas, action_set is ActionSet.COSTS, tuple(avoided) + outside)
+        return Query(init, goal, schemas, action_set is ActionSet.COSTS, tuple(avoided) + outside, tuple(steps))
 
     def _outside_sources(self, knowledge: Knowledge, goal: m.Formula, state: State):
         """A goal's "not in a source of h" parts (``hazard_source_at``: leaving a hazard area)
@@ -331,6 +335,20 @@ class Planner:
         sources = self.memo.sources
         if key not in sources:
             found = ground_sources(h, self.semantics, state, self.fluents)
+            self.memo.keep(sources, key, None if found is None else HashedOnce(found))
+        return sources[key]
+
+    def _trigger_sources(self, h: HazardSchema, state: State):
+        """``ground_trigger_sources``, kept like ``_sources``; None (a fresh call) when a trigger
+        leaves a term unbound or some trigger is not bound to its arguments."""
+        names = {p.name for p in h.parameters}
+        if set(dict(h.trigger_args)) != set(h.triggers or ()) or any(
+                t.startswith("?") and t not in names for _, terms in h.trigger_args for t in terms):
+            return None
+        key = ("steps", self.memo.hazard_key(h), self._static(state))
+        sources = self.memo.sources
+        if key not in sources:
+            found = ground_trigger_sources(h, self.semantics, state, self.fluents)
             self.memo.keep(sources, key, None if found is None else HashedOnce(found))
         return sources[key]
 

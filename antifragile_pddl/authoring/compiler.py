@@ -312,6 +312,32 @@ def ground_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents
     its source can hold, the static facts (those of predicates not in ``fluents``)
     evaluated in ``state``.  The same condition as ``hazard_source_at``, for a
     translated task; None when the source is not a conjunction of literals."""
+    split = _split_source(h, fluents)
+    if split is None:
+        return None
+    body, fluent = split
+    out = {tuple((a.ground(b), holds) for a, holds in fluent) for b in semantics.satisfying(h.parameters, body, state)}
+    return tuple(sorted(out, key=repr))
+
+
+def ground_trigger_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents: frozenset[str]):
+    """``ground_sources`` of a hazard bound to its trigger's arguments: each ground trigger
+    step ``(action, args)``, with the conjunctions of fluent literals in which taking it
+    may strike (sorted); None when the source is not a conjunction of literals."""
+    split = _split_source(h, fluents)
+    if split is None:
+        return None
+    body, fluent = split
+    out: dict[tuple[str, tuple[str, ...]], set] = {}
+    for b in semantics.satisfying(h.parameters, body, state):
+        partial = tuple((a.ground(b), holds) for a, holds in fluent)
+        for action, terms in h.trigger_args:
+            out.setdefault((action, tuple(b.get(t, t) for t in terms)), set()).add(partial)
+    return tuple((step, tuple(sorted(ps, key=repr))) for step, ps in sorted(out.items()))
+
+
+def _split_source(h: HazardSchema, fluents: frozenset[str]):
+    """A conjunctive source as (its static part, its fluent literals); None otherwise."""
     parts = h.source.parts if isinstance(h.source, m.And) else (h.source,)
     static, fluent = [], []
     for p in parts:
@@ -319,8 +345,4 @@ def ground_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents
         if not isinstance(atom, m.Atom):
             return None
         (fluent if atom.predicate in fluents else static).append((atom, not isinstance(p, m.Not)))
-    body = m.conjoin(*(a if holds else m.Not(a) for a, holds in static))
-    out = set()
-    for b in semantics.satisfying(h.parameters, body, state):
-        out.add(tuple((a.ground(b), holds) for a, holds in fluent))
-    return tuple(sorted(out, key=repr))
+    return m.conjoin(*(a if holds else m.Not(a) for a, holds in static)), fluent

@@ -29,7 +29,7 @@ from . import _process, fast_downward
 from .plans import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, search_config
 from .sas import Operator, Rule, SasTask, Variable, operators_text, read_sas, value_atom, write_sas
-from .search import Guard, Literal, Successors, uniform_cost
+from .search import Guard, Literal, StepGuard, Successors, uniform_cost
 from .task import PlanningTask
 
 BLIND = search_config("astar(blind())")
@@ -47,12 +47,21 @@ class Avoid:
 
 
 @dataclass(frozen=True)
+class AvoidSteps:
+    """A hazard bound to its trigger's arguments: each ground trigger step, with the ground
+    partial states (literals) where taking it may strike."""
+
+    steps: tuple[tuple[tuple[str, tuple[str, ...]], tuple[tuple[tuple[m.Atom, bool], ...], ...]], ...]
+
+
+@dataclass(frozen=True)
 class Query:
     init: frozenset[m.Atom]
     goal: m.Formula
     schemas: frozenset[str]  # the action schemas enabled
     penalise_hidden: bool  # hidden steps cost the envelope's penalty more
     avoid: tuple[Avoid, ...] = ()
+    avoid_steps: tuple[AvoidSteps, ...] = ()  # searched in process only
 
 
 # Translations made in this process, by envelope text: the episodes of a batch share them
@@ -87,7 +96,8 @@ class GroundedTask:
                 self._groups.setdefault(fact, []).append(k)
         self.axioms = bool(sas.rules)
         self._successors: dict[frozenset[str], Successors] = {}
-        self._guards: dict[Avoid, Guard] = {}
+        self._guards: dict[Avoid | AvoidSteps, Guard | StepGuard] = {}
+        self._ops_of: dict[tuple[str, tuple[str, ...]], set[int]] | None = None
         self._operator_texts: dict[tuple, str] = {}
         self._enabled_of: dict[tuple, tuple[list[tuple[int, Operator]], dict[int, int]]] = {}
         self.conditional = any(e.conditions for o in sas.operators for e in o.effects)
@@ -197,7 +207,7 @@ class GroundedTask:
             if succ is None:
                 succ = self._successors.setdefault(q.schemas, Successors(enabled, len(self.sas.variables)))
             found = uniform_cost(init, goal, succ, costs, self.schema_of, guards,
-                                 IN_PROCESS_BUDGET, deadline)
+                                 IN_PROCESS_BUDGET, deadline, tuple(self._step_guard(a, q.init) for a in q.avoid_steps))
             if not found.exhausted_budget:
                 seconds = time.perf_counter() - start
                 if found.operators is None:
@@ -208,8 +218,10 @@ class GroundedTask:
             if deadline is not None and time.monotonic() > deadline:
                 return PlanResult(PlanStatus.TIMEOUT, None, "grounded (in process)",
                                   time.perf_counter() - start, reason="planner timeout", route="grounded")
-        if any(not holds for _, _, holds in goal) or -1 in init:
-            return None  # a negative goal on a multi-valued variable, or an unknown value: not SAS
+        if any(not holds for _, _, holds in goal) or -1 in init or q.avoid_steps:
+            # a negative goal on a multi-valued variable, or an unknown value: not SAS; a
+            # guard on ground steps the search binary's task does not say: a fresh call
+            return None
         if config.name == "optimal" and (guards or self.conditional):
             config = BLIND  # LM-cut takes neither axioms nor conditional effects: as exact, and no refusal
         text = self._text(q, init, goal, enabled, costs, guards)
@@ -258,6 +270,28 @@ class GroundedTask:
         parts = (self.literals(s, init) for s in a.sources)
         guard = Guard(a.schemas, a.at_goal, tuple(p for p in parts if p is not None))
         if all(x in self.positive or x in self.negative for s in a.sources for x, _ in s):
+            self._guards[a] = guard
+        return guard
+
+    def _step_guard(self, a: AvoidSteps, init: frozenset[m.Atom]) -> StepGuard:
+        """The in-process guard of a hazard bound to its trigger's arguments (kept, as ``_guard``)."""
+        if a in self._guards:
+            return self._guards[a]
+        if self._ops_of is None:
+            self._ops_of = {}
+            for i, o in enumerate(self.sas.operators):
+                self._ops_of.setdefault((o.schema, o.args), set()).add(i)
+        entries = []
+        for step, sources in a.steps:
+            ops = frozenset(self._ops_of.get(step, ()))
+            if not ops:
+                continue  # never applicable: the translator dropped it
+            for s in sources:
+                lits = self.literals(s, init)
+                if lits is not None:
+                    entries.append((lits, ops))
+        guard = StepGuard(tuple(entries))
+        if all(x in self.positive or x in self.negative for _, ss in a.steps for s in ss for x, _ in s):
             self._guards[a] = guard
         return guard
 

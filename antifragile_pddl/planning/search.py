@@ -5,7 +5,9 @@ in process, no new process, no file, the search takes milliseconds.  The
 search is optimal, so a plan costs exactly what an optimal planner's costs.
 A hazard source to avoid is a set of partial states (``Guard``): no enabled
 operator whose schema the guard names is taken in a state it matches, and,
-when ``at_goal``, no goal state may match it.  ``budget`` caps the states
+when ``at_goal``, no goal state may match it.  A hazard bound to its trigger's
+arguments (a learned one, or a FOND action's other outcome) is a ``StepGuard``: ground
+operators, each with the partial states in which taking it may strike.  ``budget`` caps the states
 expanded: past it, the caller uses Fast Downward's search on the same task.
 """
 
@@ -92,9 +94,37 @@ def _node(items: list) -> tuple:
     return (var, {x: _node(lst) for x, lst in by_value.items()}, _node(skip) if skip else None, here)
 
 
+class StepGuard:
+    """A hazard bound to its trigger's arguments: which operators it forbids in a state.
+    Each entry is a partial state and the operators (ground triggers) not to be taken
+    where it holds; entries are filed under the value of their first literal."""
+
+    def __init__(self, entries: tuple[tuple[tuple[Literal, ...], frozenset[int]], ...]):
+        self.entries = entries
+        self.index: dict[int, dict[int, list]] = {}
+        self.always: list = []  # entries with no positive literal
+        for partial, ops in entries:
+            first = next(((v, x) for v, x, holds in partial if holds), None)
+            if first is None:
+                self.always.append((partial, ops))
+            else:
+                self.index.setdefault(first[0], {}).setdefault(first[1], []).append((partial, ops))
+
+    def blocked(self, state: tuple[int, ...]) -> set[int]:
+        out: set[int] = set()
+        for var, by_value in self.index.items():
+            for partial, ops in by_value.get(state[var], ()):
+                if all((state[v] == x) is holds for v, x, holds in partial):
+                    out |= ops
+        for partial, ops in self.always:
+            if all((state[v] == x) is holds for v, x, holds in partial):
+                out |= ops
+        return out
+
+
 def uniform_cost(init: tuple[int, ...], goal: tuple[Literal, ...], successors: Successors, costs: dict[int, int],
                  schema_of: dict[int, str], guards: tuple[Guard, ...], budget: int,
-                 deadline: float | None = None) -> Found:
+                 deadline: float | None = None, step_guards: tuple[StepGuard, ...] = ()) -> Found:
     """The cheapest operator sequence from ``init`` to a state where ``goal`` holds."""
     def is_goal(s):
         return all((s[v] == x) is holds for v, x, holds in goal) and not any(g.at_goal and g.matches(s) for g in guards)
@@ -113,8 +143,9 @@ def uniform_cost(init: tuple[int, ...], goal: tuple[Literal, ...], successors: S
         if expanded > budget or (deadline is not None and expanded % 256 == 0 and time.monotonic() > deadline):
             return Found(None, 0, expanded, exhausted_budget=True)
         blocked = set().union(*(x.schemas for x in guards if x.matches(s))) if guards else ()
+        banned = set().union(*(x.blocked(s) for x in step_guards)) if step_guards else ()
         for i, effects in successors.of(s):
-            if blocked and schema_of[i] in blocked:
+            if blocked and schema_of[i] in blocked or i in banned:
                 continue
             t = list(s)
             for conds, var, post in effects:

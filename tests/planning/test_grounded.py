@@ -37,15 +37,16 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from antifragile_pddl.agent.episode import load
-from antifragile_pddl.authoring.compiler import ActionSet, CompiledTask, compile_task, ground_sources
-from antifragile_pddl.authoring.declarations import AuthoredDomain, Partition, read_authored
+from antifragile_pddl.authoring.compiler import (ActionSet, CompiledTask, compile_task, ground_sources,
+                                                ground_trigger_sources)
+from antifragile_pddl.authoring.declarations import AuthoredDomain, HazardSchema, Partition, read_authored
 from antifragile_pddl.authoring.envelope import envelope, is_pseudo
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.reader import read_problem
 from antifragile_pddl.pddl.semantics import Semantics
 from antifragile_pddl.pddl.writer import write_domain, write_problem
 from antifragile_pddl.planning import fast_downward, grounded
-from antifragile_pddl.planning.grounded import Avoid, GroundedTask, Query
+from antifragile_pddl.planning.grounded import Avoid, AvoidSteps, GroundedTask, Query
 from antifragile_pddl.planning.results import PlanResult, PlanStatus, search_config
 from antifragile_pddl.planning.sas import read_sas, write_sas
 from antifragile_pddl.planning.search import Guard
@@ -366,6 +367,41 @@ def test_the_agents_planner_takes_the_grounded_route():
     assert planned.route == "grounded" and planned.plan is not None
     r = visible_replan(world, world.start, goal, a.initially_visible())
     assert planned.plan.cost == fresh(r.task).plan.cost == 11
+
+
+def drift_hazard() -> HazardSchema:
+    """A hazard bound to its trigger's arguments, as the learner writes them: moving from a
+    cell into an oiled one (not out of one, as oil-slip) leaves the robot where it was,
+    turned round."""
+    cell, d = "cell", "dir"
+    return HazardSchema(
+        "drift", (m.Typed("?from", cell), m.Typed("?to", cell), m.Typed("?d", d)),
+        m.conjoin(m.Atom("at", ("?from",)), m.Atom("facing", ("?d",)), m.Atom("oil", ("?to",))),
+        m.AndEffect((m.Delete(m.Atom("facing", ("?d",))),)),
+        triggers=("move",), trigger_args=(("move", ("?from", "?to", "?d")),))
+
+
+def test_a_hazard_bound_to_its_trigger_is_avoided_in_process_as_fresh_calls_do():
+    """Its guard is on ground steps (``AvoidSteps``): moving into the oil is not taken where
+    the fresh task's guard forbids it, and the detour costs what the fresh call's costs."""
+    world = robot_world()
+    a, h = world.authored, drift_hazard()
+    state = world.start | {m.Atom("oil", ("c1_1",)), m.Atom("oil", ("c2_1",)), m.Atom("oil", ("c3_1",))}
+    goal = m.Atom("at", ("c4_0",))
+    visible = a.initially_visible()
+    schemas = frozenset(r.action for r in a.roles if r.partition is not Partition.EMPOWERING
+                        and r.visibility in visible)
+    steps = ground_trigger_sources(h, world.sem, state, a.fluent_predicates)
+    assert steps and all(step[0] == "move" for step, _ in steps)
+    init = state | {m.Atom(v) for v in visible}
+    task = compile_task(a, world.problem, ActionSet.VISIBLE, visible=visible, init=state, goal=goal, avoid=(h,))
+    robust = Replan(Query(init, goal, schemas, False, (), (AvoidSteps(steps),)), task)
+    plain = visible_replan(world, state, goal, visible)
+    plain_x, robust_x = assert_as_good_as_fresh(world, [plain, robust])
+    assert robust_x.grounded.route == "grounded" and robust_x.grounded.engine == "grounded (in process)"
+    assert robust_x.fresh.plan.cost > plain_x.fresh.plan.cost  # the detour round the oil
+    into_oil = {(s.action, s.args) for s in robust_x.grounded.plan.steps} & {step for step, _ in steps}
+    assert not into_oil
 
 
 # ---------------------------------------------------------------- 3. the search binary's route
