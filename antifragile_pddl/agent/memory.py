@@ -12,12 +12,20 @@ store can keep it as one row written in one transaction and a fleet can share it
 - ``unlocked``: a visibility predicate the agent made true for good (D = All).  Recalled, it
   is an internal goal: the world of a new run has not been empowered yet, so the agent
   achieves it with the empowering actions before its first mission, as it would between
-  missions (W = Later).
+  missions (W = Later);
+- ``learned`` (``--hazards learn``): one hazard schema the agent learned and adopted, as its
+  ``;@ (:hazard ...)`` declaration, with its bound and the number of strikes it was learned
+  from; its key a digest of the declaration with the name left out (the same schema learned
+  again under another name is learned once).  Recalled, it is a *prior*: read against the
+  domain as a declared hazard is (``read_hazards``), one of the agent's hazards from the
+  start (``Knowledge.prior_hazards``); of several with one name the latest learned wins.
+  An agent told the domain's hazards leaves them alone.
 
-Every fact belongs to a domain and a world.  The world of ``class`` and ``avoid`` facts is
-``DOMAIN_WIDE`` (""): what a hazard class is and how to handle it holds in every world of
-the domain; where the oil is holds in one world only.  A fact's ``key`` is its identity
-inside (domain, world, kind): learning the same fact twice is learning it once.
+Every fact belongs to a domain and a world.  The world of ``class``, ``avoid`` and
+``learned`` facts is ``DOMAIN_WIDE`` (""): what a hazard class is and how to handle it holds
+in every world of the domain, and so does a lifted schema; where the oil is holds in one
+world only.  A fact's ``key`` is its identity inside (domain, world, kind): learning the
+same fact twice is learning it once.
 
 The Manager talks to a ``Memory`` (the store layer implements it): ``recall`` before a
 mission, ``learn`` as it learns.  ``facts_of`` and ``with_facts`` are the two directions
@@ -26,18 +34,22 @@ between a Knowledge value and its facts; nothing else converts.
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
+from ..authoring.declarations import HazardSchema, read_hazards
+from ..authoring.writer import write_hazards
+from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.semantics import State
 from .knowledge import HazardRecord, Knowledge, LearnedClass, Response, _rec, _rec_json, _record, _record_json
 from .trace import atom_of
 
-KINDS = ("source", "hazard", "avoid", "class", "escalation", "unlocked")
+KINDS = ("source", "hazard", "avoid", "class", "escalation", "unlocked", "learned")
 DOMAIN_WIDE = ""  # the world of facts that hold in every world of their domain
-_WIDE_KINDS = frozenset({"avoid", "class"})
+_WIDE_KINDS = frozenset({"avoid", "class", "learned"})
 
 
 @dataclass(frozen=True)
@@ -45,7 +57,7 @@ class Fact:
     kind: str
     key: str
     body: dict[str, Any] = field(compare=False, hash=False)
-    world: str  # DOMAIN_WIDE for class and avoid facts
+    world: str  # DOMAIN_WIDE for class, avoid and learned facts
     mission: int = 0  # the mission (a fleet's round) in which it was learned
 
     def body_json(self) -> str:
@@ -105,18 +117,41 @@ def facts_of(k: Knowledge, world: str, start_visible: frozenset[str], mission: i
         add("escalation", f"{c}:{r.name.lower()}", {"class": c, "response": r.name.lower()})
     for p in sorted((k.visible | k.internal_goals) - start_visible - k.switch_off):
         add("unlocked", p, {"predicate": p})
+    for h, bound, strikes in _learned_here(k):
+        add("learned", learned_key(h), {"name": h.name, "class": h.hazard_class, "bound": bound,
+                                        "strikes": strikes, "declaration": write_hazards((h,))})
     return out
+
+
+def learned_key(h: HazardSchema) -> str:
+    """A ``learned`` fact's key: a digest of the schema's declaration, its name left out."""
+    text = write_hazards((replace(h, name="_"),))
+    return "sha256:" + hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _learned_here(k: Knowledge) -> list[tuple[HazardSchema, str, int | None]]:
+    """The schemas the agent learned in this run and adopted (``authored`` after the priors,
+    in the model's order), each with its bound and the number of strikes it was learned from."""
+    if k.hazard_model is None:
+        return []
+    local = k.authored.hazards[len(k.prior_hazards):]
+    learned = k.hazard_model.learned("complete")
+    bounds = dict(k.hazard_bounds)
+    strikes = [len(x.members) for x in learned] if len(learned) == len(local) else [None] * len(local)
+    return [(h, bounds.get(h.name, "complete"), n) for h, n in zip(local, strikes)]
 
 
 def with_facts(k: Knowledge, recalled: list[Recalled]) -> tuple[Knowledge, list[Recalled]]:
     """``k`` with the recalled facts it can use; the ones that do not fit this domain and
     problem (an edited domain, an object no longer there) are returned apart."""
+    learned = sorted((r for r in recalled if r.fact.kind == "learned"), key=lambda r: (r.learned_at, r.id))
+    k, unfit = _with_priors(k, learned)
+    recalled = [r for r in recalled if r.fact.kind != "learned"]
     authored = k.authored
     schemas = {h.name for h in authored.hazards}
     preds = {p.name for p in authored.domain.predicates}
     names = {o.name for o in k.problem.objects} | {c.name for c in authored.domain.constants}
     vis = set(authored.visibility_predicates)
-    unfit = []
     for r in recalled:
         f, b = r.fact, r.fact.body
         try:
@@ -153,6 +188,27 @@ def with_facts(k: Knowledge, recalled: list[Recalled]) -> tuple[Knowledge, list[
     return k, unfit
 
 
+def _with_priors(k: Knowledge, learned: list[Recalled]) -> tuple[Knowledge, list[Recalled]]:
+    """``k`` with the ``learned`` facts as prior schemas, read against the domain with no
+    hazards (the latest of a name wins); those that no longer parse or fit, apart."""
+    if not learned or k.hazard_model is None:  # an agent told the domain's hazards plans with those
+        return k, []
+    base = replace(k.authored, hazards=())
+    priors = dict((h.name, (h, b)) for h, b in k.prior_hazards)
+    unfit = []
+    for r in learned:
+        b = r.fact.body
+        try:
+            if b["bound"] not in ("complete", "sound"):
+                raise ValueError(b["bound"])
+            (h,) = read_hazards(b["declaration"], base, f"<learned {r.fact.key}>")
+        except (InputError, KeyError, ValueError, TypeError):
+            unfit.append(r)
+            continue
+        priors[h.name] = (h, b["bound"])  # of one name, the latest learned
+    return k.with_prior_hazards(tuple(priors.values())), unfit
+
+
 def _fits(a: m.Atom, preds: set[str], names: set[str]) -> None:
     if a.predicate not in preds or any(x not in names for x in a.args):
         raise ValueError(str(a))
@@ -169,7 +225,7 @@ def _merge_class(k: Knowledge, c: LearnedClass, schemas: set[str], vis: set[str]
 
 
 __all__ = ["DOMAIN_WIDE", "KINDS", "Fact", "HazardRecord", "Memory", "Recalled", "Response", "facts_of",
-           "with_facts", "world_of"]
+           "learned_key", "with_facts", "world_of"]
 
 
 class Session:
@@ -205,6 +261,8 @@ class Session:
                 continue  # learned by a fleet mate this round: from the next round on
             self._seen.add(r.id)
             f = r.fact
+            if f.kind == "learned" and k.hazard_model is None:
+                continue  # an agent told the domain's hazards plans with those
             ident = (f.kind, f.world, self._key(f.kind, f.key, r.run, r.agent))
             if ident in self._known:
                 continue  # its own, or one it learned itself while a fleet mate wrote it first

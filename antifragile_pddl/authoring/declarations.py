@@ -225,6 +225,24 @@ def parse_authored(src: Source) -> AuthoredDomain:
     return _Declarations(src, domain).read()
 
 
+def read_hazards(text: str, authored: AuthoredDomain, name: str = "<hazards>") -> tuple[HazardSchema, ...]:
+    """The ``;@ (:hazard ...)`` declarations of ``text`` read as ``read_authored`` reads them in a
+    domain file, against ``authored``'s domain and visibility predicates; InputError for the first
+    one that does not parse or fit (an unknown predicate, type or trigger, a name declared twice,
+    or one of ``authored``'s own hazards), or for a declaration that is not a hazard."""
+    src = Source(name, text)
+    reader = _Declarations(src, authored.domain)
+    reader.hazards = list(authored.hazards)
+    for node in parse_declarations(src):
+        if not isinstance(node, SList) or not node or not isinstance(node[0], Sym) or node[0].lower() != ":hazard":
+            raise src.error(node, "expected a hazard declaration '(:hazard NAME ...)'")
+        reader.hazard(node, authored.roles)
+    errors = [f for f in reader.findings if f.severity is Severity.ERROR]
+    if errors:
+        raise InputError(errors[0].message, errors[0].loc)
+    return tuple(reader.hazards[len(authored.hazards):])
+
+
 def visibility_name(action: str) -> str:
     return f"visible-{action}"
 

@@ -22,6 +22,15 @@ def write_authored(authored: AuthoredDomain, header: str = "") -> str:
     return "\n".join(lines) + ("\n\n" if lines else "") + write_domain(authored.domain)
 
 
+def write_hazards(hazards, header: str = "") -> str:
+    """Hazard schemas as ``;@ (:hazard ...)`` lines, a ``;`` comment header first: what
+    ``read_hazards`` (or ``read_authored``, pasted into the domain file) reads back."""
+    lines = [f"; {line}".rstrip() for line in header.splitlines()]
+    for h in hazards:
+        lines += _hazard(h)
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
 def _role(r: ActionRole) -> str:
     extra = []
     if r.makes_visible:

@@ -30,8 +30,8 @@ def command() -> None:
     """What agents learned and kept (afplan run --knowledge STORE): show, export, import, forget.
 
     STORE is an SQLite file or a postgresql://USER:PASSWORD@HOST/DB URL. A fact belongs
-    to a domain and a world; the world of 'class' and 'avoid' facts is '' (domain-wide:
-    they hold in every world of the domain).
+    to a domain and a world; the world of 'class', 'avoid' and 'learned' facts is ''
+    (domain-wide: they hold in every world of the domain).
 
     The examples read the store that 'afplan run domains/robot/domain.pddl
     --knowledge out/robot/knowledge.sqlite' writes.
@@ -118,24 +118,44 @@ def _short(key: str, width: int = 72) -> str:
 @click.option("-o", "--output", metavar="FILE", type=click.Path(dir_okay=False),
               help="Write to FILE (default: stdout).")
 @_select_options
-def export(store, output, domain, world) -> None:
+@click.option("--hazards", "hazards", is_flag=True,
+              help="Write the learned hazard schemas instead, as ;@ (:hazard ...) declarations to paste "
+                   "into the domain file (described above).")
+def export(store, output, domain, world, hazards) -> None:
     """Every fact of STORE (or of one domain or world) as JSON:
     {"format": "afplan-knowledge", "version": 1, "facts": [...]}, each fact with every
     column (id, domain, world, kind, key, body, mission, agent, run, learned_at).
-    afplan knowledge import reads it back."""
+    afplan knowledge import reads it back.
+
+    With --hazards, the hazard schemas agents learned (afplan run --hazards learn
+    --knowledge STORE: the 'learned' facts), the latest learned of each name, as a PDDL
+    comment block of ;@ (:hazard ...) declarations: pasted into the domain file, they are
+    its declared hazards (afplan check reads them). Give --domain when STORE holds learned
+    hazards of several domains. Exit 2, writing nothing, when there is none.
+
+    For example, after 'afplan run domains/robot/domain.pddl --hazards learn --knowledge
+    out/robot/learned.sqlite':
+
+    \b
+        afplan knowledge export out/robot/learned.sqlite --hazards -o out/robot/learned.pddl
+    """
     from ..store import open_store
-    from ..store.exchange import export_text
+    from ..store.exchange import export_text, hazards_text
 
     check_output_file(output, "-o")
     with open_store(store, create=False) as s:
         facts = s.facts(domain, world)
         where = s.where
-    text = export_text(facts)
+    text = hazards_text(facts, where) if hazards else export_text(facts)
     if output is None:
         click.echo(text, nl=False)
         return
     atomic_write(output, text, "-o")
-    note(f"exported {_n(len(facts), 'fact')} of {where} to {output}")
+    if hazards:
+        n = text.count(";@ (:hazard ")
+        note(f"exported {_n(n, 'learned hazard')} of {where} to {output}")
+    else:
+        note(f"exported {_n(len(facts), 'fact')} of {where} to {output}")
 
 
 @command.command("import")

@@ -51,7 +51,9 @@ def _enum(cls):
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
 @click.option("--knowledge", "store", metavar="STORE",
               help="Start from what this knowledge store holds and write back what the agent learns: an "
-                   "SQLite file (created if missing) or a postgresql:// URL. See 'afplan knowledge'.")
+                   "SQLite file (created if missing) or a postgresql:// URL. With --hazards learn the "
+                   "learned hazard schemas are kept too, and a later run starts with them. "
+                   "See 'afplan knowledge'.")
 @click.option("--agent", "agent_name", default="agent-1", show_default=True,
               help="The agent's name in the knowledge store.")
 @click.option("--world", "world_name", metavar="NAME",
@@ -133,11 +135,6 @@ def _memory(store, sc, opts, agent_name, world_name):
 
     if opts.design is not Design.ANTIFRAGILE:
         note(f"--knowledge: the {opts.design.value} agent neither learns nor recalls; the store is not used")
-        yield None
-        return
-    if opts.hazards == "learn":
-        note("--knowledge: not yet kept with --hazards learn (the learned hazards are not stored); "
-             "the store is not used")
         yield None
         return
     store_parents(store)

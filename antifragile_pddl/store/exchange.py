@@ -12,6 +12,10 @@ fact is there, its body as a JSON object.  Importing keeps agent, run, mission a
 learned_at and gives new ids (an ``id`` in the file is read and dropped); a fact the store
 knows already is skipped.  ``read_export`` checks the whole file before a single fact is
 imported: a file with one bad fact imports nothing.
+
+``hazards_text`` is the other export (``afplan knowledge export --hazards``): the learned
+hazard schemas (``learned`` facts), the latest of each name, as a block of ``;@ (:hazard
+...)`` declarations to paste into the domain file.
 """
 
 from __future__ import annotations
@@ -44,6 +48,49 @@ def export_text(facts: list[Recalled]) -> str:
         return head + ', "facts": []}\n'
     lines = ",\n".join("  " + json.dumps(fact_json(r), sort_keys=False, ensure_ascii=False) for r in facts)
     return f'{head}, "facts": [\n{lines}\n]}}\n'
+
+
+def hazards_text(facts: list[Recalled], where: str) -> str:
+    """The ``learned`` facts among ``facts`` as ``;@ (:hazard ...)`` declarations, the latest
+    learned of each name, each after a comment saying its bound and whence it came.  InputError
+    when there is none, or when they are of several domains (one domain file takes them)."""
+    learned = sorted((r for r in facts if r.fact.kind == "learned" and _declaration(r)),
+                     key=lambda r: (r.learned_at, r.id))
+    if not learned:
+        raise InputError(f"no learned hazards (run afplan run --hazards learn --knowledge {where})", Loc(where))
+    domains = sorted({r.domain for r in learned})
+    if len(domains) > 1:
+        raise InputError(f"learned hazards of {len(domains)} domains ({', '.join(domains)}): "
+                         "say which with --domain", Loc(where))
+    latest: dict[str, Recalled] = {}
+    for r in learned:
+        latest.pop(_name(r), None)
+        latest[_name(r)] = r  # of one name, the latest learned
+    out = [f"; hazards learned by afplan agents (afplan run --hazards learn), kept in {where}:",
+           f"; {len(latest)} of domain {domains[0]}, the latest learned of each name.  Paste them into",
+           "; the domain file, whose own hazards they then are (afplan check reads them)."]
+    for r in sorted(latest.values(), key=lambda r: _name(r)):
+        b = r.fact.body
+        strikes = b.get("strikes")
+        out.append(f"; {_name(r)}: {b.get('bound')} bound"
+                   + (f", learned from {strikes} strike{'s' * (strikes != 1)}" if isinstance(strikes, int) else "")
+                   + f" (agent {r.agent}, run {r.run}, {r.learned_at[:19].replace('T', ' ')} UTC)")
+        out.append(_declaration(r))
+    return "\n".join(out) + "\n"
+
+
+def _declaration(r: Recalled) -> str:
+    """A learned fact's declaration, '' when it is not ``;@`` lines only (pasted, nothing else
+    may reach the PDDL)."""
+    text = r.fact.body.get("declaration")
+    if not isinstance(text, str) or not text.strip():
+        return ""
+    lines = text.strip("\n").splitlines()
+    return "\n".join(lines) if all(line.startswith(";@") for line in lines) else ""
+
+
+def _name(r: Recalled) -> str:
+    return str(r.fact.body.get("name", r.fact.key))
 
 
 def read_export(path: str | Path) -> list[Recalled]:
