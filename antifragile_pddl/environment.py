@@ -10,18 +10,25 @@ scenario: the same seed gives the same game.
 
 Visibility predicates are the agent's, not the world's: a hazard effect that
 sets one is reported to the agent as an opportunistic gain.
+
+With an injection schedule (``authoring/schedule.py``, docs/training.md) it also
+strikes on purpose: before the declared hazards' draw, each entry may plant its
+hazard's source in its blast radius and strike there (``Strike.injected``), with a
+generator of its own, so that a game without a schedule is unchanged.
 """
 
 from __future__ import annotations
 
 import random
 from dataclasses import dataclass
+from itertools import product
 
 from .authoring.declarations import AuthoredDomain, HazardSchema
 from .pddl import model as m
 from .pddl.semantics import Semantics, State
 from .planning.plans import Step
 from .authoring.scenario import Scenario, Waypoint, override
+from .authoring.schedule import Schedule
 
 
 @dataclass(frozen=True)
@@ -34,12 +41,14 @@ class Strike:
     consequence: State
     visibility: tuple[tuple[str, bool], ...] = ()  # visibility predicates it set or cleared
     trigger: Step | None = None
+    cost: float = 0.0  # what its effect adds to the step's cost: (increase (total-cost) N)
+    injected: bool = False  # struck on purpose, by an injection schedule (authoring/schedule.py)
 
 
 class Environment:
     """One game: create it from a scenario, then let the agent play the missions."""
 
-    def __init__(self, scenario: Scenario, seed: int | None = None):
+    def __init__(self, scenario: Scenario, seed: int | None = None, schedule: Schedule | None = None):
         self.scenario = scenario
         self.authored: AuthoredDomain = scenario.authored
         self.options = scenario.environment
@@ -49,6 +58,16 @@ class Environment:
         self.state: State = scenario.true_state()
         self.mission_number = 0
         self.vis_preds = set(self.authored.visibility_predicates)
+        # deliberate hazards: a generator of their own, so a game without a schedule is unchanged
+        self.schedule = schedule
+        self.inject_rng = random.Random(f"{self.seed}/inject")
+        self.steps = 0  # steps executed in the game
+        self.last_injected: dict[int, int] = {}  # schedule entry -> the step it last struck at
+        self.strikes: list[dict] = []  # every strike of the game: mission, step, hazard, binding, injected
+        self.last_strike: Strike | None = None  # the strike of the last step executed, if any
+        # the executed cost of the last step: the action's own cost when it could be carried
+        # out (whether its effect or a hazard's took place), plus any hazard effect's cost
+        self.step_cost = 0.0
 
     # ---------------------------------------------------------------- missions
 
@@ -73,16 +92,21 @@ class Environment:
 
     def execute(self, step: Step) -> Strike | None:
         """Carry out one agent action in the true world; return the hazard that struck, if any."""
-        strike = self._strike(step)
+        strike = self._inject(step) or self._strike(step)
+        applied = self.semantics.applicable(step.action, step.args, self.state)
+        done = self.semantics.apply(step.action, step.args, self.state) if applied else None
+        own = done.cost if done is not None else 0.0
         if strike is not None:
             self.state = strike.consequence
+            self.step_cost = own + strike.cost
             return strike
-        if self.semantics.applicable(step.action, step.args, self.state):
-            self.state = self.semantics.apply(step.action, step.args, self.state).state
+        if done is not None:
+            self.state = done.state
         # An inapplicable action does nothing; the Monitor will see the world is not as expected.
-        after = self._strike(None)  # a hazard without triggers may strike after any step
+        after = self._inject(None) or self._strike(None)  # a hazard without triggers may strike after any step
         if after is not None:
             self.state = after.consequence
+        self.step_cost = own + (after.cost if after is not None else 0.0)
         return after
 
     def _strike(self, step: Step | None) -> Strike | None:
@@ -100,13 +124,79 @@ class Environment:
         if chosen is None:
             return None
         h, b = chosen
-        outcome = self.semantics.apply_effect(h.effect, self.state, b)
+        return self._struck(h, b, step, self.state)
+
+    def _struck(self, h: HazardSchema, b: dict[str, str], step: Step | None, state: State,
+                injected: bool = False, planted: frozenset[m.Atom] = frozenset()) -> Strike:
+        """The strike of ``h`` under ``b`` in ``state``, logged in ``strikes``."""
+        outcome = self.semantics.apply_effect(h.effect, state, b)
         world = State(a for a in outcome.state if a.predicate not in self.vis_preds)
         gained = sorted({a.predicate for a in outcome.state if a.predicate in self.vis_preds})
         lost = sorted({x.atom.predicate for x in m.literals(h.effect)
                        if isinstance(x, m.Delete) and x.atom.predicate in self.vis_preds})
         vis = tuple((p, True) for p in gained) + tuple((p, False) for p in lost if p not in gained)
-        return Strike(h.name, tuple(sorted(b.items())), self.state, world, vis, step)
+        strike = Strike(h.name, tuple(sorted(b.items())), state, world, vis, step, cost=outcome.cost,
+                        injected=injected)
+        self.strikes.append({"mission": self.mission_number, "step": self.steps, "hazard": h.name,
+                             "binding": dict(strike.binding), "injected": injected,
+                             **({"planted": sorted(str(a) for a in planted)} if injected else {})})
+        self.last_strike = strike
+        return strike
+
+    def _inject(self, step: Step | None) -> Strike | None:
+        """A deliberate hazard, before the declared ones' draw (``step``: instead of it, for a
+        triggered hazard; None: after the step, for an unrestricted one).  See docs/training.md."""
+        if step is not None:
+            self.steps += 1
+            self.last_strike = None
+        if self.schedule is None:
+            return None
+        for i, entry in enumerate(self.schedule.injections):
+            h = self.authored.hazard(entry.hazard)
+            if h.strikes_after_steps != (step is None) or not entry.in_mission(self.mission_number):
+                continue
+            if i in self.last_injected and self.steps - self.last_injected[i] <= entry.min_gap:
+                continue
+            planted = self._planted(entry)
+            state = self.state | planted
+            found = self.semantics.satisfying(h.parameters, h.source, state) if step is None \
+                else h.groundings(self.semantics, state, step.action, step.args)
+            kept = [b for b in found if self._in_radius(entry, h, b, state)]
+            if not kept:
+                continue
+            if self.inject_rng.random() >= entry.probability:
+                continue
+            kept.sort(key=lambda b: sorted(b.items()))
+            b = kept[self.inject_rng.randrange(len(kept))]
+            own = frozenset(a for a in self._plant_atoms(entry, h, b) if a in planted and a not in self.state)
+            self.last_injected[i] = self.steps
+            return self._struck(h, b, step, self.state | own, injected=True, planted=own)
+        return None
+
+    def _planted(self, entry) -> frozenset[m.Atom]:
+        """Every atom of ``entry``'s plant predicates over the objects of its blast radius."""
+        out = set()
+        decls = {p.name: p for p in self.authored.domain.predicates}
+        for name in entry.plant:
+            pools = [[o for o in self.semantics.objects_of.get(t.type, [])
+                      if (not entry.where or o in entry.where) and o not in entry.exceptions]
+                     for t in decls[name].parameters]
+            out |= {m.Atom(name, args) for args in product(*pools)}
+        return frozenset(out)
+
+    @staticmethod
+    def _plant_atoms(entry, h: HazardSchema, b: dict[str, str]) -> set[m.Atom]:
+        return {a.ground(b) for a in m.atoms_of(h.source) if a.predicate in entry.plant}
+
+    def _in_radius(self, entry, h: HazardSchema, b: dict[str, str], state: State) -> bool:
+        """The planted atoms ``b`` uses are all inside ``where`` and none is in ``except``;
+        with none, its values meet ``where`` (when given) and avoid ``except``."""
+        used = [a for a in self._plant_atoms(entry, h, b) if a in state]
+        if used:
+            objs = {x for a in used for x in a.args}
+            return (not entry.where or objs <= entry.where) and not objs & entry.exceptions
+        values = set(b.values())
+        return (not entry.where or bool(values & entry.where)) and not values & entry.exceptions
 
     def _draw(self, candidates: list) -> tuple[HazardSchema, dict[str, str]] | None:
         """Which candidate strikes, if any.  Hazards with a ``probability`` (a FOND

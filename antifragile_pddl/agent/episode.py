@@ -11,6 +11,7 @@ from ..errors import InputError, Loc, PlannerFailure
 from ..planning.solve import PlanRequest
 from ..authoring.declarations import read_authored
 from ..authoring.scenario import Scenario, problem_scenario, read_scenario
+from ..authoring.schedule import Schedule
 from .trace import Trace
 from .manager import Manager, RunOptions, RunSummary, agent_view
 from .planner import Planner
@@ -27,6 +28,7 @@ class RunResult:
     stopped: str | None
     trace: Trace
     elapsed_s: float
+    strikes: tuple[dict, ...] = ()  # every hazard that struck, as Environment.strikes logs it
 
     @property
     def all_achieved(self) -> bool:
@@ -56,7 +58,8 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
-             trace_path: str | Path | None = None, listener=None, memory: Session | None = None) -> RunResult:
+             trace_path: str | Path | None = None, listener=None, memory: Session | None = None,
+             schedule: Schedule | None = None) -> RunResult:
     """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event.
 
     A scenario refused on input (a waypoint nothing reaches) raises before the trace is
@@ -64,7 +67,7 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     checking it is a run that stopped, and is traced as one.  With a ``memory`` the
     antifragile agent starts each mission from what it holds and writes back what it learns."""
     start = time.perf_counter()
-    env = Environment(scenario, seed)  # the world: the hazards as declared
+    env = Environment(scenario, seed, schedule)  # the world: the hazards as declared (and injected)
     learning = options.hazards == "learn"
     view = agent_view(scenario.authored, options)  # the agent's: none, when it learns them
     planner = Planner.for_scenario(view, scenario.problem, request,
@@ -102,7 +105,8 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
         trace.emit("end", achieved=sum(o.achieved for o in summary.missions), missions=len(summary.missions),
                    visible=list(summary.visible), elapsed_s=time.perf_counter() - start)
     trace.close()
-    return RunResult(summary, None if failure is None else str(failure), trace, time.perf_counter() - start)
+    return RunResult(summary, None if failure is None else str(failure), trace, time.perf_counter() - start,
+                     tuple(env.strikes))
 
 
 def _source(scenario: Scenario) -> str | None:

@@ -4,7 +4,9 @@ A plan is validated before its first step, by the validator ``afplan plan``
 uses, against the compiled task of the agent's model (every action gated by its
 visibility predicate, the belief as initial state).  After each action the
 Monitor checks the world; on a hazard the Executor halts, appends the hazard to
-the history and returns the Monitor's observation to the Manager.  The Manager
+the history and returns the Monitor's observation to the Manager.  The Monitor is
+also given the step's executed cost (the environment's) beside the cost the agent's
+model expects of it: a cost violation is a hazard like any other.  The Manager
 may also ask it to stop early (``interrupt``), e.g. when the robot has left a
 spill and MOVE and TURN can be used again.  It also executes *reset*.
 """
@@ -88,16 +90,18 @@ class Executor:
         self.check(plan, knowledge, goal)
         for i, step in enumerate(plan.steps):
             before = knowledge.belief
-            expected = self.semantics.apply(step.action, step.args, before).state
+            predicted = self.semantics.apply(step.action, step.args, before)
+            expected = predicted.state
             strike = self.env.execute(step)
             self.trace.emit("step", mission=mission, index=i, action=str(step),
-                            state=atoms(self.env.state, self.fluents))
+                            state=atoms(self.env.state, self.fluents),
+                            **({"injected": strike.hazard} if strike is not None and strike.injected else {}))
             knowledge = self._visibility_of_step(knowledge, step, strike, on_visibility)
             nxt = plan.steps[i + 1] if i + 1 < len(plan.steps) else None
             seen = self.monitor.after_step(self.env.state, knowledge.visible_actions(), before, step,
-                                           expected, nxt)
+                                           expected, nxt, (predicted.cost, self.env.step_cost))
             if seen.deviation:
-                record = HazardRecord(expected, seen.actual, i, step, mission)
+                record = HazardRecord(expected, seen.actual, i, step, mission, cost=seen.cost)
                 return Execution(knowledge.record(record), i + 1, False, seen)
             knowledge = knowledge.with_belief(seen.actual)
             if self.on_quiet is not None:

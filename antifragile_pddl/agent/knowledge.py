@@ -47,6 +47,7 @@ class HazardRecord:
     hazard_class: str | None = None
     source_facts: frozenset[m.Atom] = frozenset()  # the world facts of its source (e.g. the oil)
     origin: str | None = field(default=None, compare=False)  # "agent@run" when recalled from a memory
+    cost: tuple[float, float] | None = None  # (expected, executed): the step cost more than expected
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,9 @@ class Knowledge:
     # ``learner.HazardModel``), and which bound each learned schema in ``authored`` is of
     hazard_model: Any = None
     hazard_bounds: tuple[tuple[str, str], ...] = ()
+    # learned schemas recalled from a memory (``learned`` facts), each with its bound: the
+    # agent's hazards from the start, in ``authored`` before those it learns in this run
+    prior_hazards: tuple[tuple[HazardSchema, str], ...] = ()
 
     @classmethod
     def initial(cls, authored: AuthoredDomain, problem: m.Problem, belief: State,
@@ -139,9 +143,31 @@ class Knowledge:
 
     def with_learned_hazards(self, model: Any, hazards: tuple[HazardSchema, ...],
                              bounds: tuple[tuple[str, str], ...]) -> "Knowledge":
-        """The hazard model refined, and the agent's hazards the schemas it learned."""
-        return replace(self, hazard_model=model, authored=replace(self.authored, hazards=hazards),
+        """The hazard model refined, and the agent's hazards the prior schemas (recalled) and
+        the schemas it learned, each of these renamed (``NAME-2`` ...) where a prior has its name."""
+        priors = tuple(h for h, _ in self.prior_hazards)
+        taken = {h.name for h in priors}
+        clash, taken = taken & {h.name for h in hazards}, taken | {h.name for h in hazards}
+        names = {}
+        for h in hazards:
+            if h.name in clash:
+                n = 2
+                while f"{h.name}-{n}" in taken:
+                    n += 1
+                names[h.name] = f"{h.name}-{n}"
+                taken.add(names[h.name])
+        hazards = tuple(replace(h, name=names[h.name]) if h.name in names else h for h in hazards)
+        bounds = tuple((h.name, b) for h, b in self.prior_hazards) + tuple((names.get(n, n), b) for n, b in bounds)
+        return replace(self, hazard_model=model, authored=replace(self.authored, hazards=priors + hazards),
                        hazard_bounds=bounds)
+
+    def with_prior_hazards(self, priors: tuple[tuple[HazardSchema, str], ...]) -> "Knowledge":
+        """``priors`` (schema, bound) the recalled learned schemas, in place of the earlier ones;
+        those learned in this run kept beside them."""
+        old = {h.name for h, _ in self.prior_hazards}
+        local = tuple(h for h in self.authored.hazards if h.name not in old)
+        bounds = tuple(b for b in self.hazard_bounds if b[0] not in old)
+        return replace(self, prior_hazards=tuple(priors)).with_learned_hazards(self.hazard_model, local, bounds)
 
     def saw_mission(self, start: State, goal: m.Formula) -> "Knowledge":
         return replace(self, missions_seen=self.missions_seen + ((start, goal),))
@@ -205,7 +231,8 @@ def _rec(d: dict[str, str]) -> Recommendation:
 def _record_json(r: HazardRecord) -> dict[str, Any]:
     return {"expected": _atoms(r.expected), "actual": _atoms(r.actual), "step": r.step,
             "action": str(r.action) if r.action else None, "mission": r.mission, "hazard": r.hazard,
-            "hazard_class": r.hazard_class, "source_facts": _atoms(r.source_facts)}
+            "hazard_class": r.hazard_class, "source_facts": _atoms(r.source_facts),
+            **({"cost": list(r.cost)} if r.cost is not None else {})}
 
 
 def _record(d: dict[str, Any]) -> HazardRecord:
@@ -214,5 +241,6 @@ def _record(d: dict[str, Any]) -> HazardRecord:
         a = atom_of(d["action"])  # a step is written as an atom is
         action = Step(a.predicate, a.args)
     return HazardRecord(_state(d["expected"]), _state(d["actual"]), d["step"], action, d["mission"],
-                        d["hazard"], d["hazard_class"], frozenset(_state(d["source_facts"])))
+                        d["hazard"], d["hazard_class"], frozenset(_state(d["source_facts"])),
+                        cost=tuple(d["cost"]) if d.get("cost") is not None else None)
 

@@ -135,7 +135,8 @@ class Manager:
         self.semantics = Semantics(authored.domain, scenario.problem)
         self.fluents = set(scenario.authored.fluent_predicates)
         camera = environment.camera if scenario.environment.camera else None
-        self.monitor = Monitor(authored, self.semantics, frozenset(self.fluents), camera)
+        self.monitor = Monitor(authored, self.semantics, frozenset(self.fluents), camera,
+                               cost_tolerance=scenario.cost_tolerance)
         self.analyzer = self._analyzer_for(authored)
         self.planner = planner
         self.executor = Executor(environment, self.monitor, self.semantics, trace, self.fluents,
@@ -179,7 +180,9 @@ class Manager:
         if got:
             self.trace.emit("recalled", mission=number, facts=[
                 {"kind": r.fact.kind, "key": r.fact.key, "agent": r.agent, "run": r.run,
-                 "other_agent": r.agent != self.memory.agent} for r in got])
+                 "other_agent": r.agent != self.memory.agent,
+                 **({"name": r.fact.body.get("name"), "bound": r.fact.body.get("bound")}
+                    if r.fact.kind == "learned" else {})} for r in got])
         return k
 
     def _regain(self, k: Knowledge, number: int, mission: Mission) -> Knowledge:
@@ -402,7 +405,10 @@ class Manager:
                         observed=atoms(o.atoms, self.fluents), hazard=a.schema, hazard_class=hazard_class,
                         class_known=bool(a.schema and k.learned_class(a.schema)), recurring=a.recurring,
                         source=atoms(o.before, self.fluents), camera=atoms(o.camera),
-                        inferred=atoms(a.identified.inferred) if a.identified else [])
+                        inferred=atoms(a.identified.inferred) if a.identified else [],
+                        **({"injected": True} if self.env.last_strike and self.env.last_strike.injected else {}),
+                        **({"cost_violation": {"expected": o.cost[0], "executed": o.cost[1]}}
+                           if o.cost is not None else {}))
         if a.schema:
             k = k.plan_around(a.schema)  # a known hazard source from now on
         if a.hazard_class and a.response > k.response(a.hazard_class):
@@ -422,7 +428,9 @@ class Manager:
         recognised around the agent, static facts, held before the step as after it)."""
         o = ex.observation
         seen = o.camera
-        model = k.hazard_model.observe(Transition(o.before | seen, o.action, o.expected | seen, o.actual | seen))
+        extra = o.cost[1] - o.cost[0] if o.cost is not None else 0.0  # a cost violation: what it added
+        model = k.hazard_model.observe(Transition(o.before | seen, o.action, o.expected | seen, o.actual | seen,
+                                                  extra))
         k = self._adopt(k, model)
         bounds = dict(k.hazard_bounds)
         self.trace.emit("learned", mission=number, step=ex.hazard.step, strikes=model.strikes,

@@ -72,6 +72,9 @@ class Scenario:
     environment: EnvironmentSettings = EnvironmentSettings()
     max_hazards: int = 12  # [agent] max_hazards: hazards per mission attempt before asking for help
     extra: dict[str, Any] = field(default_factory=dict, compare=False)  # tables other parts read
+    # [agent] cost_tolerance: a step whose executed cost exceeds the cost the agent expected by
+    # more than this share (executed > expected * (1 + tolerance)) is a deviation, a hazard
+    cost_tolerance: float = 0.25
 
     def waypoint(self, name: str) -> Waypoint:
         for w in self.waypoints:
@@ -172,11 +175,12 @@ class _Reader:
             raise self.error(f"'reset' names an unknown waypoint '{reset}'", key="reset")
         agent = data.get("agent", {})
         visible, max_hazards = self.agent(agent), self.max_hazards(agent)
+        cost_tolerance = self.cost_tolerance(agent)
         environment = self.environment(data.get("environment", {}))
         extra = {k: data[k] for k in EXTRA_TABLES if k in data}
         return Scenario(str(self.path), authored, problem, missions, waypoints, facts, hazards,
                         recommendation, strategy, seed, reset, visible, environment,
-                        max_hazards=max_hazards, extra=extra)
+                        max_hazards=max_hazards, extra=extra, cost_tolerance=cost_tolerance)
 
     def _toml(self) -> dict:
         """The TOML table, with only the known top-level keys."""
@@ -222,10 +226,17 @@ class _Reader:
                              "agent", None, "max_hazards")
         return n
 
+    def cost_tolerance(self, table: dict) -> float:
+        t = table.get("cost_tolerance", Scenario.cost_tolerance)
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0 <= t < float("inf"):
+            raise self.error(f"'cost_tolerance' must be a number of at least 0, not {t!r}",
+                             "agent", None, "cost_tolerance")
+        return float(t)
+
     def agent(self, table: Any) -> frozenset[str] | None:
         if not isinstance(table, dict):
             raise self.error("[agent] must be a table", "agent")
-        self._keys(table, {"visible", "max_hazards"}, "agent", None)
+        self._keys(table, {"visible", "max_hazards", "cost_tolerance"}, "agent", None)
         if "visible" not in table:
             return None
         names = table["visible"]

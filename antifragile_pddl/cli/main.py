@@ -59,6 +59,7 @@ def _register() -> None:
     from .batch import command as batch; main.add_command(batch)  # noqa: E702  (afplan batch: one line)
     from .knowledge import command as knowledge; main.add_command(knowledge)  # noqa: E702  (afplan knowledge: one line)
     from .fleet import command as fleet; main.add_command(fleet)  # noqa: E702  (afplan fleet: one line)
+    from .train import command as train; main.add_command(train)  # noqa: E702  (afplan train: one line)
 
 
 _register()

@@ -67,6 +67,10 @@ def _hazard(e) -> list[str]:
            f"    actual   {_state(e['actual'])}   (observed: {_state(e['observed'])})"]
     if e.get("camera"):
         out.append(f"    camera: {_state(e['camera'])}")
+    if e.get("cost_violation"):
+        c = e["cost_violation"]
+        out.append(f"    cost violation: {e['action'].strip('()')} cost {c['executed']:g}, "
+                   f"expected {c['expected']:g}")
     return out
 
 
@@ -92,7 +96,8 @@ def _end(e) -> list[str]:
 
 
 _FACT_WORDS = {"source": "known source", "hazard": "hazard record", "avoid": "avoided hazard",
-               "class": "hazard class", "escalation": "escalation", "unlocked": "unlocked predicate"}
+               "class": "hazard class", "escalation": "escalation", "unlocked": "unlocked predicate",
+               "learned": "learned hazard"}
 
 
 def _facts(facts: list[dict]) -> str:
@@ -107,6 +112,8 @@ def _recalled(e) -> list[str]:
            + (f", from {' '.join(others)}" if others else ", from earlier runs")]
     out += [f"    {f['kind']} {f['key']}" + (f"  [from {f['agent']}]" if f["other_agent"] else "")
             for f in facts if f["kind"] in ("source", "class", "unlocked") and len(f["key"]) < 80]
+    out += [f"    learned hazard {f['name']} ({f['bound']})" + (f"  [from {f['agent']}]" if f["other_agent"] else "")
+            for f in facts if f["kind"] == "learned"]
     return out
 
 
