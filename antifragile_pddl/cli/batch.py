@@ -73,6 +73,10 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
                 from ..experiments.knowledge import take_snapshot
 
                 take_snapshot(exp.knowledge, out_dir)
+            if exp.training is not None and any(j.design.trained for j in selected):
+                from ..experiments.trained import run_training  # what antifragile-trained starts from
+
+                run_training(exp, out_dir, note)
             done = results.recorded()
             todo = [j for j in selected if j.id not in done]
             if resume and done:

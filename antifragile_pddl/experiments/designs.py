@@ -14,6 +14,9 @@
 - ``antifragile-learning``: the antifragile agent told none of the declared hazards (the
   world keeps them): it learns hazard schemas from the deviations it observes and plans
   around them (``afplan run --hazards learn``, docs/learning.md).
+- ``antifragile-trained``: ``antifragile-learning`` that starts from what training taught:
+  the hazard schemas (and classes) the experiment's ``[training]`` episodes learned under
+  deliberate hazards on other worlds (``experiments.training``, docs/training.md).
 - ``fleet-<N>``: N antifragile agents (processes) on the world, sharing one store, each
   beginning with a different mission (``experiments.fleet``); N from 1 to 64.
 - ``antifragile-<when>-<duration>-<mode>``: the paper's agent with <W, D, M> set for every
@@ -50,6 +53,9 @@ _BASE = {
                                                "what the episodes of the earlier seeds learned on its world"),
     "antifragile-learning": (Design.ANTIFRAGILE, "the antifragile agent told no hazard: it learns hazard schemas "
                                                  "from the deviations it observes and plans around them"),
+    "antifragile-trained": (Design.ANTIFRAGILE, "the learning agent after training: it starts from the hazard "
+                                                "schemas the experiment's [training] learned under deliberate "
+                                                "hazards on other worlds"),
 }
 FLEET_MAX = 64
 FLEET_DOC = (f"N antifragile agents (1 to {FLEET_MAX}) sharing one knowledge store, each beginning with "
@@ -84,6 +90,7 @@ DESIGNS: dict[str, str] = {name: doc for name, (_, doc) in _BASE.items()} | {
 """Every named design, with its one-line description (the order of ``design_names``)."""
 
 FORMS = ("plan-once", "visible-only", "all-visible", "antifragile", "antifragile-memory", "antifragile-learning",
+         "antifragile-trained",
          "fleet-<N>",
          "antifragile-<when>-<duration>-<mode>[-<strategy>]")
 FORMS_HELP = ("when: now | later; duration: current | all; mode: robust | resilient; "
@@ -114,8 +121,9 @@ def _fleet_size(name: str) -> int:
 def parse_design(name: str) -> DesignSpec:
     """The design a name stands for; a ValueError naming the valid forms for anything else."""
     if name in _BASE:
+        trained = name == "antifragile-trained"
         return DesignSpec(name, _BASE[name][0], memory=name == "antifragile-memory",
-                          learn=name == "antifragile-learning")
+                          learn=name == "antifragile-learning" or trained, trained=trained)
     fleet = _fleet_size(name)
     if fleet:
         return DesignSpec(name, Design.ANTIFRAGILE, fleet=fleet)

@@ -96,6 +96,13 @@ def _play(job: Job, path: Path, out: Path) -> tuple[list[dict], str | None]:
         return _play_fleet(job, path, out)
     scenario = _scenario(str(job.source.domain), str(path), job.source.problem is not None)
     options, request = run_options(job.design, scenario), PlanRequest(config="optimal")
+    if job.design.trained:  # one game, from what the experiment's training taught
+        from .trained import snapshot_path
+
+        with private_store(None, out, start=snapshot_path(out)) as store:
+            result = run_game(scenario, options, request, seed=job.seed, memory=_session(store, scenario, job, 1))
+        missions = mission_metrics(result.trace.events, scenario)
+        return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     if not job.design.memory:
         result = run_game(scenario, options, request, seed=job.seed)
         missions = mission_metrics(result.trace.events, scenario)

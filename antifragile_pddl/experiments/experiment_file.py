@@ -36,12 +36,20 @@ The format (``tests/experiments/small.toml`` is a complete, commented example)::
     active_from = 1                   # the first mission hazards strike in (1 to missions)
     missions = 4                      # 1 to 100
     hazard_probability = 1.0          # 0 to 1
+    max_hazards = 12                  # strikes per mission attempt before the agent asks for help
+
+    [training]                        # what the antifragile-trained design learns first
+    scenario = "grid-8x8"             # a [[scenario]] family, played only to train
+    schedule = "schedules/robot-spills.toml"   # its deliberate hazards (docs/training.md)
+    episodes = 2                      # per world of that family (default 1)
+    seed = 0
 
 Top-level keys: ``name``, ``knowledge`` (a knowledge store, an SQLite file or a
 ``postgresql://`` URL: the ``antifragile-memory`` and ``fleet-<N>`` episodes start from what
 it held when the batch began and add what they learn to it), ``seeds`` (a non-empty list of distinct integers of at least
 0, or ``{ from, count }``), ``designs`` (a non-empty list of distinct design names:
-``designs.design_names``) and at least one ``[[scenario]]``.  A scenario family has a
+``designs.design_names``), ``training`` (for the ``antifragile-trained`` design, which
+needs it: ``trained.py``) and at least one ``[[scenario]]``.  A scenario family has a
 ``name`` (distinct; letters, digits, ``.``, ``_`` and ``-``: it names results and a
 folder) and either a ``file`` (read here: a bad scenario file is reported where the
 experiment names it, with the scenario's own error) or a ``domain`` for generated worlds
@@ -63,10 +71,13 @@ from ..authoring.scenario import problem_scenario, read_scenario
 from ..authoring.toml_text import TomlText, decode
 from ..errors import InputError, read_input_bytes
 from .designs import parse_design
-from .spec import DesignSpec, Experiment, ScenarioSource, WorldParams
+from .spec import DesignSpec, Experiment, ScenarioSource, Training, WorldParams
+from .trained import check_schedule
 from .worlds import HAZARDS
 
-_TOP = ("name", "seeds", "designs", "knowledge", "scenario")
+_TOP = ("name", "seeds", "designs", "knowledge", "scenario", "training")
+_TRAINING_KEYS = ("scenario", "schedule", "episodes", "seed")
+TRAINED = "antifragile-trained"
 _FILE_KEYS = ("name", "file", "domain")
 _WORLD_KEYS = ("name", "domain", "count", "world_seed", "world")
 _PROBLEM_KEYS = ("name", "domain", "problem")
@@ -74,7 +85,7 @@ _SCENARIO_KEYS = tuple(dict.fromkeys(_FILE_KEYS + _WORLD_KEYS + _PROBLEM_KEYS))
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 # (low, high) of each world parameter; high None: no upper bound
 _INT_RANGES = {"width": (3, 40), "height": (3, 40), "oil": (0, None), "ice": (0, None), "sand": (0, None),
-               "missions": (1, 100), "active_from": (1, None)}
+               "missions": (1, 100), "active_from": (1, None), "max_hazards": (1, None)}
 _FLOAT_RANGES = {"blocked": (0.0, 0.6), "hazard_probability": (0.0, 1.0)}
 # what the generator writes into a robot world: the domain must have it
 _ROBOT_PREDICATES = ("at", "facing", "fine-pos", "free", "adj", "oil", "ice", "sand")
@@ -106,7 +117,57 @@ class _Reader:
         designs = self.designs(data)
         scenarios = self.scenarios(data)
         knowledge = self.knowledge(data)
-        return Experiment(self.path, name, scenarios, seeds, designs, self.text, knowledge)
+        training = self.training(data, scenarios, designs)
+        return Experiment(self.path, name, scenarios, seeds, designs, self.text, knowledge, training)
+
+    def training(self, data: dict, scenarios: tuple[ScenarioSource, ...],
+                 designs: tuple[DesignSpec, ...]) -> Training | None:
+        """``[training]``: the family trained on (not evaluated), the injection schedule
+        (checked against that family's first world), episodes per world and the seed."""
+        trained = any(d.trained for d in designs)
+        if "training" not in data:
+            if trained:
+                raise self.error(f"the design '{TRAINED}' needs a [training] table (the family it trains on "
+                                 "and the injection schedule: docs/training.md)", key="designs", item=TRAINED)
+            return None
+        t = data["training"]
+        if not isinstance(t, dict):
+            raise self.error("'training' must be a table ([training])", table="training")
+        for k in t:
+            if k not in _TRAINING_KEYS:
+                raise self.error(f"unknown key '{k}' in [training] (known: {', '.join(_TRAINING_KEYS)})",
+                                 "training", None, k, at_key=True)
+        if not trained:
+            raise self.error(f"[training] is for the design '{TRAINED}', which 'designs' does not name",
+                             table="training")
+        for k in ("scenario", "schedule"):
+            if k not in t:
+                raise self.error(f"[training] has no '{k}'", table="training")
+        names = [s.name for s in scenarios]
+        family = t["scenario"]
+        if family not in names:
+            raise self.error(f"[training] names no [[scenario]] of this file: {family!r} (they are: "
+                             f"{', '.join(names)})", "training", None, "scenario")
+        if len(names) == 1:
+            raise self.error(f"'{family}' is the only [[scenario]]: it is played only to train, and "
+                             "nothing would be left to evaluate on", "training", None, "scenario")
+        for k, low in (("episodes", 1), ("seed", 0)):
+            v = t.get(k, low)
+            if not _int(v) or v < low:
+                raise self.error(f"'{k}' must be an integer of at least {low}, not {v!r}", "training", None, k)
+        value = t["schedule"]
+        if not isinstance(value, str) or not value:
+            raise self.error("'schedule' must be a file name", "training", None, "schedule")
+        schedule = Path(_absolute(self.path.parent / value))
+        if not schedule.is_file():
+            raise self.error(f"schedule file '{value}' does not exist (relative to the experiment file)",
+                             "training", None, "schedule")
+        source = next(s for s in scenarios if s.name == family)
+        try:
+            check_schedule(source, schedule)
+        except InputError as e:
+            raise self.error(f"the training schedule is bad: {e}", "training", None, "schedule") from None
+        return Training(family, schedule, t.get("episodes", 1), t.get("seed", 0))
 
     def knowledge(self, data: dict) -> str | None:
         """The experiment's knowledge store (a path relative to this file, or a URL), checked:

@@ -33,15 +33,19 @@ def take_snapshot(spec: str, out_dir: str | Path) -> Path:
 
 
 @contextlib.contextmanager
-def private_store(shared: str | None = None, out_dir: str | Path | None = None) -> Iterator:
+def private_store(shared: str | None = None, out_dir: str | Path | None = None,
+                  start: Path | None = None) -> Iterator:
     """A fresh SQLite store in a directory of its own, removed afterwards; seeded from the
-    experiment's snapshot and added back to ``shared`` when one is given."""
+    experiment's snapshot and added back to ``shared`` when one is given; seeded from the
+    snapshot ``start`` (the training's, say) when that is given."""
     from ..store import open_store
     from ..store.exchange import read_export
 
     with tempfile.TemporaryDirectory(prefix="afplan-knowledge-") as d:
         store = open_store(str(Path(d) / "knowledge.sqlite"))
         try:
+            if start is not None:
+                store.add(read_export(start))
             if shared is not None:
                 store.add(read_export(Path(out_dir) / SNAPSHOT))
             yield store

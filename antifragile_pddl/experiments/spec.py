@@ -27,6 +27,7 @@ class WorldParams:
     active_from: int = 1  # the mission from which the hazards strike
     missions: int = 4
     hazard_probability: float = 1.0  # the chance that a hazard whose source holds strikes
+    max_hazards: int = 12  # [agent] max_hazards: strikes per mission attempt before the agent asks for help
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,19 @@ class DesignSpec:
     memory: bool = False  # antifragile-memory: knowledge carried from episode to episode (seed to seed)
     fleet: int = 0  # fleet-<N>: N agents sharing one store
     learn: bool = False  # antifragile-learning: the agent is told no hazard and learns them (--hazards learn)
+    trained: bool = False  # antifragile-trained: learning, from what the experiment's [training] taught
+
+
+@dataclass(frozen=True)
+class Training:
+    """``[training]``: what the ``antifragile-trained`` agents learn before their episodes --
+    ``episodes`` training episodes on each world of the family ``scenario`` (played only to
+    train), under the injection schedule ``schedule`` (``afplan train``, docs/training.md)."""
+
+    scenario: str  # the [[scenario]] family trained on
+    schedule: Path
+    episodes: int = 1  # per world
+    seed: int = 0  # episode e on world w: seed + e - 1 (its world's own seed besides)
 
 
 @dataclass(frozen=True)
@@ -64,6 +78,10 @@ class Experiment:
     designs: tuple[DesignSpec, ...]
     text: str = field(default="", compare=False, repr=False)  # the file as read (copied into the results)
     knowledge: str | None = None  # a store the memory and fleet episodes start from and add to
+    training: Training | None = None
+
+    def family(self, name: str) -> ScenarioSource:
+        return next(s for s in self.scenarios if s.name == name)
 
 
 @dataclass(frozen=True)
@@ -83,7 +101,10 @@ class Job:
 def jobs(experiment: Experiment) -> list[Job]:
     """Every episode of the experiment, in a fixed order (families, worlds, designs, seeds)."""
     out = []
+    trained_on = experiment.training.scenario if experiment.training is not None else None
     for source in experiment.scenarios:
+        if source.name == trained_on:
+            continue  # played only to train (``training.py``)
         worlds = source.count if source.world is not None else 1
         for w in range(worlds):
             for d in experiment.designs:

@@ -167,6 +167,8 @@ def scenario_text(world: World, params: WorldParams, seed: int) -> str:
         out += ["[[mission]]", f'name = "mission {k}: to {cell(*g)}"', f'goal = "(at {cell(*g)})"',
                 f'start = "{"dock" if k == 1 else f"goal {k - 1}"}"', ""]
     facts = [f"({kind} {cell(*c)})" for kind, patch in world.spills for c in patch]
+    if params.max_hazards != WorldParams.max_hazards:  # the default: written as before
+        out += ["[agent]", f"max_hazards = {params.max_hazards}", ""]
     out += ["[world]", "facts = [" + ", ".join(f'"{f}"' for f in facts) + "]", "",
             "[environment]",
             f"hazard_probability = {float(params.hazard_probability)!r}",

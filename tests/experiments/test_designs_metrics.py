@@ -43,10 +43,13 @@ def games(case):
 
 def test_every_named_design_is_documented_and_parses_to_itself():
     names = design_names()
-    assert names[:4] == BASE and len(names) == 6 + 8 + 8 * 3 == len(set(names))
+    assert names[:4] == BASE and len(names) == 7 + 8 + 8 * 3 == len(set(names))
     assert names[4] == "antifragile-memory" and parse_design("antifragile-memory").memory
     assert names[5] == "antifragile-learning" and parse_design("antifragile-learning").learn
     assert not parse_design("antifragile-learning").memory and not parse_design("antifragile").learn
+    trained = parse_design("antifragile-trained")
+    assert names[6] == "antifragile-trained" and trained.learn and trained.trained
+    assert not parse_design("antifragile-learning").trained
     for name in names:
         spec = parse_design(name)
         assert spec.name == name and describe(name) == DESIGNS[name] and len(DESIGNS[name]) > 20
