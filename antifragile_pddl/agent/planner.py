@@ -84,6 +84,16 @@ class Question(NamedTuple):
         return self[:5]
 
 
+# A resilience check asks, for every consequence of a known hazard on the plan's way, whether
+# the goal is still reachable.  Most answers are searches on the grounded task (milliseconds);
+# a consequence the translation cannot hold (a learned hazard whose complete bound may leave
+# the robot in any cell, a shelf included) is a fresh planner call of a second or more.  Past
+# this many fresh calls in one check the plan is not shown resilient (the agent falls back to
+# its best-effort plan): a count, not a clock, so the same seed gives the same game.
+MAX_FRESH_IN_CHECK = 4
+FRESH_ROUTES = ("up", "driver")
+
+
 class HashedOnce(tuple):
     """A tuple that computes its hash once: a hazard's ground sources (hundreds of atoms) are
     part of every query that avoids it, and a query is hashed at every lookup."""
@@ -474,14 +484,15 @@ class Planner:
     def resilient(self, knowledge: Knowledge, state: State, goal: m.Formula, plan: Plan) -> tuple[bool, float]:
         """Does every known hazard source on the plan's path leave a plan to the goal?
         (Which hazards count where: ``HazardSchema.counts_at``.)"""
-        seconds = 0.0
+        seconds, fresh = 0.0, 0
         for i, s in enumerate(self.path(state, plan)):
             nxt = plan.steps[i] if i < len(plan.steps) else None
             for t in self.consequences(knowledge, s, nxt):
-                ok, spent = self.reachable(knowledge, t, goal)
+                ok, spent, route = self.reachable(knowledge, t, goal)
                 seconds += spent
-                if not ok:
-                    return False, seconds
+                fresh += route in FRESH_ROUTES
+                if not ok or fresh > MAX_FRESH_IN_CHECK:
+                    return False, seconds  # past the budget: not shown resilient
         return True, seconds
 
     def path(self, state: State, plan: Plan) -> list[State]:
@@ -522,10 +533,12 @@ class Planner:
         return out
 
     def reachable(self, knowledge: Knowledge, t: State, goal: m.Formula) -> tuple[bool, float]:
+        """Is there a plan from ``t`` to the goal?  Also the planner time, and the route that
+        answered (None: this game asked before)."""
         key = (t, goal, knowledge.visible)
         if key in self._exists_cache:
-            return self._exists_cache[key], 0.0
+            return self._exists_cache[key], 0.0, None
         r = self._call(knowledge, t, goal, self.own, config="lama-first")
         ok = r.status is PlanStatus.SOLVED
         self._exists_cache[key] = ok
-        return ok, r.planner_s
+        return ok, r.planner_s, r.route

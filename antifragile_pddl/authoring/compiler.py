@@ -315,8 +315,8 @@ def ground_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents
     split = _split_source(h, fluents)
     if split is None:
         return None
-    body, fluent = split
-    out = {tuple((a.ground(b), holds) for a, holds in fluent) for b in semantics.satisfying(h.parameters, body, state)}
+    body, fluent, params = split
+    out = {tuple((a.ground(b), holds) for a, holds in fluent) for b in semantics.satisfying(params, body, state)}
     return tuple(sorted(out, key=repr))
 
 
@@ -327,9 +327,9 @@ def ground_trigger_sources(h: HazardSchema, semantics, state: frozenset[m.Atom],
     split = _split_source(h, fluents)
     if split is None:
         return None
-    body, fluent = split
+    body, fluent, params = split
     out: dict[tuple[str, tuple[str, ...]], set] = {}
-    for b in semantics.satisfying(h.parameters, body, state):
+    for b in semantics.satisfying(params, body, state):
         partial = tuple((a.ground(b), holds) for a, holds in fluent)
         for action, terms in h.trigger_args:
             out.setdefault((action, tuple(b.get(t, t) for t in terms)), set()).add(partial)
@@ -337,7 +337,9 @@ def ground_trigger_sources(h: HazardSchema, semantics, state: frozenset[m.Atom],
 
 
 def _split_source(h: HazardSchema, fluents: frozenset[str]):
-    """A conjunctive source as (its static part, its fluent literals); None otherwise."""
+    """A conjunctive source as (its static part, its fluent literals, the parameters they or
+    a bound trigger name); None otherwise.  A parameter only the effect names (where a
+    learned slide ends) does not say where the hazard strikes: it is not enumerated."""
     parts = h.source.parts if isinstance(h.source, m.And) else (h.source,)
     static, fluent = [], []
     for p in parts:
@@ -345,4 +347,6 @@ def _split_source(h: HazardSchema, fluents: frozenset[str]):
         if not isinstance(atom, m.Atom):
             return None
         (fluent if atom.predicate in fluents else static).append((atom, not isinstance(p, m.Not)))
-    return m.conjoin(*(a if holds else m.Not(a) for a, holds in static)), fluent
+    named = {x for a, _ in (*static, *fluent) for x in a.args} | {t for _, ts in h.trigger_args for t in ts}
+    params = tuple(p for p in h.parameters if p.name in named)
+    return m.conjoin(*(a if holds else m.Not(a) for a, holds in static)), fluent, params

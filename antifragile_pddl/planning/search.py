@@ -97,28 +97,23 @@ def _node(items: list) -> tuple:
 class StepGuard:
     """A hazard bound to its trigger's arguments: which operators it forbids in a state.
     Each entry is a partial state and the operators (ground triggers) not to be taken
-    where it holds; entries are filed under the value of their first literal."""
+    where it holds; the entries' positive literals make a decision tree (``_node``, as the
+    successor generator's), so a state meets only the entries it may match."""
 
     def __init__(self, entries: tuple[tuple[tuple[Literal, ...], frozenset[int]], ...]):
-        self.entries = entries
-        self.index: dict[int, dict[int, list]] = {}
-        self.always: list = []  # entries with no positive literal
+        merged: dict[tuple, set[int]] = {}
         for partial, ops in entries:
-            first = next(((v, x) for v, x, holds in partial if holds), None)
-            if first is None:
-                self.always.append((partial, ops))
-            else:
-                self.index.setdefault(first[0], {}).setdefault(first[1], []).append((partial, ops))
+            merged.setdefault(tuple(sorted(set(partial))), set()).update(ops)
+        self.entries = tuple((p, frozenset(ops)) for p, ops in merged.items())
+        self.tree = _node([(tuple(sorted({(v, x) for v, x, holds in p if holds})), 0,
+                            (tuple((v, x) for v, x, holds in p if not holds), ops)) for p, ops in self.entries])
 
     def blocked(self, state: tuple[int, ...]) -> set[int]:
         out: set[int] = set()
-        for var, by_value in self.index.items():
-            for partial, ops in by_value.get(state[var], ()):
-                if all((state[v] == x) is holds for v, x, holds in partial):
+        for here in reached(self.tree, state):
+            for negative, ops in here:
+                if all(state[v] != x for v, x in negative):
                     out |= ops
-        for partial, ops in self.always:
-            if all((state[v] == x) is holds for v, x, holds in partial):
-                out |= ops
         return out
 
 
