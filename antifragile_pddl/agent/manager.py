@@ -28,7 +28,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 from ..authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
-from ..authoring.declarations import AuthoredDomain, HazardSchema
+from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
 from ..authoring.writer import write_authored
 from ..authoring.scenario import Mission, Scenario
 from ..environment import Environment
@@ -475,7 +475,10 @@ class Manager:
     def _sense_more(self, k: Knowledge, number: int) -> tuple[Knowledge, bool]:
         """Make every hidden action visible with the empowering actions, for the sensors that
         come with them (--hazards learn: what a learned hazard's effect does not say)."""
-        needed = frozenset(v for v in self.authored.visibility_predicates if v not in k.visible)
+        empowerable = {self.authored.role(t).visibility for r in self.authored.roles
+                       if r.partition is Partition.EMPOWERING for t in r.makes_visible}
+        # not a visible action switched off in a hazard's area (TURN on ice): no empowering brings it back
+        needed = frozenset(v for v in self.authored.visibility_predicates if v not in k.visible and v in empowerable)
         if not needed:
             return k, False
         planned = self._checked(self.planner.empower(k, k.belief, needed))
