@@ -42,7 +42,7 @@ from .executor import Execution, Executor, InvalidPlan
 from .knowledge import Knowledge, LearnedClass, Response
 from .learner import HazardModel, Transition
 from .memory import Session
-from .monitor import Monitor, merge
+from .monitor import Monitor, covered, merge
 from .planner import Guarantee, Planned, Planner, hazard_bound
 from .strategy import EarlierPlan, Leg, in_hazard_area, legs
 from .trace import Trace, atoms, formula_text
@@ -485,9 +485,6 @@ class Manager:
         if not planned.found:
             return k, False
         k, ex = self._run_empowering(k, number, planned, "to sense what the learned hazard left unknown")
-        if ex.observation is not None and ex.steps == len(planned.plan):
-            # its last step done, the new sensors see what the belief did not hold: no hazard
-            return replace(k, history=k.history[:-1]).with_belief(ex.observation.actual), True
         if not ex.completed:
             return k, False
         return k.with_belief(merge(k.belief, self.monitor.observe(self.env.state, k.visible_actions()))), True
@@ -575,7 +572,18 @@ class Manager:
         """Trace and execute an empowering plan; the internal goals it achieved are dropped."""
         self._emit_plan(number, "empower", planned, note=note)
         ex = self.executor.run(planned.plan, k, number, None, self._visibility)
+        o = ex.observation
+        if o is not None and ex.steps == len(planned.plan) and self._newly_sensed(k, o):
+            # its last step done, the new sensors see what the belief could not hold (a learned
+            # hazard's effect guessed the fine position): no hazard, a better belief
+            done = replace(ex.knowledge, history=ex.knowledge.history[:-1]).with_belief(o.actual)
+            ex = replace(ex, knowledge=done, completed=True, observation=None)
         return ex.knowledge.with_internal_goals(ex.knowledge.internal_goals - ex.knowledge.visible), ex
+
+    def _newly_sensed(self, before: Knowledge, o) -> bool:
+        """Is the deviation only in what the sensors before the step could not see?"""
+        old = self.monitor.patterns(before.visible_actions())
+        return covered(o.expected, old) == covered(o.atoms, old) and o.atoms - covered(o.atoms, old)
 
     # ================================================================ (b) later, (d) current
 
