@@ -31,7 +31,9 @@ def command(results_dir, out) -> None:
     better once hazards have been met?), planning-time.png and support-cost.png, and,
     when the results have an antifragile-memory or fleet-N design, memory-and-fleet.png
     (surprises and success episode after episode with memory; surprises and the
-    surprise-free rate against fleet size); prints the table and lists the files
+    surprise-free rate against fleet size), and, with an antifragile-learning or
+    antifragile-trained design, learning-and-training.png (success, surprise-free rate,
+    surprises and cost per design); prints the table and lists the files
     written.  Failed episodes are counted and left out of the means; a torn last line
     of episodes.jsonl (a batch killed while writing) is ignored.
 

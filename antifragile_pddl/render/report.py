@@ -24,6 +24,11 @@ One seed gives no interval: the bounds are left empty and ``interval`` says why.
   chain, so its intervals are over the family's worlds); surprises per agent-mission and
   the surprise-free rate against the number of agents (``fleet_curve``: ``antifragile``
   is 1 agent, ``fleet-N`` N; intervals over seeds, as in the table).
+- ``learning_and_training(results)``, only for results with an ``antifragile-learning`` or
+  ``antifragile-trained`` design: per design and family, the success rate, the
+  surprise-free rate (missions achieved with no surprise: first encounters that went
+  right), surprises per mission and the cost of the missions achieved, with intervals
+  over seeds, as in the table.
 
 A fleet's record holds every agent's missions (``agent``: "agent-1" to "agent-N"; a
 mission without one is agent-1's): its missions are agent-missions, and its means are
@@ -52,7 +57,9 @@ from ..errors import InputError, Loc
 CONFIDENCE = 0.95
 EPISODES = "episodes.jsonl"
 MEMORY_AND_FLEET = "memory-and-fleet.png"
-OPTIONAL_FILES = (MEMORY_AND_FLEET,)  # files of a report written only for some results
+LEARNING_AND_TRAINING = "learning-and-training.png"
+OPTIONAL_FILES = (MEMORY_AND_FLEET, LEARNING_AND_TRAINING)  # files of a report written only for some results
+LEARNERS = ("antifragile-learning", "antifragile-trained")  # the designs learning-and-training.png is about
 
 # A design's colour is fixed by its name, so that it is the same in every plot (and in
 # every report with the same designs): the baselines and the paper's agent by name, the
@@ -861,13 +868,53 @@ def _fleet_panel(ax, curve, family: str, metric: str, scale: float, styles) -> f
     return float(max(values.max(), highs.max() if not highs.empty else 0.0))
 
 
+def has_learners(results: Results) -> bool:
+    return any(d in LEARNERS for d in results.designs)
+
+
+def learning_and_training(results: Results) -> bytes:
+    """learning-and-training.png: does an agent that learns its hazards, or learned them in
+    training, do as well as one told them?  A row per family, a column per measure, a bar
+    per design with its 95% whisker over seeds."""
+    plt = _pyplot()
+    styles, designs, families = design_styles(results.designs), results.designs, results.families
+    measures = (("success", "success rate"), ("surprise_free", "surprise-free rate"),
+                ("surprises", "surprises per mission"), ("cost", "cost of the missions achieved"))
+    seeds = per_seed(results.missions, ["design", "family"])
+    fig, axes = plt.subplots(len(families), len(measures), squeeze=False, layout="constrained",
+                             figsize=(3.9 * len(measures) + 1.6, (0.45 * len(designs) + 1.3) * len(families) + 0.8))
+    ys = list(range(len(designs)))[::-1]
+    for r, family in enumerate(families):
+        for c, (metric, label) in enumerate(measures):
+            ax = axes[r][c]
+            o = _interval_columns(seeds[seeds["family"] == family], ["design"], {metric: "value"})
+            o = o.set_index("design").reindex(designs)
+            values = o["value"].to_numpy(dtype=float)
+            if all(math.isnan(v) for v in values):
+                _no_data(ax)
+            else:
+                _bars(ax, ys, designs, values, o["value_low"].to_numpy(dtype=float),
+                      o["value_high"].to_numpy(dtype=float), styles)
+            ax.set_yticks(ys, designs if c == 0 else [""] * len(designs))
+            ax.set_ylim(-0.6, len(designs) - 0.4)
+            ax.set_title(label if r == 0 else "", fontsize=10)
+            ax.grid(axis="x", alpha=0.3)
+            if c == 0:
+                ax.set_ylabel(_family_title(results, family), fontsize=9)
+    fig.suptitle(f"Declared, learned and trained hazards\n{results.name} — "
+                 f"{_seeds_note(results, 'whiskers')}", fontsize=11)
+    return _png(fig)
+
+
 def report_files(results: Results):
     """The summary table, and every file of the report by name: the table as CSV, the plots
     as PNG; memory-and-fleet.png only when the results have an antifragile-memory or a
-    fleet-N design."""
+    fleet-N design, learning-and-training.png only with antifragile-learning or -trained."""
     table = summary(results)
     files = {"summary.csv": summary_csv(table).encode(), "learning-curve.png": learning_curve(results),
              "planning-time.png": planning_time(results), "support-cost.png": support_cost(results)}
     if has_memory_or_fleet(results):
         files[MEMORY_AND_FLEET] = memory_and_fleet(results)
+    if has_learners(results):
+        files[LEARNING_AND_TRAINING] = learning_and_training(results)
     return table, files
