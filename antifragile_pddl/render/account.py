@@ -18,7 +18,9 @@ def _state(atoms: list[str]) -> str:
 
 
 def plural(n: int, word: str) -> str:
-    return f"{n} {word}{'s' * (n != 1)}"
+    if n == 1:
+        return f"{n} {word}"
+    return f"{n} {word}{'es' if word.endswith(('s', 'sh', 'ch', 'x')) else 's'}"
 
 
 def stop_reason(reason: str) -> str:
@@ -112,8 +114,15 @@ def _recalled(e) -> list[str]:
            + (f", from {' '.join(others)}" if others else ", from earlier runs")]
     out += [f"    {f['kind']} {f['key']}" + (f"  [from {f['agent']}]" if f["other_agent"] else "")
             for f in facts if f["kind"] in ("source", "class", "unlocked") and len(f["key"]) < 80]
-    out += [f"    learned hazard {f['name']} ({f['bound']})" + (f"  [from {f['agent']}]" if f["other_agent"] else "")
-            for f in facts if f["kind"] == "learned"]
+    learned: dict[str, list[dict]] = {}
+    for f in facts:  # in the order learned: the last of a name is the one the agent plans with
+        if f["kind"] == "learned":
+            learned.setdefault(f["name"], []).append(f)
+    for name, versions in learned.items():
+        f = versions[-1]
+        earlier = f"; {plural(len(versions) - 1, 'earlier version')} set aside" if len(versions) > 1 else ""
+        out.append(f"    learned hazard {name} ({f['bound']}{earlier})"
+                   + (f"  [from {f['agent']}]" if f["other_agent"] else ""))
     return out
 
 

@@ -79,3 +79,17 @@ def test_memory_and_learning_events_are_told():
     learned = {"type": "learned", "mission": 1, "step": 1, "strikes": 2, "quiet": 1, "declarations": "",
                "hazards": [{"name": "h1", "hazard_class": "c", "bound": "sound"}]}
     assert lines(learned) == ["  learned from 2 strikes and 1 quiet step: h1 (sound)"]
+
+
+def test_recalled_learned_hazards_are_told_once_a_name_the_latest_version():
+    def learned(name, bound):
+        return {"kind": "learned", "key": f"{name}-{bound}", "name": name, "bound": bound, "agent": "trainee",
+                "run": "t", "other_agent": True}
+    recalled = {"type": "recalled", "mission": 1, "facts": [
+        learned("slip", "sound"), learned("slip", "complete"), learned("skid", "sound"),
+        {"kind": "class", "key": "{...}", "agent": "trainee", "run": "t", "other_agent": True},
+        {"kind": "class", "key": "{....}", "agent": "trainee", "run": "t", "other_agent": True}]}
+    out = lines(recalled)
+    assert out[0] == "  memory: recalled 5 facts (2 hazard classes, 3 learned hazards), from trainee"
+    assert out[-2:] == ["    learned hazard slip (complete; 1 earlier version set aside)  [from trainee]",
+                        "    learned hazard skid (sound)  [from trainee]"]
