@@ -70,7 +70,7 @@ def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], Non
     if snapshot.exists():
         return snapshot
     source = exp.family(t.scenario)
-    base = Path(out_dir) / TRAINING_DIR
+    base = Path(out_dir).absolute() / TRAINING_DIR  # the journals name their worlds: the same from any directory
     base.mkdir(parents=True, exist_ok=True)
     worlds = source.count if source.world is not None else 1
     with open_store(str(base / "knowledge.sqlite")) as store:
