@@ -380,10 +380,17 @@ class Manager:
                             planner_s=round(time.perf_counter() - start, 4))
 
     def _hazard(self, k: Knowledge, number: int, ex: Execution) -> tuple[Knowledge, Assessment]:
-        """A deviation: learned from (--hazards learn), assessed, recorded."""
+        """A deviation: learned from (--hazards learn), assessed, recorded.  A strike a recalled
+        prior schema explains confirms it: the learner learns what the priors did not know
+        (fed it as well, it would lump the surfaces the priors keep apart into one schema)."""
         if self.learning:
-            k = self._observe_strike(k, number, ex)
-        a = self._assess(k, ex)
+            priors = {h.name for h, _ in k.prior_hazards}
+            a = self._assess(k, ex) if priors else None
+            if a is None or a.schema not in priors:
+                k = self._observe_strike(k, number, ex)
+                a = self._assess(k, ex)
+        else:
+            a = self._assess(k, ex)
         return self._learn_from(k, number, ex, a), a
 
     def _assess(self, k: Knowledge, ex: Execution) -> Assessment:

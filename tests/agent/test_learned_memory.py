@@ -110,12 +110,11 @@ def test_the_learned_schemas_are_kept_and_a_second_run_plans_with_them_from_its_
     assert plan["hazard_bound"] in ("complete", "sound")
     hazard = _events(second, "hazard")[0]
     assert hazard["hazard"] in latest and hazard["class_known"]
-    # what it learns itself takes no prior's name
-    for e in _events(second, "learned"):
-        names = [h["name"] for h in e["hazards"]]
-        assert len(names) == len(set(names)) and set(latest) <= set(names)
-    local = k2.authored.hazards[len(k2.prior_hazards):]
-    assert local and not {h.name for h in local} & set(latest)
+    # a strike the prior explains confirms it: the learner is not fed it, so nothing of its
+    # own is learned (fed, it would lump what the priors keep apart into one schema)
+    assert not _events(second, "learned")
+    assert k2.authored.hazards[len(k2.prior_hazards):] == ()
+    assert k2.hazard_model.strikes == 0 and len(k2.hazard_model.observations) > 0  # quiet steps still fed
 
 
 def test_the_export_of_the_learned_hazards_is_a_declaration_block_a_domain_takes(two_runs, tmp_path):
