@@ -137,6 +137,35 @@ def table(rows_by_family: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
+def settings(runs: int) -> dict:
+    """What a run of this benchmark (or of bench/macq_observer.py) was measured with."""
+    return {"counts": COUNTS, "runs": runs, "steps": STEPS, "situations": SITUATIONS, "world": WORLD.__dict__}
+
+
+def measured(runs: int, only: str, rows_of) -> dict:
+    """{family: {"rows", "elapsed_s"}} for the families ``only`` names (comma-separated; all
+    when empty): ``rows_of(runs)`` of each family's (scenario, seed) runs, timed on stderr."""
+    out = {}
+    wanted = set(filter(None, only.split(",")))
+    with tempfile.TemporaryDirectory() as tmp:
+        for family, chosen in families(runs, Path(tmp)).items():
+            if wanted and family not in wanted:
+                continue
+            t = time.perf_counter()
+            out[family] = {"rows": rows_of(chosen), "elapsed_s": round(time.perf_counter() - t, 1)}
+            print(f"{family}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+    return out
+
+
+def write(out: dict, path: Path, only: str) -> None:
+    """``out`` to ``path``; with ``only``, the other families as their last run left them."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if only and path.is_file():
+        out["families"] = {**json.loads(path.read_text()).get("families", {}), **out["families"]}
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"wrote {path.relative_to(ROOT)}")
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
@@ -144,29 +173,14 @@ def main(argv: list[str]) -> int:
                                                + ", ".join(f for f, _ in FOND_FAMILIES) + ")")
     args = ap.parse_args(argv)
     start = time.perf_counter()
-    out: dict = {"settings": {"counts": COUNTS, "runs": args.runs, "steps": STEPS, "situations": SITUATIONS,
-                              "world": WORLD.__dict__}, "families": {}}
-    with tempfile.TemporaryDirectory() as tmp:
-        chosen = families(args.runs, Path(tmp))
-        wanted = set(filter(None, args.only.split(",")))
-        for family, runs in chosen.items():
-            if wanted and family not in wanted:
-                continue
-            t = time.perf_counter()
-            rows = averaged([measure(scenario, seed) for scenario, seed in runs])
-            out["families"][family] = {"rows": rows, "elapsed_s": round(time.perf_counter() - t, 1)}
-            print(f"{family}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+    out: dict = {"settings": settings(args.runs), "families": measured(
+        args.runs, args.only, lambda runs: averaged([measure(scenario, seed) for scenario, seed in runs]))}
     out["elapsed_s"] = round(time.perf_counter() - start, 1)
     print(table({k: v["rows"] for k, v in out["families"].items()}))
     print(f"\nk: hazard observations (strikes); eff/src P R: syntactic precision and recall; agree: semantic "
           f"agreement, hitP/hitR: strike precision/recall in {SITUATIONS} sampled situations; seen: true hazards "
           f"seen to strike / active. {out['elapsed_s']:.0f} s")
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    if args.only and OUT.is_file():  # the other families as their last run left them
-        kept = json.loads(OUT.read_text()).get("families", {})
-        out["families"] = {**kept, **out["families"]}
-    OUT.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"wrote {OUT.relative_to(ROOT)}")
+    write(out, OUT, args.only)
     return 0
 
 

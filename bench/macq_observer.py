@@ -30,10 +30,8 @@ Prints a table; writes bench/results/macq.json with the figures and the versions
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
-import tempfile
 import time
 from importlib import metadata
 from pathlib import Path
@@ -199,29 +197,16 @@ def main(argv: list[str]) -> int:
         return 0
     import learning
     start = time.perf_counter()
-    out: dict = {"settings": {"counts": learning.COUNTS, "runs": args.runs, "steps": learning.STEPS,
-                              "situations": learning.SITUATIONS, "world": learning.WORLD.__dict__},
-                 "versions": versions(), "families": {}}
-    with tempfile.TemporaryDirectory() as tmp:
-        wanted = set(filter(None, args.only.split(",")))
-        for family, runs in learning.families(args.runs, Path(tmp)).items():
-            if wanted and family not in wanted:
-                continue
-            t = time.perf_counter()
-            rows = averaged([measure(learning, scenario, seed) for scenario, seed in runs], learning.COUNTS)
-            out["families"][family] = {"rows": rows, "elapsed_s": round(time.perf_counter() - t, 1)}
-            print(f"{family}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+    out: dict = {"settings": learning.settings(args.runs), "versions": versions(), "families": learning.measured(
+        args.runs, args.only,
+        lambda runs: averaged([measure(learning, scenario, seed) for scenario, seed in runs], learning.COUNTS))}
     out["elapsed_s"] = round(time.perf_counter() - start, 1)
     print(table({k: v["rows"] for k, v in out["families"].items()}))
     print(f"\nk: strikes observed; OBS: OBSERVER (macq {out['versions']['macq']}); src/effect P R: syntactic "
           f"precision and recall; agree, hitP, hitR: agreement and strike precision/recall in "
           f"{learning.SITUATIONS} sampled situations; n: ground actions (OBSERVER) or schemas (afplan). "
           f"{out['elapsed_s']:.0f} s")
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    if args.only and OUT.is_file():
-        out["families"] = {**json.loads(OUT.read_text()).get("families", {}), **out["families"]}
-    OUT.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"wrote {OUT.relative_to(ROOT)}")
+    learning.write(out, OUT, args.only)
     return 0
 
 
