@@ -63,6 +63,7 @@ class Environment:
         self.inject_rng = random.Random(f"{self.seed}/inject")
         self.steps = 0  # steps executed in the game
         self.last_injected: dict[int, int] = {}  # schedule entry -> the step it last struck at
+        self._planted_of: dict = {}  # schedule entry -> the atoms it may plant (``_planted``)
         self.strikes: list[dict] = []  # every strike of the game: mission, step, hazard, binding, injected
         self.last_strike: Strike | None = None  # the strike of the last step executed, if any
         # the executed cost of the last step: the action's own cost when it could be carried
@@ -92,6 +93,8 @@ class Environment:
 
     def execute(self, step: Step) -> Strike | None:
         """Carry out one agent action in the true world; return the hazard that struck, if any."""
+        self.steps += 1
+        self.last_strike = None
         strike = self._inject(step) or self._strike(step)
         applied = self.semantics.applicable(step.action, step.args, self.state)
         done = self.semantics.apply(step.action, step.args, self.state) if applied else None
@@ -146,9 +149,6 @@ class Environment:
     def _inject(self, step: Step | None) -> Strike | None:
         """A deliberate hazard, before the declared ones' draw (``step``: instead of it, for a
         triggered hazard; None: after the step, for an unrestricted one).  See docs/training.md."""
-        if step is not None:
-            self.steps += 1
-            self.last_strike = None
         if self.schedule is None:
             return None
         for i, entry in enumerate(self.schedule.injections):
@@ -174,7 +174,14 @@ class Environment:
         return None
 
     def _planted(self, entry) -> frozenset[m.Atom]:
-        """Every atom of ``entry``'s plant predicates over the objects of its blast radius."""
+        """Every atom of ``entry``'s plant predicates over the objects of its blast radius
+        (the same at every step: worked out once per entry)."""
+        known = self._planted_of.get(entry)
+        if known is None:
+            known = self._planted_of[entry] = self._plant_pool(entry)
+        return known
+
+    def _plant_pool(self, entry) -> frozenset[m.Atom]:
         out = set()
         decls = {p.name: p for p in self.authored.domain.predicates}
         for name in entry.plant:
