@@ -94,8 +94,8 @@ from functools import cached_property
 from itertools import permutations, product
 from typing import Iterator, Literal
 
-from ..authoring.declarations import AuthoredDomain, HazardSchema
-from ..authoring.writer import write_authored
+from ..authoring.declarations import HazardSchema
+from ..authoring.writer import write_hazards
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Step
@@ -218,7 +218,7 @@ def to_declarations(model: HazardModel, bound: Bound = "complete") -> str:
         return ""
     header = (f"hazards learned from {model.strikes} strike(s) and "
               f"{len(model.observations) - model.strikes} quiet step(s); bound: {bound}")
-    return write_authored(AuthoredDomain(model.domain, (), schemas), header).split("\n\n", 1)[0] + "\n"
+    return write_hazards(schemas, header)
 
 
 # ---------------------------------------------------------------- lifting one strike

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 
 from ..authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
-from ..authoring.writer import write_authored
+from ..authoring.writer import write_hazards
 from ..authoring.scenario import Mission, Scenario
 from ..environment import Environment
 from ..errors import PlannerFailure
@@ -119,7 +119,7 @@ def declarations(authored: AuthoredDomain, model: HazardModel) -> str:
         return ""
     header = (f"hazards learned from {model.strikes} strike(s) and "
               f"{len(model.observations) - model.strikes} quiet step(s)")
-    return write_authored(AuthoredDomain(authored.domain, (), authored.hazards), header).split("\n\n", 1)[0] + "\n"
+    return write_hazards(authored.hazards, header)
 
 
 class Manager:
