@@ -123,7 +123,7 @@ class GameMemo:
         # Hazards are keyed by name when they are the author's (one schema per name in a
         # game), by the schema itself when learned (a name's schema is refined as it learns)
         self.by_schema = False
-        self.sources: dict[tuple, tuple | None] = {}  # (hazard name, static facts) -> ground_sources
+        self.sources: dict[tuple, tuple | None] = {}  # (ground_sources or ground_trigger_sources, hazard key, static facts) -> its answer
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
@@ -341,10 +341,14 @@ class Planner:
 
     def _sources(self, h: HazardSchema, state: State):
         """``ground_sources``, once per hazard and static facts (those of its source among them)."""
-        key = (self.memo.hazard_key(h), self._static(state))
+        return self._grounded_sources(ground_sources, h, state)
+
+    def _grounded_sources(self, ground, h: HazardSchema, state: State):
+        """``ground(h, ...)`` kept in the game memo per hazard and static facts."""
+        key = (ground.__name__, self.memo.hazard_key(h), self._static(state))
         sources = self.memo.sources
         if key not in sources:
-            found = ground_sources(h, self.semantics, state, self.fluents)
+            found = ground(h, self.semantics, state, self.fluents)
             self.memo.keep(sources, key, None if found is None else HashedOnce(found))
         return sources[key]
 
@@ -355,12 +359,7 @@ class Planner:
         if set(dict(h.trigger_args)) != set(h.triggers or ()) or any(
                 t.startswith("?") and t not in names for _, terms in h.trigger_args for t in terms):
             return None
-        key = ("steps", self.memo.hazard_key(h), self._static(state))
-        sources = self.memo.sources
-        if key not in sources:
-            found = ground_trigger_sources(h, self.semantics, state, self.fluents)
-            self.memo.keep(sources, key, None if found is None else HashedOnce(found))
-        return sources[key]
+        return self._grounded_sources(ground_trigger_sources, h, state)
 
     def _static(self, state: State) -> State:
         """The atoms of ``state`` no action or hazard changes (for the last state asked about)."""
