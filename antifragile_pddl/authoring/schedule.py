@@ -93,6 +93,13 @@ def read_schedule(path: str | Path, authored: AuthoredDomain, objects: Iterable[
     return schedule_from(doc, data, authored, objects, str(p), init)
 
 
+def read_scenario_schedule(path: str | Path, scenario) -> Schedule:
+    """``read_schedule`` against a scenario's objects (the problem's and the domain's
+    constants) and initial state."""
+    objects = {o.name for o in scenario.problem.objects} | {c.name for c in scenario.authored.domain.constants}
+    return read_schedule(path, scenario.authored, objects, scenario.problem.init)
+
+
 def schedule_from(doc: TomlText, data: dict[str, Any], authored: AuthoredDomain, objects: Iterable[str],
                   path: str, init: Iterable[m.Atom] = ()) -> Schedule:
     """The ``[[inject]]`` and ``[steady_state]`` tables of an open TOML file (a schedule

@@ -65,7 +65,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     from ..agent.design import Design
     from ..agent.episode import load, options_for
     from ..agent.memory import Session
-    from ..authoring.schedule import read_schedule
+    from ..authoring.schedule import read_scenario_schedule
     from ..experiments.training import exit_status, train
     from ..planning.solve import PlanRequest, Route
     from .run import _memory
@@ -82,8 +82,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
     if used != given:
         raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
-    objects = {o.name for o in sc.problem.objects} | {c.name for c in sc.authored.domain.constants}
-    schedule = read_schedule(schedule_path, sc.authored, objects, sc.problem.init)
+    schedule = read_scenario_schedule(schedule_path, sc)
     opts = options_for(sc, Design.ANTIFRAGILE, hazards=hazards)
     request = PlanRequest("fast-downward", config, Route.AUTO, timeout)
 

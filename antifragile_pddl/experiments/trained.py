@@ -21,6 +21,7 @@ import tempfile
 from pathlib import Path
 from typing import Callable
 
+from ..authoring.schedule import read_scenario_schedule
 from .spec import Experiment, ScenarioSource
 
 TRAINING_DIR = "training"
@@ -40,17 +41,10 @@ def _scenario(source: ScenarioSource, world: int, worlds_dir: Path):
     return load(str(source.domain), str(path), source.problem is not None)
 
 
-def _schedule(scenario, path: Path):
-    from ..authoring.schedule import read_schedule
-
-    objects = {o.name for o in scenario.problem.objects} | {c.name for c in scenario.authored.domain.constants}
-    return read_schedule(path, scenario.authored, objects, scenario.problem.init)
-
-
 def check_schedule(source: ScenarioSource, schedule: Path) -> None:
     """The schedule read against the family's first world (an InputError when bad)."""
     with tempfile.TemporaryDirectory(prefix="afplan-training-") as d:
-        _schedule(_scenario(source, 0, Path(d)), schedule)
+        read_scenario_schedule(schedule, _scenario(source, 0, Path(d)))
 
 
 def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], None] = lambda s: None) -> Path:
@@ -76,7 +70,7 @@ def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], Non
     with open_store(str(base / "knowledge.sqlite")) as store:
         for w in range(worlds):
             scenario = _scenario(source, w, base / "worlds")
-            schedule = _schedule(scenario, t.schedule)
+            schedule = read_scenario_schedule(t.schedule, scenario)
             options = options_for(scenario, Design.ANTIFRAGILE, hazards="learn")
             domain, world = scenario.authored.domain.name, scenario.problem.name
 
