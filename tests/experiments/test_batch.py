@@ -70,7 +70,11 @@ def test_sigkill_then_resume(tmp_path, env, isolated, reference):
     seeds = range(1, 9)
     exp = write_experiment(tmp_path / "kill.toml", seeds)
     out = tmp_path / "out"
-    proc = start_batch(env, exp, "-o", out, "--workers", 2)
+    # The last episode holds its worker until the kill (once: the resume plays it), so the
+    # kill always comes while the batch is unfinished, however fast the other episodes are.
+    last = job_ids(seeds)[-1]
+    held = {**env, FAULTS: json.dumps([{"id": last, "fault": "hold", "once": str(tmp_path / "held")}])}
+    proc = start_batch(held, exp, "-o", out, "--workers", 2)
 
     def warm():  # both workers past their first episode (their translation done)
         try:
