@@ -1,0 +1,104 @@
+"""The shape of a benchmark and the run that measures, saves and reports it.
+
+Every benchmark takes ``--quick`` (a smoke run of under a minute, its option values in
+``Benchmark.quick``; its results go to the system's temporary directory unless ``--out``
+says where, so a smoke run never replaces a measurement), ``--out PATH`` (default
+``bench/results/<name>.json``) and ``--snapshot`` (measure git HEAD's product on a copy of
+it, for a tree others are editing meanwhile).  ``--worker NAME ARGS`` runs one of the
+benchmark's ``workers`` in this (fresh) process and prints its result for ``run_worker``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from .machine import SNAPSHOT_ENV, machine
+from .paths import RESULTS, shown
+from .results import save
+from .snapshot import on_snapshot
+from .workers import emit
+
+QUICK_DIR = Path(tempfile.gettempdir()) / "afplan-bench-quick"
+
+
+@dataclass
+class Run:
+    """One run of a benchmark: its options, where it saves, the result it fills in."""
+
+    args: argparse.Namespace
+    out: Path
+    result: dict
+
+    def checkpoint(self) -> None:
+        """Save what is measured so far, marked partial."""
+        save(self.result, self.out, partial=True)
+
+
+@dataclass(frozen=True)
+class Benchmark:
+    name: str  # its file's stem, and its results' (bench/results/<name>.json)
+    doc: str  # the module's docstring: what it measures and the ratio it reports
+    measure: Callable[[Run], None]  # fills run.result
+    report: Callable[[dict], None]  # prints the result's tables
+    options: Callable[[argparse.ArgumentParser], None] = lambda parser: None
+    quick: dict = field(default_factory=dict)  # option values of a smoke run (--quick)
+    workers: dict[str, Callable[..., dict]] = field(default_factory=dict)  # --worker NAME ARGS -> result
+
+
+def recorded(case: str, fn: Callable[[], dict]) -> dict:
+    """``fn()``'s row for ``case``, or the error that stopped it (its traceback printed): one
+    case failing does not stop the others."""
+    try:
+        return fn()
+    except Exception as e:  # noqa: BLE001 - recorded in the results, the rest measured
+        traceback.print_exc()
+        return {"case": case, "error": f"{type(e).__name__}: {e}"}
+
+
+def parse(bench: Benchmark, argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog=f"bench/{bench.name}.py", description=bench.doc.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    bench.options(parser)
+    quick = " ".join(f"--{k.replace('_', '-')} {v}" for k, v in bench.quick.items())
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a smoke run ({quick or 'as it is'}), results in {QUICK_DIR} unless --out")
+    parser.add_argument("--out", type=Path, help=f"the results' JSON (default {shown(RESULTS)}/{bench.name}.json)")
+    parser.add_argument("--snapshot", action="store_true",
+                        help="measure git HEAD's product on a copy of it, not the working tree")
+    parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.quick:  # the smoke run's values, where the command line gives none
+        parser.set_defaults(**bench.quick)
+        args = parser.parse_args(argv)
+    return args
+
+
+def run(bench: Benchmark, script: str, argv: list[str] | None = None) -> int:
+    """``script`` (the benchmark's file) run with ``argv``: measure, save, report."""
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse(bench, argv)
+    if args.worker:
+        name, *rest = args.worker
+        emit(bench.workers[name](*rest))
+        return 0
+    out = Path(args.out or (QUICK_DIR if args.quick else RESULTS) / f"{bench.name}.json").resolve()
+    if args.snapshot and not os.environ.get(SNAPSHOT_ENV):
+        return on_snapshot(Path(script), [a for a in argv if a != "--snapshot"], out)
+    started = time.time()
+    current = Run(args, out, {"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "machine": machine(),
+                              "command": " ".join([sys.executable, script, *argv]), "quick": args.quick,
+                              "load_average_before": os.getloadavg()})
+    bench.measure(current)
+    current.result.update(load_average_after=os.getloadavg(), wall_total_s=time.time() - started)
+    save(current.result, out, partial=False)
+    bench.report(current.result)
+    print(f"\nresults: {shown(out)}; {current.result['wall_total_s']:.0f} s")
+    return 0

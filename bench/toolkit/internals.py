@@ -1,0 +1,41 @@
+"""The product's private parts a measurement reaches into, kept in this one file.
+
+A benchmark of the fast path must make a Planner search again (not answer from its
+store), translate again (not from the process's memo) and put a query to the stored
+translation itself.  The product has no public way to ask for these, as nothing but a
+benchmark needs them; a rename in the product breaks this file only.
+"""
+
+from __future__ import annotations
+
+from antifragile_pddl.planning import grounded
+
+
+def forget_answers(planner) -> None:
+    """Drop the Planner's stored answers, so its next query searches (its grounding stays)."""
+    for name in ("_answers", "_asked"):  # per query, and per question asked
+        answers = getattr(planner, name, None)
+        if answers is not None:
+            answers.clear()
+
+
+def forget_translations() -> None:
+    """Empty the process's memo of translated tasks: the next grounding translates."""
+    grounded._TRANSLATED.clear()
+
+
+def grounding(planner, knowledge):
+    """The Planner's grounded task (GroundedTask) for ``knowledge``, or None."""
+    return planner._grounding(knowledge)
+
+
+def query(planner, knowledge, state, goal, action_set, avoid):
+    """The query the Planner would put to its grounded task (None if it cannot hold it)."""
+    return planner._query(knowledge, state, goal, action_set, avoid)
+
+
+def set_in_process_limits(max_operators: int, budget: int) -> tuple[int, int]:
+    """Where the grounded search runs in process (else the search binary); the old limits."""
+    old = grounded.IN_PROCESS_MAX_OPERATORS, grounded.IN_PROCESS_BUDGET
+    grounded.IN_PROCESS_MAX_OPERATORS, grounded.IN_PROCESS_BUDGET = max_operators, budget
+    return old
