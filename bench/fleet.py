@@ -15,26 +15,28 @@ Writes bench/results/fleet.json.
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+from toolkit.cli import Benchmark, run
+from toolkit.paths import ROBOT_DOMAIN
+from toolkit.postgres import pg_server
 
-from antifragile_pddl.experiments.fleet import FleetSpec, run_fleet  # noqa: E402
-from antifragile_pddl.store import open_store  # noqa: E402
-
-DOMAIN = str(ROOT / "domains/robot/domain.pddl")
+from antifragile_pddl.experiments.fleet import FleetSpec, run_fleet
+from antifragile_pddl.store import open_store
 
 
-def one(store: str, n: int, run: str) -> dict:
+def options(parser) -> None:
+    parser.add_argument("--agents", default="1,2,4,8")
+    parser.add_argument("--backends", default="sqlite,postgresql")
+
+
+def one(store: str, n: int, run_name: str) -> dict:
     start = time.perf_counter()
-    results = run_fleet(FleetSpec(DOMAIN, n, store, run, seed=1))
+    results = run_fleet(FleetSpec(str(ROBOT_DOMAIN), n, store, run_name, seed=1))
     wall = time.perf_counter() - start
     missions = sum(len(r.missions) for r in results)
     with open_store(store) as s:
@@ -45,43 +47,46 @@ def one(store: str, n: int, run: str) -> dict:
             "recalled_from_others": sum(r.recalled_from_others for r in results)}
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--agents", default="1,2,4,8")
-    ap.add_argument("--backends", default="sqlite,postgresql")
-    args = ap.parse_args()
-    sizes = [int(x) for x in args.agents.split(",")]
-    out: dict = {"cores": os.cpu_count(), "load_start": os.getloadavg()[0], "backends": {}}
-    for backend in args.backends.split(","):
-        rows = []
+def fleets(backend: str, sizes: list[int]) -> list[dict] | dict:
+    """The fleets of each size on ``backend``, or {"skipped": why}."""
+    if backend == "sqlite":
         with tempfile.TemporaryDirectory(prefix="afplan-bench-fleet-") as d:
-            if backend == "sqlite":
-                stores = (str(Path(d) / f"fleet-{n}.sqlite") for n in sizes)
-                rows = [one(s, n, f"bench-{n}") for s, n in zip(stores, sizes)]
-            else:
-                from store.pg_server import Unavailable, postgres_server
+            return [one(str(Path(d) / f"fleet-{n}.sqlite"), n, f"bench-{n}") for n in sizes]
+    pg = pg_server()
+    try:
+        with pg.postgres_server() as server:  # durable (fsync on), as SQLite is
+            return [one(server.create_database(f"afplan_fleet_{n}"), n, f"bench-{n}") for n in sizes]
+    except pg.Unavailable as e:
+        print(f"postgresql: skipped: {e}")
+        return {"skipped": str(e)}
 
-                try:
-                    with postgres_server() as server:  # durable (fsync on), as SQLite is
-                        rows = [one(server.create_database(f"afplan_fleet_{n}"), n, f"bench-{n}") for n in sizes]
-                except Unavailable as e:
-                    print(f"postgresql: skipped: {e}")
-                    out["backends"][backend] = {"skipped": str(e)}
-                    continue
-        base = rows[0]["missions_per_s"] if rows else None
-        for r in rows:
-            r["throughput_vs_1"] = round(r["missions_per_s"] / base, 2) if base else None
+
+def measure_all(run) -> None:
+    out = run.result
+    sizes = [int(x) for x in run.args.agents.split(",")]
+    out.update(cores=os.cpu_count(), load_start=os.getloadavg()[0], backends={})
+    for backend in run.args.backends.split(","):
+        rows = fleets(backend, sizes)
+        if isinstance(rows, list) and rows:
+            base = rows[0]["missions_per_s"]
+            for r in rows:
+                r["throughput_vs_1"] = round(r["missions_per_s"] / base, 2) if base else None
         out["backends"][backend] = rows
+        run.checkpoint()
+    out["load_end"] = os.getloadavg()[0]
+
+
+def report(out: dict) -> None:
+    for backend, rows in out["backends"].items():
+        if not isinstance(rows, list):
+            continue
         print(f"\n{backend}: agents  wall s  agent-missions/s  x vs 1 agent  facts  achieved")
         for r in rows:
             print(f"{'':>9}{r['agents']:>6} {r['wall_s']:>7} {r['missions_per_s']:>17} {r['throughput_vs_1']:>13} "
                   f"{r['facts']:>6} {r['achieved']:>4}/{r['agent_missions']}")
-    out["load_end"] = os.getloadavg()[0]
-    path = ROOT / "bench" / "results" / "fleet.json"
-    path.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"\nwrote {path.relative_to(ROOT)}")
-    return 0
 
+
+BENCHMARK = Benchmark("fleet", __doc__, measure_all, report, options, quick={"agents": "1,2"})
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run(BENCHMARK, __file__))

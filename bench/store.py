@@ -13,48 +13,47 @@ For each backend, one process, one connection, every call timed alone:
 
 SQLite is a file in the system's temporary directory (WAL, synchronous=NORMAL: what the
 store ships with); PostgreSQL a server started here the way the tests start theirs
-(tests/store/pg_server.py), with its default durability (fsync on, synchronous_commit on),
+(tests/store/pg_server.py, toolkit/postgres.py), with its default durability (fsync on, synchronous_commit on),
 over its Unix socket.  Medians and 99th percentiles in milliseconds; the machine is shared,
 so the load average before and after is recorded.  Prints a table and writes
-``bench/results/store.json`` (or ``--json PATH``).
+``bench/results/store.json`` (or ``--out PATH``).
 
     .venv/bin/python bench/store.py [--worlds 50] [--facts 100] [--writes 2000] [--reads 1000] [--only sqlite]
 
-(The fleet's throughput with 1, 2, 4 and 8 agents is to come beside these figures.)
+(The fleet's throughput with 1, 2, 4 and 8 agents: bench/fleet.py.)
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import platform
 import random
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-RESULTS = ROOT / "bench" / "results"
-sys.path.insert(0, str(ROOT / "tests" / "store"))
+from toolkit.cli import Benchmark, run
+from toolkit.machine import described
+from toolkit.postgres import pg_server
+from toolkit.report import markdown
+from toolkit.stats import latency_ms
 
-import pg_server  # noqa: E402  (tests/store/pg_server.py: the server the tests start)
-
-from antifragile_pddl.agent.memory import DOMAIN_WIDE, Fact  # noqa: E402
-from antifragile_pddl.store import open_store  # noqa: E402
+from antifragile_pddl.agent.memory import DOMAIN_WIDE, Fact
+from antifragile_pddl.store import open_store
 
 DOMAIN = "robot"
 WIDE = 20  # domain-wide facts (avoid, class) every recall returns too
 
 
-def stats(seconds: list[float]) -> dict:
-    ms = sorted(s * 1000 for s in seconds)
-    p99 = statistics.quantiles(ms, n=100, method="inclusive")[98] if len(ms) > 1 else ms[0]
-    return {"n": len(ms), "median_ms": round(statistics.median(ms), 4), "p99_ms": round(p99, 4),
-            "mean_ms": round(statistics.fmean(ms), 4), "max_ms": round(ms[-1], 4)}
+def options(parser) -> None:
+    parser.add_argument("--writes", type=int, default=2000, help="writes of known facts timed (every new one is)")
+    parser.add_argument("--reads", type=int, default=1000, help="recalls timed")
+    parser.add_argument("--worlds", type=int, default=50)
+    parser.add_argument("--facts", type=int, default=100, help="facts per world")
+    parser.add_argument("--opens", type=int, default=50, help="open_store calls timed")
+    parser.add_argument("--only", choices=["sqlite", "postgresql"])
 
 
 def fact(world: int, n: int) -> Fact:
@@ -71,7 +70,7 @@ def wide(n: int) -> Fact:
     return Fact("class", json.dumps(body, sort_keys=True), body, DOMAIN_WIDE)
 
 
-def measure(spec: str, args) -> dict:
+def latencies(spec: str, args) -> dict:
     rng = random.Random(1)
     todo = [wide(n) for n in range(WIDE)] + [fact(w, n) for n in range(args.facts) for w in range(args.worlds)]
     load = os.getloadavg()[0]
@@ -103,80 +102,69 @@ def measure(spec: str, args) -> dict:
         opens.append(time.perf_counter() - t)
     size = Path(spec).stat().st_size if "://" not in spec else None
     return {"facts_in_store": total, "facts_per_recall": sorted(sizes), "store_bytes": size,
-            "write_new": stats(new), "write_known": stats(known), "recall": stats(reads), "open": stats(opens),
+            "write_new": latency_ms(new), "write_known": latency_ms(known), "recall": latency_ms(reads),
+            "open": latency_ms(opens),
             "load_before": round(load, 2), "load_after": round(os.getloadavg()[0], 2)}
 
 
-def machine() -> dict:
-    from antifragile_pddl.experiments.results import cpu_model
+def storage() -> dict:
+    """What the store's speed depends on besides the machine: SQLite's version, the file system."""
+    import sqlite3
 
-    model = cpu_model()
     try:
         fs = subprocess.run(["df", "--output=fstype", tempfile.gettempdir()], capture_output=True,
                             text=True).stdout.split()[-1]
     except (OSError, IndexError):
         fs = None
-    import sqlite3
-
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()
-    return {"cpus": os.cpu_count(), "cpu_model": model, "python": platform.python_version(),
-            "platform": platform.platform(), "sqlite": sqlite3.sqlite_version, "tmp_filesystem": fs,
-            "git_head": commit}
+    return {"sqlite": sqlite3.sqlite_version, "tmp_filesystem": fs}
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--writes", type=int, default=2000, help="writes of known facts timed (every new one is)")
-    ap.add_argument("--reads", type=int, default=1000, help="recalls timed")
-    ap.add_argument("--worlds", type=int, default=50)
-    ap.add_argument("--facts", type=int, default=100, help="facts per world")
-    ap.add_argument("--opens", type=int, default=50, help="open_store calls timed")
-    ap.add_argument("--only", choices=["sqlite", "postgresql"])
-    ap.add_argument("--json", type=Path, default=RESULTS / "store.json")
-    args = ap.parse_args()
-    out: dict = {"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "machine": machine(),
-                 "params": {"writes": args.writes, "reads": args.reads, "worlds": args.worlds,
-                            "facts_per_world": args.facts, "domain_wide": WIDE, "opens": args.opens},
-                 "backends": {}}
+def measure_all(run) -> None:
+    args, out = run.args, run.result
+    out["machine"].update(storage())
+    out.update(params={"writes": args.writes, "reads": args.reads, "worlds": args.worlds,
+                                          "facts_per_world": args.facts, "domain_wide": WIDE, "opens": args.opens},
+               backends={})
     if args.only in (None, "sqlite"):
         with tempfile.TemporaryDirectory(prefix="afplan-bench-store-") as tmp:
             print("sqlite ...", flush=True)
-            out["backends"]["sqlite"] = measure(str(Path(tmp) / "knowledge.db"), args)
+            out["backends"]["sqlite"] = latencies(str(Path(tmp) / "knowledge.db"), args)
+        run.checkpoint()
     if args.only in (None, "postgresql"):
+        pg = pg_server()
         try:
-            with pg_server.postgres_server() as server:
+            with pg.postgres_server() as server:
                 print("postgresql ...", flush=True)
                 import psycopg
 
                 with psycopg.connect(server.url()) as c:
                     version = c.execute("SHOW server_version").fetchone()[0]
                 out["backends"]["postgresql"] = {"server_version": version,
-                                                 **measure(server.create_database("afplan_bench"), args)}
-        except pg_server.Unavailable as e:
+                                                 **latencies(server.create_database("afplan_bench"), args)}
+        except pg.Unavailable as e:
             out["backends"]["postgresql"] = {"error": str(e)}
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(out, indent=1) + "\n")
-    m = out["machine"]
-    print()
-    print(f"afplan knowledge store latency -- {m['cpus']} cores, {m['cpu_model']}, Python {m['python']}, "
-          f"SQLite {m['sqlite']}, temporary files on {m['tmp_filesystem']}")
-    print(f"{args.worlds} worlds x {args.facts} facts + {WIDE} domain-wide; medians and p99 in ms")
-    print()
-    print("| backend | write new: median | p99 | write known: median | p99 | recall a world: median | p99 "
-          "| facts a recall | open: median | p99 | load before/after |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def report(out: dict) -> None:
+    p, st = out["params"], out["machine"]
+    print(f"\nafplan knowledge store latency -- {described(out['machine'])}, SQLite {st['sqlite']}, temporary files "
+          f"on {st['tmp_filesystem']}")
+    print(f"{p['worlds']} worlds x {p['facts_per_world']} facts + {WIDE} domain-wide; medians and p99 in ms\n")
+    rows = []
     for name, r in out["backends"].items():
         if "error" in r:
-            print(f"| {name} | {r['error']} |")
+            rows.append([name, r["error"]] + [""] * 10)
             continue
         w, k, rd, o = r["write_new"], r["write_known"], r["recall"], r["open"]
-        print(f"| {name} | {w['median_ms']:.3f} | {w['p99_ms']:.3f} | {k['median_ms']:.3f} | {k['p99_ms']:.3f} "
-              f"| {rd['median_ms']:.3f} | {rd['p99_ms']:.3f} | {'/'.join(map(str, r['facts_per_recall']))} "
-              f"| {o['median_ms']:.2f} | {o['p99_ms']:.2f} | {r['load_before']}/{r['load_after']} |")
-    print(f"\nwrote {args.json.relative_to(ROOT) if args.json.is_relative_to(ROOT) else args.json}")
-    return 0
+        rows.append([name, f"{w['median_ms']:.3f}", f"{w['p99_ms']:.3f}", f"{k['median_ms']:.3f}", f"{k['p99_ms']:.3f}",
+                     f"{rd['median_ms']:.3f}", f"{rd['p99_ms']:.3f}", "/".join(map(str, r["facts_per_recall"])),
+                     f"{o['median_ms']:.2f}", f"{o['p99_ms']:.2f}", f"{r['load_before']}/{r['load_after']}"])
+    print(markdown(["backend", "write new: median", "p99", "write known: median", "p99", "recall a world: median",
+                    "p99", "facts a recall", "open: median", "p99", "load before/after"], rows))
 
+
+BENCHMARK = Benchmark("store", __doc__, measure_all, report, options,
+                      quick={"worlds": 5, "facts": 20, "writes": 100, "reads": 100, "opens": 5})
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run(BENCHMARK, __file__))
