@@ -33,23 +33,26 @@ Two methods:
 
 These are design-time answers (a designer granting U).  Whether the agent can
 obtain U itself -- reach, with its own actions, a state where each action of U is
-visible -- is ``obtainable``; the exact search also finds the first set in the
-order that passes and is obtainable, which is what antifragility rests on.
+visible, and still achieve the mission from there, on every mission that needs U --
+is ``obtainable``; the exact search also finds the first set in the order that
+passes and is obtainable, which is what antifragility rests on.
 """
 
 from __future__ import annotations
 
 import enum
+from collections import deque
 from dataclasses import dataclass, field, replace
 from itertools import combinations
 from typing import Iterator
 
+from ..authoring.compiler import CompiledTask
 from ..pddl import model as m
-from .verdicts import Properties, Verdict, forward
+from .verdicts import Properties, Verdict, can_reach
 from .evaluate import Evaluation, Evaluations
 from .graph import StateGraph
 from .ground import GroundAction
-from .planned import FINDING, Answer, ask, compiled, hazards_of, visibility_of_state
+from .planned import FINDING, PROVING_AVOID, Answer, ask, compiled, hazards_of, visibility_of_state
 from .system import ActionChoice, System
 
 
@@ -122,59 +125,124 @@ def _passes(props: Properties, target: Verdict) -> bool:
 # ---------------------------------------------------------------- what the agent can obtain
 
 
-def obtainable(system: System, unlocked: frozenset[str], evaluations: Evaluations,
-               timeout: float | None = None) -> bool | None:
-    """Can the agent make every action of ``unlocked`` visible itself?
+def needs(system: System, target: Verdict, evaluations: Evaluations) -> tuple[bool, ...]:
+    """Per mission: is an unlock set for ``target`` needed on it?
 
-    Visibility becomes true only through empowering actions or hazards; the agent
-    obtains an action a when, from the start of a mission that has one, its own
-    actions -- the visible-only set (gated by the visibility of each state) plus the
-    empowering actions of ``unlocked``, and the actions of ``unlocked`` once they are
-    visible -- reach a state where visible_a holds (a state where an empowering
-    action making a visible is applicable leads to one).  Only action edges count:
-    a hazard is not the agent's to cause.  Decided on the explicit state graph of that
-    set, or, past the state limit, by the planner (None when it cannot say).
+    With the visible actions alone a mission needs it when it lacks the target verdict, or
+    is not resilient (a hazard on some plan can leave no visible plan: there the agent must
+    obtain the set to achieve the mission at all), or cannot start (the previous mission can
+    end nowhere, so it has no verdict of its own).  Past the state limit every mission does.
     """
-    if not unlocked:
-        return True
+    e = evaluations(system.visible_only())
+    if not e.complete:
+        return (True,) * len(system.missions)
+    out = []
+    for r in e.result.missions:
+        p = r.properties
+        has = p.robust if target is Verdict.ROBUST else p.resilient
+        out.append(not (r.starts and has and p.resilient))
+    return tuple(out)
+
+
+def obtainable(system: System, unlocked: frozenset[str], evaluations: Evaluations, target: Verdict,
+               timeout: float | None = None) -> bool | None:
+    """Can the agent obtain ``unlocked`` itself and still achieve every mission that needs it?
+
+    For every mission that needs the set (``needs``) and each of its start states c: with
+    the actions the agent has while it sets out (``System.obtaining``: the visible-only set,
+    gated by each state's visibility and hazards' gains included, the empowering actions of
+    ``unlocked``, and the actions of ``unlocked`` once visible), some state s reachable from
+    c has every visibility predicate of ``unlocked``, and from s a goal state of the mission
+    is reachable with the visible actions and ``unlocked`` -- the same actions, visibility
+    being part of the state.  Only action edges count: a hazard is not the agent's to cause.
+    A mission without a start starts where the previous one can end with these actions.
+    Decided on the explicit state graph of that set, or past the state limit by the
+    planner (None when it cannot say).
+    """
     choice = system.obtaining(unlocked)
     e = evaluations(choice)
-    wanted = [system.authored.role(a).visibility for a in sorted(unlocked)]
+    wanted = needs(system, target, evaluations)
+    predicates = [system.authored.role(a).visibility for a in sorted(unlocked)]
     if e.complete:
-        return _visible_somewhere(system, e.graph, wanted)
-    return _planner_obtains(system, choice, wanted, timeout)
+        return _usable_on_graph(system, e, wanted, predicates)
+    return _planner_usable(system, choice, wanted, predicates, timeout)
 
 
-def _visible_somewhere(system: System, graph: StateGraph, predicates: list[str]) -> bool:
-    reach, _ = forward(graph, graph.starts)
-    task = system.ground
-    for p in predicates:
-        cond = task.condition(m.Atom(p))
-        if not any(reach[i] and cond.holds(s) for i, s in enumerate(graph.states)):
+def _usable_on_graph(system: System, e: Evaluation, wanted: tuple[bool, ...], predicates: list[str]) -> bool:
+    g, task = e.graph, system.ground
+    visible = task.condition(m.conjoin(*(m.Atom(p) for p in predicates))) if predicates else None
+    for ms, r, need in zip(system.missions, e.result.missions, wanted):
+        if not need:
+            continue
+        cor = can_reach(g, task.condition(ms.goal))
+        usable = bytearray(1 if cor[i] and (visible is None or visible.holds(s)) else 0
+                           for i, s in enumerate(g.states))
+        reaching = _reaching(g, usable)
+        if not all(reaching[c] for c in r.starts):
             return False
     return True
 
 
-def _planner_obtains(system: System, choice: ActionChoice, predicates: list[str],
-                     timeout: float | None) -> bool | None:
-    starts = [ms.start for ms in system.missions if ms.start is not None]
+def _reaching(graph: StateGraph, targets: bytearray) -> bytearray:
+    """The states from which a walk along action edges (no hazard) reaches one of ``targets``."""
+    mark = bytearray(targets)
+    queue = deque(i for i in range(len(graph)) if mark[i])
+    offsets, into = graph.reverse
+    src = graph.edge_source
+    while queue:
+        v = queue.popleft()
+        for r in range(offsets[v], offsets[v + 1]):
+            u = src[into[r]]
+            if not mark[u]:
+                mark[u] = 1
+                queue.append(u)
+    return mark
+
+
+def _planner_usable(system: System, choice: ActionChoice, wanted: tuple[bool, ...], predicates: list[str],
+                    timeout: float | None) -> bool | None:
+    """One task per mission that needs the set: from its start to its goal and every visibility
+    predicate of the set at once.  No action clears a visibility predicate (only hazards do), so
+    a plan to both exists iff a state holding the predicates reaches the goal."""
     unknown = False
-    for p in predicates:
-        answers = [ask(compiled(system, choice, start, m.Atom(p)), timeout=timeout).exists for start in starts]
-        if True in answers:
+    for ms, need in zip(system.missions, wanted):
+        if not need:
             continue
-        if None in answers:
+        if ms.start is None:  # its starts are where the previous mission can end: only the graph knows
             unknown = True
-        else:
+            continue
+        goal = m.conjoin(ms.goal, *(m.Atom(p) for p in predicates))
+        task = compiled(system, choice, ms.start, goal)
+        # LM-cut supports no axioms, which a goal beyond a conjunction of atoms compiles to
+        config = None if all(isinstance(q, m.Atom) for q in m.conjuncts(goal)) else PROVING_AVOID
+        exists = ask(task, config, timeout).exists
+        if exists is False and not clears_visibility(task, predicates):
             return False
+        unknown |= exists is not True
     return None if unknown else True
+
+
+def clears_visibility(task: CompiledTask, predicates: list[str]) -> bool:
+    """Does an action of ``task`` delete one of ``predicates``?  Then a planner's "no" to goal and
+    visibility together proves nothing.  The declarations refuse a domain that mentions a
+    visibility predicate, so none does today; the planner's "no" must not rest on that alone."""
+    wanted = set(predicates)
+    return any(isinstance(x, m.Delete) and x.atom.predicate in wanted
+               for a in task.domain.actions for x in m.literals(a.effect))
 
 
 def with_obtainable(u: Unlock, system: System, evaluations: Evaluations, timeout: float | None) -> Unlock:
     """A planner-based answer with whether the agent can obtain its set (no further sets are searched)."""
     if u.hidden is None:
         return replace(u, obtainable_proven=u.proven)
-    ob = obtainable(system, frozenset(u.hidden), evaluations, timeout) if u.verified else None
+    if not u.verified:
+        ob = None
+    elif not u.hidden:
+        # the empty set passes only when every mission has the verdict, so every mission that
+        # needs it already has a plan from each of its starts
+        ob = True
+    else:
+        ob = obtainable(system, frozenset(u.hidden), evaluations, u.target, timeout)
     return replace(u, obtainable=ob, obtainable_hidden=u.hidden if ob else None,
                    obtainable_proven=bool(ob and u.proven))
 
@@ -191,7 +259,8 @@ class _Scan:
     notes: list[str]
     found: dict[Verdict, frozenset[str]] = field(default_factory=dict)
     found_obtainable: dict[Verdict, frozenset[str]] = field(default_factory=dict)
-    obtained: dict[frozenset[str], bool] = field(default_factory=dict)
+    obtained: dict[tuple[frozenset[str], Verdict], bool | None] = field(default_factory=dict)
+    unsure: set[Verdict] = field(default_factory=set)  # a passing set's obtainability stayed unknown
     checked: int = 0
     exhausted: bool = True
 
@@ -250,16 +319,18 @@ def _search(system: System, scan: _Scan, evaluations: Evaluations, candidates: t
         for t in todo:
             if _passes(e.result.properties, t):
                 scan.found.setdefault(t, u)
-                if t not in scan.found_obtainable and _obtained(system, scan, u, evaluations, timeout):
+                if t not in scan.found_obtainable and _obtained(system, scan, u, t, evaluations, timeout):
                     scan.found_obtainable[t] = u
     return True
 
 
-def _obtained(system: System, scan: _Scan, u: frozenset[str], evaluations: Evaluations,
+def _obtained(system: System, scan: _Scan, u: frozenset[str], t: Verdict, evaluations: Evaluations,
               timeout: float | None) -> bool:
-    if u not in scan.obtained:
-        scan.obtained[u] = bool(obtainable(system, u, evaluations, timeout))
-    return scan.obtained[u]
+    if (u, t) not in scan.obtained:
+        scan.obtained[(u, t)] = obtainable(system, u, evaluations, t, timeout)
+    if scan.obtained[(u, t)] is None:
+        scan.unsure.add(t)  # a later set found obtainable is then not proven the first
+    return scan.obtained[(u, t)] is True
 
 
 def _exact_answer(system: System, scan: _Scan, t: Verdict, evaluations: Evaluations) -> Unlock:
@@ -271,8 +342,8 @@ def _exact_answer(system: System, scan: _Scan, t: Verdict, evaluations: Evaluati
     props = evaluations.complete(u).result.properties if u is not None else None
     a = _answer(system, t, UnlockMethod.EXACT, u, True, u is not None, scan.checked, props, "; ".join(scan.notes))
     ob_set = scan.found_obtainable.get(t)
-    ob_proven = ob_set is not None or scan.exhausted or t in scan.impossible
-    return replace(a, obtainable=scan.obtained.get(u) if u is not None else None,
+    ob_proven = (ob_set is not None or scan.exhausted or t in scan.impossible) and t not in scan.unsure
+    return replace(a, obtainable=scan.obtained.get((u, t)) if u is not None else None,
                    obtainable_hidden=tuple(sorted(ob_set)) if ob_set is not None else None,
                    obtainable_proven=ob_proven)
 

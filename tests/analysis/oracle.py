@@ -133,3 +133,43 @@ def ends(system: ExplicitSystem, starts: frozenset[int], goal: frozenset[int],
     for c in starts:
         rec(c, 0)
     return frozenset(out)
+
+
+# ---------------------------------------------------------------- obtainable unlock sets
+
+
+def walk_ends(system: ExplicitSystem, start: int) -> frozenset[int]:
+    """Every state some action sequence from ``start`` ends in (a state reached at all is reached
+    in at most n - 1 steps); hazards are not the agent's to cause, so only edges count."""
+    every = frozenset(range(system.n))
+    return frozenset(_end(system, start, p) for p in plans(system, start, every, max(system.n - 1, 0)))
+
+
+def _end(system: ExplicitSystem, start: int, plan: tuple[int, ...]) -> int:
+    return system.edges[plan[-1]].target if plan else start
+
+
+def mission_verdicts(system: ExplicitSystem, starts: frozenset[int], goal: frozenset[int],
+                     active: frozenset[str]) -> Verdicts:
+    """A mission's verdicts over all of its starts (fragile if some start is, robust and resilient
+    if every start is)."""
+    per = [classify_start(system, c, goal, active) for c in starts]
+    return Verdicts(any(v.fragile for v in per), all(v.robust for v in per), all(v.resilient for v in per))
+
+
+def needs(visible: ExplicitSystem, starts: frozenset[int], goal: frozenset[int], active: frozenset[str],
+          target: str) -> bool:
+    """Is an unlock set for ``target`` ("robust" or "resilient") needed on the mission?  With the
+    visible actions alone, it cannot start, or lacks the target verdict, or is not resilient."""
+    v = mission_verdicts(visible, starts, goal, active)
+    return not (starts and getattr(v, target) and v.resilient)
+
+
+def obtainable(obtaining: ExplicitSystem, unlocked: ExplicitSystem, visible_u: frozenset[int],
+               missions: list[tuple[frozenset[int], frozenset[int]]], needed: list[bool]) -> bool:
+    """The definition, literally: for every mission (starts, goal) that needs U and each start c,
+    an action sequence of ``obtaining`` (the visible-only actions, U's empowering actions, U once
+    visible) from c ends in a state s where every action of U is visible (``visible_u``), and a
+    plan for (s, goal) exists with the visible actions and U (``unlocked``)."""
+    return all(any(s in visible_u and has_plan(unlocked, s, goal) for s in walk_ends(obtaining, c))
+               for (starts, goal), need in zip(missions, needed) if need for c in starts)

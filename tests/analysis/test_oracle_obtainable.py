@@ -1,0 +1,200 @@
+"""An unlock set is obtainable only if it is usable: the analysis against the brute-force oracle.
+
+Each random system has places, a visible action ``act-a``, a hidden action ``act-b`` (gated
+by ``visible-act-b``) and an empowering action ``emp`` that moves the robot and makes
+``act-b`` visible; hazards move it and may set or clear ``visible-act-b``.  It goes through
+the whole pipeline as authored PDDL; the oracle (oracle.py: plans and walks enumerated, the
+definition read literally) sees the explicit systems whose states are (place,
+visible-act-b) pairs -- the visible-only one, and the one of the agent's own actions while it
+sets out to obtain ``act-b`` (which is also "visible + act-b": the same actions).  Walks
+that end on a one-way edge, or on an empowering step, are where obtaining strands the agent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from hypothesis import HealthCheck, event, example, given, settings
+from hypothesis import strategies as st
+
+import oracle
+from antifragile_pddl.analysis import unlock as ul
+from antifragile_pddl.analysis.evaluate import Evaluations
+from antifragile_pddl.analysis.system import MissionSpec, System, from_problem
+from antifragile_pddl.analysis.verdicts import Verdict
+from antifragile_pddl.authoring.declarations import parse_authored
+from antifragile_pddl.authoring.scenario import override
+from antifragile_pddl.pddl import model as m
+from antifragile_pddl.pddl.reader import parse_problem
+from antifragile_pddl.pddl.sexpr import Source
+
+GAIN, LOSS, KEEP = "gain", "loss", "keep"
+ACTION = {"a": "act-a", "b": "act-b", "e": "emp"}
+
+
+@dataclass(frozen=True)
+class Schema:
+    name: str
+    triggers: frozenset[str] | None
+    visibility: str  # GAIN, LOSS or KEEP
+    pairs: tuple[tuple[int, int], ...]  # (source place, consequence place)
+
+
+@dataclass(frozen=True)
+class Case:
+    places: int
+    edges: tuple[tuple[int, str, int], ...]  # (place, "a", "b" or "e", place)
+    schemas: tuple[Schema, ...]
+    missions: tuple[tuple[int | None, frozenset[int], frozenset[str]], ...]  # start place, goal places, active
+
+
+@st.composite
+def cases(draw) -> Case:
+    n = draw(st.integers(1, 4))
+    place = st.integers(0, n - 1)
+    edges = tuple(draw(st.lists(st.tuples(place, st.sampled_from("aabe"), place), max_size=8, unique=True)))
+    schemas = []
+    for k in range(draw(st.integers(0, 2))):
+        trig = draw(st.none() | st.frozensets(st.sampled_from(sorted(ACTION.values())), min_size=1))
+        vis = draw(st.sampled_from([GAIN, LOSS, KEEP, KEEP]))
+        pairs = tuple(draw(st.lists(st.tuples(place, place), min_size=1, max_size=2, unique=True)))
+        schemas.append(Schema(f"hz{k}", trig, vis, pairs))
+    names = st.frozensets(st.sampled_from([s.name for s in schemas])) if schemas else st.just(frozenset())
+    goal = st.frozensets(place, min_size=1)
+    missions = [(draw(place), draw(goal), draw(names))]
+    if draw(st.booleans()):
+        missions.append((draw(st.none() | place), draw(goal), draw(names)))
+    return Case(n, edges, tuple(schemas), tuple(missions))
+
+
+def state(p: int, visible: int) -> int:
+    return 2 * p + visible
+
+
+def explicit(c: Case, empowering: bool) -> oracle.ExplicitSystem:
+    """The visible-only system, or (``empowering``) the agent's own actions with ``emp`` added."""
+    edges = []
+    for s, a, t in c.edges:
+        for v in (0, 1):
+            if a == "a" or (a == "b" and v == 1):  # act-b applies only where it is visible
+                edges.append(oracle.Edge(state(s, v), ACTION[a], state(t, v)))
+            elif a == "e" and empowering:
+                edges.append(oracle.Edge(state(s, v), "emp", state(t, 1)))
+    hazards = []
+    for h in c.schemas:
+        for s, t in h.pairs:
+            for v in (0, 1):
+                after = {GAIN: 1, LOSS: 0, KEEP: v}[h.visibility]
+                hazards.append(oracle.Hazard(h.name, state(s, v), state(t, after), h.triggers))
+    return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))
+
+
+def to_pddl(c: Case) -> tuple[str, str]:
+    decl = [";@ (:visible act-a)", ";@ (:hidden act-b)", ";@ (:empowering (emp :makes-visible (act-b)))"]
+    for h in c.schemas:
+        trig = f" :triggers ({' '.join(sorted(h.triggers))})" if h.triggers else ""
+        vis = {GAIN: " (visible-act-b)", LOSS: " (not (visible-act-b))", KEEP: ""}[h.visibility]
+        decl.append(f";@ (:hazard {h.name} :parameters (?x ?y - st){trig}\n"
+                    f";@   :source (and (at ?x) (h-{h.name} ?x ?y)) :effect (and (not (at ?x)) (at ?y){vis}))")
+    preds = " ".join([f"(e-{a} ?x ?y - st)" for a in "abe"] + [f"(h-{h.name} ?x ?y - st)" for h in c.schemas])
+    actions = "".join(f"""
+  (:action {ACTION[a]} :parameters (?x ?y - st)
+    :precondition (and (at ?x) (e-{a} ?x ?y)) :effect (and (not (at ?x)) (at ?y)))""" for a in "abe")
+    domain = "\n".join(decl) + f"""
+(define (domain obtain)
+  (:requirements :strips :typing)
+  (:types st)
+  (:predicates (at ?s - st) {preds}){actions})
+"""
+    facts = [f"(e-{a} s{s} s{t})" for s, a, t in c.edges]
+    facts += [f"(h-{h.name} s{s} s{t})" for h in c.schemas for s, t in h.pairs]
+    objects = " ".join(f"s{i}" for i in range(c.places))
+    problem = f"""(define (problem p) (:domain obtain) (:objects {objects} - st)
+  (:init (at s{c.missions[0][0]}) {' '.join(facts)}) (:goal (at s0)))"""
+    return domain, problem
+
+
+def build(c: Case) -> System:
+    dtext, ptext = to_pddl(c)
+    authored = parse_authored(Source("obtain.pddl", dtext))
+    assert not authored.errors(), authored.errors()
+    problem = parse_problem(Source("obtain-p.pddl", ptext), authored.domain)
+    system = from_problem(authored, problem, "obtain-p.pddl")
+    base = frozenset(problem.init)
+
+    def goal(places: frozenset[int]) -> m.Formula:
+        atoms = tuple(m.Atom("at", (f"s{i}",)) for i in sorted(places))
+        return atoms[0] if len(atoms) == 1 else m.Or(atoms)
+
+    missions = tuple(MissionSpec(f"m{k}", goal(g), None if start is None else
+                                 override(base, (m.Atom("at", (f"s{start}",)),)), active)
+                     for k, (start, g, active) in enumerate(c.missions))
+    return replace(system, missions=missions)
+
+
+def starts(c: Case, ex: oracle.ExplicitSystem) -> list[tuple[frozenset[int], frozenset[int]]]:
+    """(starts, goal) per mission in ``ex``: a mission without a start starts where the previous
+    one can end there."""
+    out: list[tuple[frozenset[int], frozenset[int]]] = []
+    for start, places, active in c.missions:
+        goal = frozenset(state(p, v) for p in places for v in (0, 1))
+        if start is not None:
+            out.append((frozenset({state(start, 0)}), goal))
+        else:
+            prev_starts, prev_goal = out[-1]
+            out.append((oracle.ends(ex, prev_starts, prev_goal, c.missions[len(out) - 1][2]), goal))
+    return out
+
+
+def expected(c: Case, unlocked: frozenset[str], target: str, everywhere: bool = False) -> bool:
+    """The oracle's answer; ``everywhere``: every mission counts as needing the set."""
+    visible, own = explicit(c, False), explicit(c, True)
+    if not unlocked:  # nothing to obtain: the agent's actions are the visible ones, visible everywhere
+        own, visible_u = visible, frozenset(range(visible.n))
+    else:
+        visible_u = frozenset(state(p, 1) for p in range(c.places))
+    needed = [everywhere or oracle.needs(visible, s, g, active, target)
+              for (s, g), (_, _, active) in zip(starts(c, visible), c.missions)]
+    return oracle.obtainable(own, own, visible_u, starts(c, own), needed)
+
+
+SETTINGS = dict(deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+TARGETS = {Verdict.ROBUST: "robust", Verdict.RESILIENT: "resilient"}
+
+
+# With the visible actions alone the first mission has no plan, so the second cannot start and
+# has no verdict of its own; obtaining act-b on the way, the robot may end the first at s1, from
+# where the second's goal is out of reach: the second needs the set, and it is not usable there.
+CANNOT_START = Case(4, ((0, "e", 1), (0, "e", 2), (2, "b", 3)), (),
+                    ((0, frozenset({1, 2}), frozenset()), (None, frozenset({3}), frozenset())))
+
+
+@settings(max_examples=300, **SETTINGS)
+@given(cases())
+@example(CANNOT_START)
+def test_obtainable_on_the_graph_is_the_definition(c: Case) -> None:
+    system = build(c)
+    ev = Evaluations(system)
+    for unlocked in (frozenset(), frozenset({"act-b"})):
+        for target, name in TARGETS.items():
+            got = ul.obtainable(system, unlocked, ev, target)
+            want = expected(c, unlocked, name)
+            event(f"{sorted(unlocked)} {name}: {want}")
+            assert got is want, (sorted(unlocked), name, c)
+
+
+@settings(max_examples=12, **SETTINGS)
+@given(cases())
+def test_obtainable_by_the_planner_is_the_definition(c: Case) -> None:
+    # past the state limit (0: nothing is explored) every mission needs the set; a mission without a start has starts
+    # only the graph can enumerate, so the planner does not answer for it
+    system = build(c)
+    got = ul.obtainable(system, frozenset({"act-b"}), Evaluations(system, limit=0), Verdict.RESILIENT)
+    event(f"planner: {got}")
+    if any(start is None for start, _, _ in c.missions):
+        assert got is None or got is False, c
+        if got is False:  # a proof from a mission with a start
+            assert not expected(c, frozenset({"act-b"}), "resilient", everywhere=True), c
+        return
+    assert got is expected(c, frozenset({"act-b"}), "resilient", everywhere=True), c
