@@ -34,6 +34,61 @@ def allow_domain_mismatch_option(command):
              "the domain they are compiled with.")(command)
 
 
+# The options several commands share, each defined once (as sqlite-utils' output_options):
+# what differs between commands is only what the help says the option does there.
+
+def json_option(help: str):
+    """``--json`` (the parameter ``as_json``): the command's data as JSON on stdout."""
+    return click.option("--json", "as_json", is_flag=True, help=help)
+
+
+def timeout_option(help: str = "Seconds per planner call.", default: float | None = None):
+    """``--timeout S``: wall-clock seconds, above 0 (None: no limit)."""
+    return click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=default,
+                        show_default=default is not None, help=help)
+
+
+def seed_option(help: str, default: int | None = None):
+    """``--seed N``: the seed of the environment (None: the scenario's)."""
+    return click.option("--seed", type=int, default=default, show_default=default is not None, help=help)
+
+
+def config_option(help: str = "Fast Downward configuration.", default: str | None = "optimal"):
+    """``--config``: a Fast Downward configuration by name, or a search string."""
+    return click.option("--config", default=default, show_default=default is not None, help=help)
+
+
+def planner_option(help: str = "unified-planning engine."):
+    """``--planner NAME``: any installed unified-planning engine (Fast Downward by default)."""
+    return click.option("--planner", default="fast-downward", show_default=True, help=help)
+
+
+def route_option(help: str):
+    """``--route auto|up|driver``: how the planner is called."""
+    return click.option("--route", type=click.Choice(["auto", "up", "driver"]), default="auto",
+                        show_default=True, help=help)
+
+
+def scenario_option(help: str):
+    """``--scenario FILE``: a scenario file (TOML)."""
+    return click.option("--scenario", type=click.Path(dir_okay=False), help=help)
+
+
+def store_options(help: str):
+    """``--knowledge STORE`` (the parameter ``store``), ``--agent`` and ``--world``: a knowledge
+    store and the names the agent and its world have in it."""
+    def decorate(command):
+        for option in reversed((
+                click.option("--knowledge", "store", metavar="STORE", help=help),
+                click.option("--agent", "agent_name", default="agent-1", show_default=True,
+                             help="The agent's name in the knowledge store."),
+                click.option("--world", "world_name", metavar="NAME",
+                             help="The world's name in the knowledge store (default: the problem's name)."))):
+            command = option(command)
+        return command
+    return decorate
+
+
 def load(domain: str, problem: str | None, allow_domain_mismatch: bool = False,
          intended: tuple[str, ...] = ()) -> tuple[AuthoredDomain, Problem | None]:
     """The authored domain (a FOND one determinised, ``intended`` its ACTION=K choices)

@@ -1,0 +1,5 @@
+(define (problem grease-1)
+  (:domain grease)
+  (:objects a b - place)
+  (:init (at a) (road a b) (road b a) (oily a) (dusty b) (clean-lens))
+  (:goal (at b)))
