@@ -2,28 +2,32 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import click
 
-from ..analysis.guarantee import plan_in_mode
-from ..authoring.compiler import ActionSet
+from ..analysis.guarantee import GuaranteedPlan, plan_in_mode
+from ..authoring.compiler import ActionSet, compile_task
 from ..authoring.policy import Mode
 from ..errors import ExitCode
+from ..pddl import model as m
 from ..planning.solve import FAST_DOWNWARD, PlanRequest, Route
-from ..planning.results import COST_CONFIG, DEFAULT_CONFIG, PlanStatus
-from .common import allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, load, note
+from ..planning.results import COST_CONFIG, DEFAULT_CONFIG, PlanStatus, search_config
+from .common import (allow_domain_mismatch_option, atomic_write, check_output_file, config_option, emit_json,
+                     json_option, load, note, planner_option, route_option, timeout_option)
 
 HIDDEN_MODES = {"forbid": ActionSet.VISIBLE, "allow": ActionSet.COSTS, "minimize": ActionSet.COSTS}
+# Exact like LM-cut, and Fast Downward's search takes conditional effects and axioms with it.
+BLIND = "astar(blind())"
 
 
 @click.command("plan")
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.argument("problem", type=click.Path(dir_okay=False))
-@click.option("--planner", default=FAST_DOWNWARD, show_default=True,
-              help="Any installed unified-planning engine, by name.")
-@click.option("--config", default=None,
-              help=f"Fast Downward configuration: lama-first, optimal, greedy-cost, ff, or a search "
-                   f"string such as 'astar(blind())' [default: {DEFAULT_CONFIG}; {COST_CONFIG} "
-                   "with --hidden minimize].")
+@planner_option("Any installed unified-planning engine, by name.")
+@config_option(f"Fast Downward configuration: lama-first, optimal, greedy-cost, ff, or a search "
+               f"string such as 'astar(blind())' [default: {DEFAULT_CONFIG}; {COST_CONFIG} "
+               "with --hidden minimize].", default=None)
 @click.option("--hidden", type=click.Choice(list(HIDDEN_MODES)), default="forbid", show_default=True,
               help="forbid: visible actions only; allow: hidden actions too, after their empowering "
                    "actions; minimize: the fewest hidden steps, then the lowest cost.")
@@ -32,18 +36,20 @@ HIDDEN_MODES = {"forbid": ActionSet.VISIBLE, "allow": ActionSet.COSTS, "minimize
                    "(the plan may pass their sources); robust: the plan passes no hazard source; "
                    "resilient: every hazard on its path leaves a plan to the goal.")
 @click.option("--plan-file", type=click.Path(dir_okay=False), help="Also write the plan here (IPC format).")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds before the planner is stopped.")
-@click.option("--route", type=click.Choice([r.value for r in Route]), default="auto", show_default=True,
-              help="up: through unified-planning's model; driver: Fast Downward's driver on the "
-                   "PDDL files; auto: up for small tasks, driver for large ones.")
-@click.option("--json", "as_json", is_flag=True, help="The result as JSON on stdout.")
+@timeout_option("Seconds before the planner is stopped.")
+@route_option("up: through unified-planning's model; driver: Fast Downward's driver on the "
+              "PDDL files; auto: up for small tasks, driver for large ones.")
+@json_option("The result as JSON on stdout.")
 @allow_domain_mismatch_option
 def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, route, as_json,
             allow_domain_mismatch) -> None:
     """Plan, validate the plan, and print it in IPC format.
 
     Exit 0 with a plan, 1 when there is none, 3 when the planner failed
-    (timeout, crash, unsupported task).
+    (timeout, crash, unsupported task).  An optimal configuration that
+    refuses the task's conditional effects or axioms (LM-cut takes neither;
+    robust planning compiles "not in a hazard source" into axioms) falls
+    back to astar(blind()), as exact, and says so.
 
     Example:
 
@@ -55,8 +61,8 @@ def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, 
     assert prob is not None
     if config is None:
         config = COST_CONFIG if hidden == "minimize" else DEFAULT_CONFIG
-    guaranteed = plan_in_mode(authored, prob, HIDDEN_MODES[hidden], None if mode == "none" else Mode(mode),
-                              PlanRequest(planner, config, Route(route), timeout))
+    guaranteed = _plan(authored, prob, HIDDEN_MODES[hidden], None if mode == "none" else Mode(mode),
+                       PlanRequest(planner, config, Route(route), timeout))
     result = guaranteed.result
     if guaranteed.note:
         note(guaranteed.note)
@@ -77,6 +83,53 @@ def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, 
     limit = f" after {timeout:g} s" if timed_out and timeout else ""
     note(f"planner {result.status.value}{limit} ({result.engine})" + (f": {detail}" if detail else ""))
     raise SystemExit(int(ExitCode.PLANNER_FAILURE))
+
+
+def _plan(authored, problem, action_set: ActionSet, mode: Mode | None, request: PlanRequest) -> GuaranteedPlan:
+    """``plan_in_mode``; when an optimal Fast Downward configuration refuses the task, again
+    with blind A* (as exact), said on stderr."""
+    guaranteed = plan_in_mode(authored, problem, action_set, mode, request)
+    refused = guaranteed.result.status is PlanStatus.UNSUPPORTED and request.planner == FAST_DOWNWARD
+    if not refused or not search_config(request.config).optimal or request.config == BLIND:
+        return guaranteed
+    tasks = [compile_task(authored, problem, action_set)]
+    if mode is not None and authored.hazards:
+        tasks.append(compile_task(authored, problem, action_set, avoid=authored.hazards))
+    features = [f for f in ("conditional effects", "axioms") if any(f in _features(t.domain, t.problem) for t in tasks)]
+    why = ", ".join(features) or guaranteed.result.reason or "unsupported"
+    note(f"config '{request.config}' refuses the task's features ({why}): fell back to {BLIND}")
+    return plan_in_mode(authored, problem, action_set, mode, replace(request, config=BLIND))
+
+
+def _features(domain: m.Domain, problem: m.Problem) -> set[str]:
+    """What of the task Fast Downward's LM-cut refuses: conditional effects, and the axioms its
+    translator makes of a quantifier it cannot compile away (a negated existential, such as
+    "not in a hazard source", or a universal one)."""
+    out = set()
+    if any(_conditional(a.effect) for a in domain.actions):
+        out.add("conditional effects")
+    if any(_quantified(f, False) for f in (problem.goal, *(a.precondition for a in domain.actions))):
+        out.add("axioms")
+    return out
+
+
+def _conditional(e: m.Effect) -> bool:
+    return any(isinstance(p, m.When) or (isinstance(p, m.ForallEffect) and _conditional(p.effect))
+               for p in m.effect_parts(e))
+
+
+def _quantified(f: m.Formula, negated: bool) -> bool:
+    if isinstance(f, m.Not):
+        return _quantified(f.arg, not negated)
+    if isinstance(f, m.Exists):
+        return negated or _quantified(f.body, negated)
+    if isinstance(f, m.Forall):
+        return not negated or _quantified(f.body, negated)
+    if isinstance(f, (m.And, m.Or)):
+        return any(_quantified(p, negated) for p in f.parts)
+    if isinstance(f, m.Imply):
+        return _quantified(f.antecedent, not negated) or _quantified(f.consequent, negated)
+    return False
 
 
 def _as_json(guaranteed, hidden: str, solved: bool) -> dict:

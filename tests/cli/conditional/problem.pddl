@@ -1,0 +1,4 @@
+(define (problem light-the-lamp)
+  (:domain lamp)
+  (:init)
+  (:goal (lit)))
