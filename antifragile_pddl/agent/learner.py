@@ -290,7 +290,7 @@ def _canonical(lits, rename: set[str]) -> tuple[tuple, dict[str, int]]:
     def signature(v):
         return sorted((pos, a.predicate, i, tuple("*" if x in rename else x for x in a.args))
                       for pos, a in lits for i, x in enumerate(a.args) if x == v)
-    ordered = sorted(rename, key=signature)
+    ordered = sorted(rename, key=lambda v: (signature(v), v))  # a set: its tied names by name, not hash order
     ties: list[list[str]] = []
     for v in ordered:
         if ties and signature(ties[-1][0]) == signature(v):
