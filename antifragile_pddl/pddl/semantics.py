@@ -174,6 +174,8 @@ class Semantics:
         index = {}
         for a in state:
             index.setdefault(a.predicate, []).append(a.args)
+        for args in index.values():  # a state iterates in hash order: ``satisfying`` yields in this one
+            args.sort()
         self._indexes = [(state, index), *self._indexes[:INDEXES_KEPT - 1]]
         return index
 
