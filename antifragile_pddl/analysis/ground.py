@@ -138,7 +138,9 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
     starts = [frozenset(s) for s in starts] or [frozenset(problem.init)]
     changed = _fluent_predicates(domain, hazards, starts, extra_fluents)
     g = Grounder(domain, problem, changed, starts[0])
-    start_ids = [{g.bit((a.predicate, a.args)) for a in s if a.predicate in changed} for s in starts]
+    # numbered in a hash-independent order: a state's atoms iterate in hash order
+    start_ids = [{g.bit(k) for k in sorted((a.predicate, a.args) for a in s if a.predicate in changed)}
+                 for s in starts]
     raw_actions = [(act.name, args, pre, eff) for act in domain.actions
                    for args, pre, eff in _raw(g, act.parameters, act.precondition, act.effect)]
     raw_hazards = [(h, args, src, eff) for h in hazards for args, src, eff in _raw(g, h.parameters, h.source, h.effect)]
@@ -212,7 +214,7 @@ class Grounder:
         self.fluent = fluent
         self.static_true = {(a.predicate, a.args) for a in base if a.predicate not in fluent}
         self.facts: dict[str, list[tuple[str, ...]]] = {}
-        for p, args in self.static_true:
+        for p, args in sorted(self.static_true):  # the joins bind (and number atoms) in this order
             self.facts.setdefault(p, []).append(args)
         self._indexes: dict[tuple[str, tuple[int, ...]], dict[tuple[str, ...], list[tuple[str, ...]]]] = {}
         self.atoms: list[tuple[str, tuple[str, ...]]] = []
