@@ -170,6 +170,19 @@ def test_classify_says_pathological_when_obtaining_the_set_strands_the_agent():
         assert out["antifragile"] is (True if usable else None)
 
 
+def test_the_agent_keeps_the_promise_on_the_stranding_domain():
+    # the fall sends the robot into the pit, whose only way out leads to the pad: where classify
+    # says pathological the agent asks for external support, where it says antifragile it
+    # kneels on the pad, crawls home and on to the goal
+    domain = str(STRANDING / "domain.pddl")
+    stranded = afplan("run", domain, "--scenario", str(STRANDING / "scenario.toml"))
+    assert stranded.returncode == 1 and "0/1 missions achieved" in stranded.stdout
+    assert "external support needed" in stranded.stdout
+    usable = afplan("run", domain, "--scenario", str(STRANDING / "usable.toml"))
+    assert usable.returncode == 0 and "1/1 missions achieved" in usable.stdout, usable.stdout
+    assert "(kneel pad)" in usable.stdout and "(crawl pad home) (crawl home goal)" in usable.stdout
+
+
 # ---------------------------------------------------------------- task 2: opportunistic gains
 
 

@@ -1,11 +1,11 @@
 ; A robot whose only road to the goal crosses a hole; crawling along the low
 ; lane avoids it, and kneeling (the empowering action that makes crawl visible)
-; needs the mat.  The mat lies at the end of a one-way road: the robot can get
-; there and kneel, but in problem.pddl nothing leads away from the pad, so
-; obtaining crawl strands it -- a designer granting crawl makes the system
-; robust, the agent obtaining it never reaches the goal.  In usable.pddl a low
-; passage leads from the pad back home: crawling, the robot returns and takes the
-; lane to the goal.
+; needs the mat.  The mat lies at the end of one-way roads (from home, and out of
+; the pit): the robot can get there and kneel, but in problem.pddl nothing leads
+; away from the pad, so obtaining crawl strands it -- a designer granting crawl
+; makes the system robust, the agent obtaining it never reaches the goal.  In
+; usable.pddl a low passage leads from the pad back home: crawling, the robot
+; returns and takes the lane to the goal, from the start or after a fall.
 ;@ (:visible move)
 ;@ (:hidden (crawl :cost 2))
 ;@ (:empowering (kneel :makes-visible (crawl)))
