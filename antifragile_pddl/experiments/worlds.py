@@ -114,23 +114,30 @@ def generate(params: WorldParams, seed: int, domain: Path, out_dir: Path) -> Pat
     world = build(params, seed)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    name = f"world-{seed}"
+    name = world_name(seed)
     _write(out_dir / f"{name}.pddl", problem_text(world, params, seed, domain))
     toml = out_dir / f"{name}.toml"
     _write(toml, scenario_text(world, params, seed))
     return toml
 
 
-def scenario_path(source: ScenarioSource, world: int, out_dir: Path) -> Path:
+def scenario_path(source: ScenarioSource, world: int, out_dir: Path, write: bool = True) -> Path:
     """The scenario of world ``world`` of a family: its file, or the generated world
-    (seed ``world_seed + world``) written under ``out_dir / <family>``."""
+    (seed ``world_seed + world``) written under ``out_dir / <family>`` (with ``write``
+    false, only where it is written: what a record's replay command names)."""
     if source.file is not None:
         return Path(source.file)
     if source.problem is not None:
         return Path(source.problem)
     if source.world is None:
         raise ValueError(f"scenario family '{source.name}' has neither a file nor world parameters")
-    return generate(source.world, source.world_seed + world, source.domain, Path(out_dir) / source.name)
+    seed, where = source.world_seed + world, Path(out_dir) / source.name
+    return generate(source.world, seed, source.domain, where) if write else where / f"{world_name(seed)}.toml"
+
+
+def world_name(seed: int) -> str:
+    """The stem of a generated world's files."""
+    return f"world-{seed}"
 
 
 # ---------------------------------------------------------------- the files
