@@ -4,21 +4,35 @@
 load, a planner failure, a bug): the record says ``failed`` and why, and the batch goes on.
 Only KeyboardInterrupt and SystemExit (a worker told to stop) pass.
 
-The same job gives the same record, but for the keys ending in ``_s`` (times) and
-``worker`` (where it ran): that is what lets 1 worker, N workers and a Dask cluster be
-compared, and a resumed batch be checked against an uninterrupted one.
+The same job gives the same record, but for the keys ending in ``_s`` (times), ``worker``
+(where it ran) and, in ``replay`` and ``replay_note``, the results directory's path: that
+is what lets 1 worker, N workers and a Dask cluster be compared, and a resumed batch be
+checked against an uninterrupted one.  A record says
+which command replays it (``replay.py``); the episode is played as that ``afplan run``
+plays it: the same loaded scenario, options, PlanRequest and seed (``run_game``).
+
+With ``traces``, the episode's traces -- the JSON Lines ``afplan run --trace`` writes, one
+per game recorded, one per agent of a fleet -- travel back in the record under
+``TRACE_TEXTS`` (name in the results directory -> text), which the results' writer takes
+out and writes beside ``episodes.jsonl`` (``results.Results.append``): a worker on another
+machine needs no access to the results directory.
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
 import socket
+import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 from .knowledge import private_store
+from .replay import replay_fields, worlds_dir
+from .results import TRACE_TEXTS, trace_name
 from .spec import Job
 
 if TYPE_CHECKING:
@@ -30,6 +44,7 @@ if TYPE_CHECKING:
 _ONE_AT_A_TIME = threading.Lock()
 
 OK, FAILED = "ok", "failed"
+Lines = dict[str, list[str]]  # an episode's traces as they are emitted, by suffix ("", ".agent-1", ...)
 
 
 def worker_name() -> str:
@@ -37,40 +52,57 @@ def worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
-def record_of(job: Job, status: str = OK, error: str | None = None, scenario: str | None = None,
-              missions: list[dict] | None = None, elapsed_s: float | None = None,
+def record_of(job: Job, out_dir: str | Path, status: str = OK, error: str | None = None,
+              scenario: str | None = None, missions: list[dict] | None = None, elapsed_s: float | None = None,
               worker: str | None = None) -> dict[str, Any]:
-    """The record of ``job``, every key present (a failure found outside the episode -- its
-    worker died -- is recorded with the same keys)."""
+    """The record of ``job`` played into ``out_dir``, every key present (a failure found
+    outside the episode -- its worker died -- is recorded with the same keys)."""
     named = job.source.file or job.source.problem
     if scenario is None and named is not None:
         scenario = str(named)
     return {"id": job.id, "family": job.family, "world": job.world, "design": job.design.name,
             "scenario": scenario, "seed": job.seed, "status": status, "error": error,
-            "missions": missions or [], "elapsed_s": elapsed_s, "worker": worker}
+            "missions": missions or [], "elapsed_s": elapsed_s, "worker": worker,
+            **replay_fields(job, out_dir), "traces": []}
 
 
-def run_episode(job: Job, out_dir: str) -> dict[str, Any]:
+def run_episode(job: Job, out_dir: str, traces: bool = False) -> dict[str, Any]:
     """Play ``job`` (its scenario, generated under ``out_dir/worlds`` for a generated world)
-    and return its record."""
+    and return its record; with ``traces``, its traces in it (``TRACE_TEXTS``)."""
     with _ONE_AT_A_TIME:
         start = time.perf_counter()
         out = Path(out_dir)
+        lines: Lines | None = {} if traces else None
         scenario, missions, error = None, [], None
         try:
             path = _scenario_file(job, out)
             scenario = _shown(job, path, out)
-            missions, error = _play(job, path, out)
+            missions, error = _play(job, path, out, lines)
         except Exception as e:  # anything inside the episode is its failure, not the batch's
             error = error_text(e)
-        return record_of(job, OK if error is None else FAILED, error, scenario, missions,
-                         round(time.perf_counter() - start, 3), worker_name())
+        record = record_of(job, out, OK if error is None else FAILED, error, scenario, missions,
+                           round(time.perf_counter() - start, 3), worker_name())
+        if lines is not None:  # what was traced, up to where the game stopped or raised
+            texts = {trace_name(job.id, suffix): "".join(kept) for suffix, kept in lines.items()}
+            record["traces"] = sorted(texts)
+            record[TRACE_TEXTS] = texts
+        return record
 
 
 def _scenario_file(job: Job, out: Path) -> Path:
     from .worlds import scenario_path
 
-    return Path(scenario_path(job.source, job.world, out / "worlds"))
+    return Path(scenario_path(job.source, job.world, worlds_dir(out)))
+
+
+def _tracer(lines: Lines | None) -> Callable[[dict], None] | None:
+    """A ``run_game`` listener keeping the game's trace in ``lines[""]``: each event a JSON
+    line as ``Trace.emit`` writes it into an ``afplan run --trace`` file, when it is emitted
+    (no file: a worker killed mid-game leaves nothing behind)."""
+    if lines is None:
+        return None
+    kept = lines.setdefault("", [])
+    return lambda event: kept.append(json.dumps(event, sort_keys=False) + "\n")
 
 
 def _shown(job: Job, path: Path, out: Path) -> str:
@@ -85,32 +117,35 @@ def _shown(job: Job, path: Path, out: Path) -> str:
     return str(named if named is not None else path)
 
 
-def _play(job: Job, path: Path, out: Path) -> tuple[list[dict], str | None]:
-    """The missions' metrics, and the error when the game stopped (a planner failure)."""
+def _play(job: Job, path: Path, out: Path, lines: Lines | None) -> tuple[list[dict], str | None]:
+    """The missions' metrics, and the error when the game stopped (a planner failure); the
+    recorded game's trace into ``lines`` when given."""
     from ..agent.episode import run_game
-    from ..planning.solve import PlanRequest
     from .designs import run_options
     from .metrics import mission_metrics
 
     if job.design.fleet:
-        return _play_fleet(job, path, out)
+        return _play_fleet(job, path, out, lines)
     scenario = _scenario(str(job.source.domain), str(path), job.source.problem is not None)
-    options, request = run_options(job.design, scenario), PlanRequest(config="optimal")
+    options, request = run_options(job.design, scenario), plan_request()
     if job.design.trained:  # one game, from what the experiment's training taught
         from .trained import snapshot_path
 
         with private_store(None, out, start=snapshot_path(out)) as store:
-            result = run_game(scenario, options, request, seed=job.seed, memory=_session(store, scenario, job, 1))
+            result = run_game(scenario, options, request, seed=job.seed, listener=_tracer(lines),
+                              memory=_session(store, scenario, job, 1))
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     if not job.design.memory:
-        result = run_game(scenario, options, request, seed=job.seed)
+        result = run_game(scenario, options, request, seed=job.seed, listener=_tracer(lines))
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     with private_store(job.knowledge, out) as store:
         for episode, seed in enumerate((*job.chain, job.seed), 1):
             session = _session(store, scenario, job, episode)
-            result = run_game(scenario, options, request, seed=seed, memory=session)
+            last = episode == len(job.chain) + 1  # the game the record is of
+            result = run_game(scenario, options, request, seed=seed, listener=_tracer(lines) if last else None,
+                              memory=session)
             if result.stopped is not None:
                 return [], f"episode {episode} of the chain (seed {seed}) stopped: {result.stopped}"
     missions = mission_metrics(result.trace.events, scenario)
@@ -119,22 +154,36 @@ def _play(job: Job, path: Path, out: Path) -> tuple[list[dict], str | None]:
     return missions, None
 
 
+def plan_request():
+    """What ``afplan run`` plans with when given no planner option (``--planner fast-downward
+    --config optimal --route auto``, no ``--timeout``): an episode is the game its replay
+    command plays."""
+    from ..planning.solve import PlanRequest
+
+    return PlanRequest(config="optimal")
+
+
 def _session(store, scenario, job: Job, episode: int):
     from ..agent.memory import Session
 
     return Session(store, scenario.authored.domain.name, scenario.problem.name, "agent-1", f"{job.id}#{episode}")
 
 
-def _play_fleet(job: Job, path: Path, out: Path) -> tuple[list[dict], str | None]:
-    """N agent processes on the job's world, sharing a store of their own."""
+def _play_fleet(job: Job, path: Path, out: Path, lines: Lines | None) -> tuple[list[dict], str | None]:
+    """N agent processes on the job's world, sharing a store of their own (each agent's
+    trace, ``afplan fleet --trace-dir``'s agent-<i>.jsonl, into ``lines`` when given)."""
     from .fleet import FleetSpec, run_fleet
 
     src = job.source
-    with private_store(job.knowledge, out) as store:
+    held = tempfile.TemporaryDirectory(prefix="afplan-traces-") if lines is not None else contextlib.nullcontext()
+    with private_store(job.knowledge, out) as store, held as trace_dir:
         spec = FleetSpec(str(src.domain), job.design.fleet, store.where, job.id,
                          scenario=None if src.problem is not None else str(path),
-                         problem=str(path) if src.problem is not None else None, seed=job.seed)
+                         problem=str(path) if src.problem is not None else None, seed=job.seed,
+                         trace_dir=trace_dir)
         results = run_fleet(spec)
+        for f in sorted(Path(trace_dir).glob("*.jsonl")) if trace_dir is not None else ():
+            lines[f".{f.stem}"] = [f.read_text(encoding="utf-8")]
     missions = [m | {"episode": 1} for r in results for m in r.missions]
     stopped = [f"{r.agent}: {r.stopped}" for r in results if r.stopped]
     return missions, ("the fleet stopped: " + "; ".join(stopped)) if stopped else None

@@ -10,6 +10,12 @@
     one JSON line per finished episode, in the order they finished, appended, flushed and
     fsynced as each finishes.  A kill can tear only the last line: it is ignored when the
     file is read and cut off before the next line is appended.
+``DIR/traces/<job id, / as __>.jsonl`` (``afplan batch --traces``)
+    an episode's trace (a fleet's: ``<...>.agent-<i>.jsonl``), named by its record's
+    ``traces``.  Written to ``.<name>.tmp`` and fsynced before its record is appended, renamed
+    once the record is on disk: a trace under its own name always has its record.  A kill
+    in between leaves the temporary file; the next batch into ``DIR`` renames it if its
+    record was written, else removes it (the episode is played again).
 
 ``open_results`` checks everything it refuses before it writes anything, and holds a lock
 on ``episodes.jsonl`` while the batch runs (a second batch into the same ``DIR`` is
@@ -34,7 +40,9 @@ from typing import Any
 
 from ..errors import InputError, Loc
 
-EXPERIMENT, META, EPISODES = "experiment.toml", "meta.json", "episodes.jsonl"
+EXPERIMENT, META, EPISODES, TRACES = "experiment.toml", "meta.json", "episodes.jsonl", "traces"
+TRACE_TEXTS = "trace_texts"  # a record's traces on their way to the writer: never in episodes.jsonl
+TMP = ".tmp"
 DISTRIBUTION = "antifragile-pddl"
 USED = ("unified-planning", "up-fast-downward", "networkx", "click", "matplotlib", "pandas", "tqdm", "numpy",
         "dask", "distributed")
@@ -134,13 +142,20 @@ class Results:
         return set(self.records)
 
     def append(self, record: dict[str, Any]) -> None:
-        """One line, on disk before this returns (flushed and fsynced)."""
+        """One line, on disk before this returns (flushed and fsynced); the record's traces
+        (``TRACE_TEXTS``, taken out of it) written first and named once the line is."""
+        texts = record.pop(TRACE_TEXTS, None) or {}
+        held = [_write_temporary(self.directory / name, text) for name, text in sorted(texts.items())]
         line = (json.dumps(record, sort_keys=False, separators=(",", ":")) + "\n").encode()
         view = memoryview(line)
         while view:
             view = view[os.write(self._fd, view):]
         os.fsync(self._fd)
         self.records.setdefault(record["id"], record)
+        for tmp, path in held:
+            os.replace(tmp, path)
+        if held:
+            _fsync_dir(self.directory / TRACES)
 
     def finish(self, **run: Any) -> None:
         """The end of this run (and its counts) into meta.json."""
@@ -187,6 +202,7 @@ def open_results(directory: str | Path, experiment_text: str, resume: bool,
             os.fsync(fd)
         if not (d / EXPERIMENT).exists():
             write_atomically(d / EXPERIMENT, experiment_text)
+        settle_traces(d, recorded.records)
         meta = _read_meta(d / META)
         now = _now()
         meta.update(versions())
@@ -204,6 +220,40 @@ def open_results(directory: str | Path, experiment_text: str, resume: bool,
             _remove(created)
         raise
     return Results(d, fd, recorded, meta)
+
+
+def trace_name(job_id: str, suffix: str = "") -> str:
+    """The file, relative to the results directory, of an episode's trace (``suffix``:
+    ``.agent-<i>`` for a fleet's agents).  Job ids are ``family/world/design/seed`` with no
+    ``/`` or ``__`` but in the family: read from the right, the name is the id's alone."""
+    return f"{TRACES}/{job_id.replace('/', '__')}{suffix}.jsonl"
+
+
+def _write_temporary(path: Path, text: str) -> tuple[Path, Path]:
+    """``text`` into ``.<name>.tmp`` beside ``path``, fsynced; (that file, ``path``)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}{TMP}")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    return tmp, path
+
+
+def settle_traces(directory: Path, records: list[dict[str, Any]]) -> None:
+    """What a killed batch left of its traces: each temporary trace renamed when its record
+    was written (the kill came between the two), else removed (its episode is played again)."""
+    traces = directory / TRACES
+    if not traces.is_dir():
+        return
+    named = {n for r in records for n in r.get("traces") or ()}
+    for tmp in sorted(traces.glob(f".*{TMP}")):
+        final = f"{TRACES}/{tmp.name[1:-len(TMP)]}"
+        if final in named:
+            os.replace(tmp, directory / final)
+        else:
+            tmp.unlink()
+    _fsync_dir(traces)
 
 
 def _remove(dirs: list[Path]) -> None:

@@ -87,11 +87,13 @@ def cores() -> int:
 
 
 def run_jobs(jobs: list[Job], out_dir: str | Path, on_record: OnRecord, workers: int | None = None,
-             scheduler: Any = None, progress: Progress | None = None) -> Tally:
+             scheduler: Any = None, progress: Progress | None = None, traces: bool = False) -> Tally:
     """Play ``jobs``; hand each record to ``on_record`` as it finishes.
 
     ``scheduler``: a ``distributed.Client`` (or an address, ``tcp://HOST:PORT``) to run on
-    a Dask cluster; else ``workers`` local processes (default: ``cores()``)."""
+    a Dask cluster; else ``workers`` local processes (default: ``cores()``).  With
+    ``traces``, each record carries its episode's traces back from wherever it was played
+    (``episode.run_episode``): the workers need not see the results directory."""
     tally = Tally()
     start = time.perf_counter()
 
@@ -109,9 +111,9 @@ def run_jobs(jobs: list[Job], out_dir: str | Path, on_record: OnRecord, workers:
             return tally
         with _stop_on_signals() as stop:
             if scheduler is not None:
-                _run_dask(jobs, out_dir, scheduler, record, stop, progress)
+                _run_dask(jobs, out_dir, scheduler, record, stop, progress, traces)
             else:
-                _run_local(jobs, out_dir, workers or cores(), record, stop, progress)
+                _run_local(jobs, out_dir, workers or cores(), record, stop, progress, traces)
             if stop.is_set():
                 raise KeyboardInterrupt
         return tally
@@ -159,7 +161,7 @@ class _Worker:
 
 
 def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, stop: threading.Event,
-               progress: Progress | None) -> None:
+               progress: Progress | None, traces: bool) -> None:
     queue = collections.deque(jobs)
     deaths: collections.Counter[str] = collections.Counter()
     workers: list[_Worker] = []
@@ -174,7 +176,7 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
             workers[i] = w = _start(str(out_dir))
         w.job = queue.popleft()
         try:
-            w.conn.send(w.job)
+            w.conn.send((w.job, traces))
         except OSError:  # it died before it got the job: not the job's fault
             queue.appendleft(w.job)
             w.job = None
@@ -206,7 +208,8 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
                     if progress is not None:
                         progress.note(f"{job.id}: {why}; trying it once more")
                 else:
-                    record(record_of(job, FAILED, f"{why}, on each of {deaths[job.id]} tries", worker=w.name))
+                    record(record_of(job, out_dir, FAILED, f"{why}, on each of {deaths[job.id]} tries",
+                                     worker=w.name))
                 if queue:
                     workers[i] = _start(str(out_dir))
             if progress is not None:
@@ -303,7 +306,8 @@ def _wait_or_kill(processes) -> None:
 
 def worker() -> None:
     """A worker process (``sys.argv``: its socket's fd, the results directory, the batch's
-    pid): plays the jobs it is sent until it is sent None or its batch goes away."""
+    pid): plays the jobs it is sent (with whether to send their traces back) until it is
+    sent None or its batch goes away."""
     fd, out_dir, parent = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
     signal.signal(signal.SIGTERM, _exit)
     signal.signal(signal.SIGINT, _ignore)  # Ctrl-C reaches the whole group: the batch decides
@@ -314,12 +318,13 @@ def worker() -> None:
 
         while True:
             try:
-                job = conn.recv()
+                sent = conn.recv()
             except (EOFError, OSError):
                 return
-            if job is None:
+            if sent is None:
                 return
-            conn.send(run_episode(job, out_dir))
+            job, traces = sent
+            conn.send(run_episode(job, out_dir, traces))
     except (KeyboardInterrupt, SystemExit, BrokenPipeError):
         return
 
@@ -432,7 +437,7 @@ def _absolute(job: Job, cwd: Path) -> Job:
 
 
 def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRecord,
-              stop: threading.Event, progress: Progress | None) -> None:
+              stop: threading.Event, progress: Progress | None, traces: bool) -> None:
     from distributed import as_completed
 
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
@@ -446,7 +451,7 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
         for i, job in enumerate(jobs):
             key = (TASK, job.id, token)  # one task group ("afplan-episode"), a key per job and run
             by_key[key] = job
-            futures.append(client.submit(run_episode, _absolute(job, cwd), out, key=key, pure=False,
+            futures.append(client.submit(run_episode, _absolute(job, cwd), out, traces, key=key, pure=False,
                                          retries=0, priority=-i))
         pending = as_completed(futures, loop=client.loop)
         while not stop.is_set() and not pending.is_empty():
@@ -454,7 +459,7 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
                 if future.status in ("lost", "pending"):  # finished, then its worker died with the result:
                     pending.add(future)  # the scheduler runs it again
                     continue
-                record(_dask_record(future, by_key[future.key]))
+                record(_dask_record(future, by_key[future.key], out))
                 future.release()
             if progress is not None:
                 progress.tick()
@@ -469,7 +474,7 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
             client.close()
 
 
-def _dask_record(future, job: Job) -> dict:
+def _dask_record(future, job: Job, out_dir: str) -> dict:
     status = future.status
     if status == "finished":
         result = future.result()
@@ -485,7 +490,7 @@ def _dask_record(future, job: Job) -> dict:
             why = f"its Dask worker died on each of {tries} tries (KilledWorker; the last one was {last})"
         else:
             why = error_text(e)
-        return record_of(job, FAILED, why)
+        return record_of(job, out_dir, FAILED, why)
     raise AfplanError(f"the Dask scheduler dropped the episode {job.id} ({status}): "
                       "run the batch again with --resume")
 

@@ -74,11 +74,18 @@ def records(out: Path) -> list[dict]:
     return [json.loads(line) for line in lines]
 
 
+# The replay command and note name files of the results directory by its absolute path (a
+# generated world's scenario, a knowledge snapshot): records of two directories differ
+# there.  test_batch_replay checks them.
+IN_DIR = ("replay", "replay_note")
+
+
 def comparable(record: dict) -> dict:
-    """A record without what may differ between runs: times (keys ending in _s) and the worker."""
+    """A record without what may differ between runs: times (keys ending in _s), the worker,
+    and what names the results directory (``IN_DIR``)."""
     def strip(value):
         if isinstance(value, dict):
-            return {k: strip(v) for k, v in value.items() if not k.endswith("_s") and k != "worker"}
+            return {k: strip(v) for k, v in value.items() if not k.endswith("_s") and k not in ("worker", *IN_DIR)}
         if isinstance(value, list):
             return [strip(v) for v in value]
         return value

@@ -42,9 +42,9 @@ def _strike(job_id):
 def _patch(module):
     play = module.run_episode
 
-    def run_episode(job, out_dir):
+    def run_episode(job, out_dir, *args, **kw):
         _strike(job.id)
-        return play(job, out_dir)
+        return play(job, out_dir, *args, **kw)
 
     module.run_episode = run_episode
 
