@@ -35,12 +35,17 @@ class _Command(click.Command):
               help="Run only the episodes DIR has not recorded (after a kill or Ctrl-C).")
 @click.option("--limit", type=click.IntRange(min=1),
               help="Only the first N episodes of the experiment (a quick look before the real run).")
-def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
+@click.option("--traces", is_flag=True,
+              help="Also write each episode's trace (what afplan run --trace writes) into DIR/traces/, "
+                   "named by its record's 'traces'.")
+def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> None:
     """Run the episodes of EXPERIMENT (a TOML file) into DIR; exit 0 when every one is ok,
     1 when some failed (each failure is recorded with its error).
 
     Each finished episode is a line of DIR/episodes.jsonl at once, so a batch killed or
     stopped with Ctrl-C loses only the episodes it was playing: run it again with --resume.
+    Its 'replay' is the afplan run command that plays the same game (null, with a
+    'replay_note' saying why, for the designs that are not one afplan run).
 
     Example:
 
@@ -82,6 +87,10 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
             if resume and done:
                 note(f"{len(selected) - len(todo)} of {len(selected)} episodes recorded already; running "
                      f"the other {len(todo)}")
+                untraced = sum(not results.records[j.id].get("traces") for j in selected if j.id in done)
+                if traces and untraced:
+                    note(f"--traces: {untraced} of the episodes recorded already have no trace (recorded "
+                         "without --traces); their records' replay commands play them again")
             if todo:
                 n = min(workers or runner.cores(), len(todo))
                 on = (f"the Dask cluster at {scheduler}" if client is not None
@@ -91,7 +100,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit) -> None:
             start = time.perf_counter()
             try:
                 tally = runner.run_jobs(todo, out_dir, results.append, workers=workers, scheduler=client,
-                                        progress=progress)
+                                        progress=progress, traces=traces)
             except BaseException as e:
                 results.finish(interrupted=True, **_counts(results, selected))
                 if not isinstance(e, KeyboardInterrupt):
