@@ -9,7 +9,8 @@ from typing import Any
 import click
 
 from ..errors import ExitCode, InputError, Loc, PlannerFailure
-from .common import allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, intended_option, note
+from .common import (allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, intended_option,
+                     json_option, note, scenario_option, timeout_option)
 
 
 class Depth(click.ParamType):
@@ -37,7 +38,7 @@ class Depth(click.ParamType):
 @click.argument("problem_file", metavar="[PROBLEM]", required=False, type=click.Path(dir_okay=False))
 @click.option("--problem", type=click.Path(dir_okay=False),
               help="One mission: the problem's init and goal (or give PROBLEM after DOMAIN).")
-@click.option("--scenario", type=click.Path(dir_okay=False), help="The missions of a scenario file (TOML).")
+@scenario_option("The missions of a scenario file (TOML).")
 @click.option("--plan", "plan_file", type=click.Path(dir_okay=False),
               help="Classify this IPC plan (for --mission); default: a fresh visible plan from Fast Downward.")
 @click.option("--no-plan", is_flag=True, help="Classify no plan, only the system.")
@@ -50,9 +51,8 @@ class Depth(click.ParamType):
               help="Stop exploring a state graph past this many states [default: 300000].")
 @click.option("--unlock", type=click.Choice(["auto", "exact", "planner"]), default="auto", show_default=True,
               help="Minimal unlock sets: exact subset search, planner-based, or exact when small.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=60, show_default=True,
-              help="Seconds for each planner call.")
-@click.option("--json", "as_json", is_flag=True, help="The analysis as JSON on stdout.")
+@timeout_option("Seconds for each planner call.", default=60)
+@json_option("The analysis as JSON on stdout.")
 @click.option("--graph", "graph_file", type=click.Path(dir_okay=False),
               help="Write the explored visible-only state graph as GraphML (Gephi, yEd) to this file; "
                    "with --depth the policy graph (GraphML, or a PNG for a FILE.png).")
@@ -70,7 +70,10 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     Exit 0 when decided and not pathological, 1 when the visible-only system is
     fragile and no set of hidden actions the agent can obtain helps (external
     support needed), 2 for bad input, 3 when the state limit and the planner
-    leave a verdict open, or the planner times out or fails.
+    leave a verdict open, or the planner times out or fails.  The code is the
+    system's verdicts' only: the plan's classification (--plan, the fresh
+    plan, or --no-plan) never changes it, and a fresh plan the planner could
+    not give in time is noted, not an exit 3.
 
     With --depth K the report adds deep resilience: whether every state a plan
     reaches through up to K successive hazards keeps a plan (K = inf: any number),
@@ -94,13 +97,8 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     system = _system(domain, problem, scenario, hazards, intended, allow_domain_mismatch)
     plan = _read_plan(plan_file)
     limit = state_limit or an.DEFAULT_STATE_LIMIT
-    try:
-        result = an.analyze(system, plan=plan, plan_source=plan_file or "", plan_mission=mission - 1,
-                            fresh_plan=not no_plan, state_limit=limit,
-                            unlock=an.UnlockChoice(unlock), timeout=timeout, progress=_progress(), say=_say())
-    except PlannerFailure as e:  # a timeout is no answer about the design: never a verdict
-        note(str(e))
-        raise SystemExit(int(ExitCode.PLANNER_FAILURE)) from None
+    result = _analyze(system, plan, plan_file or "", mission - 1, not no_plan, limit, an.UnlockChoice(unlock),
+                      timeout)
     deep = _deep(system, result, depth, limit, mission) if depth is not None else None
     failed = _write_outputs(result, deep, graph_file, policy_file)
     if as_json:
@@ -114,6 +112,33 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     if failed is not None:
         raise failed
     _exit(result, deep.result if deep else None)
+
+
+def _analyze(system, plan, plan_source: str, mission: int, fresh: bool, limit: int, unlock, timeout):
+    """The analysis; a planner failure leaves no verdict (exit 3) -- unless it was the fresh
+    plan's, which is no part of the system's verdicts: then the system without a plan."""
+    from ..analysis import analyze as an
+
+    def run(fresh_plan: bool):
+        return an.analyze(system, plan=plan, plan_source=plan_source, plan_mission=mission, fresh_plan=fresh_plan,
+                          state_limit=limit, unlock=unlock, timeout=timeout, progress=_progress(), say=_say())
+
+    try:
+        return run(fresh and plan is None)
+    except PlannerFailure as e:  # a timeout is no answer about the design: never a verdict
+        failure = e
+    if fresh and plan is None:
+        # The fresh plan is asked for last, after every system verdict: asked again without
+        # it, the system's planner calls are repeated (a failure among them is again exit 3).
+        try:
+            result = run(False)
+        except PlannerFailure as e:
+            failure = e
+        else:
+            note(f"no fresh plan to classify, the system's verdicts stand: {failure}")
+            return result
+    note(str(failure))
+    raise SystemExit(int(ExitCode.PLANNER_FAILURE)) from None
 
 
 def _one_problem(positional: str | None, option: str | None, scenario: str | None) -> str | None:
@@ -230,7 +255,8 @@ def _read_plan(plan_file: str | None):
 
 
 def _exit(result, deep=None) -> None:
-    """The exit code of an analysis: 1 pathological, 3 undecided (0 otherwise)."""
+    """The exit code of an analysis, from the system's verdicts only (never the plan's):
+    1 pathological, 3 undecided (0 otherwise)."""
     if not result.visible.complete:
         note(result.notes[0] + "; the planner answered what the notes say")
     if result.pathological:
