@@ -10,8 +10,9 @@ import click
 from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
-from .common import (allow_domain_mismatch_option, store_parents, check_output_dir, check_output_file, emit_json, hold_trace,
-                     intended_option, note)
+from .common import (allow_domain_mismatch_option, store_parents, check_output_dir, check_output_file, config_option,
+                     emit_json, hold_trace, intended_option, json_option, note, planner_option, route_option,
+                     scenario_option, seed_option, store_options, timeout_option)
 
 
 def _enum(cls):
@@ -20,16 +21,15 @@ def _enum(cls):
 
 @click.command("run")
 @click.argument("domain", type=click.Path(dir_okay=False))
-@click.option("--scenario", type=click.Path(dir_okay=False),
-              help="Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
+@scenario_option("Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
 @click.option("--problem", type=click.Path(dir_okay=False),
               help="Play the one-mission scenario of this problem file instead (any domain, a FOND "
                    "benchmark say: its other outcomes strike as hazards).")
 @intended_option
-@click.option("--seed", type=int, help="Seed of the environment (default: the scenario's).")
+@seed_option("Seed of the environment (default: the scenario's).")
 @click.option("--trace", "trace_path", type=click.Path(dir_okay=False), help="Write the trace here (JSON Lines).")
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False), help="Draw the figures (PNG) here.")
-@click.option("--json", "as_json", is_flag=True, help="A JSON summary on stdout instead of the account.")
+@json_option("A JSON summary on stdout instead of the account.")
 @click.option("--design", type=_enum(Design), default=Design.ANTIFRAGILE.value, show_default=True,
               help="antifragile: the paper's agent; plan-once: executes its first plan, fails on a deviation; "
                    "visible-only: replans with the visible actions only; all-visible: every action visible "
@@ -38,26 +38,21 @@ def _enum(cls):
               show_default=True,
               help="declared: the agent is told the domain's ;@ hazards; learn: the world keeps them but "
                    "the agent is told none and learns hazard schemas from the deviations it observes "
-                   "(docs/learning.md); each plan event of the trace says which bound it used.")
+                   "(docs/learning.md); each plan event of the trace says which bound it used. A world "
+                   "with no hazards to learn from is refused (exit 2).")
 @click.option("--strategy", type=_enum(Strategy), help="Recovery after a hazard (default: the scenario's).")
 @click.option("--when", type=_enum(Timing), help="Override W of every recommendation.")
 @click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")
 @click.option("--mode", type=_enum(Mode), help="Override M of every recommendation.")
-@click.option("--planner", default="fast-downward", show_default=True, help="unified-planning engine.")
-@click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
-@click.option("--route", type=click.Choice(["auto", "up", "driver"]), default="auto", show_default=True,
-              help="auto: replan on the task grounded once (a fresh call where that cannot serve); "
-                   "up: a fresh unified-planning call per replan; driver: a fresh Fast Downward driver call.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
-@click.option("--knowledge", "store", metavar="STORE",
-              help="Start from what this knowledge store holds and write back what the agent learns: an "
-                   "SQLite file (created if missing) or a postgresql:// URL. With --hazards learn the "
-                   "learned hazard schemas are kept too, and a later run starts with them. "
-                   "See 'afplan knowledge'.")
-@click.option("--agent", "agent_name", default="agent-1", show_default=True,
-              help="The agent's name in the knowledge store.")
-@click.option("--world", "world_name", metavar="NAME",
-              help="The world's name in the knowledge store (default: the problem's name).")
+@planner_option()
+@config_option()
+@route_option("auto: replan on the task grounded once (a fresh call where that cannot serve); "
+              "up: a fresh unified-planning call per replan; driver: a fresh Fast Downward driver call.")
+@timeout_option()
+@store_options("Start from what this knowledge store holds and write back what the agent learns: an "
+               "SQLite file (created if missing) or a postgresql:// URL. With --hazards learn the "
+               "learned hazard schemas are kept too, and a later run starts with them. "
+               "See 'afplan knowledge'.")
 @allow_domain_mismatch_option
 def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, hazards, strategy,
             when, duration, mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch) -> None:
@@ -92,6 +87,11 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
     if used != given:
         raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
+    if hazards == "learn" and not sc.authored.hazards:
+        # The world would play a hazard-free game: no deviation, so nothing to learn.  (A scenario
+        # cannot switch every declared hazard off: its [[hazard]] entries name declared hazards,
+        # active from one of its missions, and an empty list means all of them.)
+        raise InputError("declares no hazards: --hazards learn has nothing to learn from", Loc(domain, 1, 1))
     hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
     opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
                        Timing(when) if when else None, Duration(duration) if duration else None,
