@@ -1,0 +1,15 @@
+;   crater - dune - plain - lander - ridge - vent - mesa
+; The crater is reached only through the dune.
+(define (problem sample-return)
+  (:domain sample-rover)
+  (:objects lander plain dune crater ridge vent mesa - site)
+  (:init (at lander) (sample-site crater)
+         (road lander plain) (road plain lander)
+         (road plain dune) (road dune plain)
+         (road dune crater) (road crater dune)
+         (road lander ridge) (road ridge lander)
+         (road ridge vent) (road vent ridge)
+         (road vent mesa) (road mesa vent)
+         (= (total-cost) 0))
+  (:goal (have-sample crater))
+  (:metric minimize (total-cost)))
