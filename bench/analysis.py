@@ -3,11 +3,11 @@
 
 Not a timed test.  Cases:
 
-- robot grids (the case study's domain, ``domains/robot/domain.pddl``, problems from
-  ``antifragile_pddl.authoring.robot_grid``) from 5x6 to 40x40, plus one sized to reach 10^5
-  reachable states: 15 % of the cells blocked, 5 % of the free cells oily (the
-  oil-slip hazard, triggered by move and turn, known to the analysis), the robot at
-  the south-west corner facing north, the goal the north-east corner; each with the
+- robot grids (the case study's domain, ``domains/robot/domain.pddl``) of the experiments'
+  world generator (toolkit/grids.py) from 5x6 to 40x40, plus one sized to reach 10^5
+  reachable states: about 15 % of the cells blocked, the free cells connected, about 5 %
+  of the cells oily in spills (the oil-slip hazard, triggered by move and turn, known to
+  the analysis), the robot at the dock, the goal a cell far from it; each with the
   visible actions (move, turn) and with every action (small-move, small-turn and the
   fine sensors too, whose offsets multiply the states);
 - the classical instances in ``../shared/benchmarks/classical`` (no hazards), every
@@ -20,47 +20,40 @@ is shared; wall seconds are reported too).  "ground" includes generating or
 reading the problem and compiling it.
 Prints a table and writes ``bench/results/analysis.json``.
 
-    .venv/bin/python bench/analysis.py              # everything (a few minutes)
-    .venv/bin/python bench/analysis.py --quick      # robot grids up to 20x20 only
+    .venv/bin/python bench/analysis.py                      # everything (a few minutes)
+    .venv/bin/python bench/analysis.py --sizes 5x6,10x10,20x20 --no-classical
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import random
-import resource
-import subprocess
+import os
 import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared"
-RESULTS = ROOT / "bench" / "results"
+from toolkit import grids
+from toolkit.cli import Benchmark, run
+from toolkit.paths import ROBOT_DOMAIN, SHARED
+from toolkit.report import aligned
+from toolkit.workers import run_worker
+
 ROBOT_SIZES = ["5x6", "10x10", "20x20", "40x40"]
 BIG = "54x54"  # about 10^5 reachable states with every action
 STATE_LIMIT = 400_000
 
 
+def options(parser) -> None:
+    parser.add_argument("--sizes", default=",".join(ROBOT_SIZES + [BIG]), help="robot grids, WxH, comma-separated")
+    parser.add_argument("--no-classical", action="store_true", help="no instances of the shared classical benchmarks")
+    parser.add_argument("--timeout", type=float, default=600, help="seconds per case")
+
+
 def robot_system(size: str, seed: int = 1):
-    from antifragile_pddl.authoring import robot_grid as rg
     from antifragile_pddl.analysis.system import from_problem
     from antifragile_pddl.authoring.declarations import read_authored
-    from antifragile_pddl.pddl import model as m
 
-    w, h = (int(x) for x in size.split("x"))
-    rng = random.Random(f"{size}-{seed}")
-    corners = {(0, 0), (w - 1, h - 1)}
-    cells = [(x, y) for y in range(h) for x in range(w)]
-    blocked = set(rng.sample([c for c in cells if c not in corners], int(0.15 * w * h)))
-    free = [c for c in cells if c not in blocked and c not in corners]
-    oil = set(rng.sample(free, max(1, int(0.05 * len(free)))))
-    grid = rg.GridMap(w, h, frozenset(blocked), {"oil": frozenset(oil), "ice": frozenset(), "sand": frozenset()})
-    authored = read_authored(ROOT / "domains/robot/domain.pddl")
-    problem = rg.problem(f"grid-{size}", grid, (0, 0), "north", m.Atom("at", (rg.cell(w - 1, h - 1),)),
-                         known_surfaces=True)
-    return from_problem(authored, problem, f"robot {size}")
+    problem = grids.problem(f"grid-{size}", grids.world(size, seed), known_surfaces=True)
+    return from_problem(read_authored(ROBOT_DOMAIN), problem, f"robot {size}")
 
 
 def classical_system(instance: Path):
@@ -73,7 +66,9 @@ def classical_system(instance: Path):
 
 
 def run_case(spec: str) -> dict:
-    """One case, in this process: ``robot:SIZE:visible|all`` or ``classical:PATH``."""
+    """Worker: one case, in this (fresh) process: ``robot:SIZE:visible|all`` or ``classical:PATH``."""
+    import resource
+
     from antifragile_pddl.analysis.verdicts import classify_system
     from antifragile_pddl.analysis.graph import explore
 
@@ -116,12 +111,11 @@ def run_case(spec: str) -> dict:
     }
 
 
-def specs(quick: bool) -> list[str]:
-    sizes = ROBOT_SIZES[:3] if quick else ROBOT_SIZES + [BIG]
+def specs(sizes: list[str], classical: bool) -> list[str]:
     out = [f"robot:{s}:{a}" for s in sizes for a in ("visible", "all") if not (s == BIG and a == "visible")]
-    classical = SHARED / "benchmarks" / "classical"
-    if not quick and classical.is_dir():
-        for d in sorted(p for p in classical.iterdir() if p.is_dir()):
+    folder = SHARED / "benchmarks" / "classical"
+    if classical and folder.is_dir():
+        for d in sorted(p for p in folder.iterdir() if p.is_dir()):
             out += [f"classical:{p}" for p in sorted(d.glob("*.pddl")) if p.name != "domain.pddl"]
     return out
 
@@ -129,7 +123,7 @@ def specs(quick: bool) -> list[str]:
 def table(rows: list[dict]) -> str:
     head = ["case", "states", "edges", "hazards", "ground s", "explore s", "states/s", "classify s",
             "total s", "wall s", "RSS MB", "nx s", "+nx MB", "frag/rob/res"]
-    lines = [head]
+    lines = []
     for r in rows:
         if "error" in r:
             lines.append([r["case"], "error: " + r["error"][:60]] + [""] * (len(head) - 2))
@@ -142,32 +136,27 @@ def table(rows: list[dict]) -> str:
                       f"{r['total_wall_s']:.2f}", f"{r['peak_rss_mb']:.0f}",
                       "" if r["networkx_s"] is None else f"{r['networkx_s']:.2f}",
                       "" if r["networkx_s"] is None else f"{r['peak_rss_with_networkx_mb']:.0f}", verdict])
-    widths = [max(len(str(x)) for x in col) for col in zip(*lines)]
-    return "\n".join("  ".join(str(x).rjust(wd) if i else str(x).ljust(wd) for i, (x, wd) in
-                               enumerate(zip(line, widths))) for line in lines)
+    return aligned(head, lines)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", help="run one case in this process and print its JSON")
-    ap.add_argument("--quick", action="store_true", help="robot grids up to 20x20 only")
-    ap.add_argument("--timeout", type=float, default=600, help="seconds per case")
-    args = ap.parse_args()
-    if args.case:
-        print(json.dumps(run_case(args.case)))
-        return
-    rows = []
-    for spec in specs(args.quick):
+def measure_all(run) -> None:
+    args, out = run.args, run.result
+    out.update(python=sys.version.split()[0], cpus=len(os.sched_getaffinity(0)), state_limit=STATE_LIMIT, cases=[])
+    for spec in specs([s for s in args.sizes.split(",") if s], not args.no_classical):
         print(f"running {spec} ...", file=sys.stderr, flush=True)
-        try:
-            proc = subprocess.run([sys.executable, __file__, "--case", spec], capture_output=True, text=True,
-                                  timeout=args.timeout, cwd=ROOT)
-            rows.append(json.loads(proc.stdout) if proc.returncode == 0 else
-                        {"case": spec, "error": proc.stderr.strip().splitlines()[-1] if proc.stderr else "failed"})
-        except subprocess.TimeoutExpired:
-            rows.append({"case": spec, "error": f"timeout after {args.timeout:g} s"})
+        row = run_worker(__file__, ["case", spec], args.timeout)
+        if "error" in row:
+            error = row["error"].strip().splitlines()
+            row = {"case": spec, "error": f"timeout after {args.timeout:g} s" if "timed out" in row["error"]
+                   else (error[-1] if error else "failed")}
+        out["cases"].append(row)
+        run.checkpoint()
+
+
+def report(r: dict) -> None:
+    rows = r["cases"]
     print(table(rows))
-    big = [r for r in rows if "error" not in r and r["states"] >= 100_000 and r["complete"]]
+    big = [x for x in rows if "error" not in x and x["states"] >= 100_000 and x["complete"]]
     if big:
         print("\n10^5-state target (< 10 s to classify 10^5 reachable states):")
     for b in big:
@@ -175,19 +164,10 @@ def main() -> None:
               f"({b['total_wall_s']:.2f} s wall; ground {b['ground_s']:.2f} + explore {b['explore_s']:.2f} + "
               f"classify {b['classify_s']:.2f}), peak RSS {b['peak_rss_mb']:.0f} MB: "
               f"{'met' if b['total_s'] < 10 else 'MISSED'}")
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    out = RESULTS / "analysis.json"
-    out.write_text(json.dumps({"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "python": sys.version.split()[0],
-                               "cpus": _cpus(), "state_limit": STATE_LIMIT, "cases": rows}, indent=1))
-    print(f"\nwrote {out.relative_to(ROOT)}")
 
 
-def _cpus() -> int:
-    import os
-
-    return len(os.sched_getaffinity(0))
-
+BENCHMARK = Benchmark("analysis", __doc__, measure_all, report, options,
+                      quick={"sizes": "5x6,10x10", "no_classical": True}, workers={"case": run_case})
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))
-    main()
+    sys.exit(run(BENCHMARK, __file__))

@@ -11,14 +11,14 @@
 
 Peak memory is the largest resident set of any one process of the run (``ru_maxrss`` of
 the children); the load average before and after each run says whether other work shared
-the machine. Prints a table, writes ``bench/results/batch.json`` (or ``--json PATH``).
+the machine.  Reports the ratio 1 worker / 2 workers.  Prints a table, writes
+``bench/results/batch.json`` (or ``--out PATH``).
 
-    .venv/bin/python bench/batch.py [--episodes 1000] [--full] [--no-dask] [--json PATH]
+    .venv/bin/python bench/batch.py [--episodes 1000] [--full] [--no-dask]
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import platform
@@ -32,10 +32,17 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-RESULTS = ROOT / "bench" / "results"
-BIN = Path(sys.executable).parent
+from toolkit.cli import Benchmark, run
+from toolkit.paths import ROOT, afplan_command
+
+BIN = Path(sys.executable).parent  # dask's scheduler and worker commands, beside this Python
 TARGET_S = 60.0  # 1000 case-study episodes, 2 workers
+
+
+def options(parser) -> None:
+    parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--full", action="store_true", help="also experiments/antifragility.toml, 2 workers")
+    parser.add_argument("--no-dask", action="store_true", help="skip the local Dask cluster")
 
 
 def experiment(episodes: int, path: Path) -> Path:
@@ -55,7 +62,7 @@ def batch(exp: Path, out: Path, *args: str) -> dict:
     load = os.getloadavg()[0]  # other work on the machine shows here (a shared machine)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run([str(BIN / "afplan"), "batch", str(exp), "-o", str(out), *args],
+    done = subprocess.run([*afplan_command(), "batch", str(exp), "-o", str(out), *args],
                           capture_output=True, text=True, cwd=ROOT)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -87,15 +94,14 @@ def free_port() -> int:
 def with_dask(exp: Path, out: Path, workers: int = 2) -> dict:
     port = free_port()
     work = Path(tempfile.mkdtemp(prefix="afplan-bench-dask-"))
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], cwd=work, env=env, stdout=subprocess.DEVNULL,
+                               "--no-dashboard"], cwd=work, stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL, start_new_session=True)]
     try:
         time.sleep(2.0)
         for _ in range(workers):
             procs.append(subprocess.Popen([str(BIN / "dask"), "worker", f"tcp://127.0.0.1:{port}", "--nthreads", "1",
-                                           "--nworkers", "1", "--no-dashboard"], cwd=work, env=env,
+                                           "--nworkers", "1", "--no-dashboard"], cwd=work,
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                           start_new_session=True))
         time.sleep(3.0)
@@ -111,14 +117,8 @@ def with_dask(exp: Path, out: Path, workers: int = 2) -> dict:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--episodes", type=int, default=1000)
-    ap.add_argument("--full", action="store_true", help="also experiments/antifragility.toml, 2 workers")
-    ap.add_argument("--no-dask", action="store_true", help="skip the local Dask cluster")
-    ap.add_argument("--json", type=Path, default=RESULTS / "batch.json",
-                    help="where the results go (default: bench/results/batch.json)")
-    args = ap.parse_args()
+def measure_all(run) -> None:
+    args = run.args
     tmp = Path(tempfile.mkdtemp(prefix="afplan-bench-batch-"))
     try:
         exp = experiment(args.episodes, tmp / "bench.toml")
@@ -133,24 +133,25 @@ def main() -> int:
         shutil.rmtree(tmp, ignore_errors=True)
     two = rows["2 workers"]
     per_1000 = two["wall_s"] * 1000 / max(1, two["episodes"])
-    print(f"afplan batch throughput on {os.cpu_count()} cores, {platform.processor() or platform.machine()}, "
-          f"Python {platform.python_version()}")
+    run.result.update(cpus=os.cpu_count(), python=platform.python_version(), rows=rows,
+                      per_1000_two_workers_s=round(per_1000, 1), target_s=TARGET_S,
+                      verdict="PASS" if per_1000 < TARGET_S else "MISS",
+                      one_over_two_workers=round(rows["1 worker"]["wall_s"] / two["wall_s"], 2))
+
+
+def report(r: dict) -> None:
+    print(f"afplan batch throughput on {r['cpus']} cores, {r['machine']['cpu_model']}, Python {r['python']}")
     print(f"{'run':<32} {'episodes':>8} {'wall s':>8} {'ep/s':>7} {'CPU s':>8} {'CPU ms/ep':>9} "
           f"{'median ep s':>11} {'planning s':>10} {'peak MiB':>8} {'load':>9}")
-    for name, r in rows.items():
-        print(f"{name:<32} {r['episodes']:>8} {r['wall_s']:>8} {r['episodes_per_s']:>7} {r['cpu_s']:>8} "
-              f"{r['cpu_per_episode_ms']:>9} {r['episode_median_s']:>11} {r['planning_sum_s']:>10} "
-              f"{r['peak_rss_mb']:>8} {r['load_before']:>4}-{r['load_after']:<4}")
-    verdict = "PASS" if per_1000 < TARGET_S else "MISS"
-    print(f"1000 case-study episodes with 2 workers: {per_1000:.1f} s (target < {TARGET_S:.0f} s): {verdict}; "
-          f"2 workers / 1 worker: {rows['1 worker']['wall_s'] / two['wall_s']:.2f}x")
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(
-        {"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "cpus": os.cpu_count(), "python": platform.python_version(),
-         "rows": rows, "per_1000_two_workers_s": round(per_1000, 1), "target_s": TARGET_S, "verdict": verdict},
-        indent=1) + "\n")
-    return 0
+    for name, x in r["rows"].items():
+        print(f"{name:<32} {x['episodes']:>8} {x['wall_s']:>8} {x['episodes_per_s']:>7} {x['cpu_s']:>8} "
+              f"{x['cpu_per_episode_ms']:>9} {x['episode_median_s']:>11} {x['planning_sum_s']:>10} "
+              f"{x['peak_rss_mb']:>8} {x['load_before']:>4}-{x['load_after']:<4}")
+    print(f"1000 case-study episodes with 2 workers: {r['per_1000_two_workers_s']:.1f} s (target < "
+          f"{r['target_s']:.0f} s): {r['verdict']}; 1 worker / 2 workers: {r['one_over_two_workers']:.2f}x")
 
+
+BENCHMARK = Benchmark("batch", __doc__, measure_all, report, options, quick={"episodes": 20})
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run(BENCHMARK, __file__))

@@ -86,7 +86,8 @@ def crossover(case: dict, reps: int) -> dict:
     out: dict = {"case": case["name"], **case["info"], "operators": len(gt.sas.operators),
                  "default_in_process_max_operators": grounded.IN_PROCESS_MAX_OPERATORS,
                  "default_in_process_budget": grounded.IN_PROCESS_BUDGET}
-    for qname, (avoid, config) in {"robust": (k.hazards_to_avoid(), "astar(blind())"), "plain": ((), "optimal")}.items():
+    queries = {"robust": (k.hazards_to_avoid(), "astar(blind())"), "plain": ((), "optimal")}
+    for qname, (avoid, config) in queries.items():
         q = internals.query(planner, k, case["state"], case["goal"], ActionSet.VISIBLE, avoid)
         out[qname] = (query_row(gt, q, config, reps) if q is not None else
                       {"error": "the grounded task cannot express this query"})

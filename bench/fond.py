@@ -10,17 +10,17 @@ and memory limits, and records the strong-cyclic verdict, the states explored, t
 time and the peak memory (the child's own ru_maxrss).  Then, in another process under
 the same limits, the deep analysis alone (``analysis.deep.analyze_depth`` from the
 problem's start with the command's state limit, the policy document included, timed
-inside the process: no one-step analysis, no Python start): where the command's time goes.  Beside them: what cfond-asp's
-benchexec records say of the instance (status 1 for some planner: a strong-cyclic
-policy exists; every planner false: expected unsolvable) and PRP's and PAL's recorded
-times.  Their machine is not this one: the time ratios compare orders of magnitude.
+inside the process: no one-step analysis, no Python start): where the command's time
+goes.  Beside them: what cfond-asp's benchexec records say of the instance (status 1 for
+some planner: a strong-cyclic policy exists; every planner false: expected unsolvable)
+and PRP's and PAL's recorded times.  Their machine is not this one: the time ratios
+(afplan / PRP, afplan / PAL, docs/fond.md) compare orders of magnitude.
 
 Writes bench/results/fond.json (after each instance, marked partial until the end).
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import os
@@ -30,12 +30,20 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-FOND = ROOT.parent / "shared" / "benchmarks" / "fond"
+from toolkit.cli import Benchmark, run
+from toolkit.paths import ROOT, SHARED, afplan_command
+from toolkit.results import earlier
+
+FOND = SHARED / "benchmarks" / "fond"
 RECORDS = FOND / "_results" / "cfond-asp" / "cfond_benchexec_stats.csv"
-OUT = HERE / "results" / "fond.json"
 DOMAINS = ("beam-walk", "blocksworld-ipc08", "doors", "faults-ipc08", "tireworld", "triangle-tireworld")
+
+
+def options(parser) -> None:
+    parser.add_argument("--timeout", type=float, default=60.0, help="seconds per instance (default 60)")
+    parser.add_argument("--memory-mb", type=int, default=2048, help="address-space limit per instance (MiB)")
+    parser.add_argument("--only", action="append", help="a domain family (repeatable)")
+    parser.add_argument("--no-deep-alone", action="store_true", help="skip timing the deep analysis alone")
 
 
 def instances(only: set[str] | None) -> list[tuple[str, str, Path, Path]]:
@@ -85,8 +93,8 @@ def classify(domain: Path, problem: Path, timeout: float, memory_mb: int) -> dic
         cap = memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
 
-    cmd = [sys.executable, "-c", _WRAPPER, str(ROOT / ".venv" / "bin" / "afplan"), "classify", str(domain),
-           str(problem), "--depth", "inf", "--json"]
+    cmd = [sys.executable, "-c", _WRAPPER, *afplan_command(), "classify", str(domain), str(problem), "--depth",
+           "inf", "--json"]
     start = time.perf_counter()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=limit,
                          start_new_session=True)
@@ -165,61 +173,56 @@ def states(rec: dict) -> int | None:
     return sum(m.get("states") or 0 for m in deep.get("missions", []))
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--timeout", type=float, default=60.0, help="seconds per instance (default 60)")
-    ap.add_argument("--memory-mb", type=int, default=2048, help="address-space limit per instance (MiB)")
-    ap.add_argument("--only", action="append", help="a domain family (repeatable)")
-    ap.add_argument("--no-deep-alone", action="store_true", help="skip timing the deep analysis alone")
-    args = ap.parse_args()
+def instance_row(family: str, number: str, domain: Path, problem: Path, recs: dict, args) -> dict:
+    rec = classify(domain, problem, args.timeout, args.memory_mb)
+    record = recs.get((family, number), {})
+    exp, got = expected(record), verdict(rec)
+    row = {"domain": family, "instance": number, "strong_cyclic": got, "expected": exp,
+           "agrees": None if got is None or exp is None else got == exp, "states": states(rec),
+           **{k: v for k, v in rec.items() if k != "report"},
+           "prp_s": _float(record.get("PRP", {}).get("cputime")),
+           "pal_s": _float(record.get("PAL", {}).get("cputime")),
+           "prp_solved": record.get("PRP", {}).get("solved"), "pal_solved": record.get("PAL", {}).get("solved")}
+    if not args.no_deep_alone:
+        row["deep_alone"] = deep_alone(domain, problem, args.timeout, args.memory_mb)
+    return row
+
+
+def measure_all(run) -> None:
+    args = run.args
     if not FOND.is_dir():
-        print(f"bench/fond.py: the FOND benchmarks are absent ({FOND})", file=sys.stderr)
-        return 2
+        raise SystemExit(f"bench/fond.py: the FOND benchmarks are absent ({FOND})")
     recs = records()
-    rows = []
+    kept = [r for r in earlier(run.out).get("instances", []) if args.only and r["domain"] not in args.only]
+    run.result.update(timeout_s=args.timeout, memory_mb=args.memory_mb, machine_arch=os.uname().machine,
+                      cores=os.cpu_count(), instances=[])
     print(f"{'instance':28} {'afplan':>7} {'records':>7} {'agree':>5} {'s':>7} {'deep s':>7} {'states':>8} "
           f"{'MiB':>6} {'PRP s':>7} {'PAL s':>7}")
+    rows = []
     for family, number, domain, problem in instances(set(args.only) if args.only else None):
-        rec = classify(domain, problem, args.timeout, args.memory_mb)
-        record = recs.get((family, number), {})
-        exp = expected(record)
-        got = verdict(rec)
-        row = {"domain": family, "instance": number, "strong_cyclic": got, "expected": exp,
-               "agrees": None if got is None or exp is None else got == exp, "states": states(rec),
-               **{k: v for k, v in rec.items() if k != "report"},
-               "prp_s": _float(record.get("PRP", {}).get("cputime")),
-               "pal_s": _float(record.get("PAL", {}).get("cputime")),
-               "prp_solved": record.get("PRP", {}).get("solved"), "pal_solved": record.get("PAL", {}).get("solved")}
-        if not args.no_deep_alone:
-            row["deep_alone"] = deep_alone(domain, problem, args.timeout, args.memory_mb)
+        row = instance_row(family, number, domain, problem, recs, args)
         rows.append(row)
-        _save(rows, args, partial=True)
+        run.result["instances"] = in_order(kept + rows)  # with --only, the other families' rows of the last run
+        run.checkpoint()
         alone = row.get("deep_alone", {}).get("seconds")
-        print(f"{family + ' ' + number:28} {_yn(got):>7} {_yn(exp):>7} {_yn(row['agrees']):>5} "
-              f"{rec['seconds']:7.2f} {_num(alone):>7} {str(row['states'] or '-'):>8} "
-              f"{str(rec.get('peak_mib', '-')):>6} "
-              f"{_num(row['prp_s']):>7} {_num(row['pal_s']):>7}" + ("  TIMEOUT" if rec["timed_out"] else "")
-              + (f"  {rec['error']}" if "error" in rec else ""), flush=True)
-    _save(rows, args, partial=False)
-    decided = [r for r in rows if r["agrees"] is not None]
-    print(f"\n{len(decided)} of {len(rows)} decided and compared; {sum(r['agrees'] for r in decided)} agree; "
-          f"{sum(r['timed_out'] for r in rows)} timed out (limit {args.timeout:.0f} s, {args.memory_mb} MiB)")
-    print(f"wrote {OUT.relative_to(ROOT)}")
-    return 0
+        print(f"{family + ' ' + number:28} {_yn(row['strong_cyclic']):>7} {_yn(row['expected']):>7} "
+              f"{_yn(row['agrees']):>5} {row['seconds']:7.2f} {_num(alone):>7} {str(row['states'] or '-'):>8} "
+              f"{str(row.get('peak_mib', '-')):>6} {_num(row['prp_s']):>7} {_num(row['pal_s']):>7}"
+              + ("  TIMEOUT" if row["timed_out"] else "") + (f"  {row['error']}" if "error" in row else ""), flush=True)
+    run.result["measured"] = len(rows)
 
 
-def _save(rows: list[dict], args, partial: bool) -> None:
-    """Write the results; with --only, the other families' rows of the last run are kept."""
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    if args.only and OUT.is_file():
-        kept = [r for r in json.loads(OUT.read_text()).get("instances", []) if r["domain"] not in args.only]
-        order = {f: i for i, f in enumerate(DOMAINS)}
-        rows = sorted(kept + rows, key=lambda r: (order.get(r["domain"], 99), r["instance"]))
-    data = {"partial": partial, "timeout_s": args.timeout, "memory_mb": args.memory_mb,
-            "machine": os.uname().machine, "cores": os.cpu_count(), "instances": rows}
-    tmp = OUT.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    tmp.replace(OUT)
+def in_order(rows: list[dict]) -> list[dict]:
+    order = {f: i for i, f in enumerate(DOMAINS)}
+    return sorted(rows, key=lambda r: (order.get(r["domain"], 99), r["instance"]))
+
+
+def report(r: dict) -> None:
+    rows = r["instances"]
+    decided = [x for x in rows if x["agrees"] is not None]
+    print(f"\n{len(decided)} of {len(rows)} decided and compared; {sum(x['agrees'] for x in decided)} agree; "
+          f"{sum(x['timed_out'] for x in rows)} timed out (limit {r['timeout_s']:.0f} s, {r['memory_mb']} MiB); "
+          f"{r['measured']} measured in this run")
 
 
 def _float(x) -> float | None:
@@ -237,5 +240,8 @@ def _num(v) -> str:
     return "-" if v is None else f"{v:.2f}"
 
 
+BENCHMARK = Benchmark("fond", __doc__, measure_all, report, options,
+                      quick={"only": ["doors"], "timeout": 20, "no_deep_alone": True})
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run(BENCHMARK, __file__))

@@ -149,8 +149,8 @@ def report(r: dict) -> None:
               + [g.get("up_actions", "-"), mib(g.get("up_peak_rss_kib")), fmt(g["up_over_fd"], ".1f")]
               if not g.get("up_skipped") else ["skipped"] * 4 + ["-", "-", "-"])
         rows.append([g["case"], f"{md['envelope_build'] * 1e3:.1f} ms", f"{md['fd_translate']:.3f}",
-                     f"{md['fd_translate_cpu']:.3f}", g["fd_operators"], mib(g["fd_memory"].get("largest_child_hwm_kib")),
-                     *up])
+                     f"{md['fd_translate_cpu']:.3f}", g["fd_operators"],
+                     mib(g["fd_memory"].get("largest_child_hwm_kib")), *up])
     print(markdown(["case", "envelope build", "FD translator (s)", "its CPU (s)", "operators",
                     "translator peak RSS (MiB)", "UP import", "UP parse", "UP grounder", "UP parse+ground",
                     "UP actions", "UP peak RSS (MiB)", "UP / translator"], rows))

@@ -14,14 +14,13 @@ and recall of sources and effects, and in 300 situations of another walk, agreem
 strike precision and recall.  Means over the runs that reached that many strikes.
 
 Prints a table; writes bench/results/learning.json (with --only, the other families are
-kept as their last run left them).  bench/macq_observer.py compares macq's OBSERVER on the
+kept as their last run left them).  The ratio it reports is of the learner to the truth:
+precision and recall, on the same walks.  bench/macq_observer.py compares macq's OBSERVER on the
 same transitions (a benchmark extra in its own venv, never a runtime dependency).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import tempfile
 import time
@@ -29,19 +28,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from statistics import mean
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(ROOT))
+from toolkit.cli import Benchmark, run
+from toolkit.paths import ROBOT_DOMAIN as ROBOT
+from toolkit.paths import ROOT, SHARED
+from toolkit.results import earlier
 
-from antifragile_pddl.agent.episode import load  # noqa: E402
-from antifragile_pddl.experiments.learning_quality import learn, quality, true_hazards, walk  # noqa: E402
-from antifragile_pddl.experiments.spec import WorldParams  # noqa: E402
-from antifragile_pddl.experiments.worlds import generate  # noqa: E402
-from antifragile_pddl.pddl.semantics import Semantics  # noqa: E402
+from antifragile_pddl.agent.episode import load
+from antifragile_pddl.experiments.learning_quality import learn, quality, true_hazards, walk
+from antifragile_pddl.experiments.spec import WorldParams
+from antifragile_pddl.experiments.worlds import generate
+from antifragile_pddl.pddl.semantics import Semantics
 
-OUT = HERE / "results" / "learning.json"
-FOND = ROOT.parent / "shared" / "benchmarks" / "fond"
-ROBOT = ROOT / "domains" / "robot" / "domain.pddl"
+FOND = SHARED / "benchmarks" / "fond"
 COUNTS = (1, 2, 5, 10, 20, 50)
 STEPS, SITUATIONS = 6000, 300
 FOND_FAMILIES = (("triangle-tireworld", "p03.pddl"), ("blocksworld-ipc08", "p03.pddl"), ("beam-walk", "p03.pddl"))
@@ -157,32 +155,35 @@ def measured(runs: int, only: str, rows_of) -> dict:
     return out
 
 
-def write(out: dict, path: Path, only: str) -> None:
-    """``out`` to ``path``; with ``only``, the other families as their last run left them."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if only and path.is_file():
-        out["families"] = {**json.loads(path.read_text()).get("families", {}), **out["families"]}
-    path.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"wrote {path.relative_to(ROOT)}")
+def options(parser) -> None:
+    parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--only", default="", help="comma-separated families (robot, warehouse, worlds, "
+                                                   + ", ".join(f for f, _ in FOND_FAMILIES) + ")")
 
 
-def main(argv: list[str]) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--only", default="", help="comma-separated families (robot, warehouse, worlds, "
-                                               + ", ".join(f for f, _ in FOND_FAMILIES) + ")")
-    args = ap.parse_args(argv)
+def measure_families(run, rows_of) -> None:
+    """run.result's settings and families (``measured``); with --only, the other families as
+    the last run at run.out left them."""
+    args = run.args
     start = time.perf_counter()
-    out: dict = {"settings": settings(args.runs), "families": measured(
-        args.runs, args.only, lambda runs: averaged([measure(scenario, seed) for scenario, seed in runs]))}
-    out["elapsed_s"] = round(time.perf_counter() - start, 1)
+    families = measured(args.runs, args.only, rows_of)
+    kept = earlier(run.out).get("families", {}) if args.only else {}
+    run.result.update(settings=settings(args.runs), families={**kept, **families},
+                      elapsed_s=round(time.perf_counter() - start, 1))
+
+
+def measure_all(run) -> None:
+    measure_families(run, lambda runs: averaged([measure(scenario, seed) for scenario, seed in runs]))
+
+
+def report(out: dict) -> None:
     print(table({k: v["rows"] for k, v in out["families"].items()}))
     print(f"\nk: hazard observations (strikes); eff/src P R: syntactic precision and recall; agree: semantic "
           f"agreement, hitP/hitR: strike precision/recall in {SITUATIONS} sampled situations; seen: true hazards "
           f"seen to strike / active. {out['elapsed_s']:.0f} s")
-    write(out, OUT, args.only)
-    return 0
 
+
+BENCHMARK = Benchmark("learning", __doc__, measure_all, report, options, quick={"runs": 1, "only": "robot"})
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(run(BENCHMARK, __file__))

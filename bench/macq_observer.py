@@ -2,11 +2,11 @@
 """macq's OBSERVER against afplan's hazard learner, on the same transitions (docs/learning.md).
 
     make bench-macq-setup    # once: bench/.venv-macq from bench/requirements-macq.lock
-    make bench-macq          # PYTHONPATH=. bench/.venv-macq/bin/python bench/macq_observer.py [--runs 3]
+    make bench-macq          # bench/.venv-macq/bin/python bench/macq_observer.py [--runs 3]
 
 macq is a benchmark extra, never a runtime dependency: without it (``make bench`` runs this
 script with the project's venv) it says so and exits 0, leaving bench/results/macq.json as
-it was.
+it was.  bench/.venv-macq holds macq and afplan (installed editable, as in .venv).
 
 For each family and run of bench/learning.py (the same walks, ``learning.observed``), after
 the 1st, 2nd, 5th, 10th, 20th and 50th strike: every strike so far becomes one macq trace of
@@ -29,17 +29,14 @@ Prints a table; writes bench/results/macq.json with the figures and the versions
 
 from __future__ import annotations
 
-import argparse
 import platform
 import sys
 import time
 from importlib import metadata
-from pathlib import Path
 from statistics import mean
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path[:0] = [str(ROOT), str(HERE)]
+import learning
+from toolkit.cli import Benchmark, run
 
 try:
     from macq.extract import Extract, modes
@@ -48,7 +45,6 @@ try:
 except ImportError:
     Extract = None
 
-OUT = HERE / "results" / "macq.json"
 LEARNERS = ("observer", "sound", "complete")
 FIELDS = ("source_precision", "source_recall", "effect_precision", "effect_recall",
           "agreement", "strike_precision", "strike_recall")
@@ -118,7 +114,7 @@ def score(learned: dict, part, truth, situations, semantics, domain) -> dict:
     return {f: getattr(q, f) for f in FIELDS}
 
 
-def measure(learning, scenario, seed: int) -> dict[int, dict[str, dict]]:
+def measure(scenario, seed: int) -> dict[int, dict[str, dict]]:
     """strike count -> learner -> overall scores, for one run: afplan's two bounds
     (learning.measure on the same observations), then OBSERVER's."""
     o = learning.observed(scenario, seed)
@@ -186,29 +182,25 @@ def versions() -> dict:
     return out
 
 
-def main(argv: list[str]) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--only", default="", help="comma-separated families, as bench/learning.py names them")
-    args = ap.parse_args(argv)
-    if Extract is None:
-        print("macq is not installed: make bench-macq-setup (then make bench-macq); "
-              "bench/results/macq.json left as it was")
-        return 0
-    import learning
-    start = time.perf_counter()
-    out: dict = {"settings": learning.settings(args.runs), "versions": versions(), "families": learning.measured(
-        args.runs, args.only,
-        lambda runs: averaged([measure(learning, scenario, seed) for scenario, seed in runs], learning.COUNTS))}
-    out["elapsed_s"] = round(time.perf_counter() - start, 1)
+def measure_all(run) -> None:
+    run.result["versions"] = versions()
+    learning.measure_families(run, lambda runs: averaged([measure(scenario, seed) for scenario, seed in runs],
+                                                         learning.COUNTS))
+
+
+def report(out: dict) -> None:
     print(table({k: v["rows"] for k, v in out["families"].items()}))
     print(f"\nk: strikes observed; OBS: OBSERVER (macq {out['versions']['macq']}); src/effect P R: syntactic "
           f"precision and recall; agree, hitP, hitR: agreement and strike precision/recall in "
           f"{learning.SITUATIONS} sampled situations; n: ground actions (OBSERVER) or schemas (afplan). "
           f"{out['elapsed_s']:.0f} s")
-    learning.write(out, OUT, args.only)
-    return 0
 
+
+BENCHMARK = Benchmark("macq", __doc__, measure_all, report, learning.options, quick=learning.BENCHMARK.quick)
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    if Extract is None:
+        print("macq is not installed: make bench-macq-setup (then make bench-macq); "
+              "bench/results/macq.json left as it was")
+        sys.exit(0)
+    sys.exit(run(BENCHMARK, __file__))

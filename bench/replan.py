@@ -222,9 +222,10 @@ def verdicts(r: dict) -> list[dict]:
         out.append({"target": target, "wall": wall, "met_wall": met_wall, "cpu": cpu, "met_cpu": met_cpu})
 
     rows = {x["case"]: x for x in r["replan"] if "error" not in x}
-    for case, key, label, target in ((CASE, "c_1call/a", "case: replan >= 20x faster than a fresh driver call", 20.0),
-                                     (CASE, "b_1call/a", "case: replan >= 40x faster than a fresh UP call", 40.0),
-                                     ("40x40", "c_1call/a", "40x40: replan >= 5x faster than a fresh driver call", 5.0)):
+    targets = ((CASE, "c_1call/a", "case: replan >= 20x faster than a fresh driver call", 20.0),
+               (CASE, "b_1call/a", "case: replan >= 40x faster than a fresh UP call", 40.0),
+               ("40x40", "c_1call/a", "40x40: replan >= 5x faster than a fresh driver call", 5.0))
+    for case, key, label, target in targets:
         if case in rows:
             v, vc = rows[case]["ratios_wall"].get(key), rows[case]["ratios_cpu"].get(key)
             shipped = rows[case]["ratios_wall"].get(key.replace("1call", "shipped"))

@@ -3,8 +3,9 @@
 
 For each backend, one process, one connection, every call timed alone:
 
-- write: ``learn`` of a new fact, every one the store is filled with (its own transaction: BEGIN IMMEDIATE .. COMMIT on SQLite,
-  an autocommitted INSERT .. ON CONFLICT DO NOTHING on PostgreSQL), while the store fills up
+- write: ``learn`` of a new fact, every one the store is filled with (its own transaction:
+  BEGIN IMMEDIATE .. COMMIT on SQLite, an autocommitted INSERT .. ON CONFLICT DO NOTHING on
+  PostgreSQL), while the store fills up
   to ``--worlds`` worlds of ``--facts`` facts each (plus the domain-wide ones);
 - write, known: ``learn`` of a fact the store has already (answers False, writes nothing);
 - read: ``recall`` of one world (its facts and the domain-wide ones), worlds drawn at random;

@@ -1,10 +1,11 @@
 """The shape of a benchmark and the run that measures, saves and reports it.
 
-Every benchmark takes ``--quick`` (a smoke run of under a minute, its option values in
-``Benchmark.quick``; its results go to the system's temporary directory unless ``--out``
-says where, so a smoke run never replaces a measurement), ``--out PATH`` (default
-``bench/results/<name>.json``) and ``--snapshot`` (measure git HEAD's product on a copy of
-it, for a tree others are editing meanwhile).  ``--worker NAME ARGS`` runs one of the
+Every benchmark takes ``--quick`` (a smoke run of under a minute on a quiet machine, its
+option values in ``Benchmark.quick``; its results go to the system's temporary directory,
+so that a smoke run never replaces a measurement), ``--results-dir DIR`` (where
+``<name>.json`` goes: bench/results by default), ``--out PATH`` (the file itself) and
+``--snapshot`` (measure git HEAD's product on a copy of it, for a tree others are editing
+meanwhile).  ``--worker NAME ARGS`` runs one of the
 benchmark's ``workers`` in this (fresh) process and prints its result for ``run_worker``.
 """
 
@@ -44,7 +45,7 @@ class Run:
 
 @dataclass(frozen=True)
 class Benchmark:
-    name: str  # its file's stem, and its results' (bench/results/<name>.json)
+    name: str  # its results' name: bench/results/<name>.json, its key in bench/results.json
     doc: str  # the module's docstring: what it measures and the ratio it reports
     measure: Callable[[Run], None]  # fills run.result
     report: Callable[[dict], None]  # prints the result's tables
@@ -63,14 +64,15 @@ def recorded(case: str, fn: Callable[[], dict]) -> dict:
         return {"case": case, "error": f"{type(e).__name__}: {e}"}
 
 
-def parse(bench: Benchmark, argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog=f"bench/{bench.name}.py", description=bench.doc.split("\n\n")[0],
+def parse(bench: Benchmark, script: str, argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog=f"bench/{Path(script).name}", description=bench.doc.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     bench.options(parser)
     quick = " ".join(f"--{k.replace('_', '-')} {v}" for k, v in bench.quick.items())
     parser.add_argument("--quick", action="store_true",
-                        help=f"a smoke run ({quick or 'as it is'}), results in {QUICK_DIR} unless --out")
-    parser.add_argument("--out", type=Path, help=f"the results' JSON (default {shown(RESULTS)}/{bench.name}.json)")
+                        help=f"a smoke run ({quick or 'as it is'}), its results in {QUICK_DIR}")
+    parser.add_argument("--results-dir", type=Path, help=f"where {bench.name}.json goes (default {shown(RESULTS)})")
+    parser.add_argument("--out", type=Path, help="the results' file itself")
     parser.add_argument("--snapshot", action="store_true",
                         help="measure git HEAD's product on a copy of it, not the working tree")
     parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
@@ -84,12 +86,13 @@ def parse(bench: Benchmark, argv: list[str]) -> argparse.Namespace:
 def run(bench: Benchmark, script: str, argv: list[str] | None = None) -> int:
     """``script`` (the benchmark's file) run with ``argv``: measure, save, report."""
     argv = sys.argv[1:] if argv is None else argv
-    args = parse(bench, argv)
+    args = parse(bench, script, argv)
     if args.worker:
         name, *rest = args.worker
         emit(bench.workers[name](*rest))
         return 0
-    out = Path(args.out or (QUICK_DIR if args.quick else RESULTS) / f"{bench.name}.json").resolve()
+    folder = args.results_dir or (QUICK_DIR if args.quick else RESULTS)
+    out = Path(args.out or folder / f"{bench.name}.json").resolve()
     if args.snapshot and not os.environ.get(SNAPSHOT_ENV):
         return on_snapshot(Path(script), [a for a in argv if a != "--snapshot"], out)
     started = time.time()

@@ -8,8 +8,6 @@ them; the problem written by ``authoring.robot_grid.problem`` for ``domains/robo
 
 from __future__ import annotations
 
-import networkx as nx
-
 from antifragile_pddl.authoring import robot_grid as rg
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import World, build
@@ -40,6 +38,8 @@ def oil(w: World) -> frozenset[Cell]:
 
 def route(w: World) -> list[Cell]:
     """A shortest 4-neighbour path of free cells from the dock to the goal, both included."""
+    import networkx as nx  # here: 14 MiB a process that only analyses a grid would carry in its peak RSS
+
     free = nx.grid_2d_graph(w.grid.width, w.grid.height)
     free.remove_nodes_from(w.grid.blocked)
     return nx.shortest_path(free, w.dock, w.goals[0])

@@ -1,12 +1,16 @@
 """The product's private parts a measurement reaches into, kept in this one file.
 
 A benchmark of the fast path must make a Planner search again (not answer from its
-store), translate again (not from the process's memo) and put a query to the stored
-translation itself.  The product has no public way to ask for these, as nothing but a
-benchmark needs them; a rename in the product breaks this file only.
+store), translate again (not from the process's memo), put a query to the stored
+translation itself, or plan without the step guards to measure what they save.  The
+product has no public way to ask for these, as nothing but a benchmark needs them; a
+rename in the product breaks this file only.
 """
 
 from __future__ import annotations
+
+import contextlib
+import inspect
 
 from antifragile_pddl.planning import grounded
 
@@ -39,3 +43,24 @@ def set_in_process_limits(max_operators: int, budget: int) -> tuple[int, int]:
     old = grounded.IN_PROCESS_MAX_OPERATORS, grounded.IN_PROCESS_BUDGET
     grounded.IN_PROCESS_MAX_OPERATORS, grounded.IN_PROCESS_BUDGET = max_operators, budget
     return old
+
+
+@contextlib.contextmanager
+def learned_hazards_fresh():
+    """Inside: the Planner grounds no learned hazard bound to its trigger (no step guards), so
+    every plan avoiding one is a fresh planner call, as before the step guards were built."""
+    from antifragile_pddl.agent.planner import Planner
+
+    name = "_trigger_sources" if hasattr(Planner, "_trigger_sources") else "_grounded_sources"
+    original = getattr(Planner, name, None)
+    if original is None or (name == "_grounded_sources"
+                            and list(inspect.signature(original).parameters)[1:2] != ["kind"]):
+        raise RuntimeError("the Planner grounds trigger-bound hazards some new way: update bench/toolkit/internals.py")
+    def fresh_trigger(self, kind, h, state):
+        return None if kind == "trigger" else original(self, kind, h, state)
+
+    setattr(Planner, name, (lambda self, h, state: None) if name == "_trigger_sources" else fresh_trigger)
+    try:
+        yield
+    finally:
+        setattr(Planner, name, original)

@@ -10,13 +10,18 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from antifragile_pddl.experiments.results import write_atomically
+
+def write(path: Path, value: dict) -> None:
+    """Whole or not at all: a temporary file beside ``path``, renamed over it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(value, indent=1, default=str) + "\n")
+    tmp.replace(path)
 
 
 def save(result: dict, path: Path, partial: bool) -> None:
     result["partial"] = partial
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomically(path, json.dumps(result, indent=1, default=str) + "\n")
+    write(path, result)
 
 
 def earlier(path: Path) -> dict:
@@ -40,5 +45,5 @@ def merge(directory: Path, into: Path) -> list[str]:
             merged[path.stem] = json.loads(path.read_text())
         except (OSError, ValueError) as e:
             merged[path.stem] = {"error": f"cannot read {path.name}: {e}"}
-    write_atomically(into, json.dumps(merged, indent=1) + "\n")
+    write(into, merged)
     return sorted(merged)

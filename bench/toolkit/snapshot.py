@@ -18,7 +18,7 @@ import tempfile
 from pathlib import Path
 
 from .machine import SNAPSHOT_ENV
-from .paths import BENCH, ROOT
+from .paths import BENCH, ROOT, SHARED
 
 
 def without_out(argv: list[str]) -> list[str]:
@@ -46,7 +46,7 @@ def on_snapshot(script: Path, argv: list[str], out: Path) -> int:
             t.extractall(snap, filter="data")
         shutil.copytree(BENCH, snap / "bench", ignore=shutil.ignore_patterns("results", "results.json", ".venv*",
                                                                                "__pycache__"))
-        env = {**os.environ, SNAPSHOT_ENV: commit,
+        env = {**os.environ, SNAPSHOT_ENV: commit, "AFPLAN_SHARED": str(SHARED),  # beside the tree, not the copy
                "PYTHONPATH": os.pathsep.join(x for x in (str(snap), os.environ.get("PYTHONPATH")) if x)}
         print(f"measuring commit {commit}, copied to {snap}", flush=True)
         cmd = [sys.executable, str(snap / "bench" / Path(script).name), *without_out(argv), "--out", str(out)]
