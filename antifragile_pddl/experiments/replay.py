@@ -83,9 +83,9 @@ def _memory_note(job: Job, out_dir: str | Path) -> str:
     return (f"an antifragile-memory episode is the last of a chain of games on one private store, seeds "
             f"{', '.join(map(str, seeds))} in turn, each starting from what the ones before learned; the "
             f"closest: {_seeded(job, out_dir)}" + "; then ".join(_with_store(job, out_dir, s) for s in seeds)
-            + ", NEW.sqlite a store that does not exist yet. Not the same games: afplan run names each run "
-            f"afresh (run-<hex>) where the batch names game k {job.id}#k, and a learned hazard is kept under "
-            "its run's name")
+            + f", NEW.sqlite a store that does not exist yet: the same games but for the runs' names, which "
+            f"afplan run draws afresh (run-<hex>) where the batch names game k {job.id}#k, and which the traces "
+            "name (the run event's memory, the facts recalled)")
 
 
 def _trained_note(job: Job, out_dir: str | Path) -> str:
@@ -94,8 +94,8 @@ def _trained_note(job: Job, out_dir: str | Path) -> str:
     start = shlex.join([PROGRAM, "knowledge", "import", "NEW.sqlite", str(snapshot_path(Path(out_dir).absolute()))])
     return (f"an antifragile-trained episode starts from what the experiment's [training] learned, in a private "
             f"store; the closest: {start}; then {_with_store(job, out_dir, job.seed)}, NEW.sqlite a store that "
-            f"does not exist yet. Not the same game: afplan run names its run afresh (run-<hex>) where the batch "
-            f"names it {job.id}#1")
+            f"does not exist yet: the same game but for the run's name, which afplan run draws afresh (run-<hex>) "
+            f"where the batch names it {job.id}#1, and which the trace's run event names")
 
 
 def _seeded(job: Job, out_dir: str | Path) -> str:
