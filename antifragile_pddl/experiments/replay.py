@@ -75,7 +75,8 @@ def _fleet_note(job: Job, out_dir: str | Path) -> str:
     fleet = shlex.join([PROGRAM, "fleet", files[0], "--agents", str(job.design.fleet), "--knowledge",
                         "NEW.sqlite", *files[1:], "--seed", str(job.seed), "--run", job.id])
     return (f"fleet episodes are played by afplan fleet, {job.design.fleet} agent processes on one store: "
-            f"{_seeded(job, out_dir)}{fleet}, NEW.sqlite a store that does not exist yet")
+            f"{_seeded(job, out_dir)}{fleet}, NEW.sqlite a store that does not exist yet; with --trace-dir D, "
+            "D/agent-<i>.jsonl are the episode's traces but for the keys ending in _s")
 
 
 def _memory_note(job: Job, out_dir: str | Path) -> str:
