@@ -23,7 +23,8 @@ import random
 from dataclasses import dataclass
 from itertools import product
 
-from .authoring.declarations import AuthoredDomain, HazardSchema
+from .authoring.declarations import AuthoredDomain
+from .authoring.hazards import HazardSchema, Strikes
 from .pddl import model as m
 from .pddl.semantics import Semantics, State
 from .planning.plans import Step
@@ -116,7 +117,7 @@ class Environment:
         candidates = []
         for h in self.active_hazards():
             # after a step the unrestricted hazards; instead of it, those it triggers
-            if h.strikes_after_steps != (step is None):
+            if (h.strikes is Strikes.AFTER) != (step is None):
                 continue
             found = self.semantics.satisfying(h.parameters, h.source, self.state) if step is None \
                 else h.groundings(self.semantics, self.state, step.action, step.args)
@@ -153,7 +154,7 @@ class Environment:
             return None
         for i, entry in enumerate(self.schedule.injections):
             h = self.authored.hazard(entry.hazard)
-            if h.strikes_after_steps != (step is None) or not entry.in_mission(self.mission_number):
+            if (h.strikes is Strikes.AFTER) != (step is None) or not entry.in_mission(self.mission_number):
                 continue
             if i in self.last_injected and self.steps - self.last_injected[i] <= entry.min_gap:
                 continue

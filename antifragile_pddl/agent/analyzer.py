@@ -27,7 +27,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from ..authoring.declarations import AuthoredDomain, HazardSchema
+from ..authoring.declarations import AuthoredDomain
+from ..authoring.hazards import HazardSchema, Strikes
 from ..authoring.policy import Mode, Recommendation
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
@@ -111,24 +112,18 @@ class Analyzer:
         step = observation.action
         found = []
         for h in self.authored.hazards:
-            fixed = {} if h.strikes_after_steps or step is None else h.bound_by(step.action, step.args)
-            if h.strikes_after_steps:
-                s = observation.expected
-            elif fixed is not None and step is not None:
-                s = observation.before
-            else:
-                continue
-            found += self._explanations(h, s | known, observation, fixed)
+            if h.strikes is Strikes.AFTER:
+                found += self._explanations(h, observation.expected | known, observation, None, ())
+            elif step is not None:
+                found += self._explanations(h, observation.before | known, observation, step.action, step.args)
         found.sort(key=lambda i: (len(i.inferred), i.schema, i.binding))
         return found[0] if found else None
 
-    def _explanations(self, h: HazardSchema, state: State, observation: Observation,
-                      fixed: dict[str, str]) -> list[Identified]:
+    def _explanations(self, h: HazardSchema, state: State, observation: Observation, action: str | None,
+                      args: tuple[str, ...]) -> list[Identified]:
         assumed = self._assumed[h.name] - state
         out = []
-        for b in self.semantics.satisfying(h.parameters, h.source, state | assumed):
-            if any(b.get(k) != v for k, v in fixed.items()):
-                continue  # a trigger bound to other arguments than the step's
+        for b in h.groundings(self.semantics, state | assumed, action, args):
             outcome = self.semantics.apply_effect(h.effect, state, b)
             t = outcome.state
             if State(a for a in t if observation.covers(a)) != observation.atoms:
@@ -180,7 +175,7 @@ def _unsensed_predicates(authored: AuthoredDomain) -> set[str]:
     taken off by the caller."""
     in_actions = {a.predicate for act in authored.domain.actions
                   for a in (*m.atoms_of(act.precondition), *m.atoms_of(act.effect))}
-    changed = {a.predicate for h in authored.hazards for a in m.atoms_of(h.effect)}
+    changed = {p for h in authored.hazards for p in h.changed_predicates}
     in_sources = {a.predicate for h in authored.hazards for a in m.atoms_of(h.source)}
     return in_sources - in_actions - changed - set(authored.visibility_predicates)
 

@@ -94,7 +94,7 @@ from functools import cached_property
 from itertools import permutations, product
 from typing import Iterator, Literal
 
-from ..authoring.declarations import HazardSchema
+from ..authoring.hazards import HazardSchema
 from ..authoring.writer import write_hazards
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State

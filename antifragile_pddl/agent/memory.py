@@ -39,7 +39,8 @@ import json
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
-from ..authoring.declarations import HazardSchema, read_hazards
+from ..authoring.declarations import read_hazards
+from ..authoring.hazards import HazardSchema
 from ..authoring.writer import write_hazards
 from ..errors import InputError
 from ..pddl import model as m

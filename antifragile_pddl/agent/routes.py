@@ -20,7 +20,8 @@ from dataclasses import replace
 
 from ..analysis.deep import explore_outcomes, resilient_routes
 from ..analysis.system import from_problem
-from ..authoring.declarations import AuthoredDomain, HazardSchema
+from ..authoring.declarations import AuthoredDomain
+from ..authoring.hazards import HazardSchema
 from ..pddl import model as m
 from ..pddl.semantics import State
 from ..planning.plans import Plan, Step

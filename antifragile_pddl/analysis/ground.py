@@ -23,7 +23,7 @@ from functools import cached_property
 from itertools import product
 from typing import Iterable, Iterator
 
-from ..authoring.declarations import HazardSchema
+from ..authoring.hazards import HazardSchema
 from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.semantics import Semantics
@@ -155,26 +155,18 @@ def ground(domain: m.Domain, problem: m.Problem, hazards: tuple[HazardSchema, ..
             actions.append(GroundAction(name, args, cond, enc.effect(eff)))
     ground_hazards = [GroundHazard(h.name, args, cond, enc.effect(eff),
                                    frozenset(h.triggers) if h.triggers is not None else None, h.hazard_class, h,
-                                   _bound(h, args))
+                                   h.ground_triggers(args))
                       for h, args, src, eff in raw_hazards for cond in (enc.condition(src),) if not cond.never]
     static = frozenset(a for a in starts[0] if a.predicate not in changed)
     return GroundTask(tuple(g.atoms), g.index, enc, static, tuple(actions), tuple(ground_hazards),
                       action_index, g)
 
 
-def _bound(h: HazardSchema, args: tuple[str, ...]) -> frozenset[tuple[str, tuple[str, ...]]] | None:
-    """The ground triggers a grounding of ``h`` is bound to (None: no trigger is bound)."""
-    if not h.trigger_args:
-        return None
-    value = {p.name: a for p, a in zip(h.parameters, args)}
-    return frozenset((action, tuple(value.get(t, t) for t in terms)) for action, terms in h.trigger_args)
-
-
 def _fluent_predicates(domain: m.Domain, hazards: tuple[HazardSchema, ...], starts: list[frozenset[m.Atom]],
                        extra: Iterable[str]) -> set[str]:
     """The predicates some action or hazard changes, those named, and those the starts disagree on."""
-    changed = {a.predicate for act in domain.actions for a in _effect_atoms(act.effect)}
-    changed |= {a.predicate for h in hazards for a in _effect_atoms(h.effect)}
+    changed = {a.predicate for act in domain.actions for a in m.changed_atoms(act.effect)}
+    changed |= {p for h in hazards for p in h.changed_predicates}
     changed |= set(extra)
     for s in starts[1:]:
         changed |= {a.predicate for a in s ^ starts[0]}
@@ -188,22 +180,6 @@ def _raw(g: "Grounder", params: tuple[m.Typed, ...], condition: m.Formula,
         tree = g.tree(condition, b)
         if tree is not False:
             yield tuple(b[p.name] for p in params), tree, g.effect(effect, b)
-
-
-def _effect_atoms(e: m.Effect) -> Iterator[m.Atom]:
-    if isinstance(e, (m.Add, m.Delete)):
-        yield e.atom
-    elif isinstance(e, m.AndEffect):
-        for p in e.parts:
-            yield from _effect_atoms(p)
-    elif isinstance(e, (m.When, m.ForallEffect)):
-        yield from _effect_atoms(e.effect)
-    elif isinstance(e, m.OneOf):
-        for o in e.outcomes:
-            yield from _effect_atoms(o)
-    elif isinstance(e, m.Probabilistic):
-        for _, o in e.outcomes:
-            yield from _effect_atoms(o)
 
 
 class Grounder:

@@ -23,7 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from ..authoring.compiler import ActionSet, CompiledTask, compile_task
-from ..authoring.declarations import HazardSchema
+from ..authoring.hazards import HazardSchema
 from ..errors import PlannerFailure
 from ..pddl import model as m
 from ..planning.solve import PlanRequest, Route, plan

@@ -32,7 +32,8 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 from ..authoring.compiler import ActionSet, CompiledTask, compile_task
-from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
+from ..authoring.declarations import AuthoredDomain, Partition
+from ..authoring.hazards import HazardSchema
 from ..errors import Loc
 from ..pddl import model as m
 from ..authoring.scenario import Scenario, override

@@ -13,8 +13,9 @@ Action sets:
 - ``all``: every action usable, no visibility predicates (the declarations stripped).
 
 Hazards to avoid (robust planning) are compiled in as preconditions: an action
-that triggers a hazard may not be taken in its source, and an unrestricted
-hazard's source may not be visited at all (nor be the goal state).
+that triggers a hazard may not be taken where the hazard would strike on it, and
+an unrestricted hazard's source may not be visited at all (nor be the goal state);
+the guards are the hazard model's (``hazards.forbidding``, ``hazards.avoiding_goal``).
 
 ``(either a b)`` types stay in the compiled model (afplan's semantics reads them);
 the writer takes them out of the text planners get (``pddl/either.py``).
@@ -26,7 +27,9 @@ import enum
 from dataclasses import dataclass, replace
 
 from ..pddl import model as m
-from .declarations import AuthoredDomain, HazardSchema, Partition
+from .declarations import AuthoredDomain, Partition
+from .hazards import HazardSchema
+from .hazards import avoiding_goal, forbidding
 from .requirements import requirements
 
 HIDDEN_PENALTY = 100_000
@@ -75,7 +78,7 @@ def compile_task(
     atoms, visible = _initial_state(authored, problem, init, visible)
     own_costs = _has_costs(domain)
     actions = _actions(authored, action_set, visible, avoid, penalty, own_costs)
-    goal = _goal_avoiding(problem.goal if goal is None else goal, avoid)
+    goal = avoiding_goal(problem.goal if goal is None else goal, avoid)
     gated = _gated(authored, action_set, actions, goal)
     predicates = _predicates(domain, action_set, actions, goal, gated, project)
     pred_names = {p.name for p in predicates}
@@ -117,7 +120,7 @@ def _actions(authored: AuthoredDomain, action_set: ActionSet, visible: frozenset
         r = roles[a.name]
         pre, eff = a.precondition, a.effect
         if action_set is ActionSet.ALL:
-            actions.append(_avoiding(a, avoid))
+            actions.append(forbidding(a, avoid))
             continue
         if r.partition is Partition.EMPOWERING:
             if action_set is ActionSet.VISIBLE:
@@ -131,7 +134,7 @@ def _actions(authored: AuthoredDomain, action_set: ActionSet, visible: frozenset
         if action_set is ActionSet.COSTS and not own_costs:
             step_cost = 1 + (penalty if r.partition is Partition.HIDDEN else 0)
             eff = m.combine_effects(eff, m.Increase(TOTAL_COST, step_cost))
-        actions.append(_avoiding(replace(a, precondition=pre, effect=eff), avoid))
+        actions.append(forbidding(replace(a, precondition=pre, effect=eff), avoid))
     return actions
 
 
@@ -233,120 +236,3 @@ def _all_effects(e: m.Effect):
             yield from _all_effects(p)
     elif isinstance(e, (m.When, m.ForallEffect)):
         yield from _all_effects(e.effect)
-
-
-def hazard_source_at(h: HazardSchema, taken: frozenset[str] = frozenset()) -> m.Formula:
-    """The condition "the current state is a source of ``h``" (parameters quantified).
-
-    Parameters named like a variable in ``taken`` (an action's parameters) are
-    renamed, so that no reader need get shadowing right.
-    """
-    return _quantified(h.source, h.parameters, taken, {})
-
-
-def _source_before(h: HazardSchema, a: m.Action, taken: frozenset[str]) -> m.Formula:
-    """"``a`` is taken in a source of ``h``": for a trigger bound to ``a``'s arguments,
-    the source with those parameters replaced by ``a``'s (constants and repeated
-    variables as equalities), the rest quantified."""
-    terms = dict(h.trigger_args).get(a.name)
-    if terms is None:
-        return hazard_source_at(h, taken)
-    mapping: dict[str, str] = {}
-    equal: list[m.Formula] = []
-    for term, p in zip(terms, a.parameters):
-        if not term.startswith("?"):
-            equal.append(m.Atom("=", (p.name, term)))
-        elif term in mapping:
-            equal.append(m.Atom("=", (p.name, mapping[term])))
-        else:
-            mapping[term] = p.name
-    rest = tuple(q for q in h.parameters if q.name not in mapping)
-    return m.conjoin(*equal, _quantified(h.source, rest, taken, mapping))
-
-
-def _quantified(source: m.Formula, params: tuple[m.Typed, ...], taken: frozenset[str],
-                mapping: dict[str, str]) -> m.Formula:
-    """``source`` renamed by ``mapping``, with ``params`` quantified, each renamed away from
-    ``taken`` and from the names ``mapping`` already gives."""
-    if not params and not mapping:
-        return source
-    fresh = []
-    for p in params:
-        name, k = p.name, 1
-        while name in taken or name in mapping.values():
-            k += 1
-            name = f"{p.name}-{k}"
-        mapping[p.name] = name
-        fresh.append(replace(p, name=name))
-    body = _renamed(source, mapping)
-    return m.Exists(tuple(fresh), body) if fresh else body
-
-
-def _renamed(f: m.Formula, mapping: dict[str, str]) -> m.Formula:
-    if isinstance(f, m.Atom):
-        return replace(f, args=tuple(mapping.get(a, a) for a in f.args))
-    if isinstance(f, m.Not):
-        return replace(f, arg=_renamed(f.arg, mapping))
-    if isinstance(f, (m.And, m.Or)):
-        return replace(f, parts=tuple(_renamed(p, mapping) for p in f.parts))
-    if isinstance(f, m.Imply):
-        return replace(f, antecedent=_renamed(f.antecedent, mapping), consequent=_renamed(f.consequent, mapping))
-    inner = {k: v for k, v in mapping.items() if k not in {p.name for p in f.parameters}}
-    return replace(f, body=_renamed(f.body, inner))
-
-
-def _avoiding(a: m.Action, avoid: tuple[HazardSchema, ...]) -> m.Action:
-    taken = frozenset(p.name for p in a.parameters)
-    guards = [m.Not(_source_before(h, a, taken)) for h in avoid if h.counts_at(a.name)]
-    return replace(a, precondition=m.conjoin(a.precondition, *guards)) if guards else a
-
-
-def _goal_avoiding(goal: m.Formula, avoid: tuple[HazardSchema, ...]) -> m.Formula:
-    guards = [m.Not(hazard_source_at(h)) for h in avoid if h.counts_at(None)]
-    return m.conjoin(goal, *guards) if guards else goal
-
-
-def ground_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents: frozenset[str]
-                   ) -> tuple[tuple[tuple[m.Atom, bool], ...], ...] | None:
-    """Where ``h`` may strike, in the ground: one conjunction of fluent literals per way
-    its source can hold, the static facts (those of predicates not in ``fluents``)
-    evaluated in ``state``.  The same condition as ``hazard_source_at``, for a
-    translated task; None when the source is not a conjunction of literals."""
-    split = _split_source(h, fluents)
-    if split is None:
-        return None
-    body, fluent, params = split
-    out = {tuple((a.ground(b), holds) for a, holds in fluent) for b in semantics.satisfying(params, body, state)}
-    return tuple(sorted(out, key=repr))
-
-
-def ground_trigger_sources(h: HazardSchema, semantics, state: frozenset[m.Atom], fluents: frozenset[str]):
-    """``ground_sources`` of a hazard bound to its trigger's arguments: each ground trigger
-    step ``(action, args)``, with the conjunctions of fluent literals in which taking it
-    may strike (sorted); None when the source is not a conjunction of literals."""
-    split = _split_source(h, fluents)
-    if split is None:
-        return None
-    body, fluent, params = split
-    out: dict[tuple[str, tuple[str, ...]], set] = {}
-    for b in semantics.satisfying(params, body, state):
-        partial = tuple((a.ground(b), holds) for a, holds in fluent)
-        for action, terms in h.trigger_args:
-            out.setdefault((action, tuple(b.get(t, t) for t in terms)), set()).add(partial)
-    return tuple((step, tuple(sorted(ps, key=repr))) for step, ps in sorted(out.items()))
-
-
-def _split_source(h: HazardSchema, fluents: frozenset[str]):
-    """A conjunctive source as (its static part, its fluent literals, the parameters they or
-    a bound trigger name); None otherwise.  A parameter only the effect names (where a
-    learned slide ends) does not say where the hazard strikes: it is not enumerated."""
-    parts = h.source.parts if isinstance(h.source, m.And) else (h.source,)
-    static, fluent = [], []
-    for p in parts:
-        atom = p.arg if isinstance(p, m.Not) else p
-        if not isinstance(atom, m.Atom):
-            return None
-        (fluent if atom.predicate in fluents else static).append((atom, not isinstance(p, m.Not)))
-    named = {x for a, _ in (*static, *fluent) for x in a.args} | {t for _, ts in h.trigger_args for t in ts}
-    params = tuple(p for p in h.parameters if p.name in named)
-    return m.conjoin(*(a if holds else m.Not(a) for a, holds in static)), fluent, params

@@ -22,13 +22,14 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from ..errors import InputError, Loc
 from ..pddl import model as m
-from ..pddl.semantics import Semantics
 from ..pddl.reader import Scope, action_fields, check_parameters, effect, formula, parse_domain, typed_list
 from ..pddl.sexpr import Node, SList, Source, Sym, parse_declarations
+from .hazards import HazardSchema
 
 
 class Partition(enum.Enum):
@@ -68,95 +69,6 @@ class ActionRole:
 
 
 @dataclass(frozen=True)
-class HazardSchema:
-    """An environment action: where it can strike (source) and what it does (effect).
-
-    ``triggers`` is None for a hazard that can strike in any state satisfying the
-    source; otherwise it strikes only when the agent executes one of those actions.
-    A trigger written with arguments, ``(drive ?from ?to)``, binds the hazard's
-    parameters to the executed action's arguments (``trigger_args``): the hazard
-    strikes only in that grounding (a FOND action's other outcomes are such
-    hazards).  ``probability``, when given, is the chance it strikes when it can
-    (each such hazard its own share of one draw); otherwise the scenario's
-    hazard probability applies.
-    """
-
-    name: str
-    parameters: tuple[m.Typed, ...]
-    source: m.Formula
-    effect: m.Effect
-    triggers: tuple[str, ...] | None = None
-    hazard_class: str | None = None
-    loc: Loc | None = field(default=None, compare=False)
-    trigger_args: tuple[tuple[str, tuple[str, ...]], ...] = ()
-    probability: float | None = None
-
-    def counts_at(self, next_action: str | None) -> bool:
-        """The hazard-trigger convention, in its one home (README, SPEC section 1).
-
-        Does this hazard count at a state whose next action is ``next_action``
-        (None: the path ends there, or the agent waits)?  A hazard with triggers
-        counts only before one of them; an unrestricted one counts at every state,
-        the goal state included.  The environment, the agent and the analyses all
-        ask this method; none restates the rule.
-        """
-        return self.triggers is None or next_action in self.triggers
-
-    def bound_by(self, action: str, args: tuple[str, ...]) -> dict[str, str] | None:
-        """The hazard's parameters fixed by executing ``action`` with ``args``.
-
-        {} for an unbound trigger (any grounding whose source holds may strike),
-        None when this step cannot trigger it: ``action`` is not a trigger, or its
-        arguments contradict a bound trigger's constants or repeated variables."""
-        if not self.counts_at(action) or self.triggers is None:
-            return None
-        terms = dict(self.trigger_args).get(action)
-        if terms is None:
-            return {}
-        binding: dict[str, str] = {}
-        for term, arg in zip(terms, args):
-            if not term.startswith("?"):
-                if term != arg:
-                    return None
-            elif binding.setdefault(term, arg) != arg:
-                return None
-        return binding
-
-    def counts_before_any(self, actions) -> bool:
-        """Does it count at a state some of whose possible next ``actions`` it concerns?"""
-        return self.counts_at(None) or any(self.counts_at(a) for a in actions)
-
-    def groundings(self, semantics: Semantics, state: frozenset[m.Atom], action: str | None = None,
-                   args: tuple[str, ...] = ()) -> list[dict[str, str]]:
-        """The groundings under which it counts at ``state`` when the next step is
-        ``action`` with ``args`` (None: the path ends or waits there): its source
-        holds, and a bound trigger's parameters are the step's arguments."""
-        if not self.counts_at(action):
-            return []
-        fixed = {} if action is None or self.triggers is None else self.bound_by(action, args)
-        if fixed is None:
-            return []
-        return [b for b in semantics.satisfying(self.parameters, self.source, state)
-                if all(b.get(k) == v for k, v in fixed.items())]
-
-    def consequences(self, semantics: Semantics, state: frozenset[m.Atom], action: str | None = None,
-                     args: tuple[str, ...] | None = None) -> list[frozenset[m.Atom]]:
-        """The states this hazard can leave from ``state``: one per grounding whose source holds
-        (before ``action`` with ``args``; without ``args`` every grounding, bound or not)."""
-        if args is None:
-            bindings = semantics.satisfying(self.parameters, self.source, state) if self.counts_at(action) else ()
-        else:
-            bindings = self.groundings(semantics, state, action, args)
-        return [semantics.apply_effect(self.effect, state, b).state for b in bindings]
-
-    @property
-    def strikes_after_steps(self) -> bool:
-        """An unrestricted hazard strikes after a step, in the state it led to; a
-        triggered one instead of its trigger, in the state before it."""
-        return self.counts_at(None)
-
-
-@dataclass(frozen=True)
 class AuthoredDomain:
     """A domain as its author wrote it: plain PDDL plus the afplan declarations."""
 
@@ -180,6 +92,27 @@ class AuthoredDomain:
         """Every visibility predicate, in the order of first use."""
         return tuple(dict.fromkeys(r.visibility for r in self.roles if r.visibility))
 
+    def made_visible_by(self, action: str) -> tuple[str, ...]:
+        """The visibility predicates executing ``action`` sets: an empowering action's
+        ``:makes-visible`` (empowering makes visible: its one home)."""
+        role = self.role(action)
+        if role.partition is not Partition.EMPOWERING:
+            return ()
+        return tuple(self.role(t).visibility for t in role.makes_visible)
+
+    def split_visibility(self, state) -> tuple[frozenset[m.Atom], frozenset[str]]:
+        """A state's world atoms, and the visibility predicates it holds (the agent's own)."""
+        vis = self._visibility_set
+        world = frozenset(a for a in state if a.predicate not in vis)
+        return world, frozenset(a.predicate for a in state if a.predicate in vis)
+
+    def is_visibility(self, predicate: str) -> bool:
+        return predicate in self._visibility_set
+
+    @cached_property
+    def _visibility_set(self) -> frozenset[str]:
+        return frozenset(self.visibility_predicates)
+
     def initially_visible(self) -> frozenset[str]:
         """The visibility predicates true at the start: those of the visible actions."""
         return frozenset(r.visibility for r in self.roles
@@ -189,8 +122,8 @@ class AuthoredDomain:
     def fluent_predicates(self) -> frozenset[str]:
         """The predicates some action or hazard changes (visibility predicates aside): the
         rest are static facts of the world."""
-        preds = {a.predicate for act in self.domain.actions for a in m.atoms_of(act.effect)}
-        preds |= {a.predicate for h in self.hazards for a in m.atoms_of(h.effect)}
+        preds = {a.predicate for act in self.domain.actions for a in m.changed_atoms(act.effect)}
+        preds |= {p for h in self.hazards for p in h.changed_predicates}
         return frozenset(preds - set(self.visibility_predicates))
 
     def hazard(self, name: str) -> HazardSchema:

@@ -26,7 +26,8 @@ from dataclasses import replace
 
 from ..pddl import model as m
 from .compiler import ActionSet, CompiledTask, compile_task
-from .declarations import AuthoredDomain, HazardSchema
+from .declarations import AuthoredDomain
+from .hazards import HazardSchema
 
 PSEUDO = "afplan-"
 DONE = m.Atom("afplan-done")

@@ -25,7 +25,8 @@ from itertools import product
 from ..errors import InputError, Loc
 from ..pddl import model as m
 from ..pddl.writer import write_effect
-from .declarations import AuthoredDomain, HazardSchema
+from .declarations import AuthoredDomain
+from .hazards import HazardSchema
 from .requirements import requirements
 
 MAX_OUTCOMES = 256  # per action: beyond it the expansion is refused, not silently cut

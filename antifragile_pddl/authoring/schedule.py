@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from .declarations import AuthoredDomain, HazardSchema
+from .declarations import AuthoredDomain
+from .hazards import HazardSchema
 from .toml_text import TomlText, decode
 from ..errors import InputError, Loc, read_input_bytes
 from ..pddl import model as m

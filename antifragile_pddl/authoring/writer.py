@@ -8,7 +8,8 @@ correct and use as authored input).
 from __future__ import annotations
 
 from ..pddl.writer import _typed, write_domain, write_effect, write_formula
-from .declarations import ActionRole, AuthoredDomain, HazardSchema, Partition, visibility_name
+from .declarations import ActionRole, AuthoredDomain, Partition, visibility_name
+from .hazards import HazardSchema
 
 
 def write_authored(authored: AuthoredDomain, header: str = "") -> str:

@@ -33,7 +33,8 @@ from dataclasses import asdict, dataclass, replace
 from typing import Iterable, Sequence
 
 from ..agent.learner import Bound, HazardModel, Learned, Transition
-from ..authoring.declarations import HazardSchema, Partition
+from ..authoring.declarations import Partition
+from ..authoring.hazards import HazardSchema
 from ..authoring.scenario import Scenario
 from ..environment import Environment, Strike
 from ..pddl import model as m
@@ -189,11 +190,7 @@ def quality(model: HazardModel, labelled: Sequence[Labelled], truth: Sequence[Ha
 
 def strikes_at(h: HazardSchema, semantics: Semantics, state: State, step: Step) -> bool:
     """Can ``h`` strike when ``step`` is executed in ``state``?"""
-    fixed = h.bound_by(step.action, step.args) if h.triggers is not None else {}
-    if fixed is None:
-        return False
-    rest = tuple(p for p in h.parameters if p.name not in fixed)
-    return next(semantics.satisfying(rest, _substitute(h.source, fixed), state), None) is not None
+    return h.can_strike(semantics, state, step.action, step.args)
 
 
 def _scores(strikes: int, c: list[int], verdicts: list[tuple[bool, bool]]) -> Scores:
@@ -232,19 +229,3 @@ def _effect(e: m.Effect, b: dict[str, str]) -> set[tuple[bool, m.Atom]]:
     ground = {(isinstance(x, m.Add), x.atom.ground(b)) for x in m.literals(e)}
     return {(pos, a) for pos, a in ground if not any(x.startswith("?") for x in a.args)}
 
-
-def _substitute(f: m.Formula, b: dict[str, str]) -> m.Formula:
-    if not b:
-        return f
-    if isinstance(f, m.Atom):
-        return f.ground(b)
-    if isinstance(f, m.Not):
-        return m.Not(_substitute(f.arg, b))
-    if isinstance(f, (m.And, m.Or)):
-        return type(f)(tuple(_substitute(p, b) for p in f.parts))
-    if isinstance(f, m.Imply):
-        return m.Imply(_substitute(f.antecedent, b), _substitute(f.consequent, b))
-    if isinstance(f, (m.Exists, m.Forall)):
-        inner = {k: v for k, v in b.items() if all(k != p.name for p in f.parameters)}
-        return replace(f, body=_substitute(f.body, inner))
-    return f

@@ -321,6 +321,24 @@ def literals(effect: Effect) -> Iterator[Add | Delete]:
             yield from literals(part.effect)
 
 
+def changed_atoms(effect: Effect) -> Iterator[Atom]:
+    """The atoms an effect may add or delete -- through ``and``, ``when`` and ``forall``, and
+    every outcome of ``oneof`` and ``probabilistic`` -- as written (variables unbound).  The
+    one definition of what an effect changes: a ``when`` condition's atoms are read, not
+    changed."""
+    for part in effect_parts(effect):
+        if isinstance(part, (Add, Delete)):
+            yield part.atom
+        elif isinstance(part, (When, ForallEffect)):
+            yield from changed_atoms(part.effect)
+        elif isinstance(part, OneOf):
+            for outcome in part.outcomes:
+                yield from changed_atoms(outcome)
+        elif isinstance(part, Probabilistic):
+            for _, outcome in part.outcomes:
+                yield from changed_atoms(outcome)
+
+
 def combine_effects(*effects: Effect) -> Effect:
     parts = tuple(q for e in effects for q in effect_parts(e))
     return parts[0] if len(parts) == 1 else AndEffect(parts)

@@ -37,8 +37,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from antifragile_pddl.agent.episode import load
-from antifragile_pddl.authoring.compiler import (ActionSet, CompiledTask, compile_task, ground_sources,
-                                                ground_trigger_sources)
+from antifragile_pddl.authoring.compiler import ActionSet, CompiledTask, compile_task
 from antifragile_pddl.authoring.declarations import AuthoredDomain, HazardSchema, Partition, read_authored
 from antifragile_pddl.authoring.envelope import envelope, is_pseudo
 from antifragile_pddl.pddl import model as m
@@ -201,7 +200,7 @@ def visible_replan(world: World, state: frozenset[m.Atom], goal: m.Formula, visi
     schemas = frozenset(r.action for r in a.roles if r.partition is not Partition.EMPOWERING
                         and r.visibility in visible)
     avoided = tuple(Avoid(frozenset(x.name for x in a.domain.actions if h.counts_at(x.name)), h.counts_at(None),
-                          ground_sources(h, world.sem, state, a.fluent_predicates)) for h in avoid)
+                          h.ground_sources(world.sem, state, a.fluent_predicates)) for h in avoid)
     init = state | {m.Atom(v) for v in visible}
     task = compile_task(a, world.problem, ActionSet.VISIBLE, visible=visible, init=state, goal=goal, avoid=avoid)
     return Replan(Query(init, goal, schemas, False, avoided), task)
@@ -391,7 +390,7 @@ def test_a_hazard_bound_to_its_trigger_is_avoided_in_process_as_fresh_calls_do()
     visible = a.initially_visible()
     schemas = frozenset(r.action for r in a.roles if r.partition is not Partition.EMPOWERING
                         and r.visibility in visible)
-    steps = ground_trigger_sources(h, world.sem, state, a.fluent_predicates)
+    steps = h.ground_trigger_sources(world.sem, state, a.fluent_predicates)
     assert steps and all(step[0] == "move" for step, _ in steps)
     init = state | {m.Atom(v) for v in visible}
     task = compile_task(a, world.problem, ActionSet.VISIBLE, visible=visible, init=state, goal=goal, avoid=(h,))
