@@ -1,61 +1,58 @@
 #!/usr/bin/env python3
-"""``make bench``: every benchmark script in bench/, one after another, each in its own process.
+"""``make bench``: every benchmark in bench/, one after another, each in its own process.
 
-    .venv/bin/python bench/run.py                 # all of them
-    .venv/bin/python bench/run.py foundation      # only bench/foundation.py
+    .venv/bin/python bench/run.py                    # all of them
+    .venv/bin/python bench/run.py plan startup       # only bench/plan.py and bench/startup.py
+    .venv/bin/python bench/run.py --quick            # every one's smoke run, results in the temporary directory
 
-Each script prints its own table and writes its results under bench/results/; this one
-says which ran and how each ended, then merges every bench/results/*.json into one
-bench/results.json, keyed by script name (the file's stem), so results of scripts not run
-this time stay as their last run left them.
+Each benchmark prints its own tables and writes its results as <name>.json in the results
+directory (bench/results; with --quick, toolkit.cli.QUICK_DIR; or --results-dir); this
+one says which ran and how each ended, then merges every <name>.json there into one
+results.json (bench/results.json for bench/results), keyed by name, so that the results of
+benchmarks not run this time stay as their last run left them.
 """
 
 from __future__ import annotations
 
-import json
+import argparse
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-RESULTS = HERE / "results"
-MERGED = HERE / "results.json"
+from toolkit.cli import QUICK_DIR
+from toolkit.paths import BENCH, MERGED, RESULTS, ROOT, shown
+from toolkit.results import merge
 
 
-def merge() -> Path:
-    """bench/results/<name>.json -> bench/results.json {"<name>": ...}; an unreadable file is
-    recorded as such rather than stopping the merge."""
-    merged: dict = {}
-    for path in sorted(RESULTS.glob("*.json")):
-        try:
-            merged[path.stem] = json.loads(path.read_text())
-        except (OSError, ValueError) as e:
-            merged[path.stem] = {"error": f"cannot read {path.name}: {e}"}
-    MERGED.write_text(json.dumps(merged, indent=1) + "\n")
-    return MERGED
+def benchmarks() -> list[Path]:
+    return sorted(p for p in BENCH.glob("*.py") if p.name != Path(__file__).name)
 
 
-def main(names: list[str]) -> int:
-    scripts = sorted(p for p in HERE.glob("*.py") if p.name != Path(__file__).name)
-    if names:
-        unknown = set(names) - {p.stem for p in scripts}
-        if unknown:
-            print(f"bench/run.py: no such benchmark: {', '.join(sorted(unknown))} "
-                  f"(have: {', '.join(p.stem for p in scripts)})", file=sys.stderr)
-            return 2
-        scripts = [p for p in scripts if p.stem in names]
+def main(argv: list[str]) -> int:
+    have = [p.stem for p in benchmarks()]
+    ap = argparse.ArgumentParser(prog="bench/run.py", description=__doc__.split("\n\n")[0])
+    ap.add_argument("names", nargs="*", help=f"benchmarks to run (default all: {', '.join(have)})")
+    ap.add_argument("--quick", action="store_true", help="each benchmark's smoke run (--quick)")
+    ap.add_argument("--results-dir", type=Path, help="where the results go (default bench/results; "
+                                                     f"with --quick {QUICK_DIR})")
+    args = ap.parse_args(argv)
+    unknown = sorted(set(args.names) - set(have))
+    if unknown:
+        ap.error(f"no such benchmark: {', '.join(unknown)} (have: {', '.join(have)})")
+    folder = (args.results_dir or (QUICK_DIR if args.quick else RESULTS)).resolve()
+    passed = ["--results-dir", str(folder)] + (["--quick"] if args.quick else [])
     ended = []
-    for script in scripts:
+    for script in (p for p in benchmarks() if not args.names or p.stem in args.names):
         print(f"== bench/{script.name}", flush=True)
         start = time.perf_counter()
-        code = subprocess.run([sys.executable, str(script)], cwd=HERE.parent).returncode
+        code = subprocess.run([sys.executable, str(script), *passed], cwd=ROOT).returncode
         ended.append((script.name, code, time.perf_counter() - start))
         print(flush=True)
     for name, code, seconds in ended:
         print(f"bench/{name}: {'ok' if code == 0 else f'FAILED (exit {code})'} in {seconds:.0f} s")
-    merged = merge()
-    print(f"merged {', '.join(sorted(json.loads(merged.read_text())))} into {merged.relative_to(HERE.parent)}")
+    into = MERGED if folder == RESULTS.resolve() else folder / "results.json"
+    print(f"merged {', '.join(merge(folder, into))} into {shown(into)}")
     return 0 if all(code == 0 for _, code, _ in ended) else 1
 
 

@@ -4,8 +4,8 @@ Every benchmark takes ``--quick`` (a smoke run of under a minute on a quiet mach
 option values in ``Benchmark.quick``; its results go to the system's temporary directory,
 so that a smoke run never replaces a measurement), ``--results-dir DIR`` (where
 ``<name>.json`` goes: bench/results by default), ``--out PATH`` (the file itself) and
-``--snapshot`` (measure git HEAD's product on a copy of it, for a tree others are editing
-meanwhile).  ``--worker NAME ARGS`` runs one of the
+``--snapshot [COMMIT]`` (measure a commit's product, HEAD's by default, on a copy of it,
+for a tree others are editing meanwhile).  ``--worker NAME ARGS`` runs one of the
 benchmark's ``workers`` in this (fresh) process and prints its result for ``run_worker``.
 """
 
@@ -24,7 +24,7 @@ from typing import Callable
 from .machine import SNAPSHOT_ENV, machine
 from .paths import RESULTS, shown
 from .results import save
-from .snapshot import on_snapshot
+from .snapshot import on_snapshot, without
 from .workers import emit
 
 QUICK_DIR = Path(tempfile.gettempdir()) / "afplan-bench-quick"
@@ -73,8 +73,8 @@ def parse(bench: Benchmark, script: str, argv: list[str]) -> argparse.Namespace:
                         help=f"a smoke run ({quick or 'as it is'}), its results in {QUICK_DIR}")
     parser.add_argument("--results-dir", type=Path, help=f"where {bench.name}.json goes (default {shown(RESULTS)})")
     parser.add_argument("--out", type=Path, help="the results' file itself")
-    parser.add_argument("--snapshot", action="store_true",
-                        help="measure git HEAD's product on a copy of it, not the working tree")
+    parser.add_argument("--snapshot", nargs="?", const="HEAD", metavar="COMMIT",
+                        help="measure a commit's product (default HEAD) on a copy of it, not the working tree")
     parser.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.quick:  # the smoke run's values, where the command line gives none
@@ -94,7 +94,7 @@ def run(bench: Benchmark, script: str, argv: list[str] | None = None) -> int:
     folder = args.results_dir or (QUICK_DIR if args.quick else RESULTS)
     out = Path(args.out or folder / f"{bench.name}.json").resolve()
     if args.snapshot and not os.environ.get(SNAPSHOT_ENV):
-        return on_snapshot(Path(script), [a for a in argv if a != "--snapshot"], out)
+        return on_snapshot(Path(script), args.snapshot, without(argv, "--snapshot", args.snapshot), out)
     started = time.time()
     current = Run(args, out, {"generated": time.strftime("%Y-%m-%dT%H:%M:%S"), "machine": machine(),
                               "command": " ".join([sys.executable, script, *argv]), "quick": args.quick,

@@ -1,7 +1,7 @@
-"""A benchmark as it is now, on a copy of git HEAD's product (``--snapshot``).
+"""A benchmark as it is now, on a copy of a commit's product (``--snapshot [COMMIT]``).
 
 Several people edit the working tree at once; a measurement that takes half an hour
-should measure one commit.  The copy holds HEAD's antifragile_pddl, domains and problems
+should measure one commit.  The copy holds the commit's antifragile_pddl, domains and problems
 and the working tree's bench/ (the benchmark being run); PYTHONPATH puts the copy's
 product before the editable install.
 """
@@ -21,22 +21,24 @@ from .machine import SNAPSHOT_ENV
 from .paths import BENCH, ROOT, SHARED
 
 
-def without_out(argv: list[str]) -> list[str]:
-    """``argv`` less its ``--out PATH`` / ``--out=PATH`` (the snapshot is given the resolved path)."""
-    kept, skip = [], False
-    for a in argv:
-        if skip:
-            skip = False
-        elif a == "--out":
-            skip = True
-        elif not a.startswith("--out="):
-            kept.append(a)
-    return kept
+def without(argv: list[str], option: str, value: str | None = None) -> list[str]:
+    """``argv`` less ``option``: ``option=X``, or ``option`` and the argument after it (only
+    if that is ``value``, when ``value`` is given: an option whose value may be left out)."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a == option:
+            i += 2 if i + 1 < len(argv) and (value is None or argv[i + 1] == value) else 1
+            continue
+        if not a.startswith(option + "="):
+            out.append(a)
+        i += 1
+    return out
 
 
-def on_snapshot(script: Path, argv: list[str], out: Path) -> int:
-    """``script`` with ``argv`` on a copy of HEAD's product; its exit code."""
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+def on_snapshot(script: Path, commit: str, argv: list[str], out: Path) -> int:
+    """``script`` with ``argv`` on a copy of ``commit``'s product; its exit code."""
+    commit = subprocess.run(["git", "rev-parse", "--short", commit], cwd=ROOT, capture_output=True, text=True,
                             check=True).stdout.strip()
     tar = subprocess.run(["git", "archive", "--format=tar", commit, "--", "antifragile_pddl", "domains",
                           "problems"], cwd=ROOT, capture_output=True, check=True).stdout
@@ -49,7 +51,8 @@ def on_snapshot(script: Path, argv: list[str], out: Path) -> int:
         env = {**os.environ, SNAPSHOT_ENV: commit, "AFPLAN_SHARED": str(SHARED),  # beside the tree, not the copy
                "PYTHONPATH": os.pathsep.join(x for x in (str(snap), os.environ.get("PYTHONPATH")) if x)}
         print(f"measuring commit {commit}, copied to {snap}", flush=True)
-        cmd = [sys.executable, str(snap / "bench" / Path(script).name), *without_out(argv), "--out", str(out)]
+        argv = without(without(argv, "--out"), "--results-dir")  # the copy is told the resolved path
+        cmd = [sys.executable, str(snap / "bench" / Path(script).name), *argv, "--out", str(out)]
         return subprocess.call(cmd, cwd=snap, env=env)
     finally:
         shutil.rmtree(snap, ignore_errors=True)
