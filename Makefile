@@ -26,19 +26,21 @@ bench: $(STAMP)
 	$(BIN)/python bench/run.py
 
 # macq's OBSERVER against the hazard learner (docs/learning.md): a benchmark extra in its own
-# venv, from bench/requirements-macq.lock only; never a dependency of afplan, make test or make bench.
+# venv, from bench/requirements-macq.lock only (afplan installed in it as in .venv); never a
+# dependency of afplan, make test or make bench.
 MACQ_VENV := bench/.venv-macq
 MACQ_STAMP := $(MACQ_VENV)/.installed-stamp
 
-$(MACQ_STAMP): bench/requirements-macq.lock
+$(MACQ_STAMP): bench/requirements-macq.lock pyproject.toml
 	test -x $(MACQ_VENV)/bin/python || $(PYTHON) -m venv $(MACQ_VENV)
 	$(MACQ_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -r bench/requirements-macq.lock
+	$(MACQ_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(MACQ_STAMP)
 
 bench-macq-setup: $(MACQ_STAMP)
 
 bench-macq: $(MACQ_STAMP)
-	PYTHONPATH=$(CURDIR) $(MACQ_VENV)/bin/python bench/macq_observer.py
+	$(MACQ_VENV)/bin/python bench/macq_observer.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis
