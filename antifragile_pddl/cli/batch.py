@@ -13,13 +13,13 @@ class _Command(click.Command):
     def format_epilog(self, ctx, formatter) -> None:
         """The designs an experiment may name (read from the designs module only for --help)."""
         try:
-            from ..experiments.designs import DESIGNS, FLEET_DOC, FORMS, FORMS_HELP
+            from ..experiments.designs import design_forms
         except ImportError:  # not there yet
             return
         formatter.write_paragraph()
         formatter.write_text("Designs (the experiment's designs = [...]):")
         with formatter.indentation():
-            formatter.write_dl([(name, DESIGNS.get(name, FLEET_DOC)) for name in FORMS[:-1]] + [(FORMS[-1], FORMS_HELP)])
+            formatter.write_dl(design_forms())
 
 
 @click.command("batch", cls=_Command)

@@ -37,6 +37,29 @@ def allow_domain_mismatch_option(command):
 # The options several commands share, each defined once (as sqlite-utils' output_options):
 # what differs between commands is only what the help says the option does there.
 
+class DesignName(click.ParamType):
+    """A design of the agent registry (``agent/designs.py``) one game can play: not a design
+    that needs a batch (memory carried across episodes, training) or a fleet."""
+
+    name = "DESIGN"
+
+    def convert(self, value, param, ctx):
+        from ..agent.designs import design
+
+        try:
+            found = design(value)
+        except ValueError as e:
+            self.fail(str(e), param, ctx)
+        if found.memory or found.trained or found.fleet:
+            self.fail(f"'{value}' plays across episodes: use it in an experiment file (afplan batch)"
+                      + (" or afplan fleet" if found.fleet else ""), param, ctx)
+        return found
+
+
+def design_option(help: str):
+    return click.option("--design", type=DesignName(), default="antifragile", show_default=True, help=help)
+
+
 def json_option(help: str):
     """``--json`` (the parameter ``as_json``): the command's data as JSON on stdout."""
     return click.option("--json", "as_json", is_flag=True, help=help)

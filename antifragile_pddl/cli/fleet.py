@@ -51,12 +51,11 @@ def command(domain, n, store, scenario, problem, seed, design, run_name, world_n
 
     from ..experiments.designs import parse_design
     from ..experiments.fleet import FleetSpec, run_fleet
-    from ..agent.design import Design
 
     if problem and scenario:
         raise click.UsageError("give --scenario or --problem, not both")
     try:
-        if parse_design(design).design is not Design.ANTIFRAGILE:
+        if not parse_design(design).mechanisms.learns:
             raise click.BadParameter(f"a fleet shares what its agents learn: {design} agents learn nothing",
                                      param_hint="--design")
     except ValueError as e:

@@ -7,10 +7,9 @@ from pathlib import Path
 
 import click
 
-from ..agent.design import Design
 from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
-from .common import (allow_domain_mismatch_option, store_parents, check_output_dir, check_output_file, config_option,
+from .common import (allow_domain_mismatch_option, design_option, store_parents, check_output_dir, check_output_file, config_option,
                      emit_json, hold_trace, intended_option, json_option, note, planner_option, route_option,
                      scenario_option, seed_option, store_options, timeout_option)
 
@@ -30,10 +29,11 @@ def _enum(cls):
 @click.option("--trace", "trace_path", type=click.Path(dir_okay=False), help="Write the trace here (JSON Lines).")
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False), help="Draw the figures (PNG) here.")
 @json_option("A JSON summary on stdout instead of the account.")
-@click.option("--design", type=_enum(Design), default=Design.ANTIFRAGILE.value, show_default=True,
-              help="antifragile: the paper's agent; plan-once: executes its first plan, fails on a deviation; "
-                   "visible-only: replans with the visible actions only; all-visible: every action visible "
-                   "from the start.")
+@design_option("A design of the registry (afplan batch --help lists them all): antifragile, the paper's "
+               "agent; plan-once: executes its first plan, fails on a deviation; visible-only: replans with "
+               "the visible actions only; all-visible: every action visible from the start; "
+               "visible-only-learning, all-visible-learning: learning hazard sources without unlocking; "
+               "antifragile-<when>-<duration>-<mode>[-<strategy>].")
 @click.option("--hazards", "hazards", type=click.Choice(["declared", "learn"]), default="declared",
               show_default=True,
               help="declared: the agent is told the domain's ;@ hazards; learn: the world keeps them but "
@@ -93,7 +93,7 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
         # active from one of its missions, and an empty list means all of them.)
         raise InputError("declares no hazards: --hazards learn has nothing to learn from", Loc(domain, 1, 1))
     hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
-    opts = options_for(sc, Design(design), Strategy(strategy) if strategy else None,
+    opts = options_for(sc, design, Strategy(strategy) if strategy else None,
                        Timing(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None, hazards)
     request = PlanRequest(planner, config, Route(route), timeout)
@@ -133,8 +133,8 @@ def _memory(store, sc, opts, agent_name, world_name):
     from ..agent.memory import Session
     from ..store import open_store
 
-    if opts.design is not Design.ANTIFRAGILE:
-        note(f"--knowledge: the {opts.design.value} agent neither learns nor recalls; the store is not used")
+    if not opts.mechanisms.learns:
+        note(f"--knowledge: the {opts.design.name} agent neither learns nor recalls; the store is not used")
         yield None
         return
     store_parents(store)

@@ -62,7 +62,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     \b
         afplan train domains/robot/domain.pddl --schedule experiments/schedules/robot-spills.toml --hazards declared --episodes 1 --journal out/train/robot.jsonl
     """
-    from ..agent.design import Design
+    from ..agent.designs import ANTIFRAGILE
     from ..agent.episode import load, options_for
     from ..agent.memory import Session
     from ..authoring.schedule import read_scenario_schedule
@@ -83,7 +83,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     if used != given:
         raise InputError(f"the scenario is for domain {used}, not this one", Loc(sc.path, 1, 1))
     schedule = read_scenario_schedule(schedule_path, sc)
-    opts = options_for(sc, Design.ANTIFRAGILE, hazards=hazards)
+    opts = options_for(sc, ANTIFRAGILE, hazards=hazards)
     request = PlanRequest("fast-downward", config, Route.AUTO, timeout)
 
     def progress(r: dict) -> None:

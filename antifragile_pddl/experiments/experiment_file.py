@@ -48,7 +48,7 @@ Top-level keys: ``name``, ``knowledge`` (a knowledge store, an SQLite file or a
 ``postgresql://`` URL: the ``antifragile-memory`` and ``fleet-<N>`` episodes start from what
 it held when the batch began and add what they learn to it), ``seeds`` (a non-empty list of distinct integers of at least
 0, or ``{ from, count }``), ``designs`` (a non-empty list of distinct design names:
-``designs.design_names``), ``training`` (for the ``antifragile-trained`` design, which
+``agent.designs.REGISTRY``), ``training`` (for the ``antifragile-trained`` design, which
 needs it: ``trained.py``) and at least one ``[[scenario]]``.  A scenario family has a
 ``name`` (distinct; letters, digits, ``.``, ``_`` and ``-``: it names results and a
 folder) and either a ``file`` (read here: a bad scenario file is reported where the
@@ -71,7 +71,8 @@ from ..authoring.scenario import problem_scenario, read_scenario
 from ..authoring.toml_text import TomlText, decode
 from ..errors import InputError, read_input_bytes
 from .designs import parse_design
-from .spec import DesignSpec, Experiment, ScenarioSource, Training, WorldParams
+from ..agent.designs import Design
+from .spec import Experiment, ScenarioSource, Training, WorldParams
 from .trained import check_schedule
 from .worlds import HAZARDS
 
@@ -121,7 +122,7 @@ class _Reader:
         return Experiment(self.path, name, scenarios, seeds, designs, self.text, knowledge, training)
 
     def training(self, data: dict, scenarios: tuple[ScenarioSource, ...],
-                 designs: tuple[DesignSpec, ...]) -> Training | None:
+                 designs: tuple[Design, ...]) -> Training | None:
         """``[training]``: the family trained on (not evaluated), the injection schedule
         (checked against that family's first world), episodes per world and the seed."""
         trained = any(d.trained for d in designs)
@@ -225,7 +226,7 @@ class _Reader:
                 raise self._twice("seeds", value, i, f"seed {s} is given twice")
         return tuple(value)
 
-    def designs(self, data: dict) -> tuple[DesignSpec, ...]:
+    def designs(self, data: dict) -> tuple[Design, ...]:
         if "designs" not in data:
             raise self.error("the experiment names no 'designs' (a list such as [\"plan-once\", \"antifragile\"])")
         value = data["designs"]

@@ -37,19 +37,15 @@ def replay_fields(job: Job, out_dir: str | Path) -> dict[str, str | None]:
 
 
 def run_args(job: Job, out_dir: str | Path, seed: int | None = None) -> list[str]:
-    """``afplan run`` with the episode's files, seed (or ``seed``), design and every option
-    the design sets: a design that is the antifragile agent with a policy of its own, told
-    no hazard, remembering or in a fleet is ``--design antifragile`` with those options."""
-    d, rec = job.design, job.design.recommendation
+    """``afplan run`` with the episode's files, seed (or ``seed``) and design: every design one
+    game plays is a name ``afplan run --design`` takes (the registry's); one that remembers,
+    was trained or is a fleet is ``--design antifragile`` with what it learns told apart."""
+    d = job.design
     seed = job.seed if seed is None else seed
-    variant = rec is not None or d.learn or d.memory or d.trained or d.fleet
+    across = d.memory or d.trained or d.fleet
     args = [PROGRAM, "run", *_files(job, out_dir), "--seed", str(seed), "--design",
-            "antifragile" if variant else d.name]
-    if d.strategy is not None:
-        args += ["--strategy", d.strategy.value]
-    if rec is not None:
-        args += ["--when", rec.when.value, "--duration", rec.duration.value, "--mode", rec.mode.value]
-    if d.learn:
+            "antifragile" if across else d.name]
+    if across and d.learn:
         args += ["--hazards", "learn"]
     return args
 

@@ -10,8 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..agent.design import Design
-from ..authoring.policy import Recommendation, Strategy
+from ..agent.designs import Design
 
 
 @dataclass(frozen=True)
@@ -44,20 +43,6 @@ class ScenarioSource:
 
 
 @dataclass(frozen=True)
-class DesignSpec:
-    """A named agent design: the agent's kind and, for the antifragile agent, its policy."""
-
-    name: str  # e.g. "antifragile", "antifragile-later-current-resilient-direct", "plan-once"
-    design: Design
-    strategy: Strategy | None = None  # None: the scenario's
-    recommendation: Recommendation | None = None  # None: the scenario's <W, D, M>
-    memory: bool = False  # antifragile-memory: knowledge carried from episode to episode (seed to seed)
-    fleet: int = 0  # fleet-<N>: N agents sharing one store
-    learn: bool = False  # antifragile-learning: the agent is told no hazard and learns them (--hazards learn)
-    trained: bool = False  # antifragile-trained: learning, from what the experiment's [training] taught
-
-
-@dataclass(frozen=True)
 class Training:
     """``[training]``: what the ``antifragile-trained`` agents learn before their episodes --
     ``episodes`` training episodes on each world of the family ``scenario`` (played only to
@@ -75,7 +60,7 @@ class Experiment:
     name: str
     scenarios: tuple[ScenarioSource, ...]
     seeds: tuple[int, ...]
-    designs: tuple[DesignSpec, ...]
+    designs: tuple[Design, ...]
     text: str = field(default="", compare=False, repr=False)  # the file as read (copied into the results)
     knowledge: str | None = None  # a store the memory and fleet episodes start from and add to
     training: Training | None = None
@@ -91,7 +76,7 @@ class Job:
     id: str  # "<family>/<world index>/<design>/<seed>": stable across runs, the key of resume
     family: str
     world: int  # index of the world in its family (0 for a scenario file)
-    design: DesignSpec
+    design: Design
     seed: int
     source: ScenarioSource
     chain: tuple[int, ...] = ()  # antifragile-memory: the seeds played before this one, in order

@@ -50,7 +50,7 @@ def check_schedule(source: ScenarioSource, schedule: Path) -> None:
 def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], None] = lambda s: None) -> Path:
     """Train (or finish training, on a resume) and write the snapshot; its path."""
     from ..agent.episode import options_for
-    from ..agent.design import Design
+    from ..agent.designs import ANTIFRAGILE
     from ..agent.memory import Session
     from ..errors import PlannerFailure
     from ..planning.solve import PlanRequest
@@ -71,7 +71,7 @@ def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], Non
         for w in range(worlds):
             scenario = _scenario(source, w, base / "worlds")
             schedule = read_scenario_schedule(t.schedule, scenario)
-            options = options_for(scenario, Design.ANTIFRAGILE, hazards="learn")
+            options = options_for(scenario, ANTIFRAGILE, hazards="learn")
             domain, world = scenario.authored.domain.name, scenario.problem.name
 
             def session(e: int, world=world, w=w) -> Session:

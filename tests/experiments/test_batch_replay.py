@@ -94,9 +94,8 @@ def test_the_options_a_design_sets_are_in_its_replay(tmp_path, env, isolated):
                 "--traces", "--workers", 2, timeout=300)
     assert run.returncode == 0, run.stderr
     rs = {r["design"]: r for r in assert_replays(out, tmp_path, env)}
-    assert rs[designs[0]]["replay"].endswith("--design antifragile --strategy direct --when later --duration current "
-                                             "--mode resilient")
-    assert rs[designs[1]]["replay"].endswith("--design antifragile --hazards learn")
+    assert rs[designs[0]]["replay"].endswith("--design antifragile-later-current-resilient-direct")
+    assert rs[designs[1]]["replay"].endswith("--design antifragile-learning")
     assert_nothing_left(*isolated, ours=False)
 
 

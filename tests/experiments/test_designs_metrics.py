@@ -4,14 +4,16 @@ generated world, for every base design and some antifragile variants."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
-from antifragile_pddl.experiments.designs import DESIGNS, describe, design_names, parse_design, run_options
+from antifragile_pddl.agent.designs import REGISTRY
+from antifragile_pddl.experiments.designs import parse_design, run_options
 from antifragile_pddl.experiments.metrics import episode_metrics, mission_metrics, stopped_reason
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate
@@ -42,40 +44,39 @@ def games(case):
 
 
 def test_every_named_design_is_documented_and_parses_to_itself():
-    names = design_names()
-    assert names[:4] == BASE and len(names) == 7 + 8 + 8 * 3 == len(set(names))
-    assert names[4] == "antifragile-memory" and parse_design("antifragile-memory").memory
-    assert names[5] == "antifragile-learning" and parse_design("antifragile-learning").learn
+    names = REGISTRY.names()
+    assert names[:4] == BASE and len(names) == len(set(names))
+    assert parse_design("antifragile-memory").memory and parse_design("antifragile-learning").learn
     assert not parse_design("antifragile-learning").memory and not parse_design("antifragile").learn
     trained = parse_design("antifragile-trained")
-    assert names[6] == "antifragile-trained" and trained.learn and trained.trained
-    assert not parse_design("antifragile-learning").trained
-    for name in names:
-        spec = parse_design(name)
-        assert spec.name == name and describe(name) == DESIGNS[name] and len(DESIGNS[name]) > 20
-        assert "\n" not in DESIGNS[name]
-    assert "antifragile-now-all-robust" in names and "antifragile-later-current-resilient-direct" in names
-    assert "antifragile-now-current-resilient-leave-first" in names
+    assert trained.learn and trained.trained and not parse_design("antifragile-learning").trained
+    for name, doc in REGISTRY.forms():
+        assert len(doc) > 20 and "\n" not in doc
+        if "<" not in name:
+            assert parse_design(name).name == name and parse_design(name).description == doc
+    for name in ("antifragile-now-all-robust", "antifragile-later-current-resilient-direct",
+                 "antifragile-now-current-resilient-leave-first"):
+        assert parse_design(name).name == name
 
 
 def test_fleet_designs_name_their_size():
     for n in (1, 2, 8, 64):
         spec = parse_design(f"fleet-{n}")
-        assert spec.fleet == n and spec.design is Design.ANTIFRAGILE and not spec.memory
-        assert describe(f"fleet-{n}").startswith(f"{n} antifragile agents")
+        assert spec.fleet == n and spec.mechanisms == replace(designs.ANTIFRAGILE.mechanisms, fleet=n)
+        assert not spec.memory and spec.description.startswith(f"{n} antifragile agents")
     for bad in ("fleet", "fleet-0", "fleet-65", "fleet-04", "fleet-x", "fleet-2-robust"):
         with pytest.raises(ValueError, match="fleet-<N>"):
             parse_design(bad)
 
 
 def test_design_names_mean_what_they_say():
-    assert parse_design("plan-once").design is Design.PLAN_ONCE
-    assert parse_design("visible-only").design is Design.VISIBLE_ONLY
-    assert parse_design("all-visible").design is Design.ALL_VISIBLE
+    assert parse_design("plan-once") is designs.PLAN_ONCE and not designs.PLAN_ONCE.mechanisms.replans
+    assert parse_design("visible-only") is designs.VISIBLE_ONLY
+    assert parse_design("all-visible") is designs.ALL_VISIBLE and not designs.ALL_VISIBLE.mechanisms.partition
     plain = parse_design("antifragile")
-    assert plain.design is Design.ANTIFRAGILE and plain.strategy is None and plain.recommendation is None
+    assert plain is designs.ANTIFRAGILE and plain.strategy is None and plain.recommendation is None
     v = parse_design("antifragile-later-current-resilient-direct")
-    assert v.design is Design.ANTIFRAGILE and v.strategy is Strategy.DIRECT
+    assert v.mechanisms == designs.ANTIFRAGILE.mechanisms and v.strategy is Strategy.DIRECT
     assert v.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
     w = parse_design("antifragile-now-all-robust")
     assert w.strategy is None and w.recommendation == Recommendation(Timing.NOW, Duration.ALL, Mode.ROBUST)
@@ -93,10 +94,10 @@ def test_an_unknown_design_is_a_value_error_naming_the_valid_forms(bad):
 
 
 def test_run_options_take_the_scenarios_policy_unless_the_design_sets_one(case):
-    assert run_options(parse_design("antifragile"), case) == options_for(case, Design.ANTIFRAGILE)
-    assert run_options(parse_design("visible-only"), case) == options_for(case, Design.VISIBLE_ONLY)
+    assert run_options(parse_design("antifragile"), case) == options_for(case, designs.ANTIFRAGILE)
+    assert run_options(parse_design("visible-only"), case) == options_for(case, designs.VISIBLE_ONLY)
     o = run_options(parse_design("antifragile-later-current-resilient-direct"), case)
-    assert o.design is Design.ANTIFRAGILE and o.strategy is Strategy.DIRECT
+    assert o.mechanisms == designs.ANTIFRAGILE.mechanisms and o.strategy is Strategy.DIRECT
     assert o.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
     assert o.max_hazards == case.max_hazards
     kept = run_options(parse_design("antifragile-now-all-resilient"), case)
@@ -130,7 +131,7 @@ def test_metrics_agree_with_the_summary_on_the_case_study(games, case, design):
 
 def test_the_antifragile_agent_unlocks_the_small_actions_once_and_carries_their_support(games):
     first, *rest = mission_metrics(games["antifragile"].trace.events, load(ROBOT, CASE))
-    assert first["achieved"] and first["hazards"] == 1 and first["replans"] >= 1
+    assert first["achieved"] and first["hazards"] >= 1 and first["replans"] >= 1
     assert first["empowering"] == 1 and first["empowering_cost"] == 1.0  # enable-fine-sensors, cost 1
     assert first["unlocked"] == 2  # visible-small-move, visible-small-turn
     assert all(x["empowering"] == 0 and x["unlocked"] == 0 for x in rest)

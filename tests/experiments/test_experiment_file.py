@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from antifragile_pddl.errors import ExitCode, InputError
 from antifragile_pddl.experiments.experiment_file import read_experiment
@@ -33,7 +33,7 @@ def test_the_complete_example_reads_as_its_comments_say():
     e = read_experiment(HERE / "small.toml")
     assert e.name == "small" and e.seeds == (1, 2)
     assert [d.name for d in e.designs] == ["visible-only", "antifragile"]
-    assert [d.design for d in e.designs] == [Design.VISIBLE_ONLY, Design.ANTIFRAGILE]
+    assert list(e.designs) == [designs.VISIBLE_ONLY, designs.ANTIFRAGILE]
     case, grid = e.scenarios
     assert case.name == "case-study" and case.file == CASE and case.domain == ROBOT and case.world is None
     assert grid.name == "grid-5x5" and grid.file is None and grid.domain == ROBOT
@@ -68,7 +68,7 @@ world = {{ width = 4, height = 5, oil = 1, missions = 2 }}
     e = read_experiment(p)
     assert e.name == "experiment" and e.seeds == (3, 4, 5, 6)
     (d,) = e.designs
-    assert d.design is Design.ANTIFRAGILE and d.strategy is Strategy.DIRECT
+    assert d.mechanisms == designs.ANTIFRAGILE.mechanisms and d.strategy is Strategy.DIRECT
     assert d.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
     assert e.scenarios[0].world == WorldParams(width=4, height=5, oil=1, missions=2)
     assert e.scenarios[0].count == 1 and e.scenarios[0].world_seed == 0

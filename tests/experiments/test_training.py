@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for
 from antifragile_pddl.agent.memory import Session
 from antifragile_pddl.authoring.schedule import SteadyState, read_schedule
@@ -31,7 +31,7 @@ def aisle():
     sc = load(DOMAIN, str(HERE / "aisle.toml"))
     objects = {o.name for o in sc.problem.objects} | {c.name for c in sc.authored.domain.constants}
     schedule = read_schedule(HERE / "aisle-spills.toml", sc.authored, objects, sc.problem.init)
-    return sc, schedule, options_for(sc, Design.ANTIFRAGILE, hazards="declared")
+    return sc, schedule, options_for(sc, designs.ANTIFRAGILE, hazards="declared")
 
 
 def lines(path: Path) -> list[dict]:
