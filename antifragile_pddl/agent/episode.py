@@ -13,10 +13,11 @@ from ..authoring.declarations import read_authored
 from ..authoring.scenario import Scenario, problem_scenario, read_scenario
 from ..authoring.schedule import Schedule
 from .trace import Trace
-from .manager import Manager, RunOptions, RunSummary, agent_view
+from .manager import Manager
+from .room import RunOptions, RunSummary, agent_view
 from .planner import Planner
 from .memory import Session
-from .design import Design
+from .designs import Design
 from ..authoring.policy import Recommendation
 
 
@@ -47,14 +48,18 @@ def default_scenario(domain: str | Path) -> Path:
 
 def options_for(scenario: Scenario, design: Design, strategy=None, when=None, duration=None,
                 mode=None, hazards: str = "declared") -> RunOptions:
-    """The run options: the scenario's, with any command-line override applied to every hazard."""
+    """The run options: the scenario's, with the design's <W, D, M> and strategy where it sets
+    them, and any command-line override, applied to every hazard."""
+    fixed = design.recommendation
+    when, duration, mode = (when or (fixed and fixed.when), duration or (fixed and fixed.duration),
+                            mode or (fixed and fixed.mode))
 
     def over(rec: Recommendation) -> Recommendation:
         return replace(rec, when=when or rec.when, duration=duration or rec.duration, mode=mode or rec.mode)
 
     overrides = {h.schema: over(h.recommendation) for h in scenario.hazards if h.recommendation}
-    return RunOptions(design, strategy or scenario.strategy, over(scenario.recommendation), overrides,
-                      max_hazards=scenario.max_hazards, hazards=hazards)
+    return RunOptions(design, design.strategy or strategy or scenario.strategy, over(scenario.recommendation),
+                      overrides, max_hazards=scenario.max_hazards, hazards=hazards)
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
@@ -68,12 +73,11 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     antifragile agent starts each mission from what it holds and writes back what it learns."""
     start = time.perf_counter()
     env = Environment(scenario, seed, schedule)  # the world: the hazards as declared (and injected)
-    learning = options.hazards == "learn"
+    learning, mechanisms = options.learning, options.mechanisms
     view = agent_view(scenario.authored, options)  # the agent's: none, when it learns them
-    planner = Planner.for_scenario(view, scenario.problem, request,
-                                   every_action=options.design is Design.ALL_VISIBLE,
-                                   routes=options.design is Design.ANTIFRAGILE,
-                                   fluents=scenario.authored.fluent_predicates, learned=learning)
+    planner = Planner.for_scenario(view, scenario.problem, request, every_action=not mechanisms.partition,
+                                   routes=mechanisms.routes, fluents=scenario.authored.fluent_predicates,
+                                   learned=learning, robust=mechanisms.robust)
     try:
         check_reachable(replace(scenario, authored=view) if learning else scenario, planner)
         failure = None
@@ -82,7 +86,7 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     trace = Trace(trace_path, listener)
     trace.emit("run", scenario=scenario.path, domain=_source(scenario),
                problem=scenario.problem.loc.file if scenario.problem.loc else None,
-               seed=env.seed, design=options.design.value, strategy=options.strategy.value,
+               seed=env.seed, design=options.design.name, strategy=options.strategy.value,
                recommendation=str(options.recommendation), max_hazards=options.max_hazards,
                overrides={k: str(v) for k, v in sorted(options.overrides.items())},
                **({"hazards": "learn"} if learning else {}),
@@ -92,13 +96,13 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     if failure is None:
         try:
             summary = Manager(scenario, env, options, trace, planner, memory).run()
-        except PlannerFailure as e:
-            failure = e
         except BaseException as e:
             reason = "interrupted (Ctrl-C)" if isinstance(e, KeyboardInterrupt) else f"{type(e).__name__}: {e}"
             trace.emit("stopped", reason=reason, elapsed_s=time.perf_counter() - start)
             trace.close()
             raise
+        if summary.stopped is not None:  # a planner failure that will recur stopped the run
+            failure, summary = summary.stopped, None
     if failure is not None:
         trace.emit("stopped", reason=f"planner failure: {failure}", elapsed_s=time.perf_counter() - start)
     else:

@@ -1,14 +1,14 @@
 """Executor (E of MAPE-K): runs a plan step by step with the Monitor.
 
-A plan is validated before its first step, by the validator ``afplan plan``
-uses, against the compiled task of the agent's model (every action gated by its
-visibility predicate, the belief as initial state).  After each action the
-Monitor checks the world; on a hazard the Executor halts, appends the hazard to
-the history and returns the Monitor's observation to the Manager.  The Monitor is
+A plan is validated before its first step, by the validator ``afplan plan`` uses,
+against the compiled task of the agent's model (every action gated by its visibility
+predicate, the belief as initial state).  After each action the Monitor checks the
+world; on a deviation the Executor halts and hands the Monitor's observation back in the
+``Execution`` -- the Analyzer says what it was, the response records it.  The Monitor is
 also given the step's executed cost (the environment's) beside the cost the agent's
-model expects of it: a cost violation is a hazard like any other.  The Manager
-may also ask it to stop early (``interrupt``), e.g. when the robot has left a
-spill and MOVE and TURN can be used again.  It also executes *reset*.
+model expects of it: a cost violation is a hazard like any other.  What an empowering
+step makes visible, and what a hazard sets or clears, is traced here as visibility
+events.  It also executes *reset*.
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..authoring.compiler import ActionSet, compile_task
-from ..authoring.declarations import Partition
 from ..authoring.scenario import override
 from ..environment import Environment, Strike
 from ..errors import InternalError
@@ -25,13 +24,10 @@ from ..pddl import model as m
 from ..pddl.semantics import Semantics
 from ..planning.plans import Plan, Step
 from ..planning.validate import Validation, validate
-from .knowledge import HazardRecord, Knowledge
+from .knowledge import Knowledge
 from .monitor import Monitor, Observation, merge
 from .planner import GameMemo
 from .trace import Trace, atoms
-
-OnVisibility = Callable[[Knowledge, str, bool, str, str], Knowledge]
-
 
 @dataclass(frozen=True)
 class Execution:
@@ -40,12 +36,7 @@ class Execution:
     knowledge: Knowledge
     steps: int  # steps carried out
     completed: bool  # every step done and the goal (if any) observed to hold
-    observation: Observation | None = None  # the deviation, when a hazard halted the plan
-    interrupted: bool = False
-
-    @property
-    def hazard(self) -> HazardRecord | None:
-        return self.knowledge.history[-1] if self.observation is not None else None
+    observation: Observation | None = None  # the deviation, when a hazard halted the plan (at step ``steps`` - 1)
 
 
 class InvalidPlan(InternalError):
@@ -64,8 +55,9 @@ class Executor:
         # --hazards learn: told of every step that went as expected (knowledge, belief before, step)
         self.on_quiet: Callable[[Knowledge, frozenset, Step], Knowledge] | None = None
 
-    def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> None:
+    def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> str | None:
         """Validate ``plan`` from the belief: each step visible (or empowering) and applicable.
+        None when it is valid, else why not.
 
         The same plan from the same belief, visible set and goal has the same verdict: it is
         validated once per game memo."""
@@ -74,8 +66,7 @@ class Executor:
         checks = self.memo.checks
         if key not in checks:
             self.memo.keep(checks, key, self._verdict(plan, knowledge, goal))
-        if checks[key] is not None:
-            raise InvalidPlan(checks[key])
+        return checks[key]
 
     @staticmethod
     def _verdict(plan: Plan, knowledge: Knowledge, goal: m.Formula) -> str | None:
@@ -85,9 +76,11 @@ class Executor:
         found = validate(task.domain, task.problem, plan)
         return None if found.valid else _wording(found, plan, knowledge)
 
-    def run(self, plan: Plan, knowledge: Knowledge, mission: int, goal: m.Formula | None,
-            on_visibility: OnVisibility, interrupt: Callable[[Knowledge], bool] | None = None) -> Execution:
-        self.check(plan, knowledge, goal)
+    def run(self, plan: Plan, knowledge: Knowledge, mission: int, goal: m.Formula | None) -> Execution:
+        """Execute ``plan``; it must be valid (``check``): the Planner made it from this Knowledge."""
+        why = self.check(plan, knowledge, goal)
+        if why is not None:
+            raise InvalidPlan(f"the agent was about to execute a plan its own model refuses: {why}")
         for i, step in enumerate(plan.steps):
             before = knowledge.belief
             predicted = self.semantics.apply(step.action, step.args, before)
@@ -96,33 +89,33 @@ class Executor:
             self.trace.emit("step", mission=mission, index=i, action=str(step),
                             state=atoms(self.env.state, self.fluents),
                             **({"injected": strike.hazard} if strike is not None and strike.injected else {}))
-            knowledge = self._visibility_of_step(knowledge, step, strike, on_visibility)
+            knowledge = self._visibility_of_step(knowledge, step, strike)
             nxt = plan.steps[i + 1] if i + 1 < len(plan.steps) else None
             seen = self.monitor.after_step(self.env.state, knowledge.visible_actions(), before, step,
                                            expected, nxt, (predicted.cost, self.env.step_cost))
             if seen.deviation:
-                record = HazardRecord(expected, seen.actual, i, step, mission, cost=seen.cost)
-                return Execution(knowledge.record(record), i + 1, False, seen)
+                return Execution(knowledge, i + 1, False, seen)
             knowledge = knowledge.with_belief(seen.actual)
             if self.on_quiet is not None:
                 knowledge = self.on_quiet(knowledge, before, step)
-            if interrupt is not None and nxt is not None and interrupt(knowledge):
-                return Execution(knowledge, i + 1, False, interrupted=True)
         done = goal is None or self.semantics.holds(goal, knowledge.belief, {})
         return Execution(knowledge, len(plan.steps), done)
 
-    @staticmethod
-    def _visibility_of_step(knowledge: Knowledge, step, strike: Strike | None,
-                            on_visibility: OnVisibility) -> Knowledge:
+    def _visibility_of_step(self, knowledge: Knowledge, step, strike: Strike | None) -> Knowledge:
         """What an empowering step made visible, and what a hazard set or cleared (opportunistic gain)."""
-        role = knowledge.authored.role(step.action)
-        if role.partition is Partition.EMPOWERING:
-            for t in role.makes_visible:
-                knowledge = on_visibility(knowledge, knowledge.authored.role(t).visibility, True,
-                                          "empowering", f"executed {step}")
+        if strike is None or strike.trigger is None:  # a triggered hazard struck instead of the step
+            for pred in knowledge.authored.made_visible_by(step.action):
+                knowledge = self.set_visibility(knowledge, pred, True, "empowering", f"executed {step}")
         for pred, on in (strike.visibility if strike is not None else ()):
-            knowledge = on_visibility(knowledge, pred, on, "hazard", f"{strike.hazard} struck")
+            knowledge = self.set_visibility(knowledge, pred, on, "hazard", f"{strike.hazard} struck")
         return knowledge
+
+    def set_visibility(self, knowledge: Knowledge, pred: str, on: bool, cause: str, reason: str) -> Knowledge:
+        """Switch a visibility predicate on or off, traced (nothing happens if it already is)."""
+        if (pred in knowledge.visible) == on:
+            return knowledge
+        self.trace.emit("visibility", predicate=pred, on=on, cause=cause, reason=reason)
+        return knowledge.with_visibility(pred, on)
 
     def reset(self, knowledge: Knowledge, waypoint: str | None) -> tuple[Knowledge, str | None]:
         """Execute reset; the agent knows where it leads, and observes the rest."""

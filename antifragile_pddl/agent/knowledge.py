@@ -18,7 +18,8 @@ import enum
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
+from ..authoring.declarations import AuthoredDomain, Partition
+from ..authoring.hazards import HazardSchema
 from ..authoring.policy import Duration, Mode, Recommendation, Timing
 from ..pddl import model as m
 from ..pddl.semantics import State
@@ -69,9 +70,8 @@ class Knowledge:
     history: tuple[HazardRecord, ...] = ()
     internal_goals: frozenset[str] = frozenset()
     classes: tuple[LearnedClass, ...] = ()
-    avoid: frozenset[str] = frozenset()  # hazard schemas the agent knows of and plans around
+    avoid: frozenset[str] = frozenset()  # hazard schemas met (or of a met class): triggers forbidden where they strike
     escalation: tuple[tuple[str, Response], ...] = ()  # per hazard class
-    hidden_here: frozenset[str] = frozenset()  # visibility hidden by domain knowledge in a hazard area
     switch_off: frozenset[str] = frozenset()  # D = Current: visibility to drop at the goal
     missions_seen: tuple[tuple[State, m.Formula], ...] = field(default=(), compare=False)
     # --hazards learn: what the agent has observed of hazards nobody declared (a value:
@@ -95,6 +95,13 @@ class Knowledge:
                      if r.partition is not Partition.EMPOWERING and r.visibility in self.visible)
 
     def hazards_to_avoid(self) -> tuple[HazardSchema, ...]:
+        """The known hazards: every one the agent is told of or has learned (where each
+        strikes is a matter of its belief: ``HazardSchema.ground_sources``)."""
+        return self.authored.hazards
+
+    def met_hazards(self) -> tuple[HazardSchema, ...]:
+        """The hazards the agent has met (or of a class it met): their triggers are not used
+        where they strike (domain knowledge: MOVE and TURN cannot be used in the oil)."""
         return tuple(h for h in self.authored.hazards if h.name in self.avoid)
 
     def learned_class(self, schema: str) -> LearnedClass | None:
@@ -135,8 +142,8 @@ class Knowledge:
         others = tuple(e for e in self.escalation if e[0] != hazard_class)
         return replace(self, escalation=others + ((hazard_class, response),))
 
-    def with_hidden_here(self, preds: frozenset[str]) -> "Knowledge":
-        return replace(self, hidden_here=frozenset(preds))
+    def with_hazard_model(self, model: Any) -> "Knowledge":
+        return replace(self, hazard_model=model)
 
     def with_switch_off(self, preds: frozenset[str]) -> "Knowledge":
         return replace(self, switch_off=frozenset(preds))
@@ -186,7 +193,7 @@ class Knowledge:
                          "recommendation": _rec_json(c.recommendation)} for c in self.classes],
             "avoid": sorted(self.avoid),
             "escalation": [[c, r.name.lower()] for c, r in self.escalation],
-            "hidden_here": sorted(self.hidden_here), "switch_off": sorted(self.switch_off),
+            "switch_off": sorted(self.switch_off),
             "missions_seen": [[_atoms(s), write_formula(g)] for s, g in self.missions_seen],
         }
 
@@ -208,7 +215,7 @@ class Knowledge:
                                frozenset(c["visibility"])) for c in data["classes"]),
             frozenset(data["avoid"]),
             tuple((c, Response[r.upper()]) for c, r in data["escalation"]),
-            frozenset(data["hidden_here"]), frozenset(data["switch_off"]),
+            frozenset(data["switch_off"]),
             tuple((_state(s), goal(g)) for s, g in data["missions_seen"]))
 
 

@@ -27,11 +27,11 @@ from functools import lru_cache
 from typing import Callable
 
 from ..authoring.declarations import AuthoredDomain
+from ..authoring.observation import Pattern, sensed_patterns
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Step
 
-Pattern = tuple[str, tuple[str | None, ...]]  # predicate, then a constant or None per argument
 Camera = Callable[[set[str]], State]  # places -> the camera predicates' atoms seen around them
 
 
@@ -97,13 +97,7 @@ class Monitor:
         self._patterns = lru_cache(maxsize=64)(self._compute_patterns)
 
     def _compute_patterns(self, actions: tuple[str, ...]) -> frozenset[Pattern]:
-        out: set[Pattern] = set()
-        for name in actions:
-            a = self.authored.domain.action(name)
-            for atom in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect)):
-                if atom.predicate != "=":
-                    out.add((atom.predicate, tuple(None if x.startswith("?") else x for x in atom.args)))
-        return frozenset(out)
+        return sensed_patterns(self.authored, actions)
 
     def patterns(self, visible_actions: tuple[str, ...]) -> frozenset[Pattern]:
         return self._patterns(tuple(sorted(visible_actions)))
@@ -112,6 +106,12 @@ class Monitor:
         """What the sensors of the visible actions show of ``world``."""
         patterns = self.patterns(visible_actions)
         return Observation(covered(world, patterns), patterns)
+
+    def newly_sensed(self, before_actions: tuple[str, ...], o: Observation) -> bool:
+        """Is the deviation ``o`` only in what the sensors of ``before_actions`` could not see
+        (new sensors, switched on by the step, see what the belief could not hold)?"""
+        old = self.patterns(before_actions)
+        return covered(o.expected, old) == covered(o.atoms, old) and bool(o.atoms - covered(o.atoms, old))
 
     def after_step(self, world: State, visible_actions: tuple[str, ...], before: State, step: Step,
                    expected: State, next_step: Step | None,

@@ -22,8 +22,9 @@ from typing import NamedTuple
 import threading
 import time
 
-from ..authoring.compiler import ActionSet, compile_task, ground_sources, ground_trigger_sources, hazard_source_at
-from ..authoring.declarations import AuthoredDomain, HazardSchema, Partition
+from ..authoring.compiler import ActionSet, compile_task
+from ..authoring.declarations import AuthoredDomain, Partition
+from ..authoring.hazards import HazardSchema
 from ..authoring.envelope import envelope
 from ..errors import PlannerFailure
 from ..pddl import model as m
@@ -38,7 +39,6 @@ from ..authoring.policy import Mode
 
 
 BLIND = "astar(blind())"
-_source_at = functools.lru_cache(maxsize=256)(hazard_source_at)  # built once per hazard
 
 
 class Guarantee(enum.Enum):
@@ -59,9 +59,10 @@ class Planned:
     engine: str = ""
     hidden_steps: int = 0
     failure: str | None = None  # set when the planner itself failed (timeout, crash)
-    route: str = ""  # where the plan came from: grounded, cache, up or driver
+    route: str = ""  # where the plan came from: grounded, cache, up, driver or resilient-route
     transient: bool = False  # the failure may not recur (a timeout, out of memory, a crash)
     hazard_bound: str | None = None  # learned hazards: the bound of those planned against (None: none)
+    forbidden: tuple[tuple[str, tuple[str, ...]], ...] = ()  # (met hazard, its triggers) not taken where it strikes
 
     @property
     def found(self) -> bool:
@@ -127,7 +128,6 @@ class GameMemo:
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
-        self.areas: dict[tuple, bool] = {}  # (hazard name, fluent atoms, static facts) -> in its area
         self.walks: dict[tuple, tuple] = {}  # (state, steps) -> the states visited, the total-cost
         self.consequences: dict[tuple, tuple] = {}  # (hazard name, state, next step) -> the states it leaves
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
@@ -188,13 +188,14 @@ def _compiled(knowledge: Knowledge, q: Question):
 class Planner:
     def __init__(self, request: PlanRequest, semantics: Semantics, unit_cost: bool = False,
                  fluents: frozenset[str] = frozenset(), every_action: bool = False,
-                 memo: GameMemo | None = None, routes: bool = False):
+                 memo: GameMemo | None = None, routes: bool = False, robust: bool = True):
         self.request = request
         # The agent's own plans: over its visible actions, or (no partition: the all-visible
         # design) over every action, the empowering ones included, none hidden.
         self.own = ActionSet.ALL if every_action else ActionSet.VISIBLE
         self.semantics = semantics
         self.routes = routes  # follow resilient routes where actions have chance outcomes (the antifragile agent)
+        self.robust = robust  # plans around the known hazards (else: plans as if there were none)
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self.fluents = fluents  # predicates actions or hazards change: the rest is static
         self._exists_cache: dict[tuple, bool] = {}
@@ -209,7 +210,8 @@ class Planner:
     @classmethod
     def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest,
                      every_action: bool = False, routes: bool = False,
-                     fluents: frozenset[str] | None = None, learned: bool = False) -> "Planner":
+                     fluents: frozenset[str] | None = None, learned: bool = False,
+                     robust: bool = True) -> "Planner":
         """``learned``: the agent learns its hazards (``authored`` its own view, none declared):
         the memo keys hazards by their schemas, and no resilient routes (built once per memo)."""
         memo = game_memo(authored, problem)
@@ -217,7 +219,7 @@ class Planner:
             memo.by_schema = True
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
                    fluents=authored.fluent_predicates if fluents is None else fluents, every_action=every_action,
-                   memo=memo, routes=routes and not learned)
+                   memo=memo, routes=routes and not learned, robust=robust)
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -231,6 +233,7 @@ class Planner:
               avoid: tuple[HazardSchema, ...] = (), config: str | None = None) -> PlanResult:
         """One planner call: the answer kept for the same question, else the fast path or a fresh call."""
         start = time.perf_counter()
+        avoid = avoid + tuple(h for h in self.forbidden(knowledge, state) if h not in avoid)
         key = Question(state, goal, action_set, avoid, knowledge.visible, config)
         known = self._asked.get(key)
         if known is not None:  # a lookup: nothing compiled, nothing grounded
@@ -307,12 +310,12 @@ class Planner:
         avoided, steps = [], []
         for h in avoid:
             if h.trigger_args:  # bound to its trigger's arguments: a guard on ground steps
-                bound = self._trigger_sources(h, state)
+                bound = self._grounded_sources("trigger", h, state)
                 if bound is None:
                     return None
                 steps.append(AvoidSteps(bound))
                 continue
-            sources = self._sources(h, state)
+            sources = self._grounded_sources("source", h, state)
             if sources is None:
                 return None
             avoided.append(Avoid(frozenset(a.name for a in domain.actions if h.counts_at(a.name)),
@@ -323,43 +326,53 @@ class Planner:
         return Query(init, goal, schemas, action_set is ActionSet.COSTS, tuple(avoided) + outside, tuple(steps))
 
     def _outside_sources(self, knowledge: Knowledge, goal: m.Formula, state: State):
-        """A goal's "not in a source of h" parts (``hazard_source_at``: leaving a hazard area)
-        as goal-state guards, which a translated task can hold; the rest of the goal."""
+        """A goal's "not in a source of h" parts (``HazardSchema.source_at``: leaving a hazard
+        area) as goal-state guards, which a translated task can hold; the rest of the goal."""
         parts = goal.parts if isinstance(goal, m.And) else (goal,)
         rest, guards = [], []
         for p in parts:
             h = None if not isinstance(p, m.Not) else \
-                next((h for h in knowledge.authored.hazards if p == m.Not(_source_at(h))), None)
+                next((h for h in knowledge.authored.hazards if p == m.Not(h.source_at())), None)
             if h is None:
                 rest.append(p)
                 continue
-            sources = self._sources(h, state)
+            sources = self._grounded_sources("source", h, state)
             if sources is None:
                 return goal, None
             guards.append(Avoid(frozenset(), True, sources))
         return m.conjoin(*rest), tuple(guards)
 
-    def _sources(self, h: HazardSchema, state: State):
-        """``ground_sources``, once per hazard and static facts (those of its source among them)."""
-        return self._grounded_sources(ground_sources, h, state)
-
-    def _grounded_sources(self, ground, h: HazardSchema, state: State):
-        """``ground(h, ...)`` kept in the game memo per hazard and static facts."""
-        key = (ground.__name__, self.memo.hazard_key(h), self._static(state))
+    def _grounded_sources(self, kind: str, h: HazardSchema, state: State):
+        """``h.ground_sources`` (``kind`` "source") or ``h.ground_trigger_sources`` ("trigger"),
+        kept in the game memo per hazard and static facts; None (a fresh call) when the source
+        is not a conjunction of literals, or a trigger is not bound to its arguments."""
+        key = (kind, self.memo.hazard_key(h), self._static(state))
         sources = self.memo.sources
         if key not in sources:
-            found = ground(h, self.semantics, state, self.fluents)
+            ground = h.ground_sources if kind == "source" else h.ground_trigger_sources
+            found = ground(self.semantics, state, self.fluents)
             self.memo.keep(sources, key, None if found is None else HashedOnce(found))
         return sources[key]
 
-    def _trigger_sources(self, h: HazardSchema, state: State):
-        """``ground_trigger_sources``, kept like ``_sources``; None (a fresh call) when a trigger
-        leaves a term unbound or some trigger is not bound to its arguments."""
-        names = {p.name for p in h.parameters}
-        if set(dict(h.trigger_args)) != set(h.triggers or ()) or any(
-                t.startswith("?") and t not in names for _, terms in h.trigger_args for t in terms):
-            return None
-        return self._grounded_sources(ground_trigger_sources, h, state)
+    def forbidden(self, knowledge: Knowledge, state: State) -> tuple[HazardSchema, ...]:
+        """The met hazards in whose area ``state`` is: a plan from there does not take their
+        triggers where they strike (domain knowledge: MOVE and TURN cannot be used in the oil
+        spill), and may anywhere else -- a planning constraint, never a removal.  Not a chance
+        outcome of its trigger (FOND): the step may work next time."""
+        if not self.robust:
+            return ()
+        return tuple(h for h in knowledge.met_hazards() if h.triggers is not None and not h.is_chance_outcome
+                     and h.in_area(self.semantics, state))
+
+    def known(self, knowledge: Knowledge, state: State) -> tuple[HazardSchema, ...]:
+        """The known hazards that may strike somewhere, by what ``state`` holds of their static
+        facts (no oil known, no slip to plan around)."""
+        if not self.robust:
+            return ()
+        hazards = knowledge.hazards_to_avoid()
+        if not self.fluents:  # no fluents given: every atom would count as a static fact
+            return hazards
+        return tuple(h for h in hazards if self._grounded_sources("source", h, state) != ())
 
     def _static(self, state: State) -> State:
         """The atoms of ``state`` no action or hazard changes (for the last state asked about)."""
@@ -382,7 +395,7 @@ class Planner:
                     self.memo.grounded = self._grounded
             return self._grounded or None
 
-    def _planned(self, knowledge: Knowledge, result, guarantee: Guarantee | None) -> Planned:
+    def _planned(self, knowledge: Knowledge, state: State, result, guarantee: Guarantee | None) -> Planned:
         failure = None
         if result.status.is_failure:
             failure = f"planner {result.status.value} ({result.engine})"
@@ -390,7 +403,10 @@ class Planner:
         return Planned(plan, guarantee if plan else None, knowledge.visible_actions(), result.planner_s,
                        result.engine, result.hidden_steps, failure, result.route,
                        result.status in (PlanStatus.TIMEOUT, PlanStatus.MEMOUT, PlanStatus.ERROR),
-                       hazard_bound(knowledge))
+                       hazard_bound(knowledge), self._forbidden_names(knowledge, state))
+
+    def _forbidden_names(self, knowledge: Knowledge, state: State) -> tuple[tuple[str, tuple[str, ...]], ...]:
+        return tuple((h.name, h.triggers) for h in self.forbidden(knowledge, state))
 
     # ---------------------------------------------------------------- missions
 
@@ -400,13 +416,13 @@ class Planner:
 
         With ``fallback``, robust falls back to resilient (and resilient to robust),
         then to best effort; without it, only the mode asked for will do."""
-        hazards = knowledge.hazards_to_avoid()
+        hazards = self.known(knowledge, state)
         routed = self._route(knowledge, state, goal, hazards) if mode is not Mode.ROBUST or not fallback else None
         if routed is not None:
-            return self._planned(knowledge, routed, Guarantee.RESILIENT)
+            return self._planned(knowledge, state, routed, Guarantee.RESILIENT)
         if not hazards:
             r = self._call(knowledge, state, goal, self.own)
-            return self._planned(knowledge, r, Guarantee.NONE_NEEDED)
+            return self._planned(knowledge, state, r, Guarantee.NONE_NEEDED)
         order = [Guarantee.ROBUST, Guarantee.RESILIENT] if mode is Mode.ROBUST else \
             [Guarantee.RESILIENT, Guarantee.ROBUST]
         spent, plain = 0.0, None
@@ -429,10 +445,11 @@ class Planner:
                     break  # no plan at all: robust cannot exist either
             spent += r.planner_s if r is not plain else 0.0
             if found is not None:
-                return replace(self._planned(knowledge, found, g), planner_s=spent)
+                return replace(self._planned(knowledge, state, found, g), planner_s=spent)
         if fallback and plain is not None and plain.status is PlanStatus.SOLVED:
-            return replace(self._planned(knowledge, plain, Guarantee.BEST_EFFORT), planner_s=spent)
-        return Planned(None, None, knowledge.visible_actions(), spent, hazard_bound=hazard_bound(knowledge))
+            return replace(self._planned(knowledge, state, plain, Guarantee.BEST_EFFORT), planner_s=spent)
+        return Planned(None, None, knowledge.visible_actions(), spent, hazard_bound=hazard_bound(knowledge),
+                       forbidden=self._forbidden_names(knowledge, state))
 
     def _route(self, knowledge: Knowledge, state: State, goal: m.Formula,
                hazards: tuple[HazardSchema, ...]) -> PlanResult | None:
@@ -452,31 +469,24 @@ class Planner:
         q = Question(state, goal, self.own, (), knowledge.visible, None)
         task = _compiled(knowledge, q)
         result = PlanResult(PlanStatus.SOLVED, plan, "afplan (resilient route, deep analysis)",
-                            time.perf_counter() - start, route="route")
+                            time.perf_counter() - start, route="resilient-route")
         result = self._validated(q, task, result)
         return result if result.status is PlanStatus.SOLVED else None
 
-    def fewest_hidden(self, knowledge: Knowledge, state: State, goal: m.Formula,
-                      mode: Mode | None) -> tuple[Planned, frozenset[str]]:
-        """Step (a): a plan over visible and hidden actions with the fewest hidden steps,
-        and Pred_v(h), the visibility predicates of the hidden actions it uses."""
-        avoid = knowledge.hazards_to_avoid() if mode is Mode.ROBUST else ()
+    def fewest_hidden(self, knowledge: Knowledge, state: State, goal: m.Formula, mode: Mode | None) -> Planned:
+        """Step (a): a plan over visible and hidden actions with the fewest hidden steps (the
+        visibility predicates of the hidden actions it uses are Pred_v(h))."""
+        avoid = self.known(knowledge, state) if mode is Mode.ROBUST else ()
         r = self._call(knowledge, state, goal, ActionSet.COSTS, avoid=avoid, config="optimal")
         if avoid and r.status is not PlanStatus.SOLVED and not r.status.is_failure:
             r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
-        planned = self._planned(knowledge, r, Guarantee.ROBUST if avoid else Guarantee.BEST_EFFORT)
-        if planned.plan is None:
-            return planned, frozenset()
-        roles = {x.action: x for x in knowledge.authored.roles}
-        pred_v = frozenset(roles[s.action].visibility for s in planned.plan.steps
-                           if roles[s.action].partition is Partition.HIDDEN)
-        return planned, pred_v
+        return self._planned(knowledge, state, r, Guarantee.ROBUST if avoid else Guarantee.BEST_EFFORT)
 
     def empower(self, knowledge: Knowledge, state: State, pred_v: frozenset[str]) -> Planned:
         """A plan of empowering actions that achieves the visibility predicates ``pred_v``."""
         goal = m.conjoin(*(m.Atom(v) for v in sorted(pred_v)))
         r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
-        return self._planned(knowledge, r, None)
+        return self._planned(knowledge, state, r, None)
 
     # ---------------------------------------------------------------- resilience
 
@@ -522,7 +532,7 @@ class Planner:
         """Where the known hazards can leave the agent from ``s`` when its next step is ``nxt``
         (each hazard's, kept in the game memo)."""
         out = []
-        for h in knowledge.hazards_to_avoid():
+        for h in self.known(knowledge, s):
             key = (self.memo.hazard_key(h), s, nxt)
             known = self.memo.consequences.get(key)
             if known is None:

@@ -9,10 +9,8 @@ is a target to plan for, or the rest of the earlier plan to run as it was.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
-from ..authoring.compiler import hazard_source_at
-from ..authoring.declarations import HazardSchema
+from ..authoring.hazards import HazardSchema
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Plan
@@ -34,12 +32,9 @@ class EarlierPlan:
     states: tuple[State, ...]
 
 
-# "the state is a source of h" (``hazard_source_at``), built once per hazard
-source_at = lru_cache(maxsize=256)(hazard_source_at)
-
-
 def in_hazard_area(semantics: Semantics, hazards: tuple[HazardSchema, ...], state: State) -> bool:
-    return any(semantics.holds(source_at(h), state, {}) for h in hazards if not h.strikes_after_steps)
+    """Is ``state`` in the area of a known triggered hazard (``HazardSchema.in_area``)?"""
+    return any(h.in_area(semantics, state) for h in hazards if h.triggers is not None)
 
 
 def legs(strategy: Strategy, goal: m.Formula, earlier: EarlierPlan | None, reached: int,
@@ -59,13 +54,13 @@ def legs(strategy: Strategy, goal: m.Formula, earlier: EarlierPlan | None, reach
         rest = Plan(earlier.plan.steps[j:])
         out = [Leg("rejoin", target), Leg("continue", plan=rest)]
     if strategy is Strategy.LEAVE_FIRST and in_hazard_area(semantics, hazards, state):
-        out.insert(0, Leg("leave", leave_target(hazards)))
+        out.insert(0, Leg("leave", leave_target(semantics, hazards)))
     return out
 
 
-def leave_target(hazards: tuple[HazardSchema, ...]) -> m.Formula:
-    """Anywhere that is not the source of a known hazard with triggers."""
-    return m.conjoin(*(m.Not(source_at(h)) for h in hazards if not h.strikes_after_steps))
+def leave_target(semantics: Semantics, hazards: tuple[HazardSchema, ...]) -> m.Formula:
+    """Anywhere outside the areas of the known hazards with triggers."""
+    return m.conjoin(*(m.Not(h.area_formula(semantics.domain)) for h in hazards if h.triggers is not None))
 
 
 def _fluents(state: State, fluents: set[str]) -> State:

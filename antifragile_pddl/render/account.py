@@ -53,6 +53,8 @@ def _mission(e) -> list[str]:
 
 def _plan(e) -> list[str]:
     note = f"; {e['note']}" if e.get("note") else ""
+    for hazard, actions in (e.get("forbidden") or {}).items():  # domain knowledge, in a met hazard's area
+        note += f"; {' '.join(actions)} not used where {hazard} strikes"
     mode = f", {e['mode']}" if e.get("mode") else ""
     hidden = f", {plural(e['hidden_steps'], 'hidden step')}" if e["hidden_steps"] else ""
     visible = " ".join(e["visible"]) or "no action visible (empowering actions only)"

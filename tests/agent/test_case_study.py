@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.authoring.policy import Mode, Strategy
 from antifragile_pddl.agent.planner import Planner
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.pddl import model as m
+from antifragile_pddl.render.account import lines
 from antifragile_pddl.pddl.semantics import Semantics
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.authoring.scenario import read_scenario
@@ -43,13 +44,13 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def case_study(scenario):
-    return run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), REQUEST)
+    return run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), REQUEST)
 
 
 @pytest.fixture(scope="module")
 def first_mission_runs(scenario):
     first = replace(scenario, missions=scenario.missions[:1])
-    return {s: run_game(first, options_for(first, Design.ANTIFRAGILE, strategy=s), REQUEST) for s in Strategy}
+    return {s: run_game(first, options_for(first, designs.ANTIFRAGILE, strategy=s), REQUEST) for s in Strategy}
 
 
 def test_every_mission_is_achieved(case_study):
@@ -72,11 +73,16 @@ def test_hazard_detected_at_the_spill_with_expected_and_actual_state(case_study)
 
 
 def test_move_and_turn_are_hidden_in_the_spill(case_study):
+    """Domain knowledge: MOVE and TURN cannot be used in the oil.  A planning constraint, not
+    a removal: they stay visible and are used everywhere the oil is not."""
     events = case_study.trace.events
     first_hazard = events.index(_events(case_study, "hazard")[0])
-    off = [e for e in events[first_hazard:] if e["type"] == "visibility" and not e["on"]]
-    assert {"visible-move", "visible-turn"} <= {e["predicate"] for e in off[:2]}
-    assert all(e["cause"] == "manager" for e in off[:2])
+    assert not any(e["type"] == "visibility" and not e["on"] for e in events)  # nothing switched off
+    recovery = next(e for e in events[first_hazard:] if e["type"] == "plan" and e["purpose"].startswith("recovery"))
+    assert recovery["forbidden"]["oil-slip"] == ["move", "turn"] and {"move", "turn"} <= set(recovery["visible"])
+    assert "move turn not used where oil-slip strikes" in "\n".join(lines(recovery))
+    later = [e for e in events if e["type"] == "plan" and e["mission"] > 1 and e["purpose"] == "mission"]
+    assert later and not any("forbidden" in e for e in later)  # outside the spill: no constraint
     # once the agent knows the spill, no MOVE or TURN starts inside a known spill cell
     known, cell = set(), None
     for e in events:
@@ -128,12 +134,16 @@ def test_the_second_sequence_first_plan_avoids_the_known_spill(case_study):
 
 
 def test_a_new_spill_is_handled_at_once_with_no_empowering_when_d_is_all(case_study):
-    hazard = _events(case_study, "hazard", mission=2)[0]
-    assert _cell(hazard["source"]) in SPILL_B and hazard["class_known"]
-    steps = [e["action"] for e in _events(case_study, "step", mission=2)]
-    assert "(enable-fine-sensors)" not in steps
-    assert not _events(case_study, "analysis", mission=2)
-    recovery = _events(case_study, "plan", mission=2)[1]
+    """Spill B, unknown, is met once the small actions are visible (on the way back round
+    spill A, whose cells MOVE and TURN are not used in): handled at once, as the known
+    class, with the actions the agent has -- no fresh analysis, no second empowering."""
+    events = case_study.trace.events
+    hazard = next(e for e in events if e["type"] == "hazard" and _cell(e["source"]) in SPILL_B)
+    assert hazard["class_known"] and hazard["hazard"] == "oil-slip"
+    after = events[events.index(hazard):]
+    assert [e["action"] for e in events if e["type"] == "step"].count("(enable-fine-sensors)") == 1
+    assert not [e for e in after if e["type"] == "analysis"]
+    recovery = next(e for e in after if e["type"] == "plan")
     assert recovery["note"] == "within the visible actions"
     assert {"small-move", "small-turn"} <= set(recovery["visible"])
 

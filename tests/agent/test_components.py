@@ -84,13 +84,13 @@ def test_the_executor_refuses_a_plan_that_does_not_hold(scenario, sem, tmp_path)
     env = Environment(scenario)
     executor = Executor(env, Monitor(scenario.authored, sem), sem, Trace(), {"at", "facing", "fine-pos"})
     k = Knowledge.initial(scenario.authored, scenario.problem, frozenset(scenario.problem.init))
-    with pytest.raises(InvalidPlan, match="not visible"):
-        executor.check(Plan((Step("small-turn", ("east", "north")),)), k, None)
-    with pytest.raises(InvalidPlan, match="precondition"):
-        executor.check(Plan((Step("move", ("c0_1", "c0_2", "north")),)), k, None)
-    with pytest.raises(InvalidPlan, match="goal"):
-        executor.check(Plan((Step("move", ("c0_1", "c1_1", "east")),)), k, A("(at c4_0)"))
-    executor.check(Plan((Step("enable-fine-sensors", ()), Step("small-turn", ("east", "north")))), k, None)
+    assert "not visible" in executor.check(Plan((Step("small-turn", ("east", "north")),)), k, None)
+    assert "precondition" in executor.check(Plan((Step("move", ("c0_1", "c0_2", "north")),)), k, None)
+    assert "goal" in executor.check(Plan((Step("move", ("c0_1", "c1_1", "east")),)), k, A("(at c4_0)"))
+    assert executor.check(Plan((Step("enable-fine-sensors", ()), Step("small-turn", ("east", "north")))), k, None) is None
+    with pytest.raises(InvalidPlan, match="not visible"):  # never executed
+        executor.run(Plan((Step("small-turn", ("east", "north")),)), k, 1, None)
+    assert env.steps == 0
 
 
 def test_the_environment_is_seeded(scenario):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.agent.learner import HazardModel, Transition, to_declarations
@@ -50,12 +50,12 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def declared(scenario):
-    return run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), _request())
+    return run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), _request())
 
 
 @pytest.fixture(scope="module")
 def learning(scenario):
-    return run_game(scenario, options_for(scenario, Design.ANTIFRAGILE, hazards="learn"), _request())
+    return run_game(scenario, options_for(scenario, designs.ANTIFRAGILE, hazards="learn"), _request())
 
 
 # ---------------------------------------------------------------- the world
@@ -155,7 +155,7 @@ def test_the_agent_handles_the_drag_as_any_hazard_it_unlocks_the_tracks(declared
 
 def test_no_hazard_when_the_tolerance_covers_the_extra_cost(scenario):
     lax = replace(scenario, cost_tolerance=4.0)  # 5 <= 1 * (1 + 4)
-    run = run_game(lax, options_for(lax, Design.ANTIFRAGILE), _request())
+    run = run_game(lax, options_for(lax, designs.ANTIFRAGILE), _request())
     assert run.all_achieved and not _events(run, "hazard")
     assert [e["action"] for e in _events(run, "step")][-1] == "(move c2_0 c3_0)"
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.planning.validate import validate
@@ -26,7 +26,7 @@ TRIANGLE = (str(FOND / "triangle-tireworld" / "domain.pddl"), str(FOND / "triang
 SEEDS = range(1, 13)
 
 
-def play(design: Design, seed: int, files=TRIANGLE):
+def play(design: designs.Design, seed: int, files=TRIANGLE):
     scenario = load(files[0], None, problem=files[1])
     return scenario, run_game(scenario, options_for(scenario, design), PlanRequest(config="optimal"), seed=seed)
 
@@ -34,13 +34,13 @@ def play(design: Design, seed: int, files=TRIANGLE):
 def test_the_antifragile_agent_always_arrives_and_the_replanner_is_stranded_sometimes():
     stranded = 0
     for seed in SEEDS:
-        _, result = play(Design.ANTIFRAGILE, seed)
+        _, result = play(designs.ANTIFRAGILE, seed)
         events = result.trace.events
         assert result.all_achieved, f"seed {seed}: {events[-2:]}"
         plans = [e for e in events if e["type"] == "plan" and e["purpose"] != "continue"]
-        assert plans and all(e["route"] in ("route", "cache") for e in plans), \
+        assert plans and all(e["route"] in ("resilient-route", "cache") for e in plans), \
             "every plan is a resilient route"
-        _, baseline = play(Design.VISIBLE_ONLY, seed)
+        _, baseline = play(designs.VISIBLE_ONLY, seed)
         stranded += not baseline.all_achieved
     assert stranded >= 1, "the shortest road has no spares: a replanner is stranded on some seeds"
 
@@ -50,7 +50,7 @@ def test_every_route_the_agent_takes_is_a_valid_plan_from_where_the_hazard_left_
     from antifragile_pddl.pddl import model as m
     from antifragile_pddl.planning.plans import Plan, Step
 
-    scenario, result = play(Design.ANTIFRAGILE, 3)
+    scenario, result = play(designs.ANTIFRAGILE, 3)
     fluents = scenario.authored.fluent_predicates
     static = frozenset(a for a in scenario.problem.init if a.predicate not in fluents)
     state, checked = frozenset(scenario.problem.init), 0
@@ -72,7 +72,7 @@ def _atom(text: str) -> tuple[str, tuple[str, ...]]:
 
 def test_the_same_seed_gives_the_same_game():
     def played(seed):
-        _, r = play(Design.ANTIFRAGILE, seed)
+        _, r = play(designs.ANTIFRAGILE, seed)
         return [{k: v for k, v in e.items() if not k.endswith("_s")} for e in r.trace.events]
 
     assert played(5) == played(5)
@@ -98,7 +98,7 @@ def test_a_game_plays_the_same_whatever_the_process_played_before():
     files = (str(FOND / "triangle-tireworld" / "domain.pddl"), str(FOND / "triangle-tireworld" / "p03.pddl"))
 
     def trace(seed):
-        _, r = play(Design.ANTIFRAGILE, seed, files)
+        _, r = play(designs.ANTIFRAGILE, seed, files)
         return [{k: v for k, v in e.items() if not k.endswith("_s")} for e in r.trace.events]
 
     planner._GAMES.clear()

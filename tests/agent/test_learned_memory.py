@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.agent.learner import HazardModel, Transition
@@ -58,7 +58,7 @@ def _play(scenario: Path, store: Path, run: str):
     sc = load(str(WAREHOUSE), str(scenario))
     with open_store(str(store)) as s:
         session = Session(s, sc.authored.domain.name, sc.problem.name, "agent-1", run)
-        result = run_game(sc, options_for(sc, Design.ANTIFRAGILE, hazards="learn"), REQUEST, seed=1, memory=session)
+        result = run_game(sc, options_for(sc, designs.ANTIFRAGILE, hazards="learn"), REQUEST, seed=1, memory=session)
     return result, session
 
 

@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.agent.trace import read_trace, without_timings
 from antifragile_pddl.experiments.designs import parse_design, run_options
@@ -37,12 +37,12 @@ def case():
 
 @pytest.fixture(scope="module")
 def learning(case):
-    return run_game(case, options_for(case, Design.ANTIFRAGILE, hazards="learn"), REQUEST, seed=1)
+    return run_game(case, options_for(case, designs.ANTIFRAGILE, hazards="learn"), REQUEST, seed=1)
 
 
 @pytest.fixture(scope="module")
 def visible_only(case):
-    return run_game(case, options_for(case, Design.VISIBLE_ONLY), REQUEST, seed=1)
+    return run_game(case, options_for(case, designs.VISIBLE_ONLY), REQUEST, seed=1)
 
 
 def test_the_agent_is_told_no_hazard_and_meets_the_first_spill_as_unknown(learning):
@@ -116,7 +116,7 @@ def test_without_learning_the_trace_is_as_it_was(tmp_path, case):
     assert traces["default"] == traces["declared"] or \
         [without_timings(json.loads(x)) for x in traces["default"].splitlines()] == \
         [without_timings(json.loads(x)) for x in traces["declared"].splitlines()]
-    direct = run_game(case, options_for(case, Design.ANTIFRAGILE), REQUEST, seed=1).trace.events
+    direct = run_game(case, options_for(case, designs.ANTIFRAGILE), REQUEST, seed=1).trace.events
     events = read_trace(tmp_path / "default.jsonl")
     assert [without_timings(e) for e in events[1:]] == [without_timings(e) for e in direct[1:]]
     assert not any(e["type"] == "learned" or "hazard_bound" in e or "hazards" in e and e["type"] == "run"
@@ -126,6 +126,6 @@ def test_without_learning_the_trace_is_as_it_was(tmp_path, case):
 
 def test_the_learning_design_runs_the_learning_agent(case):
     spec = parse_design("antifragile-learning")
-    assert spec.learn and spec.design is Design.ANTIFRAGILE
-    assert run_options(spec, case).hazards == "learn"
-    assert run_options(parse_design("antifragile"), case).hazards == "declared"
+    assert spec.learn and spec.mechanisms.unlocking and spec.mechanisms.identifies
+    assert run_options(spec, case).learning
+    assert not run_options(parse_design("antifragile"), case).learning

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from click.testing import CliRunner
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.agent.memory import DOMAIN_WIDE, Fact, Session, facts_of, with_facts
 from antifragile_pddl.cli.main import main
@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DOMAIN = str(ROOT / "domains/robot/domain.pddl")
 
 
-def _play(store_path: Path, run: str, design: Design = Design.ANTIFRAGILE):
+def _play(store_path: Path, run: str, design: designs.Design = designs.ANTIFRAGILE):
     sc = load(DOMAIN, None)
     with open_store(str(store_path)) as store:
         session = Session(store, sc.authored.domain.name, sc.problem.name, "agent-1", run)

@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.authoring.scenario import read_scenario
@@ -37,7 +37,7 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def drone(scenario):
-    return run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), REQUEST)
+    return run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), REQUEST)
 
 
 def test_every_mission_is_achieved_with_the_default_settings(drone):
@@ -70,7 +70,7 @@ def test_a_gust_met_again_at_a_known_source_escalates_instead_of_livelocking(dro
 
 def test_the_recurring_gust_livelocks_a_design_that_cannot_escalate(scenario):
     """The visible-only agent, replanning FF-Replan's way, meets the same gust until the cap."""
-    capped = replace(options_for(scenario, Design.VISIBLE_ONLY), max_hazards=4)
+    capped = replace(options_for(scenario, designs.VISIBLE_ONLY), max_hazards=4)
     run = run_game(replace(scenario, missions=scenario.missions[:1]), capped, REQUEST)
     failed = _events(run, "mission_failed")
     assert failed and "max_hazards = 4" in failed[0]["reason"]
@@ -89,7 +89,7 @@ def test_the_cap_is_a_scenario_setting(tmp_path):
     text = text.replace('domain = "domain.pddl"', f'domain = "{DRONE}/domain.pddl"')
     (tmp_path / "capped.toml").write_text(text + "\n[agent]\nmax_hazards = 1\n")
     sc = read_scenario(tmp_path / "capped.toml")
-    run = run_game(replace(sc, missions=sc.missions[:1]), options_for(sc, Design.ANTIFRAGILE), REQUEST)
+    run = run_game(replace(sc, missions=sc.missions[:1]), options_for(sc, designs.ANTIFRAGILE), REQUEST)
     failed = _events(run, "mission_failed")
     assert failed and "max_hazards = 1" in failed[0]["reason"] and "external support" in failed[0]["reason"]
     assert run.trace.events[0]["max_hazards"] == 1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.authoring.scenario import read_scenario
@@ -14,7 +14,7 @@ from conftest import ROOT, afplan
 
 def test_a_jolt_that_makes_crawling_visible_is_used_without_empowering():
     scenario = read_scenario(ROOT / "tests/domains/jolt/scenario.toml")
-    run = run_game(scenario, options_for(scenario, Design.ANTIFRAGILE),
+    run = run_game(scenario, options_for(scenario, designs.ANTIFRAGILE),
                    PlanRequest(config="optimal"))
     assert run.all_achieved
     events = run.trace.events
@@ -36,7 +36,7 @@ def test_the_agent_and_the_analysis_agree_when_a_hazard_unlocks_the_way():
     verdict = json.loads(r.stdout)["visible"]
     assert verdict["fragile"] is False and verdict["resilient"] is True, verdict
     scenario = read_scenario(path / "scenario.toml")
-    run = run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), PlanRequest(config="optimal"))
+    run = run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), PlanRequest(config="optimal"))
     assert run.all_achieved
     events = run.trace.events
     assert [e["cause"] for e in events if e["type"] == "visibility" and e["predicate"] == "visible-climb"] == ["hazard"]

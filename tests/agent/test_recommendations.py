@@ -12,7 +12,7 @@ from itertools import product
 
 import pytest
 
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.authoring.policy import Duration, Mode, Timing
 from antifragile_pddl.agent.episode import options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest
@@ -29,7 +29,7 @@ COMBINATIONS = list(product(Timing, Duration, Mode))
 def runs():
     full = read_scenario(ROOT / "problems/robot/scenario.toml")
     two = replace(full, missions=full.missions[:2])
-    return {(w, d, mo): run_game(two, options_for(two, Design.ANTIFRAGILE, when=w, duration=d, mode=mo), REQUEST)
+    return {(w, d, mo): run_game(two, options_for(two, designs.ANTIFRAGILE, when=w, duration=d, mode=mo), REQUEST)
             for w, d, mo in COMBINATIONS}
 
 

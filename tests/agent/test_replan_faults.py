@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.agent import planner as planner_module
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.planning import grounded
 from antifragile_pddl.planning.solve import PlanRequest
@@ -33,8 +33,9 @@ DOMAIN = str(ROOT / "domains/robot/domain.pddl")
 
 
 class Faults:
-    """A fault for the first search after the first hazard (``once``), or for every
-    search while ``on``; a kill is tried until one has landed."""
+    """A fault for every search from the first hazard until the agent has a plan again
+    (``once``: the replan the fault hits is answered by a fresh call, which the first plan
+    event after the fault shows), or for every search while ``on``."""
 
     def __init__(self, kind: str, mark: str, once: bool = True):
         self.kind, self.mark, self.once = kind, mark, once
@@ -44,13 +45,14 @@ class Faults:
         if event["type"] == "hazard":
             self.hazards += 1
             self.on = self.on or self.hazards == 1
+        if event["type"] == "plan" and self.once and self.injected:
+            self.on = False
 
     def search_binary(self, real):
         def faulty(task, config, timeout=None, memory_mb=None):
             if not self.on:
                 return real(task, config, timeout, memory_mb)
             self.injected += 1
-            self.on = not self.once or (self.kind == "killed" and not self.killed)
             if self.kind == "timeout":
                 return real(task, config, 0.001, memory_mb)
             if self.kind == "memory":
@@ -63,7 +65,6 @@ class Faults:
             finally:
                 done.set()
                 killer.join()
-                self.on = self.on and not self.killed
         return faulty
 
     def _kill(self, done: threading.Event) -> None:
@@ -80,7 +81,7 @@ def _game(monkeypatch, faults: Faults, request: PlanRequest = PlanRequest(config
     monkeypatch.setattr(grounded, "IN_PROCESS_MAX_OPERATORS", 0)  # every search in a process
     monkeypatch.setattr(grounded, "search_binary", faults.search_binary(grounded.search_binary))
     scenario = load(DOMAIN, None)
-    return run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), request, seed=1, listener=faults.listener)
+    return run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), request, seed=1, listener=faults.listener)
 
 
 @pytest.mark.parametrize("kind", ["timeout", "memory", "killed"])
@@ -119,7 +120,7 @@ def test_when_the_fresh_call_fails_too_the_agent_resets_to_a_waypoint(monkeypatc
     monkeypatch.setattr(grounded, "IN_PROCESS_MAX_OPERATORS", 0)
     monkeypatch.setattr(grounded, "search_binary", faults.search_binary(grounded.search_binary))
     scenario = load(DOMAIN, None)
-    result = run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), PlanRequest(config="optimal"),
+    result = run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), PlanRequest(config="optimal"),
                       seed=1, listener=listener)
     events = result.trace.events
     kinds = [e["type"] for e in events]
@@ -129,12 +130,26 @@ def test_when_the_fresh_call_fails_too_the_agent_resets_to_a_waypoint(monkeypatc
     retried = events[failure + 2]
     assert retried["type"] == "mission" and retried["attempt"] == 2
     assert result.stopped is None and result.summary.all_achieved
+    # what the failed attempt learned survives the failure: the slip is in the history, the
+    # spill it revealed in the belief, and the retry plans around it from its first plan
+    k = result.summary.knowledge
+    first = k.history[0]
+    assert first.mission == 1 and first.hazard == "oil-slip"
+    assert first.source_facts <= k.belief and "oil-slip" in k.avoid
+    struck = [e for e in events[:failure] if e["type"] == "hazard"]
+    assert struck and struck[0]["hazard"] == "oil-slip"
+    retry_plan = next(e for e in events[failure:] if e["type"] == "plan" and e["purpose"] == "mission")
+    spill = {a[5:-1] for a in struck[0]["camera"] if a.startswith("(oil ")}
+    assert not any(a.startswith("(move ") and a.split()[1] in spill for a in retry_plan["actions"])
+    # and its steps and cost count in the mission's outcome
+    steps_before = sum(1 for e in events[:failure] if e["type"] == "step" and e["mission"] == 1)
+    assert steps_before > 0 and result.summary.missions[0].steps >= steps_before + len(retry_plan["actions"]) - 1
     assert_nothing_left(mark, root)
 
 
 EPISODE = """
 import sys
-from antifragile_pddl.agent.design import Design
+from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.planning import grounded
 from antifragile_pddl.planning.solve import PlanRequest
@@ -145,7 +160,7 @@ def listener(event):
     if event["type"] == "hazard":
         print("hazard", flush=True)
 while True:
-    run_game(scenario, options_for(scenario, Design.ANTIFRAGILE), PlanRequest(config="optimal"), seed=1,
+    run_game(scenario, options_for(scenario, designs.ANTIFRAGILE), PlanRequest(config="optimal"), seed=1,
              listener=listener)
 """
 

@@ -26,7 +26,7 @@ def test_the_case_study_replans_by_default_on_the_task_grounded_once(tmp_path):
     events = read_trace(trace)
     assert events[0]["type"] == "run" and events[-1]["type"] == "end"
     plans = [e for e in events if e["type"] == "plan"]
-    assert plans and all(e["route"] in ("grounded", "cache") for e in plans)
+    assert plans and all(e["route"] in ("grounded", "cache", "earlier-plan") for e in plans)
     assert all(e["engine"].startswith("grounded") for e in plans if e["route"] == "grounded")
     assert all(isinstance(e["planner_s"], float) for e in plans)
 
