@@ -18,7 +18,9 @@ classification, and again after building the networkx view of S_Act, which is
 optional and much larger).  Times are CPU seconds of that process (the machine
 is shared; wall seconds are reported too).  "ground" includes generating or
 reading the problem and compiling it.
-Prints a table and writes ``bench/results/analysis.json``.
+Reports, beside the 10^5-state target (classified in under 10 s of CPU), the ratio of the
+states with every action to those with the visible ones on each grid, measured in the
+same run.  Prints a table and writes ``bench/results/analysis.json``.
 
     .venv/bin/python bench/analysis.py                      # everything (a few minutes)
     .venv/bin/python bench/analysis.py --sizes 5x6,10x10,20x20 --no-classical
@@ -156,6 +158,11 @@ def measure_all(run) -> None:
 def report(r: dict) -> None:
     rows = r["cases"]
     print(table(rows))
+    states = {x["case"]: x["states"] for x in rows if "error" not in x and x["complete"]}
+    ratios = [f"{c[:-4]} {states[c] / states[c[:-4] + ' visible']:.1f}x" for c in states
+              if c.endswith(" all") and c[:-4] + " visible" in states]
+    if ratios:
+        print("\nstates with every action / with the visible ones: " + ", ".join(ratios))
     big = [x for x in rows if "error" not in x and x["states"] >= 100_000 and x["complete"]]
     if big:
         print("\n10^5-state target (< 10 s to classify 10^5 reachable states):")

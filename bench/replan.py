@@ -21,7 +21,7 @@ Reports the ratios (c)/(a), (b)/(a) and (d)/(a), on wall and on CPU time, and pe
 one untimed run of each (toolkit/proc.py); the targets: (c)/(a) >= 20 and (b)/(a) >= 40 on
 the case study, (c)/(a) >= 5 at 40x40, (a) no slower than (d), a lookup under 1 ms.
 
-    .venv/bin/python bench/replan.py                       # everything (about 15 minutes)
+    .venv/bin/python bench/replan.py                       # every size, 5 reps
     .venv/bin/python bench/replan.py --sizes case,5x6 --reps 3
     .venv/bin/python bench/replan.py --skip-up-above 100   # no fresh unified-planning call past 10x10
 """

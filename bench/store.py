@@ -16,7 +16,8 @@ SQLite is a file in the system's temporary directory (WAL, synchronous=NORMAL: w
 store ships with); PostgreSQL a server started here the way the tests start theirs
 (tests/store/pg_server.py, toolkit/postgres.py), with its default durability (fsync on, synchronous_commit on),
 over its Unix socket.  Medians and 99th percentiles in milliseconds; the machine is shared,
-so the load average before and after is recorded.  Prints a table and writes
+so the load average before and after is recorded.  Reports the ratio PostgreSQL / SQLite
+of each median, measured in the same run.  Prints a table and writes
 ``bench/results/store.json`` (or ``--out PATH``).
 
     .venv/bin/python bench/store.py [--worlds 50] [--facts 100] [--writes 2000] [--reads 1000] [--only sqlite]
@@ -144,6 +145,10 @@ def measure_all(run) -> None:
                                                  **latencies(server.create_database("afplan_bench"), args)}
         except pg.Unavailable as e:
             out["backends"]["postgresql"] = {"error": str(e)}
+    both = [out["backends"].get(b, {}) for b in ("postgresql", "sqlite")]
+    if all(b and "error" not in b for b in both):
+        out["postgresql_over_sqlite"] = {op: round(both[0][op]["median_ms"] / max(both[1][op]["median_ms"], 1e-9), 1)
+                                         for op in ("write_new", "write_known", "recall", "open")}
 
 
 def report(out: dict) -> None:
@@ -162,6 +167,9 @@ def report(out: dict) -> None:
                      f"{o['median_ms']:.2f}", f"{o['p99_ms']:.2f}", f"{r['load_before']}/{r['load_after']}"])
     print(markdown(["backend", "write new: median", "p99", "write known: median", "p99", "recall a world: median",
                     "p99", "facts a recall", "open: median", "p99", "load before/after"], rows))
+    if "postgresql_over_sqlite" in out:
+        ratios = out["postgresql_over_sqlite"]
+        print("\nPostgreSQL / SQLite, medians: " + ", ".join(f"{k} {v}x" for k, v in ratios.items()))
 
 
 BENCHMARK = Benchmark("store", __doc__, measure_all, report, options,
