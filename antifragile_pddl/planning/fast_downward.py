@@ -5,7 +5,7 @@ This is the planning path for tasks too large for unified-planning's model
 binary are the ones up-fast-downward ships; they are found without importing
 up_fast_downward, which would import unified-planning (over a second).
 Each call runs in a temporary directory and a process group of its own (see
-``_process``), so parallel calls never share ``output.sas`` and a timeout, a
+``processes``), so parallel calls never share ``output.sas`` and a timeout, a
 Ctrl-C or a crash leaves no planner process and no file behind.
 """
 
@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from ..errors import PlannerFailure
-from . import _process
+from . import processes
 from .plans import Plan, parse_plan
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
 
@@ -60,11 +60,11 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         timeout: float | None = None, memory_mb: int | None = None) -> PlanResult:
     """Plan with the driver; the plan is returned unvalidated."""
     engine = f"fast-downward (driver, {config.name})"
-    deadline = _process.deadline_after(timeout)
-    with _process.workdir("fd") as work:
+    deadline = processes.deadline_after(timeout)
+    with processes.workdir("fd") as work:
         (work / "domain.pddl").write_text(domain_text)
         (work / "problem.pddl").write_text(problem_text)
-        done = _process.run(command(config, timeout, memory_mb), work, deadline)
+        done = processes.run(command(config, timeout, memory_mb), work, deadline)
         if done.returncode is None:
             return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log)
         status = status_of(done.returncode, done.log, memory_mb)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 
 from ..pddl import model as m
 from ..pddl.writer import write_domain, write_problem
-from . import _process, fast_downward
+from . import fast_downward, processes
 from .plans import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, search_config
 from .sas import Operator, Rule, SasTask, Variable, operators_text, read_sas, value_atom, write_sas
@@ -116,12 +116,12 @@ class GroundedTask:
         texts = write_domain(envelope.domain), write_problem(envelope.problem, envelope.domain)
         if texts in _TRANSLATED:
             return _TRANSLATED[texts]
-        with _process.workdir("ground") as work:
+        with processes.workdir("ground") as work:
             (work / "domain.pddl").write_text(texts[0])
             (work / "problem.pddl").write_text(texts[1])
             cmd = [sys.executable, str(fast_downward.driver_path()), "--translate", "domain.pddl", "problem.pddl",
                    "--translate-options", "--keep-unimportant-variables"]
-            done = _process.run(cmd, work, _process.deadline_after(timeout))
+            done = processes.run(cmd, work, processes.deadline_after(timeout))
             if done.returncode != 0 or not (work / "output.sas").exists():
                 what = "timeout" if done.returncode is None else f"exit code {done.returncode}"
                 raise PlannerFailure(f"Fast Downward's translator failed on the envelope task ({what})")
@@ -201,7 +201,7 @@ class GroundedTask:
             return PlanResult(PlanStatus.SOLVED, Plan(()), "grounded (in process)", time.perf_counter() - start,
                               route="grounded")
         enabled, costs = self._enabled(q)
-        deadline = _process.deadline_after(timeout)
+        deadline = processes.deadline_after(timeout)
         if not self.axioms and len(enabled) <= IN_PROCESS_MAX_OPERATORS:
             succ = self._successors.get(q.schemas)
             if succ is None:
@@ -225,7 +225,7 @@ class GroundedTask:
         if config.name == "optimal" and (guards or self.conditional):
             config = BLIND  # LM-cut takes neither axioms nor conditional effects: as exact, and no refusal
         text = self._text(q, init, goal, enabled, costs, guards)
-        result = search_binary(text, config, _process.remaining(deadline), memory_mb)
+        result = search_binary(text, config, processes.remaining(deadline), memory_mb)
         return replace(result, planner_s=time.perf_counter() - start, route="grounded")
 
     def _enabled(self, q: Query) -> tuple[list[tuple[int, Operator]], dict[int, int]]:
@@ -352,12 +352,12 @@ def search_binary(task: SasTask | str, config: SearchConfig, timeout: float | No
     """Fast Downward's search binary on a translated task (or its text), in a process and
     directory of its own."""
     engine = f"fast-downward (search, {config.name})"
-    with _process.workdir("search") as work:
+    with processes.workdir("search") as work:
         (work / "output.sas").write_text(task if isinstance(task, str) else write_sas(task))
         cmd = [str(fast_downward.downward_dir() / "builds" / "release" / "bin" / "downward"),
                *search_args(config), "--internal-plan-file", "sas_plan"]
         limit = None if memory_mb is None else memory_mb * 1024 * 1024
-        done = _process.run(cmd, work, _process.deadline_after(timeout), stdin=work / "output.sas",
+        done = processes.run(cmd, work, processes.deadline_after(timeout), stdin=work / "output.sas",
                             memory_bytes=limit)
         if done.returncode is None:
             return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log, reason="planner timeout")

@@ -20,12 +20,12 @@ never frees the expressions it has built.  Calls in one process therefore wait
 for one another.
 
 Planning goes through ``run``, which does all of that in a child process
-(``_up_worker``) in a temporary directory of its own: building the model is
+(``up_worker``) in a temporary directory of its own: building the model is
 unbounded (minutes and gigabytes on a large grid) and pure Python that a
 Ctrl-C reaches only late, so the child is killed at the deadline or on the
 interrupt instead, with Fast Downward under it.  Calls through ``run`` also
 plan in parallel, one process each.  The child is a fork of a server that has
-imported unified-planning once (``_process.run_forked``, ``PRELOAD``), so a
+imported unified-planning once (``processes.run_forked``, ``PRELOAD``), so a
 call costs a fork, not a new interpreter and a second and a half of imports.
 """
 
@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from ..errors import InputError
-from . import _process
+from . import processes
 from .fast_downward import exit_status
 from .plans import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
@@ -57,10 +57,10 @@ ISOLATED = {
 _SESSION_LOCK = threading.Lock()
 
 JOB, ANSWER = "job.pickle", "answer.pickle"
-WORKER = "antifragile_pddl.planning._up_worker:main"
+WORKER = "antifragile_pddl.planning.up_worker:main"
 # What the server that forks the workers imports once: the worker, which imports
 # unified-planning, Fast Downward's engines and this module.
-PRELOAD = ("antifragile_pddl.planning._up_worker",)
+PRELOAD = ("antifragile_pddl.planning.up_worker",)
 
 
 @dataclass(frozen=True)
@@ -87,9 +87,9 @@ def run(job: Job) -> tuple[PlanResult, Verdict | None]:
     """
     label = engine_label(job.engine, job.config)
     deadline = None if job.deadline is None else time.monotonic() + job.deadline - time.time()
-    with _process.workdir("up") as work:
+    with processes.workdir("up") as work:
         (work / JOB).write_bytes(pickle.dumps(job))
-        done = _process.run_forked(WORKER, work, deadline, PRELOAD)
+        done = processes.run_forked(WORKER, work, deadline, PRELOAD)
         answer = _answer(work / ANSWER)
     if done.returncode is None:
         return PlanResult(PlanStatus.TIMEOUT, None, label, done.seconds, done.log), None
@@ -108,7 +108,7 @@ def _answer(path: Path) -> Any:
     return pickle.loads(path.read_bytes()) if path.exists() else None
 
 
-def _died(job: Job, label: str, done: _process.Finished) -> PlanResult:
+def _died(job: Job, label: str, done: processes.Finished) -> PlanResult:
     """The result of a child that exited without an answer."""
     memout = job.memory_mb is not None and out_of_memory(done.log)
     status = PlanStatus.MEMOUT if memout else PlanStatus.ERROR
@@ -127,7 +127,7 @@ def environment() -> Any:
     env.credits_stream = None  # no credits banner on stdout
     env.error_used_name = False
     for name, cls in ISOLATED.items():
-        env.factory.add_engine(f"afplan-{name}", "antifragile_pddl.planning._up_engines", cls)
+        env.factory.add_engine(f"afplan-{name}", "antifragile_pddl.planning.up_engines", cls)
     return env
 
 
@@ -148,7 +148,8 @@ def session() -> Iterator[Any]:
             up_env.GLOBAL_ENVIRONMENT = saved
 
 
-def _planner_names(env: Any) -> list[str]:
+def planner_names(env: Any) -> list[str]:
+    """The one-shot planners installed in ``env``, by their names, but for afplan's own engines."""
     from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin
 
     names = []
@@ -186,7 +187,7 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
     use ``run``, which calls this in a child process.
     """
     with session() as env:
-        installed = _planner_names(env)
+        installed = planner_names(env)
         if engine not in installed:
             raise InputError(f"unknown planner '{engine}' (installed: {', '.join(installed)})")
         start = time.perf_counter()

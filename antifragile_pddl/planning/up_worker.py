@@ -4,7 +4,7 @@ Its module is what the forking server imports once (``unified.PRELOAD``), so
 it imports everything a call needs, unified-planning and its Fast Downward
 engines included, and builds one throwaway environment (which imports the
 engines' modules): the forked child starts with all of it loaded.  (Also
-runnable as ``python -m antifragile_pddl.planning._up_worker`` in such a
+runnable as ``python -m antifragile_pddl.planning.up_worker`` in such a
 directory, by hand.)
 
 ``main`` runs in a fresh directory holding ``job.pickle``; leaves its answer
@@ -27,12 +27,12 @@ import unified_planning.engines  # noqa: F401
 import unified_planning.io  # noqa: F401
 
 from ..errors import InputError
-from . import _up_engines  # noqa: F401
+from . import up_engines  # noqa: F401
 from .results import PlanStatus
-from .unified import ANSWER, JOB, Job, _planner_names, environment, solve, validate
+from .unified import ANSWER, JOB, Job, environment, planner_names, solve, validate
 
 try:
-    _planner_names(environment())  # imports the engines' modules, builds nothing that lasts
+    planner_names(environment())  # imports the engines' modules, builds nothing that lasts
 except Exception:  # noqa: BLE001 - a call reports whatever this was, in its own process
     pass
 
