@@ -18,7 +18,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..analysis.deep import explore_outcomes, resilient_routes
+from ..analysis.deep import resilient_routes
+from ..analysis.outcome_graph import explore_outcomes
 from ..analysis.system import from_problem
 from ..authoring.declarations import AuthoredDomain
 from ..authoring.hazards import HazardSchema

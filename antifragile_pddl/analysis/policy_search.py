@@ -1,6 +1,6 @@
 """A strong-cyclic policy searched for from the start, where the whole state graph is too big.
 
-``deep.explore_outcomes`` builds every reachable state; on triangle-tireworld the states
+``outcome_graph.explore_outcomes`` builds every reachable state; on triangle-tireworld the states
 multiply with the spare tyres left along each road, past any limit, while a policy
 visits few of them.  This search, in PRP's manner, grows a policy from weak plans:
 
@@ -25,9 +25,9 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Iterable
 
-from .deep import _Builder
 from .encoding import Condition
 from .ground import GroundTask
+from .outcome_graph import OutcomeBuilder
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ class _OutOfBudget(Exception):
 class _Search:
     def __init__(self, task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition,
                  budget: int):
-        self.b = _Builder(task, actions, hazards, goal)
+        self.b = OutcomeBuilder(task, actions, hazards, goal)
         self.goal = goal
         self.budget = budget
         self._steps: dict[int, list[tuple[int, tuple[int, ...]]]] = {}
