@@ -6,21 +6,25 @@
   replans, escalations and unlocks, the executed cost of each mission, and the
   visible set over time (``timeline.py``).
 
-and, when the problem has a grid (``layout.find_grid``), the paper's figures:
+and, when the problem has places (``layout.find_grid``: a grid of cells, or a graph
+of places), the paper's figures:
 
 - ``fig3a-planned-path.png``: the first mission's plan as it was planned;
 - ``fig3b-hazard-mode.png`` (when a hazard struck): the followed path, the
-  hazard point (1), where the hazard threw the agent, and the way the agent
-  actually took from there, coloured by its recovery strategy.  Only the way
-  taken is drawn: the figures never re-run missions to show the others;
+  hazard (1) where it struck, where it threw the agent if it moved it, and the way
+  the agent actually took from there, coloured by its recovery strategy.  Only the
+  way taken is drawn: the figures never re-run missions to show the others;
 - ``fig4-second-sequence.png`` (with two missions or more): the second mission's
-  plan, the hazard cells known by then and those still unknown, what happened on
-  the way (4), and the third mission's path if there is one (5).
+  plan, what happened on the way (4), and the third mission's path if there is one (5).
 
-Hazard names and classes are the domain's (from the trace and the declarations);
-hazard cells are the problem's and scenario's [world] facts that make a hazard's
-source (``Scene.hazard_cells``).  The goal marker is where the goal puts the
-agent, so a failed mission's marker stays at its goal.
+Each map draws every hazard source of the true world (``sources.py``): solid where
+the agent knew it at the figure's time (the start; just after (1); the start of
+mission 2), faint and edged in red where it did not yet; sources no place ties down
+(a greasy gripper) are listed in the legend.  A hazard that moved the agent is an
+arrow from where it struck to where it threw the agent; one that moved nothing (a
+bump that drops a cup, grease, a fall where the agent stands) a mark where it struck,
+named.  Hazard names and classes are the domain's.  The goal marker is where the goal
+puts the agent, so a failed mission's marker stays at its goal.
 """
 
 from __future__ import annotations
@@ -28,9 +32,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .canvas import HAZARD_COLOURS, Canvas
+from .canvas import HAZARD_COLOURS, Shade, Sketch, Slip, render
 from .layout import find_grid
-from .scene import Events, Scene
+from .scene import Events, Scene, Strike
 from .timeline import draw_timeline
 from ..authoring.scenario import Scenario
 
@@ -53,9 +57,17 @@ def fig3b_title(event: dict[str, Any], declared: list[str] = ()) -> str:
 
 
 def hazard_cell_labels(schema: str, preds: set[str], when: str = "at the start") -> tuple[str, str]:
-    """Legend labels for a hazard's source cells: (known ``when``, unknown ``when``)."""
+    """Legend labels for a hazard's source places: (known ``when``, unknown ``when``)."""
     what = "/".join(sorted(preds)) or "source"
     return (f"{what}: source of {schema} (known {when})", f"{what}: source of {schema} (unknown {when})")
+
+
+def unplaced_note(schema: str, facts, known: bool, when: str) -> str:
+    """The legend line of a hazard source no place ties down."""
+    if not facts:
+        return f"{schema}: no fixed source (it can strike wherever its source holds)"
+    status = "known" if known else "unknown"
+    return f"{schema}, no place on the map: source {' '.join(map(str, facts))} ({status} {when})"
 
 
 def recovery_strategy(scene: Scene, after: int) -> str | None:
@@ -68,25 +80,24 @@ def recovery_strategy(scene: Scene, after: int) -> str | None:
     return None
 
 
+def _schemas(scene: Scene) -> list[str]:
+    return [h.name for h in scene.authored.hazards]
+
+
 def _hazard_colour(scene: Scene, schema: str) -> str:
-    names = [h.name for h in scene.authored.hazards]
+    names = _schemas(scene)
     return HAZARD_COLOURS[names.index(schema) % len(HAZARD_COLOURS)] if schema in names else "#7f7f7f"
 
 
-def _shade_hazards(c: Canvas, scene: Scene, schemas: list[str], known_extra: set[str] | None = None) -> None:
-    """Each hazard's source cells: solid where known, faint and edged in red where not yet."""
-    when = "at the start" if known_extra is None else "by now"
-    known_extra = known_extra or set()
-    for schema in dict.fromkeys(schemas):
-        known, unknown = scene.hazard_cells(schema)
+def sources(sk: Sketch, scene: Scene, until: int | None, when: str) -> None:
+    """Every hazard source of the true world, shaded by what the agent knew after the events
+    before ``until``; those with no place as notes."""
+    order = {n: i for i, n in enumerate(_schemas(scene))}
+    status = scene.known_places(until)
+    for (place, schema), known in sorted(status.items(), key=lambda kv: (order[kv[0][1]], not kv[1], kv[0][0])):
         labels = hazard_cell_labels(schema, scene.hazard_predicates(schema), when)
-        colour = _hazard_colour(scene, schema)
-        c.cells(known | (unknown & known_extra), colour, labels[0])
-        c.cells(unknown - known_extra, colour, labels[1], alpha=0.3, edge="#d62728")
-
-
-def _schemas(scene: Scene) -> list[str]:
-    return [h.name for h in scene.authored.hazards]
+        sk.shades.append(Shade(place, schema, known, _hazard_colour(scene, schema), labels[0 if known else 1]))
+    sk.notes += [unplaced_note(h, facts, known, when) for h, facts, known in scene.unplaced(until)]
 
 
 def _mission_plan(scene: Scene, mission: int) -> int | None:
@@ -95,122 +106,104 @@ def _mission_plan(scene: Scene, mission: int) -> int | None:
     return found[0] if found else None
 
 
-def _goal(c: Canvas, scene: Scene, mission: int, label: str) -> None:
-    goal = scene.goal_point(mission)
-    if goal is not None:
-        c.mark(goal, label, marker="*", size=14)
-
-
-def fig3a(scene: Scene, out: Path) -> Path:
+def fig3a(scene: Scene) -> Sketch:
     m1 = scene.mission_event(1)
-    c = Canvas(scene.grid, f"Fig. 3a  Mission 1, the planned path: {m1['name']}")
-    _shade_hazards(c, scene, _schemas(scene))
+    sk = Sketch(f"Fig. 3a  Mission 1, the planned path: {m1['name']}", scene.grid)
     plan = _mission_plan(scene, 1)
-    start = scene.position(m1["start"])
+    sources(sk, scene, plan, "at the start")
     if plan is not None:
-        c.path(scene.planned(plan), "#1f77b4", f"planned path ({' '.join(scene.events[plan]['visible'])})")
-    if start is not None:
-        c.mark(start, "S")
-    _goal(c, scene, 1, "G1")
-    return c.save(out)
+        sk.path(scene.planned(plan), "#1f77b4", f"planned path ({' '.join(scene.events[plan]['visible'])})")
+    sk.mark(scene.position(m1["start"]), "S")
+    sk.mark(scene.goal_point(1), "G1", marker="*", size=14)
+    return sk
 
 
-def _slip(c: Canvas, scene: Scene, index: int, label: str, colour: str):
-    """The hazard of event ``index``: where it struck (marked ``label``) and where it led."""
-    hz = scene.events[index]
-    source, landed = scene.position(hz["source"] or hz["expected"]), scene.position(hz["actual"])
-    if source is not None and landed is not None:
-        c.slip(source, landed, f"thrown off by {hz.get('hazard') or 'the hazard'}")
-        c.mark(source, label, colour=colour, marker="X", size=11)
-    return landed
+def strike(sk: Sketch, st: Strike, label: str, colour: str, times: int = 1) -> None:
+    """A hazard on the map: a mark where it struck, named (and how many times it struck
+    there), and an arrow if it moved the agent."""
+    name = st.hazard or "an unexplained change"
+    if st.landed is not None:
+        sk.slips.append(Slip(st.at, st.landed, f"thrown off by {name}"))
+    sk.mark(st.at, f"{label} {name}" + (f" x{times}" if times > 1 else ""), colour=colour, marker="X", size=11)
 
 
-def _hazard_mode(c: Canvas, scene: Scene, index: int, label: str, colour: str, shift=(0.0, 0.0)) -> None:
-    """The slip of the hazard at event ``index`` and the way the agent went from there."""
-    hz = scene.events[index]
-    landed = _slip(c, scene, index, label, colour)
-    strategy = recovery_strategy(scene, index)
-    after = ([landed] if landed else []) + scene.executed(hz["mission"], after=index)
+def _way_back(sk: Sketch, scene: Scene, st: Strike, label: str, colour: str, shift=(0.0, 0.0)) -> None:
+    """The way the agent went from where the hazard of ``st`` left it."""
+    mission = scene.events[st.index]["mission"]
+    strategy = recovery_strategy(scene, st.index)
+    after = [st.landed or st.at] + scene.executed(mission, after=st.index)
     words = STRATEGY_WORDS.get(strategy or "", "replanned")
-    c.path(after, STRATEGY_COLOURS.get(strategy or "", colour), f"{label.split()[0]} {words} ({strategy or 'replan'})",
-           width=2.3, z=4, shift=(shift[0] + 0.06, shift[1] - 0.06))  # beside the slip, not on it
+    sk.path(after, STRATEGY_COLOURS.get(strategy or "", colour), f"{label} {words} ({strategy or 'replan'})",
+            width=2.3, z=4, shift=(shift[0] + 0.06, shift[1] - 0.06))  # beside the way there, not on it
 
 
 def _followed(scene: Scene, index: int) -> list:
     """The mission's path up to where the hazard of event ``index`` struck (not where it led)."""
-    hz = scene.events[index]
-    source = scene.position(hz["source"] or [])
-    pts = scene.executed(hz["mission"], until=index)[:-1]
-    return pts + [source] if source else pts
+    st = scene.strike(index)
+    pts = scene.executed(scene.events[index]["mission"], until=index)[:-1]
+    return pts + [st.at] if st else pts
 
 
-def _later_hazards(scene: Scene, index: int) -> tuple[list[tuple[int, int]], int]:
-    """The mission's hazards after event ``index``, one per distinct slip (first event, how many),
-    and how many repeated the slip of ``index`` itself."""
-    mission, first = scene.events[index]["mission"], scene.events[index]
-    slips: dict[tuple, list[int]] = {}
+def _strikes(scene: Scene, mission: int, after: int = -1) -> list[tuple[Strike, int]]:
+    """The mission's hazards on the map after event ``after``, one per distinct strike
+    (hazard, place, landing), with how many times it struck."""
+    seen: dict[tuple, list[Strike]] = {}
     for i, e in enumerate(scene.events):
-        if i > index and e["type"] == "hazard" and e["mission"] == mission:
-            slips.setdefault((tuple(e["source"] or []), tuple(e["actual"])), []).append(i)
-    again = slips.pop((tuple(first["source"] or []), tuple(first["actual"])), [])
-    return [(ii[0], len(ii)) for ii in slips.values()], len(again)
+        if i > after and e["type"] == "hazard" and e["mission"] == mission:
+            st = scene.strike(i)
+            if st is not None:
+                seen.setdefault((st.hazard, st.at, st.landed), []).append(st)
+    return [(sts[0], len(sts)) for sts in seen.values()]
 
 
-def fig3b(scene: Scene, out: Path) -> Path | None:
+def fig3b(scene: Scene) -> Sketch | None:
     found = scene.first("hazard")
     if found is None:
         return None
     index, hz = found
-    c = Canvas(scene.grid, fig3b_title(hz, _schemas(scene)))
-    _shade_hazards(c, scene, [hz["hazard"]] if hz.get("hazard") else _schemas(scene))
-    c.path(_followed(scene, index), "#555555", "followed plan", width=2, shift=(-0.06, 0.06))
-    later, again = _later_hazards(scene, index)
-    _hazard_mode(c, scene, index, "(1)" + (f" x{again + 1}" if again else ""), "black")
-    for k, (i, n) in enumerate(later, start=2):  # the same mission's, on the way drawn
-        _slip(c, scene, i, f"({k})" + (f" x{n}" if n > 1 else ""), "black")
-    _goal(c, scene, hz["mission"], f"G{hz['mission']}")
-    return c.save(out)
+    sk = Sketch(fig3b_title(hz, _schemas(scene)), scene.grid)
+    sources(sk, scene, index + 1, "after (1)")
+    sk.path(_followed(scene, index), "#555555", "followed plan", width=2, shift=(-0.06, 0.06))
+    strikes = _strikes(scene, hz["mission"], after=index - 1)
+    for k, (st, n) in enumerate(strikes, start=1):  # the same mission's, on the way drawn
+        strike(sk, st, f"({k})", "black", n)
+    first = scene.strike(index)
+    if first is not None:
+        _way_back(sk, scene, first, "(1)", "black")
+    sk.mark(scene.goal_point(hz["mission"]), f"G{hz['mission']}", marker="*", size=14)
+    return sk
 
 
-def _known_before(scene: Scene, index: int) -> set[str]:
-    """Cells the agent had learnt of before event ``index``: where hazards struck and the camera saw."""
-    known = set()
-    for e in scene.events[:index]:
-        if e["type"] == "hazard":
-            known |= {a.split()[1].rstrip(")") for a in e.get("camera", []) if len(a.split()) == 2}
-            cell = scene.cell_of(e["source"] or [])
-            known |= {cell} if cell else set()
-    return known
-
-
-def fig4(scene: Scene, out: Path) -> Path | None:
+def fig4(scene: Scene) -> Sketch | None:
     m2 = scene.first("mission", number=2)
     if m2 is None:
         return None
-    c = Canvas(scene.grid, f"Fig. 4  Mission 2: {m2[1]['name']}")
-    _shade_hazards(c, scene, _schemas(scene), known_extra=_known_before(scene, m2[0]))
-    up, down = (0.0, 0.07), (0.0, -0.07)  # paths that share cells drawn a little apart
+    sk = Sketch(f"Fig. 4  Mission 2: {m2[1]['name']}", scene.grid)
+    sources(sk, scene, m2[0], "by mission 2")
+    up, down = (0.0, 0.07), (0.0, -0.07)  # paths that share places drawn a little apart
     plan = _mission_plan(scene, 2)
     if plan is not None:
-        c.path(scene.planned(plan), "#555555", "plan (avoiding what was known)", width=1.6, style=":", shift=up)
+        sk.path(scene.planned(plan), "#555555", "plan (avoiding what was known)", width=1.6, style=":", shift=up)
     hazards = [i for i, e in enumerate(scene.events) if e["type"] == "hazard" and e["mission"] == 2]
-    followed = _followed(scene, hazards[0]) if hazards else scene.executed(2)
-    c.path(followed, "#555555", "followed plan", width=2, shift=up)
+    sk.path(_followed(scene, hazards[0]) if hazards else scene.executed(2), "#555555", "followed plan",
+            width=2, shift=up)
     if hazards:
-        _hazard_mode(c, scene, hazards[0], "(4)", "#d62728", shift=up)
+        for k, (st, n) in enumerate(_strikes(scene, 2)):
+            strike(sk, st, f"(4{'' if k == 0 else chr(ord('a') + k)})", "#d62728", n)
+        first = scene.strike(hazards[0])
+        if first is not None:
+            _way_back(sk, scene, first, "(4)", "#d62728", shift=up)
     if scene.mission_event(3) is not None:
-        c.path(scene.executed(3), "#1f77b4", f"(5) mission 3: {scene.mission_event(3)['name']}",
-               width=2.4, z=5, shift=down)
-    start = scene.position(m2[1]["start"])
-    if start is not None:
-        c.mark(start, "S2")
-    _goal(c, scene, 2, "G2")
-    return c.save(out)
+        sk.path(scene.executed(3), "#1f77b4", f"(5) mission 3: {scene.mission_event(3)['name']}",
+                width=2.4, z=5, shift=down)
+    sk.mark(scene.position(m2[1]["start"]), "S2")
+    sk.mark(scene.goal_point(2), "G2", marker="*", size=14)
+    return sk
 
 
 def scene_of(events: Events, scenario: Scenario):
     """The static world the figures draw on: the run's domain and problem when the trace
-    names them, the scenario's otherwise; and the problem's grid (None without one)."""
+    names them, the scenario's otherwise; and the problem's places (None without them)."""
     authored, problem = scenario.authored, scenario.problem
     run = events[0] if events and events[0]["type"] == "run" else {}
     if run.get("domain") and run.get("problem") and Path(run["problem"]).is_file():
@@ -223,14 +216,19 @@ def scene_of(events: Events, scenario: Scenario):
     return (Scene(events, authored, problem, scenario.world_facts, grid) if grid else None), authored, problem
 
 
+def sketches(scene: Scene) -> dict[str, Sketch | None]:
+    """The map figures of a run, by file name (None: nothing to draw)."""
+    return {"fig3a-planned-path.png": fig3a(scene), "fig3b-hazard-mode.png": fig3b(scene),
+            "fig4-second-sequence.png": fig4(scene)}
+
+
 def draw_figures(events: Events, scenario: Scenario, out_dir: str | Path) -> list[Path]:
     """Draw the run's figures into ``out_dir`` from its trace; return the files written."""
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
     scene, authored, problem = scene_of(events, scenario)
-    files: list[Path | None] = []
+    files: list[Path] = []
     if scene is not None and scene.mission_event(1) is not None:
-        files += [fig3a(scene, d / "fig3a-planned-path.png"), fig3b(scene, d / "fig3b-hazard-mode.png"),
-                  fig4(scene, d / "fig4-second-sequence.png")]
+        files += [render(sk, d / name) for name, sk in sketches(scene).items() if sk is not None]
     files.append(draw_timeline(events, authored, problem, d / "timeline.png"))
-    return [f for f in files if f is not None]
+    return files

@@ -1,23 +1,27 @@
-"""Where a problem's objects sit on a plane -- when they sit on a grid at all.
+"""Where a problem's places sit on a plane -- a grid of cells or a graph of places.
 
-The figures find the grid in the *problem* (and the domain's actions), never in
+The figures find the places in the *problem* (and the domain's actions), never in
 predicate names, so a domain nobody here wrote is drawn the same way:
 
-1. **Coordinates in names.**  At least four objects of one type are named with
-   two integers -- ``c3_4``, ``x3y4``, ``cell-3-4``, ``loc-x0-y1`` -- and cover at
-   least half of their bounding box.  Each sits at its coordinates (x east, y north).
-2. **A movement relation.**  Otherwise, a static predicate R(?a ?b ...) in the
-   precondition of an action that deletes P(?a) and adds P(?b) for a fluent P
-   (the agent goes from a to b along R).  R's objects are laid out with networkx's
-   Kamada-Kawai layout and snapped to distinct cells; the R facts are the ways
-   drawn between them (the warehouse's roads, aisle and door).
+1. **A grid: coordinates in names.**  At least four objects of one type are named
+   with two integers -- ``c3_4``, ``x3y4``, ``cell-3-4``, ``loc-x0-y1`` -- and cover
+   at least half of their bounding box.  Each is a square cell at its coordinates
+   (x east, y north).
+2. **A graph: a movement relation.**  Otherwise, a static predicate R(?a ?b ...) in
+   the precondition of an action that deletes P(?a) and adds P(?b) for a fluent P
+   (the agent goes from a to b along R).  The places are the objects of a's type,
+   the R facts the ways between them (the warehouse's roads, aisle and door),
+   drawn as straight lines; each connected part laid out by networkx's spring
+   layout (seeded: the same figure every run), side by side.  A
+   relation that only counts (each object one step from the next, never back:
+   battery levels ``(next b3 b2)``) is no map and is left out.
 
-Neither: no grid, and only the timeline is drawn.
+Neither: no places, and only the timeline is drawn.
 
 - The agent's position is that fluent P (``at``): the movement actions say so.
-- Blocked cells, only on coordinate grids, come from a static unary predicate a
-  movement action requires of its destination: positive, ``(free ?to)``, blocks
-  the cells without it; negative, ``(not (blocked ?to))``, the cells with it.
+- Blocked cells, only on grids, come from a static unary predicate a movement
+  action requires of its destination: positive, ``(free ?to)``, blocks the cells
+  without it; negative, ``(not (blocked ?to))``, the cells with it.
 - The fine grid (the robot's 3x3 sub-cells) is drawn only when a fluent unary
   predicate ranges over exactly the sub-cell names of ``robot_grid.OFFSETS``.
 """
@@ -32,23 +36,25 @@ from ..authoring.robot_grid import OFFSETS
 from ..pddl import model as m
 
 _COORDS = re.compile(r"^[a-z_-]*?(\d+)[^\d]+(\d+)$", re.IGNORECASE)
+EDGE = 1.8  # a graph's median way, in the units a grid's cell is 1 of
+SEED = 1  # the spring layout's: the same graph gives the same picture
 
 
 @dataclass(frozen=True)
 class Grid:
-    cells: dict[str, tuple[int, int]]  # object name -> (x, y)
-    kind: str  # "coordinates" or "layout"
-    position: tuple[str, int] | None  # the predicate placing the agent, and the argument holding the cell
+    cells: dict[str, tuple[float, float]]  # place name -> (x, y): a cell's centre, or a graph node
+    kind: str  # "coordinates" (a grid of cells) or "graph" (places joined by ways)
+    position: tuple[str, int] | None  # the predicate placing the agent, and the argument holding the place
     blocked: frozenset[str] = frozenset()
-    ways: tuple[tuple[str, str, str], ...] = ()  # (relation, a, b), drawn on layout grids
+    ways: tuple[tuple[str, str, str], ...] = ()  # (relation, a, b), drawn on graphs
     fine: str | None = None  # the fine-position predicate, if the domain has one
 
     @property
-    def width(self) -> int:
+    def width(self) -> float:
         return max(x for x, _ in self.cells.values()) + 1
 
     @property
-    def height(self) -> int:
+    def height(self) -> float:
         return max(y for _, y in self.cells.values()) + 1
 
 
@@ -96,7 +102,7 @@ def moves(domain: m.Domain) -> list[Move]:
 
 
 def find_grid(problem: m.Problem, domain: m.Domain) -> Grid | None:
-    """The problem's grid (see the module's docstring), or None."""
+    """The problem's grid or graph of places (see the module's docstring), or None."""
     static = {p.name for p in domain.predicates} - changed_predicates(domain)
     cells = coordinate_cells(problem)
     if cells:
@@ -105,12 +111,47 @@ def find_grid(problem: m.Problem, domain: m.Domain) -> Grid | None:
         mv = [x for x in moves(domain) if _type_of(x.action, x.src) == cell_type and _relations(x, static)]
         return Grid(cells, "coordinates", _position(mv), blocked_cells(problem, mv, static, set(cells)),
                     fine=fine_predicate(problem, domain))
-    mv = moves(domain)
-    ways = movement_ways(problem, mv, static)
-    if not ways:
+    found = places_graph(problem, domain, static)
+    if found is None:
         return None
-    mv = [x for x in mv if any(w[0] in _relations(x, static) for w in ways)]
-    return Grid(snap(ways), "layout", _position(mv), ways=ways, fine=fine_predicate(problem, domain))
+    mv, ways, places = found
+    return Grid(graph_positions(places, ways), "graph", _position(mv), ways=ways,
+                fine=fine_predicate(problem, domain))
+
+
+def places_graph(problem: m.Problem, domain: m.Domain, static: set[str]):
+    """The moves along static relations that make a map, their ways and the places
+    (the objects of the moving argument's type, and any the ways name); None without one.
+    Moves of one fluent (``at``) go together; of several such fluents, the one with most ways."""
+    by_fluent: dict[tuple[str, int], list[Move]] = {}
+    for x in moves(domain):
+        if _relations(x, static):
+            by_fluent.setdefault((x.predicate, x.index), []).append(x)
+    best = None
+    for key in sorted(by_fluent):
+        mv = by_fluent[key]
+        ways = movement_ways(problem, mv, static)
+        if ways and not counts_only(ways) and (best is None or len(ways) > len(best[1])):
+            best = (mv, ways)
+    if best is None:
+        return None
+    mv, ways = best
+    types = {_type_of(x.action, x.src) for x in mv} - {None}
+    places = {o.name for o in (*domain.constants, *problem.objects) if o.type in types}
+    return mv, ways, sorted(places | {p for _, a, b in ways for p in (a, b)})
+
+
+def counts_only(ways: tuple[tuple[str, str, str], ...]) -> bool:
+    """Do the ways only count -- one chain, each object one step from the next, never back?"""
+    pairs = {(a, b) for _, a, b in ways}
+    out_deg: dict[str, int] = {}
+    in_deg: dict[str, int] = {}
+    for a, b in pairs:
+        if (b, a) in pairs:
+            return False
+        out_deg[a] = out_deg.get(a, 0) + 1
+        in_deg[b] = in_deg.get(b, 0) + 1
+    return max(out_deg.values()) <= 1 and max(in_deg.values()) <= 1
 
 
 def _type_of(action: m.Action, var: str) -> str | None:
@@ -169,23 +210,67 @@ def movement_ways(problem: m.Problem, mv: list[Move], static: set[str]) -> tuple
     return tuple(sorted(ways))
 
 
-def snap(ways: tuple[tuple[str, str, str], ...]) -> dict[str, tuple[int, int]]:
-    """A layout of the ways' graph on distinct integer cells (nearest free cell, in name order)."""
+def graph_positions(places: list[str], ways: tuple[tuple[str, str, str], ...]) -> dict[str, tuple[float, float]]:
+    """Each place's point: every connected part of the ways' graph laid out by networkx's
+    spring layout (seeded: the same graph gives the same picture), scaled to a median way of
+    ``EDGE``, the parts side by side, largest first."""
     import networkx as nx
 
     g = nx.Graph()
-    g.add_edges_from((a, b) for _, a, b in ways)
-    pos = nx.kamada_kawai_layout(g) if len(g) > 2 else {n: (i, 0) for i, n in enumerate(sorted(g))}
-    side = max(2, math.ceil(math.sqrt(len(g))) + 1)
-    xs, ys = [p[0] for p in pos.values()], [p[1] for p in pos.values()]
-    span = lambda v: (max(v) - min(v)) or 1.0  # noqa: E731
-    taken: dict[tuple[int, int], str] = {}
-    for n in sorted(g):
-        fx = (pos[n][0] - min(xs)) / span(xs) * (side - 1)
-        fy = (pos[n][1] - min(ys)) / span(ys) * (side - 1)
-        free = [(x, y) for x in range(side + 1) for y in range(side + 1) if (x, y) not in taken]
-        taken[min(free, key=lambda c: ((c[0] - fx) ** 2 + (c[1] - fy) ** 2, c))] = n
-    return {n: c for c, n in taken.items()}
+    g.add_nodes_from(sorted(places))
+    g.add_edges_from(sorted({tuple(sorted((a, b))) for _, a, b in ways}))
+    parts = sorted((sorted(c) for c in nx.connected_components(g)), key=lambda c: (-len(c), c))
+    out: dict[str, tuple[float, float]] = {}
+    left = 0.0
+    for part in parts:
+        pos = _part_positions(g.subgraph(part), nx)
+        x0 = min(x for x, _ in pos.values())
+        y0 = (min(y for _, y in pos.values()) + max(y for _, y in pos.values())) / 2
+        for n, (x, y) in pos.items():
+            out[n] = (round(left + x - x0, 3), round(y - y0, 3))
+        left = max(x for x, _ in out.values()) + EDGE
+    return out
+
+
+def _part_positions(g, nx) -> dict[str, tuple[float, float]]:
+    """A connected part's spring layout: of a few seeded starts (the places round a circle in
+    depth-first order from the first name, which keeps a ring a ring; the spectral layout;
+    networkx's own), the one whose ways cross least, scaled (see ``graph_positions``)."""
+    nodes = sorted(g)
+    if len(nodes) <= 2:
+        return {n: (EDGE * i, 0.0) for i, n in enumerate(nodes)}
+    order = list(nx.dfs_preorder_nodes(g, nodes[0], sort_neighbors=sorted))
+    starts = [{n: (math.cos(2 * math.pi * i / len(order)), math.sin(2 * math.pi * i / len(order)))
+               for i, n in enumerate(order)}]
+    if g.number_of_edges() <= 200:  # beyond that, counting crossings costs more than it is worth
+        starts += [nx.spectral_layout(g), None]
+    best = None
+    for start in starts:
+        pos = nx.spring_layout(g, pos=start, seed=SEED, iterations=300)
+        pos = {n: (float(pos[n][0]), float(pos[n][1])) for n in nodes}
+        score = crossings(pos, sorted(g.edges))
+        if best is None or score < best[0]:
+            best = (score, pos)
+    pos = best[1]
+    lengths = sorted(math.dist(pos[a], pos[b]) for a, b in g.edges)
+    scale = EDGE / (lengths[len(lengths) // 2] or 1.0)
+    closest = min(math.dist(pos[a], pos[b]) for i, a in enumerate(nodes) for b in nodes[i + 1:]) * scale
+    scale *= max(1.0, 1.1 / closest) if closest else 1.0  # no two places on top of each other
+    return {n: (x * scale, y * scale) for n, (x, y) in pos.items()}
+
+
+def crossings(pos: dict[str, tuple[float, float]], edges: list[tuple[str, str]]) -> int:
+    """How many pairs of ways (with no place in common) cross on the picture."""
+    def turn(a, b, c) -> bool:
+        return (c[1] - a[1]) * (b[0] - a[0]) > (b[1] - a[1]) * (c[0] - a[0])
+
+    n = 0
+    for i, (a, b) in enumerate(edges):
+        for c, d in edges[i + 1:]:
+            if len({a, b, c, d}) == 4:
+                p, q, r, t = pos[a], pos[b], pos[c], pos[d]
+                n += turn(p, r, t) != turn(q, r, t) and turn(p, q, r) != turn(p, q, t)
+    return n
 
 
 def fine_predicate(problem: m.Problem, domain: m.Domain) -> str | None:

@@ -1,4 +1,4 @@
-"""What a trace says happened, in the terms the figures draw: points, paths, hazard cells.
+"""What a trace says happened, in the terms the figures draw: points, paths, hazard sources, strikes.
 
 Everything comes from the trace's events and the static problem and scenario:
 nothing is re-run.  A planned path is the plan's actions applied (by the
@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 from .layout import Grid, changed_predicates
+from .sources import Site, hazard_sites, known_facts, place_status, unplaced
 from ..authoring.robot_grid import OFFSETS
 from ..authoring.declarations import AuthoredDomain
+from ..authoring.hazards import Strikes
 from ..pddl import model as m
 from ..agent.trace import atom_of
 from ..pddl.semantics import Semantics
@@ -26,6 +29,15 @@ _ATOM = re.compile(r"\(([^()]+)\)")
 def formula_atoms(text: str) -> list[m.Atom]:
     """The atoms written in a formula's text (the positive and negative ones alike)."""
     return [atom_of(f"({x})") for x in _ATOM.findall(text) if x.split()[0] not in ("and", "not", "or")]
+
+
+@dataclass(frozen=True)
+class Strike:
+    """A hazard event on the map: where it struck and, when it moved the agent, where to."""
+    index: int  # the hazard event's index in the trace
+    hazard: str | None
+    at: Point  # where it struck: the agent's place (a mark), or the place it threw the agent from
+    landed: Point | None  # None: it moved the agent nowhere it would not have been (a mark, no arrow)
 
 
 @dataclass
@@ -46,7 +58,7 @@ class Scene:
     # ---- points
 
     def position(self, atoms: list[str] | list[m.Atom]) -> Point | None:
-        """The agent's point in cell units (a cell's centre is its (x, y)); None off the grid."""
+        """The agent's point (a cell's or a place's centre, the robot's sub-cell); None off the map."""
         parsed = [atom_of(a) if isinstance(a, str) else a for a in atoms]
         cell = self.cell_of(parsed)
         if cell is None:
@@ -57,7 +69,7 @@ class Scene:
         return x + ox / 3, y + oy / 3
 
     def cell_of(self, atoms: list[str] | list[m.Atom]) -> str | None:
-        """The grid cell the agent is in, by the grid's position predicate."""
+        """The place the agent is in, by the grid's position predicate."""
         if self.grid.position is None:
             return None
         pred, i = self.grid.position
@@ -118,23 +130,48 @@ class Scene:
 
     # ---- hazards
 
-    def hazard_cells(self, schema: str) -> tuple[set[str], set[str]]:
-        """The cells that make ``schema``'s source: (known in the problem, true but unknown)."""
-        preds = self.hazard_predicates(schema)
-        cells = self.grid.cells
-        known = {a.args[0] for a in self.problem.init if a.predicate in preds and a.args[0] in cells}
-        true = {a.args[0] for a in self.world_facts if a.predicate in preds and a.args[0] in cells}
-        return known, true - known
+    @cached_property
+    def sites(self) -> list[Site]:
+        """Every hazard source of the true world (``sources.hazard_sites``)."""
+        world = frozenset(self.problem.init) | frozenset(self.world_facts)
+        return hazard_sites(self.authored, self.problem, world, self.grid)
+
+    def known_places(self, until: int | None) -> dict[tuple[str, str], bool]:
+        """(place, hazard) -> did the agent know it after the events before ``until``."""
+        return place_status(self.sites, known_facts(self.events, self.problem, until))
+
+    def unplaced(self, until: int | None):
+        """The hazard sources with no place: (hazard, facts, known after the events before ``until``)."""
+        return unplaced(self.sites, known_facts(self.events, self.problem, until))
 
     def hazard_predicates(self, schema: str) -> set[str]:
-        """Unary predicates the hazard's source asks of the agent's own cell (oil, wet, windy)."""
-        if self.grid.position is None:
-            return set()
+        """The static unary predicates that mark the places of ``schema``'s sites (wet, oil, crowded)."""
+        return {a.predicate for s in self.sites if s.hazard == schema for a in s.facts
+                if len(a.args) == 1 and a.args[0] in s.places}
+
+    def strike(self, index: int) -> Strike | None:
+        """The hazard event ``index`` on the map (None when the agent's place is not on it).
+
+        A hazard moved the agent when it ended in a place neither where it was nor where
+        its step was to take it: an arrow from where it struck (before the step for a
+        triggered hazard, after it for an unrestricted one).  Otherwise (a bump that drops a
+        cup, grease, a drained battery, a fall where the agent stands) it moved nothing:
+        a mark where the agent ended up."""
+        hz = self.events[index]
+        before, expected = hz.get("source") or [], hz.get("expected") or []
+        actual = self.position(hz.get("actual") or [])
+        if actual is None:
+            return None
+        here = self.cell_of(hz["actual"])
+        if here in (self.cell_of(before), self.cell_of(expected)):
+            return Strike(index, hz.get("hazard"), actual, None)
+        after = self._strikes(hz.get("hazard")) is Strikes.AFTER
+        origin = self.position(expected if after or not before else before)
+        return Strike(index, hz.get("hazard"), origin, actual) if origin else Strike(index, hz.get("hazard"),
+                                                                                      actual, None)
+
+    def _strikes(self, name: str | None) -> Strikes | None:
         try:
-            h = self.authored.hazard(schema)
+            return self.authored.hazard(name).strikes if name else None
         except KeyError:
-            return set()
-        pred, i = self.grid.position
-        source = [a for a in m.atoms_of(h.source)]
-        here = {a.args[i] for a in source if a.predicate == pred and len(a.args) > i}
-        return {a.predicate for a in source if len(a.args) == 1 and a.args[0] in here and a.predicate != pred}
+            return None

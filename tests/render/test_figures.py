@@ -82,11 +82,11 @@ def test_the_robot_keeps_its_shelves_and_its_fine_grid():
     assert g.blocked == {f"c{x}_{y}" for x in (1, 2, 3) for y in (2, 3)}
 
 
-def test_the_warehouse_is_laid_out_from_its_roads_aisle_and_door():
+def test_the_warehouse_is_a_graph_of_its_roads_aisle_and_door():
     g = _grid(WAREHOUSE)
-    assert g.kind == "layout" and g.position == ("at", 0) and not g.blocked
+    assert g.kind == "graph" and g.position == ("at", 0) and not g.blocked
     places = {"bay", "n1", "n2", "dock", "c1", "c2", "c3", "c4", "c5", "west", "east"}
-    assert set(g.cells) == places and len(set(g.cells.values())) == len(places)  # one cell each
+    assert set(g.cells) == places and len(set(g.cells.values())) == len(places)  # a point each
     assert ("door", "west", "east") in g.ways and ("aisle", "bay", "n1") in g.ways
     assert {r for r, _, _ in g.ways} == {"road", "aisle", "door"}
 
@@ -114,13 +114,14 @@ def test_coordinate_names_must_make_a_map():
 # ---------------------------------------------------------------- what the figures say
 
 
-def test_hazard_cells_come_from_the_hazard_source_and_the_world():
+def test_hazard_places_come_from_the_hazard_source_and_the_world():
     sc = read_scenario(DRONE / "scenario.toml")
     scene, _, _ = scene_of([], sc)
     assert scene.hazard_predicates("gust") == {"windy"}  # not free, not at: the agent's own cell
-    assert scene.hazard_cells("gust") == ({"c0_2"}, {"c2_0"})
+    # known: the problem says so; not known: only the scenario's [world] does
+    assert scene.known_places(None) == {("c0_2", "gust"): True, ("c2_0", "gust"): False}
     wh, _, _ = scene_of([], read_scenario(WAREHOUSE))
-    assert wh.hazard_cells("skid") == ({"c3"}, {"c4"})
+    assert wh.known_places(None) == {("c3", "skid"): True, ("c4", "skid"): False}
 
 
 def test_titles_and_legends_use_the_domains_hazard_names():

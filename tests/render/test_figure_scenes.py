@@ -1,0 +1,205 @@
+"""What the map figures draw, from hand-written traces on the zoo's domains: the places
+graph, every hazard source of the true world (known or not at the figure's time), hazards
+that move nothing as marks, those that move the agent as arrows.  The tests look at the
+sketches the figure code builds (what is drawn where), not at pixels; one renders them all.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from antifragile_pddl.authoring.scenario import read_scenario
+from antifragile_pddl.render.canvas import render
+from antifragile_pddl.render.figures import fig3a, fig3b, fig4, scene_of, sketches
+from antifragile_pddl.render.layout import counts_only, crossings, find_grid
+
+from conftest import ROOT
+
+ZOO = ROOT / "tests/domains/zoo"
+
+
+def _scene(name: str, events: list[dict]):
+    scene, _, _ = scene_of(events, read_scenario(ZOO / name / "scenario.toml"))
+    return scene
+
+
+def _mission(n: int, start: list[str], goal: str, visible=("move",)) -> dict:
+    return {"type": "mission", "number": n, "name": f"mission {n}", "attempt": 1, "goal": goal,
+            "start": start, "visible": list(visible)}
+
+
+def _plan(n: int, actions: list[str], purpose: str = "mission", **extra) -> dict:
+    return {"type": "plan", "mission": n, "purpose": purpose, "actions": actions, "visible": ["move"],
+            "note": "", **extra}
+
+
+def _step(n: int, action: str, state: list[str]) -> dict:
+    return {"type": "step", "mission": n, "index": 0, "action": action, "state": state}
+
+
+def _hazard(n: int, action: str, name: str, source, expected, actual, inferred=(), camera=()) -> dict:
+    return {"type": "hazard", "mission": n, "step": 0, "action": action, "hazard": name, "hazard_class": None,
+            "source": list(source), "expected": list(expected), "actual": list(actual),
+            "observed": list(actual), "inferred": list(inferred), "camera": list(camera)}
+
+
+def _shades(sketch) -> set[tuple[str, str, bool]]:
+    return {(s.place, s.hazard, s.known) for s in sketch.shades}
+
+
+# ---------------------------------------------------------------- the places graph
+
+
+def test_a_graph_of_places_is_a_graph_not_a_grid():
+    sc = read_scenario(ZOO / "hospital_courier/scenario.toml")
+    g = find_grid(sc.problem, sc.authored.domain)
+    assert g.kind == "graph" and g.position == ("at", 0)
+    assert set(g.cells) == {"dock", "lobby", "store", "pharmacy", "corridor", "ward"}
+    assert ("link", "corridor", "ward") in g.ways and ("link", "ward", "corridor") in g.ways
+    pts = list(g.cells.values())
+    assert min(math.dist(p, q) for i, p in enumerate(pts) for q in pts[i + 1:]) >= 1.0  # no two on one spot
+    edges = sorted({tuple(sorted((a, b))) for _, a, b in g.ways})
+    assert crossings(g.cells, edges) == 0
+    assert find_grid(sc.problem, sc.authored.domain) == g  # seeded: the same picture every time
+
+
+def test_a_ring_of_places_is_drawn_as_a_ring():
+    sc = read_scenario(ZOO / "fryer_known/scenario.toml")  # five places joined in a ring
+    g = find_grid(sc.problem, sc.authored.domain)
+    edges = sorted({tuple(sorted((a, b))) for _, a, b in g.ways})
+    assert len(edges) == 5 and crossings(g.cells, edges) == 0  # not a pentagram
+
+
+def test_a_counting_relation_is_no_map():
+    sc = read_scenario(ZOO / "cold_battery/scenario.toml")  # moves the robot and the battery level
+    g = find_grid(sc.problem, sc.authored.domain)
+    assert set(g.cells) == {"dock", "hall", "freezer-a", "freezer-b", "office"}  # no b0..b6
+    assert {r for r, _, _ in g.ways} == {"link"}
+    assert counts_only((("next", "b2", "b1"), ("next", "b1", "b0")))
+    assert not counts_only((("link", "a", "b"), ("link", "b", "a")))
+
+
+def test_a_place_only_a_one_way_way_reaches_is_on_the_map():
+    sc = read_scenario(ZOO / "flooded_cellar/scenario.toml")
+    g = find_grid(sc.problem, sc.authored.domain)
+    assert "sump" in g.cells and ("ladder", "sump", "hall") in g.ways
+
+
+# ---------------------------------------------------------------- hazard sources, known or not
+
+
+def _courier(inferred: list[str]) -> list[dict]:
+    """Mission 1 slips in the corridor (falls where it stands); mission 2 starts there."""
+    return [
+        _mission(1, ["(at dock)"], "(at ward)"),
+        _plan(1, ["(move dock lobby)", "(move lobby corridor)", "(move corridor ward)"]),
+        _step(1, "(move dock lobby)", ["(at lobby)"]),
+        _step(1, "(move lobby corridor)", ["(at corridor)"]),
+        _step(1, "(move corridor ward)", ["(at corridor)", "(fallen)"]),
+        _hazard(1, "(move corridor ward)", "slip", ["(at corridor)"], ["(at ward)"],
+                ["(at corridor)", "(fallen)"], inferred),
+        {"type": "mission_failed", "mission": 1, "reason": "external support needed"},
+        _mission(2, ["(at corridor)", "(fallen)"], "(at pharmacy)"),
+    ]
+
+
+def test_every_source_of_the_true_world_is_drawn_and_known_only_once_the_agent_learnt_it():
+    scene = _scene("hospital_courier", _courier(["(wet corridor)"]))
+    assert _shades(fig3a(scene)) == {("corridor", "slip", False)}  # the scenario's [world]: not known at the start
+    assert _shades(fig3b(scene)) == {("corridor", "slip", True)}  # the hazard event inferred it
+    assert _shades(fig4(scene)) == {("corridor", "slip", True)}
+    assert fig3a(scene).shades[0].label == "wet: source of slip (unknown at the start)"
+    # a hazard there that taught the agent nothing leaves the place unknown
+    blind = _scene("hospital_courier", _courier([]))
+    assert _shades(fig4(blind)) == {("corridor", "slip", False)}
+
+
+def test_a_source_the_problem_tells_is_known_from_the_start():
+    scene = _scene("fryer_known", [_mission(1, ["(at pantry)"], "(on soup pass)"), _plan(1, [])])
+    assert _shades(fig3a(scene)) == {("fryer", "fat-spits", True)}
+
+
+def test_a_source_not_where_the_agent_stands_is_drawn_at_its_own_place():
+    # the bump's source is (crowded ?to), the tile moved into; the shelf's (wobbly ?to)
+    scene = _scene("cafe_bump", [_mission(1, ["(at bar)", "(hand-empty)"], "(on latte window-table)"),
+                                 _plan(1, [])])
+    assert _shades(fig3a(scene)) == {("crowd", "bump", False), ("shelf", "knock-off-shelf", False)}
+
+
+def test_a_source_with_no_place_is_listed_beside_the_map():
+    events = [_mission(1, ["(at counter)", "(hand-empty)"], "(on fries pass)"),
+              _plan(1, ["(move counter fryer)", "(grasp fries fryer)"]),
+              _step(1, "(move counter fryer)", ["(at fryer)", "(hand-empty)"]),
+              _step(1, "(grasp fries fryer)", ["(at fryer)", "(greasy)", "(holding fries)"]),
+              _hazard(1, "(grasp fries fryer)", "grease-up", ["(at fryer)", "(hand-empty)", "(on fries fryer)"],
+                      ["(at fryer)", "(holding fries)"], ["(at fryer)", "(greasy)", "(holding fries)"],
+                      ["(oily fries)"])]
+    scene = _scene("greasy_kitchen", events)
+    a, b = fig3a(scene), fig3b(scene)
+    assert not a.shades and not b.shades  # nothing on the map: the oil is on the fries
+    assert "grease-up, no place on the map: source (oily fries) (unknown at the start)" in a.notes
+    assert "grease-up, no place on the map: source (oily fries) (known after (1))" in b.notes
+    assert any(n.startswith("fumble: no fixed source") for n in a.notes)
+    # and grease moves nothing: a mark at the fryer, named, no arrow
+    assert not b.slips and [(m.point, m.text) for m in b.marks if m.marker == "X"] == [
+        (scene.grid.cells["fryer"], "(1) grease-up")]
+
+
+# ---------------------------------------------------------------- hazards that move nothing, and those that do
+
+
+def test_a_bump_that_drops_the_cup_is_a_mark_where_it_struck_not_a_throw():
+    events = [_mission(1, ["(at aisle)", "(holding latte)"], "(on latte window-table)"),
+              _plan(1, ["(move aisle crowd)"]),
+              _step(1, "(move aisle crowd)", ["(at crowd)", "(hand-empty)", "(on-floor latte crowd)"]),
+              _hazard(1, "(move aisle crowd)", "bump", ["(at aisle)", "(holding latte)"],
+                      ["(at crowd)", "(holding latte)"], ["(at crowd)", "(hand-empty)", "(on-floor latte crowd)"],
+                      ["(crowded crowd)"])]
+    scene = _scene("cafe_bump", events)
+    sk = fig3b(scene)
+    crowd = scene.grid.cells["crowd"]
+    assert sk.slips == [] and (crowd, "(1) bump") in [(m.point, m.text) for m in sk.marks]
+    assert [ln.points for ln in sk.lines if ln.label == "followed plan"] == [(scene.grid.cells["aisle"], crowd)]
+    assert ("crowd", "bump", True) in _shades(sk)
+
+
+def test_a_fall_where_the_agent_stands_is_a_mark_there():
+    scene = _scene("hospital_courier", _courier(["(wet corridor)"]))
+    sk = fig3b(scene)
+    assert sk.slips == [] and [(m.point, m.text) for m in sk.marks if m.marker == "X"] == [
+        (scene.grid.cells["corridor"], "(1) slip")]
+
+
+def test_a_wave_that_washes_the_agent_away_is_an_arrow_from_where_it_struck():
+    # an unrestricted hazard strikes after the step: on the pier, not on the quay
+    events = [_mission(1, ["(at quay)"], "(lamp-checked light)"),
+              _plan(1, ["(move quay pier)"]),
+              _step(1, "(move quay pier)", ["(at sea)"]),
+              _hazard(1, "(move quay pier)", "wave", ["(at quay)"], ["(at pier)"], ["(at sea)"], ["(exposed pier)"])]
+    scene = _scene("breakwater", events)
+    sk = fig3b(scene)
+    cells = scene.grid.cells
+    assert [(s.source, s.landed, s.label) for s in sk.slips] == [(cells["pier"], cells["sea"], "thrown off by wave")]
+    assert (cells["pier"], "(1) wave") in [(m.point, m.text) for m in sk.marks]
+    assert _shades(sk) == {("pier", "wave", True), ("light", "wave", False)}
+
+
+def test_a_skid_that_throws_the_agent_back_is_an_arrow_from_before_the_step():
+    sc = read_scenario(ROOT / "problems/warehouse/scenario.toml")
+    events = [_mission(1, ["(at c2)"], "(at dock)"), _plan(1, ["(move c2 c3)", "(move c3 c4)"]),
+              _step(1, "(move c2 c3)", ["(at c3)"]), _step(1, "(move c3 c4)", ["(at c2)"]),
+              _hazard(1, "(move c3 c4)", "skid", ["(at c3)"], ["(at c4)"], ["(at c2)"])]
+    scene, _, _ = scene_of(events, sc)
+    (slip,) = fig3b(scene).slips
+    assert (slip.source, slip.landed) == (scene.grid.cells["c3"], scene.grid.cells["c2"])
+
+
+# ---------------------------------------------------------------- the files
+
+
+def test_every_sketch_renders(tmp_path: Path):
+    scene = _scene("hospital_courier", _courier(["(wet corridor)"]))
+    files = [render(sk, tmp_path / name) for name, sk in sketches(scene).items() if sk is not None]
+    assert [f.name for f in files] == ["fig3a-planned-path.png", "fig3b-hazard-mode.png", "fig4-second-sequence.png"]
+    assert all(f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in files)
