@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .canvas import pyplot
+from .canvas import pyplot, wrap
 from ..agent.trace import atom_of
 from .scene import Events
 from ..authoring.declarations import AuthoredDomain, Partition
@@ -42,6 +42,7 @@ class Mark:
     kind: str  # a key of MARKS
     label: str
     mission: int | None
+    attempt: int = 1
 
 
 def _visibility_names(authored: AuthoredDomain) -> dict[str, str]:
@@ -50,27 +51,27 @@ def _visibility_names(authored: AuthoredDomain) -> dict[str, str]:
 
 def marks(events: Events, authored: AuthoredDomain) -> list[Mark]:
     """The events worth a marker, each at its time in steps."""
-    names, t, out, mission, fresh = _visibility_names(authored), 0, [], None, True
+    names, t, out, at, fresh = _visibility_names(authored), 0, [], (None, 1), True
     hidden = set(authored.actions_in(Partition.HIDDEN))
     for e in events:
         kind = e["type"]
         if kind == "step":
             t += 1
         elif kind == "mission":
-            mission, fresh = e["number"], True
+            at, fresh = (e["number"], e.get("attempt", 1)), True
         elif kind == "hazard":
-            out.append(Mark(t, "hazard", e.get("hazard") or "unexplained change", mission))
+            out.append(Mark(t, "hazard", e.get("hazard") or "unexplained change", *at))
         elif kind == "plan" and "not executed" not in (e.get("note") or "") and e["purpose"] != "continue":
             if not fresh:
-                out.append(Mark(t, "replan", e["purpose"], mission))
+                out.append(Mark(t, "replan", e["purpose"], *at))
             fresh = fresh and e["purpose"] == "empower"  # the first mission plan may follow an empowering one
         elif kind == "escalation":
-            out.append(Mark(t, "escalation", f"{e.get('from')} -> {e.get('to')}", mission))
+            out.append(Mark(t, "escalation", f"{e.get('from')} -> {e.get('to')}", *at))
         elif kind == "visibility" and e["on"] and names.get(e["predicate"]) in hidden:
             # an unlock: a hidden action made visible (not a visible one given back)
-            out.append(Mark(t, "unlock", names.get(e["predicate"], e["predicate"]), mission))
+            out.append(Mark(t, "unlock", names.get(e["predicate"], e["predicate"]), *at))
         elif kind == "reset":
-            out.append(Mark(t, "reset", f"reset to {e['waypoint']}", mission))
+            out.append(Mark(t, "reset", f"reset to {e['waypoint']}", *at))
     return out
 
 
@@ -121,8 +122,18 @@ def _step_cost(sem: Semantics, unit: bool, action: str, state) -> float:
         return 1.0
 
 
+def initial_visible(events: Events) -> list[str] | None:
+    """The visible set the run started with: the ``run`` event's, else the first mission's."""
+    for e in events:
+        if e["type"] in ("run", "mission") and e.get("visible") is not None:
+            return list(e["visible"])
+    return None
+
+
 def visible_over_time(events: Events, authored: AuthoredDomain) -> dict[str, list[tuple[int, int]]]:
-    """For each visible or hidden action, the time intervals in which it was visible."""
+    """For each visible or hidden action, the time intervals in which it was visible: the
+    run's first visible set, changed by the ``visibility`` events and nothing else (the
+    only events that change it; a mission's list of the visible set is not read again)."""
     names, t = _visibility_names(authored), 0
     since: dict[str, int] = {}
     out: dict[str, list[tuple[int, int]]] = {r.action: [] for r in authored.roles
@@ -134,16 +145,43 @@ def visible_over_time(events: Events, authored: AuthoredDomain) -> dict[str, lis
         elif not on and action in since:
             out.setdefault(action, []).append((since.pop(action), t))
 
+    for a in initial_visible(events) or ():
+        set_visible(names.get(a, a), True)
     for e in events:
         if e["type"] == "step":
             t += 1
-        elif e["type"] == "mission":  # the mission event lists the whole visible set: resynchronise
-            for a in set(out) | set(e["visible"]):
-                set_visible(a, a in e["visible"])
         elif e["type"] == "visibility":
             set_visible(names.get(e["predicate"], e["predicate"]), e["on"])
     for a in list(since):
         set_visible(a, False)
+    return out
+
+
+def constraints_over_time(events: Events) -> dict[str, list[tuple[int, int, str]]]:
+    """For each action, the intervals in which the plan followed kept it out of where a met
+    hazard strikes (a plan's ``forbidden``: a planning constraint, the action stays visible),
+    with the hazard: from the plan until the next plan followed (a plan's ``continue`` keeps
+    the earlier plan's constraints) or the mission's end."""
+    t, since, active = 0, 0, {}
+    out: dict[str, list[tuple[int, int, str]]] = {}
+
+    def close() -> None:
+        for hazard, actions in active.items():
+            for a in actions:
+                out.setdefault(a, []).append((since, t, hazard))
+
+    for e in events:
+        kind = e["type"]
+        if kind == "step":
+            t += 1
+        elif kind == "plan" and "not executed" not in (e.get("note") or "") and (
+                e["purpose"] != "continue" or e.get("forbidden")):
+            close()
+            since, active = t, dict(e.get("forbidden") or {})
+        elif kind in ("mission", "goal_achieved", "mission_failed", "end", "stopped", "reset"):
+            close()
+            since, active = t, {}
+    close()
     return out
 
 
@@ -168,13 +206,12 @@ def draw_timeline(events: Events, authored: AuthoredDomain, problem: m.Problem, 
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(11, 2.2 + 0.45 * (len(ss) + len(vis))),
                                       gridspec_kw={"height_ratios": [max(len(ss), 1) + 1, max(len(vis), 1) + 1]})
     _missions(top, ss, marks(events, authored))
-    _visible(bottom, vis)
-    top.set_title(timeline_title(events, authored), fontsize=10)
+    _visible(bottom, vis, constraints_over_time(events))
+    top.set_title(wrap(timeline_title(events, authored), 110), fontsize=10)
     bottom.set_xlabel("time (executed steps, whole run)")
     end = max([s.end for s in ss] + [1])
     bottom.set_xlim(-0.5, end + max(2.0, 0.25 * end))  # room for the cost labels
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=110, bbox_inches="tight", pad_inches=0.15)  # nothing clipped
     plt.close(fig)
     return out
 
@@ -189,11 +226,11 @@ def _missions(ax, ss: list[Span], ms: list[Mark]) -> None:
         ax.annotate(f"cost {s.cost:g}, {verdict}", (s.end, i), xytext=(10, 0), textcoords="offset points",
                     va="center", fontsize=8)
     _marks(ax, ms, rows)
-    ax.set_yticks(range(len(ss)), [f"{s.mission}{'' if s.attempt == 1 else f' (try {s.attempt})'}: {s.name}"
-                                   for s in ss], fontsize=8)
+    ax.set_yticks(range(len(ss)), [wrap(f"{s.mission}{'' if s.attempt == 1 else f' (try {s.attempt})'}: {s.name}",
+                                        40) for s in ss], fontsize=8)
     ax.set_ylim(len(ss) - 0.4, -0.8)
-    if ms:
-        ax.legend(loc="upper right", fontsize=7, ncol=4, frameon=False)
+    if ms:  # beside the rows, not over the marks
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
 
 
 def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int]) -> None:
@@ -201,7 +238,6 @@ def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int]) -> None:
     close together would bury labels), escalations labelled above, unlocks below."""
     hazard_names = list(dict.fromkeys(mk.label for mk in ms if mk.kind == "hazard"))
     seen: set[str] = set()
-    count = _counts(ms, rows)
     for mk in ms:
         row = _row(mk, rows)
         symbol, col, dy = MARKS[mk.kind]
@@ -212,30 +248,49 @@ def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int]) -> None:
         ax.plot([mk.time], [row + dy], symbol, color=col, markersize=9 if mk.kind == "hazard" else 6,
                 label=None if legend in seen else legend, zorder=3)
         seen.add(legend)
-        n = count.pop((row, mk.kind, mk.label), 0)  # label the first of a kind on a row, with how many
-        if n and mk.kind in ("escalation", "unlock"):
-            ax.annotate(mk.label + (f" x{n}" if n > 1 else ""), (mk.time, row + dy),
-                        xytext=(4, 6 if mk.kind == "escalation" else -12), textcoords="offset points",
-                        fontsize=7, color=col)
+    for (row, kind, time), text, n in mark_labels(ms, rows):
+        _, col, dy = MARKS[kind]
+        ax.annotate(text + (f" x{n}" if n > 1 else ""), (time, row + dy), textcoords="offset points",
+                    xytext=(4, 6 if kind == "escalation" else -12), fontsize=7, color=col)
+
+
+def mark_labels(ms: list[Mark], rows: dict[tuple[int, int], int]) -> list[tuple[tuple[int, str, int], str, int]]:
+    """The escalations' and unlocks' labels: those at one time on one row in one label (two
+    actions unlocked at once), each label once on its row, at its first time, with how many."""
+    at: dict[tuple[int, str, int], list[str]] = {}
+    for mk in ms:
+        if mk.kind in ("escalation", "unlock"):
+            at.setdefault((_row(mk, rows), mk.kind, mk.time), []).append(mk.label)
+    first: dict[tuple[int, str, str], tuple[int, str, int]] = {}
+    count: dict[tuple[int, str, str], int] = {}
+    for key, labels in at.items():
+        text = ", ".join(dict.fromkeys(labels))
+        first.setdefault((key[0], key[1], text), key)
+        count[(key[0], key[1], text)] = count.get((key[0], key[1], text), 0) + 1
+    return [(key, text, count[(row, kind, text)]) for (row, kind, text), key in first.items()]
 
 
 def _row(mk: Mark, rows: dict[tuple[int, int], int]) -> int:
-    """The row of the mission's latest attempt."""
+    """The row of the mark's mission attempt (the mission's latest one, if it has no row)."""
+    if (mk.mission, mk.attempt) in rows:
+        return rows[(mk.mission, mk.attempt)]
     return max((r for (n, _), r in rows.items() if n == mk.mission), default=0)
 
 
-def _counts(ms: list[Mark], rows: dict[tuple[int, int], int]) -> dict[tuple[int, str, str], int]:
-    out: dict[tuple[int, str, str], int] = {}
-    for mk in ms:
-        key = (_row(mk, rows), mk.kind, mk.label)
-        out[key] = out.get(key, 0) + 1
-    return out
-
-
-def _visible(ax, vis: dict[str, list[tuple[int, int]]]) -> None:
+def _visible(ax, vis: dict[str, list[tuple[int, int]]], kept_out: dict[str, list[tuple[int, int, str]]]) -> None:
+    """The visible set's bars; hatched over them, where the plan followed kept the action out
+    of a met hazard's strikes (it stays visible: a constraint, not a visibility change)."""
     names = list(vis)
+    labels: set[str] = set()
     for i, a in enumerate(names):
         ax.broken_barh([(t0, max(t1 - t0, 0.2)) for t0, t1 in vis[a]], (i - 0.3, 0.6), facecolors="#9ecae1")
+        for t0, t1, hazard in kept_out.get(a, ()):
+            label = f"not used where {hazard} strikes (the plan's constraint)"
+            ax.broken_barh([(t0, max(t1 - t0, 0.2))], (i - 0.3, 0.6), facecolors="none", edgecolor="#d62728",
+                           hatch="////", linewidth=0.8, label=None if label in labels else label)
+            labels.add(label)
+    if labels:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     ax.set_yticks(range(len(names)), names, fontsize=8)
     ax.set_ylim(len(names) - 0.4, -0.8)
     ax.set_ylabel("visible", fontsize=8)

@@ -1,7 +1,8 @@
-"""What the map figures draw, from hand-written traces on the zoo's domains: the places
-graph, every hazard source of the true world (known or not at the figure's time), hazards
-that move nothing as marks, those that move the agent as arrows.  The tests look at the
-sketches the figure code builds (what is drawn where), not at pixels; one renders them all.
+"""What the figures draw, from hand-written traces on the zoo's domains: the places graph,
+every hazard source of the true world (known or not at the figure's time), hazards that
+move nothing as marks, those that move the agent as arrows; on the timeline, the plans'
+constraints and the unlocks' labels.  The tests look at what the figure code builds (what
+is drawn where), not at pixels; one renders the maps.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from antifragile_pddl.authoring.scenario import read_scenario
 from antifragile_pddl.render.canvas import render
 from antifragile_pddl.render.figures import fig3a, fig3b, fig4, scene_of, sketches
 from antifragile_pddl.render.layout import counts_only, crossings, find_grid
+from antifragile_pddl.render.timeline import constraints_over_time, mark_labels, marks, spans
 
 from conftest import ROOT
 
@@ -193,6 +195,33 @@ def test_a_skid_that_throws_the_agent_back_is_an_arrow_from_before_the_step():
     scene, _, _ = scene_of(events, sc)
     (slip,) = fig3b(scene).slips
     assert (slip.source, slip.landed) == (scene.grid.cells["c3"], scene.grid.cells["c2"])
+
+
+# ---------------------------------------------------------------- the timeline
+
+
+def test_a_plans_constraint_is_drawn_over_the_visible_bar_until_the_next_plan():
+    events = [_mission(1, ["(at pass)"], "(on plate pass)"),
+              _plan(1, ["(move pass counter)"], forbidden={"grease-up": ["grasp"]}),
+              _step(1, "(move pass counter)", ["(at counter)"]),
+              _plan(1, ["(move counter pass)"], purpose="continue"),  # the earlier plan's rest: still kept out
+              _step(1, "(move counter pass)", ["(at pass)"]),
+              _plan(1, ["(grasp plate pass)"], purpose="recovery:rejoin"),
+              _step(1, "(grasp plate pass)", ["(at pass)", "(holding plate)"]),
+              {"type": "goal_achieved", "mission": 1, "steps": 3, "cost": 3.0, "hazards": 0}]
+    assert constraints_over_time(events) == {"grasp": [(0, 2, "grease-up")]}
+
+
+def test_two_actions_unlocked_at_once_share_one_label():
+    authored = read_scenario(ROOT / "problems/robot/scenario.toml").authored
+    events = [_mission(1, ["(at c0_1)"], "(at c4_0)", visible=("move", "turn")),
+              _step(1, "(move x)", ["(at c1_1)"]),
+              {"type": "visibility", "predicate": "visible-small-move", "on": True, "cause": "empowering",
+               "reason": "executed (enable-fine-sensors)"},
+              {"type": "visibility", "predicate": "visible-small-turn", "on": True, "cause": "empowering",
+               "reason": "executed (enable-fine-sensors)"}]
+    rows = {(s.mission, s.attempt): i for i, s in enumerate(spans(events, {}))}
+    assert mark_labels(marks(events, authored), rows) == [((0, "unlock", 1), "small-move, small-turn", 1)]
 
 
 # ---------------------------------------------------------------- the files

@@ -243,8 +243,14 @@ def test_the_timeline_spans_and_costs_each_attempt():
     assert got == [(1, 1, 0, 4, False, 4.0), (1, 2, 4, 5, True, 1.0)]
 
 
-def test_the_visible_set_over_time():
+def test_the_visible_set_over_time_is_the_visibility_events_only():
     authored = read_scenario(DRONE / "scenario.toml").authored
     vis = visible_over_time(_trace(), authored)
-    assert vis == {"fly": [(0, 5)], "hover-climb": [(3, 4)]}  # the second attempt starts with fly only
+    # hover-climb stays visible in the second attempt: no visibility event switched it off,
+    # whatever the second mission event lists
+    assert vis == {"fly": [(0, 5)], "hover-climb": [(3, 5)]}
+    off = _trace()
+    off.insert(12, {"type": "visibility", "predicate": "visible-hover-climb", "on": False, "cause": "manager",
+                    "reason": "D=current: the mission is over"})
+    assert visible_over_time(off, authored) == {"fly": [(0, 5)], "hover-climb": [(3, 4)]}
     assert timeline_title(_trace(), authored) == "drone: 1/1 missions achieved; hazards met: gust (turbulence) x1"
