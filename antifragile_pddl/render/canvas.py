@@ -32,12 +32,14 @@ def pyplot():
 
 @dataclass(frozen=True)
 class Shade:
-    """A hazard source at a place: solid when the agent knew it by then, faint and edged red when not."""
+    """A hazard source at a place: solid when the agent knew it by then, faint and edged red
+    when not; hatched where the agent took the place for a source the true world has not."""
     place: str
     hazard: str
     known: bool
     colour: str
     label: str
+    mistaken: bool = False
 
 
 @dataclass(frozen=True)
@@ -87,11 +89,15 @@ class Sketch:
             self.marks.append(Mark(p, text, **kw))
 
 
-def _faded(sh: Shade):
-    """A source's fill: strong when known, faint when not (its red edge stays strong)."""
+def _look(sh: Shade) -> dict:
+    """A source's fill and edge: strong when known, faint and edged red when not (the edge
+    stays strong), hatched in the hazard's colour where the agent believed one wrongly."""
     from matplotlib.colors import to_rgba
 
-    return to_rgba(sh.colour, 0.6 if sh.known else 0.25)
+    if sh.mistaken:
+        return dict(facecolor="none", edgecolor=to_rgba(sh.colour, 0.8), hatch="xx", linestyle=":")
+    return dict(facecolor=to_rgba(sh.colour, 0.6 if sh.known else 0.25),
+                edgecolor="none" if sh.known else UNKNOWN_EDGE, linestyle="-" if sh.known else "--")
 
 
 def wrap(text: str, width: int) -> str:
@@ -127,9 +133,7 @@ class Canvas:
         s = self.sketch
         for sh in s.shades:  # the legend's entries in the sketch's order (hazards, then known first)
             if self._once(sh.label):
-                self.ax.add_patch(self.plt.Rectangle((0, 0), 0, 0, facecolor=_faded(sh), linewidth=1.6,
-                                                     edgecolor="none" if sh.known else UNKNOWN_EDGE,
-                                                     linestyle="-" if sh.known else "--", label=sh.label))
+                self.ax.add_patch(self.plt.Rectangle((0, 0), 0, 0, linewidth=1.6, label=sh.label, **_look(sh)))
         if self.graph:
             self._ways()
             self._nodes(s.shades)
@@ -178,8 +182,7 @@ class Canvas:
             w = 1 / len(here)
             for k, sh in enumerate(here):
                 self.ax.add_patch(self.plt.Rectangle(
-                    (x - 0.5 + k * w, y - 0.5), w, 1, facecolor=_faded(sh), linewidth=1.6, zorder=1,
-                    edgecolor="none" if sh.known else UNKNOWN_EDGE, linestyle="-" if sh.known else "--"))
+                    (x - 0.5 + k * w, y - 0.5), w, 1, linewidth=1.6, zorder=1, **_look(sh)))
 
     def _ways(self) -> None:
         """The ways as straight lines between places, one style per relation; a one-way way an arrow."""
@@ -210,8 +213,7 @@ class Canvas:
             here = at.get(name, [])
             for k, sh in reversed(list(enumerate(here))):
                 self.ax.add_patch(self.plt.Circle(
-                    (x, y), NODE + 0.12 * (k + 1), facecolor=_faded(sh), linewidth=2, zorder=1,
-                    edgecolor="none" if sh.known else UNKNOWN_EDGE, linestyle="-" if sh.known else "--"))
+                    (x, y), NODE + 0.12 * (k + 1), linewidth=2, zorder=1, **_look(sh)))
             self.ax.add_patch(self.plt.Circle((x, y), NODE, facecolor="white", edgecolor="#777777",
                                               linewidth=1.2, zorder=1.5))
             self.ax.text(x, y - NODE - 0.12 * len(here) - 0.08, name, fontsize=8, color="#333333",
@@ -236,7 +238,9 @@ class Canvas:
         key = (round(mk.point[0], 2), round(mk.point[1], 2))
         n = self._stacked.get(key, 0)  # labels at one point stacked, not printed over each other
         self._stacked[key] = n + 1
-        self.ax.plot([mk.point[0]], [mk.point[1]], mk.marker, color=mk.colour, markersize=mk.size, zorder=8)
+        z = 8.5 if mk.marker == "X" else 8  # a hazard's cross over the start or goal it struck at
+        self.ax.plot([mk.point[0]], [mk.point[1]], mk.marker, color=mk.colour, markersize=mk.size, zorder=z,
+                     markeredgecolor="white" if mk.marker == "X" else mk.colour, markeredgewidth=0.8)
         self.ax.annotate(mk.text, mk.point, xytext=(7, 5 + 11 * n), textcoords="offset points", fontsize=9,
                          weight="bold", color=mk.colour, zorder=9,
                          bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=0.3))

@@ -97,6 +97,10 @@ def sources(sk: Sketch, scene: Scene, until: int | None, when: str) -> None:
     for (place, schema), known in sorted(status.items(), key=lambda kv: (order[kv[0][1]], not kv[1], kv[0][0])):
         labels = hazard_cell_labels(schema, scene.hazard_predicates(schema), when)
         sk.shades.append(Shade(place, schema, known, _hazard_colour(scene, schema), labels[0 if known else 1]))
+    for place, schema in sorted(scene.mistaken_places(until), key=lambda ps: (order.get(ps[1], len(order)), ps[0])):
+        what = "/".join(sorted(scene.hazard_predicates(schema))) or "source"
+        sk.shades.append(Shade(place, schema, True, _hazard_colour(scene, schema),
+                               f"{what}: believed source of {schema} {when}, not so in the true world", True))
     sk.notes += [unplaced_note(h, facts, known, when) for h, facts, known in scene.unplaced(until)]
 
 

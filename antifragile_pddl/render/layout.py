@@ -251,12 +251,29 @@ def _part_positions(g, nx) -> dict[str, tuple[float, float]]:
         score = crossings(pos, sorted(g.edges))
         if best is None or score < best[0]:
             best = (score, pos)
-    pos = best[1]
+    pos = level(best[1])
     lengths = sorted(math.dist(pos[a], pos[b]) for a, b in g.edges)
     scale = EDGE / (lengths[len(lengths) // 2] or 1.0)
     closest = min(math.dist(pos[a], pos[b]) for i, a in enumerate(nodes) for b in nodes[i + 1:]) * scale
     scale *= max(1.0, 1.1 / closest) if closest else 1.0  # no two places on top of each other
     return {n: (x * scale, y * scale) for n, (x, y) in pos.items()}
+
+
+def level(pos: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+    """The layout turned so that its long axis lies across the page (a chain of places drawn
+    as a row, not a diagonal), the first place by name on the left."""
+    n = len(pos)
+    cx, cy = sum(x for x, _ in pos.values()) / n, sum(y for _, y in pos.values()) / n
+    sxx = sum((x - cx) ** 2 for x, _ in pos.values())
+    syy = sum((y - cy) ** 2 for _, y in pos.values())
+    sxy = sum((x - cx) * (y - cy) for x, y in pos.values())
+    angle = 0.5 * math.atan2(2 * sxy, sxx - syy)  # the principal axis
+    c, s = math.cos(-angle), math.sin(-angle)
+    out = {k: ((x - cx) * c - (y - cy) * s, (x - cx) * s + (y - cy) * c) for k, (x, y) in pos.items()}
+    first = min(out)
+    if out[first][0] > 0:
+        out = {k: (-x, y) for k, (x, y) in out.items()}
+    return out
 
 
 def crossings(pos: dict[str, tuple[float, float]], edges: list[tuple[str, str]]) -> int:

@@ -13,7 +13,7 @@ from functools import cached_property
 from typing import Any
 
 from .layout import Grid, changed_predicates
-from .sources import Site, hazard_sites, known_facts, place_status, unplaced
+from .sources import Site, hazard_sites, known_facts, mistaken, place_status, unplaced
 from ..authoring.robot_grid import OFFSETS
 from ..authoring.declarations import AuthoredDomain
 from ..authoring.hazards import Strikes
@@ -139,6 +139,11 @@ class Scene:
     def known_places(self, until: int | None) -> dict[tuple[str, str], bool]:
         """(place, hazard) -> did the agent know it after the events before ``until``."""
         return place_status(self.sites, known_facts(self.events, self.problem, until))
+
+    def mistaken_places(self, until: int | None) -> set[tuple[str, str]]:
+        """(place, hazard) the agent took for a source after the events before ``until``, wrongly."""
+        known = known_facts(self.events, self.problem, until)
+        return mistaken(self.sites, hazard_sites(self.authored, self.problem, known, self.grid))
 
     def unplaced(self, until: int | None):
         """The hazard sources with no place: (hazard, facts, known after the events before ``until``)."""

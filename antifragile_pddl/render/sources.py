@@ -10,7 +10,9 @@ A site with no place (a greasy gripper: ``(oily ?i)``) is listed beside the map.
 
 The agent knew a site when all its static facts were in its knowledge by then: the
 problem's initial state, and what each hazard event so far says the agent learnt
-(``inferred``, ``camera``, ``source``).  Nothing is re-run: the trace and the input files.
+(``inferred``, ``camera``, ``source``).  What it learnt may make a source the true world
+does not have (ice where there is oil: the agent took one hazard for the other); such a
+place is drawn as believed, not as a source.  Nothing is re-run: the trace and the input files.
 """
 
 from __future__ import annotations
@@ -107,6 +109,13 @@ def place_status(sites: list[Site], known: frozenset[m.Atom]) -> dict[tuple[str,
         for p in s.places:
             out[(p, s.hazard)] = out.get((p, s.hazard), False) or is_known(s, known)
     return out
+
+
+def mistaken(sites: list[Site], believed: list[Site]) -> set[tuple[str, str]]:
+    """(place, hazard) where the agent's knowledge makes a source (``believed``: the sites of
+    what it knew) and the true world has none: a hazard it took for another, say."""
+    true = {(p, s.hazard) for s in sites for p in s.places}
+    return {(p, s.hazard) for s in believed for p in s.places} - true
 
 
 def unplaced(sites: list[Site], known: frozenset[m.Atom]) -> list[tuple[str, tuple[m.Atom, ...], bool]]:

@@ -232,3 +232,16 @@ def test_every_sketch_renders(tmp_path: Path):
     files = [render(sk, tmp_path / name) for name, sk in sketches(scene).items() if sk is not None]
     assert [f.name for f in files] == ["fig3a-planned-path.png", "fig3b-hazard-mode.png", "fig4-second-sequence.png"]
     assert all(f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in files)
+
+
+def test_a_source_the_agent_took_for_another_hazards_is_drawn_as_believed():
+    # oil and ice skid alike: the agent, skidding on the oil, inferred ice there
+    events = [_mission(1, ["(at c0_0)"], "(at c4_0)"), _plan(1, ["(move c0_0 c1_0)", "(move c1_0 c2_0)"]),
+              _step(1, "(move c0_0 c1_0)", ["(at c1_0)"]), _step(1, "(move c1_0 c2_0)", ["(at c1_0)", "(toppled)"]),
+              _hazard(1, "(move c1_0 c2_0)", "ice-skid", ["(at c1_0)"], ["(at c2_0)"], ["(at c1_0)", "(toppled)"],
+                      ["(ice c1_0)"])]
+    scene = _scene("two_surfaces", events)
+    sk = fig3b(scene)
+    assert [(s.place, s.hazard) for s in sk.shades if s.mistaken] == [("c1_0", "ice-skid")]
+    assert ("c1_0", "oil-skid", False) in _shades(sk)  # the true world's oil, which it still does not know
+    assert not any(s.mistaken for s in fig3a(scene).shades)
