@@ -21,7 +21,7 @@ visibility predicate ``visible-a`` (or the one its ``:visibility`` names).
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -142,15 +142,22 @@ def read_authored(path: str | Path, intended: dict[str, int] | None = None) -> A
     A FOND domain (``oneof``, ``probabilistic``) is read determinised: each such
     action's ``intended`` outcome (default the first) is its effect, the others are
     hazards bound to it (``fond.py``)."""
-    from . import fond  # it builds on this module
-
     authored = parse_authored(Source.from_path(path))
     errors = authored.errors()
     if errors:
         raise InputError(errors[0].message, errors[0].loc)
-    if fond.is_nondeterministic(authored.domain) or intended:
-        authored = fond.determinise(authored, intended)
-    return authored
+    return determinised(authored, intended)
+
+
+def determinised(authored: AuthoredDomain, intended: dict[str, int] | None = None) -> AuthoredDomain:
+    """``authored`` with each FOND action's ``intended`` outcome as its effect and its other
+    outcomes as hazards bound to it (``fond.determinise``); a deterministic domain as it is."""
+    from . import fond
+
+    if not fond.is_nondeterministic(authored.domain) and not intended:
+        return authored
+    domain, outcomes = fond.determinise(authored.domain, intended)
+    return replace(authored, domain=domain, hazards=authored.hazards + outcomes)
 
 
 def parse_authored(src: Source) -> AuthoredDomain:

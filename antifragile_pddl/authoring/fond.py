@@ -25,7 +25,6 @@ from itertools import product
 from ..errors import InputError, Loc
 from ..pddl import model as m
 from ..pddl.writer import write_effect
-from .declarations import AuthoredDomain
 from .hazards import HazardSchema
 from .requirements import requirements
 
@@ -93,14 +92,16 @@ def _contradiction(parts: tuple[m.Effect, ...]) -> m.Atom | None:
     return next((p.atom for p in parts if isinstance(p, m.Delete) and p.atom in adds), None)
 
 
-def determinise(authored: AuthoredDomain, intended: dict[str, int] | None = None,
-                intended_loc: Loc | None = None) -> AuthoredDomain:
-    """The afplan domain of a FOND domain: intended outcomes as actions, the others as hazards.
+def determinise(domain: m.Domain, intended: dict[str, int] | None = None,
+                intended_loc: Loc | None = None) -> tuple[m.Domain, tuple[HazardSchema, ...]]:
+    """The afplan domain of a FOND domain, intended outcomes as actions, and the hazards the
+    others are (``declarations.determinised`` gives the authored domain both make).
 
     ``intended`` maps an action to the number (from 1) of its intended outcome."""
     intended = dict(intended or {})
-    actions, hazards = [], list(authored.hazards)
-    for a in authored.domain.actions:
+    actions: list[m.Action] = []
+    hazards: list[HazardSchema] = []
+    for a in domain.actions:
         if not _nondeterministic(a.effect):
             actions.append(a)
             continue
@@ -119,11 +120,10 @@ def determinise(authored: AuthoredDomain, intended: dict[str, int] | None = None
         name = sorted(intended)[0]
         raise InputError(f"--intended {name}={intended[name]}: the domain has no non-deterministic "
                          f"action '{name}'", intended_loc)
-    declared = tuple(r for r in authored.domain.requirements
-                     if r not in (":non-deterministic", ":probabilistic-effects"))
-    domain = replace(authored.domain, actions=tuple(actions))
+    declared = tuple(r for r in domain.requirements if r not in (":non-deterministic", ":probabilistic-effects"))
+    domain = replace(domain, actions=tuple(actions))
     domain = replace(domain, requirements=requirements(domain, declared))  # negative preconditions, say
-    return replace(authored, domain=domain, hazards=tuple(hazards))
+    return domain, tuple(hazards)
 
 
 def _effect(parts: tuple[m.Effect, ...]) -> m.Effect:

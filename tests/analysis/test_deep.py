@@ -548,10 +548,10 @@ def road_maps(draw):
 @settings(max_examples=120, **SETTINGS)
 @given(road_maps())
 def test_merged_states_keep_every_verdict_on_random_road_maps(case):
-    from antifragile_pddl.authoring.fond import determinise
+    from antifragile_pddl.authoring.declarations import determinised
 
     n, roads, spares, goal = case
-    authored = determinise(parse_authored(Source("triangle.pddl", TRIANGLE)))
+    authored = determinised(parse_authored(Source("triangle.pddl", TRIANGLE)))
     init = " ".join([f"(road l{i} l{j})" for i, j in roads] + [f"(spare-in l{i})" for i in spares])
     problem = parse_problem(Source("p.pddl", f"""(define (problem p) (:domain triangle-tire)
       (:objects {' '.join(f'l{i}' for i in range(n))} - location)
@@ -599,10 +599,10 @@ def geared_maps(draw):
 @settings(max_examples=80, **SETTINGS)
 @given(geared_maps())
 def test_merged_states_keep_every_verdict_with_two_packed_fields(case):
-    from antifragile_pddl.authoring.fond import determinise
+    from antifragile_pddl.authoring.declarations import determinised
 
     n, roads, spares, goal, k, shifts, jacks = case
-    authored = determinise(parse_authored(Source("geared.pddl", GEARED)))
+    authored = determinised(parse_authored(Source("geared.pddl", GEARED)))
     init = " ".join([f"(road l{i} l{j})" for i, j in roads] + [f"(spare-in l{i})" for i in spares]
                     + [f"(shift g{a} g{b})" for a, b in shifts] + [f"(jack g{g} l{i})" for g, i in jacks])
     problem = parse_problem(Source("p.pddl", f"""(define (problem p) (:domain geared)

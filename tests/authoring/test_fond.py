@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.authoring.declarations import read_authored
+from antifragile_pddl.authoring.declarations import determinised, read_authored
 from antifragile_pddl.authoring.fond import determinise, outcomes
 from antifragile_pddl.authoring.scenario import problem_scenario
 from antifragile_pddl.authoring.writer import write_authored
@@ -221,7 +221,7 @@ def test_compile_writes_the_determinised_domain_that_reads_back(tmp_path):
 
 def test_determinise_keeps_a_deterministic_domain_as_it_is(tmp_path):
     robot = read_authored(Path(__file__).resolve().parents[2] / "domains" / "robot" / "domain.pddl")
-    assert determinise(robot) == robot
+    assert determinise(robot.domain) == (robot.domain, ()) and determinised(robot) is robot
 
 
 @needs_fond
