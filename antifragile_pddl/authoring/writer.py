@@ -7,7 +7,7 @@ correct and use as authored input).
 
 from __future__ import annotations
 
-from ..pddl.writer import _typed, write_domain, write_effect, write_formula
+from ..pddl.writer import write_domain, write_effect, write_formula, write_typed
 from .declarations import ActionRole, AuthoredDomain, Partition, visibility_name
 from .hazards import HazardSchema
 
@@ -46,7 +46,7 @@ def _role(r: ActionRole) -> str:
 def _hazard(h: HazardSchema) -> list[str]:
     out = [f";@ (:hazard {h.name}"]
     if h.parameters:
-        out.append(f";@   :parameters ({_typed(h.parameters, True)})")
+        out.append(f";@   :parameters ({write_typed(h.parameters, True)})")
     if h.triggers is not None:
         bound = dict(h.trigger_args)
         out.append(";@   :triggers (" + " ".join(f"({' '.join((t,) + bound[t])})" if t in bound else t

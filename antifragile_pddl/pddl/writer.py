@@ -13,7 +13,7 @@ from . import model as m
 from .either import planner_domain, planner_problem
 
 
-def _typed(items: tuple[m.Typed, ...], typed: bool) -> str:
+def write_typed(items: tuple[m.Typed, ...], typed: bool) -> str:
     """``?a ?b - t ?c - u``: consecutive names of one type share their ``- t``.
 
     A last run of type ``object`` is written untyped, which means the same: the
@@ -72,7 +72,7 @@ class _Writer:
             return f"(imply {self.formula(f.antecedent)} {self.formula(f.consequent)})"
         if isinstance(f, (m.Exists, m.Forall)):
             q = "exists" if isinstance(f, m.Exists) else "forall"
-            return f"({q} ({_typed(f.parameters, self.typed)}) {self.formula(f.body)})"
+            return f"({q} ({write_typed(f.parameters, self.typed)}) {self.formula(f.body)})"
         raise TypeError(f"not a formula: {f!r}")
 
     def effect(self, e: m.Effect) -> str:
@@ -85,7 +85,7 @@ class _Writer:
         if isinstance(e, m.When):
             return f"(when {self.formula(e.condition)} {self.effect(e.effect)})"
         if isinstance(e, m.ForallEffect):
-            return f"(forall ({_typed(e.parameters, self.typed)}) {self.effect(e.effect)})"
+            return f"(forall ({write_typed(e.parameters, self.typed)}) {self.effect(e.effect)})"
         if isinstance(e, m.Increase):
             amount = self.term(e.amount) if isinstance(e.amount, m.FunctionTerm) else str(e.amount)
             return f"(increase {self.term(e.function)} {amount})"
@@ -114,25 +114,25 @@ def write_domain(d: m.Domain) -> str:
     if d.requirements:
         out.append(f"  (:requirements {' '.join(d.requirements)})")
     if d.types:
-        types = _typed(d.types, True)
+        types = write_typed(d.types, True)
         if types.endswith(" - object"):  # the last run below object needs no parent, as usual
             types = types[: -len(" - object")]
         out.append(f"  (:types {types})")
     if d.constants:
-        out.append(f"  (:constants {_typed(d.constants, typed)})")
+        out.append(f"  (:constants {write_typed(d.constants, typed)})")
     out.append("  (:predicates")
     for p in d.predicates:
-        args = _typed(_distinct(p.parameters), typed)
+        args = write_typed(_distinct(p.parameters), typed)
         out.append(f"    ({p.name}{' ' + args if args else ''})")
     out.append("  )")
     if d.functions:
         fs = " ".join(
-            f"({f.name}{' ' + _typed(_distinct(f.parameters), typed) if f.parameters else ''}) - {f.type}"
+            f"({f.name}{' ' + write_typed(_distinct(f.parameters), typed) if f.parameters else ''}) - {f.type}"
             for f in d.functions)
         out.append(f"  (:functions {fs})")
     for a in d.actions:
         out.append(f"  (:action {a.name}")
-        out.append(f"    :parameters ({_typed(a.parameters, typed)})")
+        out.append(f"    :parameters ({write_typed(a.parameters, typed)})")
         # Always written, as "(and)" when empty: the PDDL rules let it be left out,
         # but the ``pddl`` package 0.5.1 fails on an action without it (a TypeError).
         out.append(f"    :precondition {w.formula(a.precondition)}")
@@ -153,7 +153,7 @@ def write_problem(p: m.Problem, domain: m.Domain) -> str:
     if p.requirements:
         out.append(f"  (:requirements {' '.join(p.requirements)})")
     if p.objects:
-        out.append(f"  (:objects {_typed(p.objects, typed)})")
+        out.append(f"  (:objects {write_typed(p.objects, typed)})")
     out.append("  (:init")
     out.extend(f"    {a}" for a in p.init)
     out.extend(f"    (= {w.term(t)} {v})" for t, v in p.numeric_init)

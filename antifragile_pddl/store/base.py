@@ -1,6 +1,6 @@
 """The knowledge store: where an agent's facts outlive its run, on SQLite or PostgreSQL.
 
-``open_store(spec)`` opens one: ``spec`` is a file path (an SQLite file, created when
+``open_store(spec)`` (the package's) opens one: ``spec`` is a file path (an SQLite file, created when
 missing) or a ``postgresql://`` / ``postgres://`` URL.  Every store implements the
 agent's ``Memory`` protocol (``recall``, ``learn``) and what ``afplan knowledge`` needs to
 show, export, import and forget facts.
@@ -190,22 +190,5 @@ def is_url(spec: str) -> bool:
     return spec.startswith(("postgresql://", "postgres://"))
 
 
-def open_store(spec: str, create: bool = True) -> KnowledgeStore:
-    """The store at ``spec``: a file path (SQLite) or a ``postgresql://`` URL.
-
-    ``create``: make a new store where there is none (a missing file, a database without
-    the afplan tables); without it, a missing store is an ``InputError`` ("no such
-    knowledge store") and nothing is created.  Raises ``InputError`` (naming the path, or
-    the URL with its password masked) for anything that is not a store this afplan reads."""
-    spec = str(spec)
-    if is_url(spec):
-        from .postgres import open_postgres
-
-        return open_postgres(spec, create)
-    from .sqlite import open_sqlite
-
-    return open_sqlite(spec, create)
-
-
 __all__ = ["COLUMNS", "DOMAIN_WIDE", "FORMAT", "SCHEMA_VERSION", "Count", "KnowledgeStore", "Summary",
-           "open_store", "parse_before", "utc_iso", "utc_now"]
+           "is_url", "parse_before", "utc_iso", "utc_now"]
