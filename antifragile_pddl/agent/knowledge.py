@@ -187,10 +187,10 @@ class Knowledge:
 
         return {
             "belief": _atoms(self.belief), "visible": sorted(self.visible),
-            "history": [_record_json(r) for r in self.history],
+            "history": [hazard_record_json(r) for r in self.history],
             "internal_goals": sorted(self.internal_goals),
             "classes": [{"name": c.name, "schemas": sorted(c.schemas), "visibility": sorted(c.visibility),
-                         "recommendation": _rec_json(c.recommendation)} for c in self.classes],
+                         "recommendation": recommendation_json(c.recommendation)} for c in self.classes],
             "avoid": sorted(self.avoid),
             "escalation": [[c, r.name.lower()] for c, r in self.escalation],
             "switch_off": sorted(self.switch_off),
@@ -210,8 +210,8 @@ class Knowledge:
 
         return cls(
             authored, problem, _state(data["belief"]), frozenset(data["visible"]),
-            tuple(_record(r) for r in data["history"]), frozenset(data["internal_goals"]),
-            tuple(LearnedClass(c["name"], frozenset(c["schemas"]), _rec(c["recommendation"]),
+            tuple(hazard_record_of(r) for r in data["history"]), frozenset(data["internal_goals"]),
+            tuple(LearnedClass(c["name"], frozenset(c["schemas"]), recommendation_of(c["recommendation"]),
                                frozenset(c["visibility"])) for c in data["classes"]),
             frozenset(data["avoid"]),
             tuple((c, Response[r.upper()]) for c, r in data["escalation"]),
@@ -227,22 +227,22 @@ def _state(texts: list[str]) -> State:
     return State(atom_of(t) for t in texts)
 
 
-def _rec_json(r: Recommendation) -> dict[str, str]:
+def recommendation_json(r: Recommendation) -> dict[str, str]:
     return {"when": r.when.value, "duration": r.duration.value, "mode": r.mode.value}
 
 
-def _rec(d: dict[str, str]) -> Recommendation:
+def recommendation_of(d: dict[str, str]) -> Recommendation:
     return Recommendation(Timing(d["when"]), Duration(d["duration"]), Mode(d["mode"]))
 
 
-def _record_json(r: HazardRecord) -> dict[str, Any]:
+def hazard_record_json(r: HazardRecord) -> dict[str, Any]:
     return {"expected": _atoms(r.expected), "actual": _atoms(r.actual), "step": r.step,
             "action": str(r.action) if r.action else None, "mission": r.mission, "hazard": r.hazard,
             "hazard_class": r.hazard_class, "source_facts": _atoms(r.source_facts),
             **({"cost": list(r.cost)} if r.cost is not None else {})}
 
 
-def _record(d: dict[str, Any]) -> HazardRecord:
+def hazard_record_of(d: dict[str, Any]) -> HazardRecord:
     action = None
     if d["action"]:
         a = atom_of(d["action"])  # a step is written as an atom is

@@ -45,7 +45,8 @@ from ..authoring.writer import write_hazards
 from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.semantics import State
-from .knowledge import HazardRecord, Knowledge, LearnedClass, Response, _rec, _rec_json, _record, _record_json
+from .knowledge import (HazardRecord, Knowledge, LearnedClass, Response, hazard_record_json, hazard_record_of,
+                        recommendation_json, recommendation_of)
 from .trace import atom_of
 
 KINDS = ("source", "hazard", "avoid", "class", "escalation", "unlocked", "learned")
@@ -105,14 +106,14 @@ def facts_of(k: Knowledge, world: str, start_visible: frozenset[str], mission: i
             add("source", str(a), {"atom": str(a)})
     own = [r for r in k.history if r.origin is None and r.hazard is not None]
     for n, r in enumerate(own):  # (e, c) as their fluents: the static facts are the world's, kept apart
-        add("hazard", f"{r.mission}:{r.step}:{n}", _record_json(replace(
+        add("hazard", f"{r.mission}:{r.step}:{n}", hazard_record_json(replace(
             r, expected=State(a for a in r.expected if a.predicate in fluents),
             actual=State(a for a in r.actual if a.predicate in fluents))))
     for s in sorted(k.avoid):
         add("avoid", s, {"schema": s})
     for c in sorted(k.classes, key=lambda c: c.name):
         body = {"name": c.name, "schemas": sorted(c.schemas), "visibility": sorted(c.visibility),
-                "recommendation": _rec_json(c.recommendation)}
+                "recommendation": recommendation_json(c.recommendation)}
         add("class", json.dumps(body, sort_keys=True), body)
     for c, r in sorted(k.escalation):
         add("escalation", f"{c}:{r.name.lower()}", {"class": c, "response": r.name.lower()})
@@ -161,7 +162,7 @@ def with_facts(k: Knowledge, recalled: list[Recalled]) -> tuple[Knowledge, list[
                 _fits(a, preds, names)
                 k = k.learn_facts(frozenset({a}))
             elif f.kind == "hazard":
-                rec = replace(_record(b), origin=f"{r.agent}@{r.run}")
+                rec = replace(hazard_record_of(b), origin=f"{r.agent}@{r.run}")
                 if rec.hazard not in schemas:
                     raise ValueError(rec.hazard)
                 for a in rec.source_facts:
@@ -172,7 +173,8 @@ def with_facts(k: Knowledge, recalled: list[Recalled]) -> tuple[Knowledge, list[
                     raise ValueError(b["schema"])
                 k = k.plan_around(b["schema"])
             elif f.kind == "class":
-                k = _merge_class(k, LearnedClass(b["name"], frozenset(b["schemas"]), _rec(b["recommendation"]),
+                k = _merge_class(k, LearnedClass(b["name"], frozenset(b["schemas"]),
+                                                 recommendation_of(b["recommendation"]),
                                                  frozenset(b["visibility"])), schemas, vis)
             elif f.kind == "escalation":
                 level = Response[b["response"].upper()]
