@@ -18,6 +18,7 @@ WAY_STYLES = ("-", "--", ":", "-.")
 HAZARD_COLOURS = ("#151515", "#6baed6", "#e0c068", "#9467bd", "#8c564b")
 UNKNOWN_EDGE = "#d62728"
 NODE = 0.34  # a place's radius on a graph (a grid's cell is 1 wide)
+MAX_INCHES = 16.0  # the longer side of a map at most
 Point = tuple[float, float]
 
 
@@ -112,8 +113,9 @@ class Canvas:
         self.sketch, self.grid = sketch, sketch.grid
         self.graph = self.grid.kind == "graph"
         (x0, x1), (y0, y1) = self._extent()
-        self.fig, self.ax = self.plt.subplots(figsize=(max(5.0, 1.3 * (x1 - x0) + 1.0),
-                                                       max(3.5, 1.3 * (y1 - y0) + 1.0)))
+        w, h = 1.3 * (x1 - x0) + 1.0, 1.3 * (y1 - y0) + 1.0
+        k = min(1.0, MAX_INCHES / max(w, h))  # a long row of places: smaller, not wider than a page
+        self.fig, self.ax = self.plt.subplots(figsize=(max(5.0, k * w), max(3.5, k * h)))
         self.ax.set_xlim(x0, x1)
         self.ax.set_ylim(y0, y1)
         self.ax.set_aspect("equal")
