@@ -77,6 +77,9 @@ class Analyzer:
         self.unsensed = _unsensed_predicates(authored) - {a.predicate for a in told}
         self.assumable = self.unsensed - set(camera)  # the camera shows the others
         self._assumed = {h.name: self._assumable_atoms(h) for h in authored.hazards}  # fixed per game
+        fluent = authored.fluent_predicates
+        self._source_fluents = frozenset(a.predicate for h in authored.hazards for a in m.atoms_of(h.source)
+                                         if a.predicate in fluent)
 
     # ---------------------------------------------------------------- one observation
 
@@ -107,24 +110,49 @@ class Analyzer:
         holds the static facts the agent knows besides the observation's (what the camera saw).
 
         A hazard with triggers strikes instead of the action, in the state before
-        it; one without strikes after the step, in the state the step led to.
+        it; one without strikes after the step, in the state the step led to.  When no
+        explanation assumes only unsensed world facts, a second look also assumes the
+        state's own atoms the agent does not sense (a greasy gripper it cannot feel: a
+        hazard may have set it unnoticed); what that explanation assumed is believed after.
         """
+        found = self._identified(observation, known, frozenset())
+        if not found:
+            found = self._identified(observation, known, self._unsensed_fluents(observation))
+        found.sort(key=lambda i: (len(i.inferred), i.schema, i.binding))
+        return found[0] if found else None
+
+    def _identified(self, observation: Observation, known: State, unseen: State) -> list[Identified]:
         step = observation.action
         found = []
         for h in self.authored.hazards:
             if h.strikes is Strikes.AFTER:
-                found += self._explanations(h, observation.expected | known, observation, None, ())
+                found += self._explanations(h, observation.expected | known, observation, None, (), unseen)
             elif step is not None:
-                found += self._explanations(h, observation.before | known, observation, step.action, step.args)
-        found.sort(key=lambda i: (len(i.inferred), i.schema, i.binding))
-        return found[0] if found else None
+                found += self._explanations(h, observation.before | known, observation, step.action, step.args,
+                                            unseen)
+        return found
+
+    def _unsensed_fluents(self, observation: Observation) -> State:
+        """The atoms of the fluent predicates hazard sources mention that the Monitor does not
+        sense: the agent cannot tell whether they hold (visibility predicates aside: the
+        agent's own)."""
+        out = set()
+        for name in sorted(self._source_fluents):
+            decl = self.authored.domain.predicate(name)
+            for b in self.semantics.bindings(decl.parameters):
+                atom = m.Atom(name, tuple(b[p.name] for p in decl.parameters))
+                if not observation.covers(atom):
+                    out.add(atom)
+        return State(out)
 
     def _explanations(self, h: HazardSchema, state: State, observation: Observation, action: str | None,
-                      args: tuple[str, ...]) -> list[Identified]:
+                      args: tuple[str, ...], unseen: State = frozenset()) -> list[Identified]:
         assumed = self._assumed[h.name] - state
+        unseen = unseen - state
         out = []
-        for b in h.groundings(self.semantics, state | assumed, action, args):
-            outcome = self.semantics.apply_effect(h.effect, state, b)
+        for b in h.groundings(self.semantics, state | assumed | unseen, action, args):
+            used = frozenset(a.ground(b) for a in m.atoms_of(h.source) if a.ground(b) in unseen)
+            outcome = self.semantics.apply_effect(h.effect, state | used, b)
             t = outcome.state
             if State(a for a in t if observation.covers(a)) != observation.atoms:
                 continue
@@ -132,7 +160,8 @@ class Analyzer:
                 continue
             facts = frozenset(a.ground(b) for a in m.atoms_of(h.source)
                               if a.predicate in self.unsensed)
-            out.append(Identified(h.name, tuple(sorted(b.items())), t - assumed, facts, facts & assumed))
+            out.append(Identified(h.name, tuple(sorted(b.items())), t - assumed, facts | used,
+                                  (facts & assumed) | used))
         return out
 
     def _assumable_atoms(self, h: HazardSchema) -> State:

@@ -75,7 +75,7 @@ def attempt(room: Room, k: Knowledge, number: int, goal: m.Formula) -> Attempt:
         stop = _no_response(room, tally.hazards)
         if stop is not None:
             k, _ = assessed(room, k, number, ex)  # traced as every hazard is
-            return tally.ended(k, stop)
+            return tally.ended(k, _why_no_way(room, k, goal, stop))
         s = Situation(number, goal, room.options.recommendation, execution=ex, earlier=earlier, reached=reached)
         k, todo = respond(room, k, s)
         if isinstance(todo, Stop):
@@ -95,6 +95,19 @@ def _no_response(room: Room, hazards: int) -> Stop | None:
         return Stop(f"{hazards} hazards in one mission (max_hazards = {room.options.max_hazards}): "
                     "external support needed")
     return None
+
+
+def _why_no_way(room: Room, k: Knowledge, goal: m.Formula, stop: Stop) -> Stop:
+    """Past max_hazards: say whether a plan avoiding every known source exists even with every
+    hidden action (when none does, the hazards strike again and again: the analysis's "no
+    robust unlock set"; hazards that strike every time leave no way on)."""
+    if not room.mechanisms.replans or not room.mechanisms.robust:
+        return stop
+    found = room.checked(room.planner.fewest_hidden(k, k.belief, goal, Mode.ROBUST))
+    if isinstance(found, Stop) or found.guarantee is Guarantee.ROBUST:
+        return stop
+    return replace(stop, reason=f"{stop.reason}: no plan avoids the known hazard sources, even with every "
+                                "hidden action")
 
 
 def plan_new_goal(room: Room, k: Knowledge, number: int, goal: m.Formula) -> tuple[Knowledge, Planned | Stop]:

@@ -411,11 +411,15 @@ class Planner:
     # ---------------------------------------------------------------- missions
 
     def plan(self, knowledge: Knowledge, state: State, goal: m.Formula, mode: Mode | None,
-             fallback: bool = True) -> Planned:
+             fallback: bool = True, hide: bool = True) -> Planned:
         """A plan with the visible actions: robust or resilient w.r.t. the known hazards.
 
         With ``fallback``, robust falls back to resilient (and resilient to robust),
-        then to best effort; without it, only the mode asked for will do."""
+        then to best effort; without it, only the mode asked for will do.  Without ``hide``,
+        the met hazards' triggers may be taken where they strike (``forbidden``): the last
+        resort, so that the constraint never removes the only way on."""
+        if not hide:
+            knowledge = replace(knowledge, avoid=frozenset())
         hazards = self.known(knowledge, state)
         routed = self._route(knowledge, state, goal, hazards) if mode is not Mode.ROBUST or not fallback else None
         if routed is not None:
@@ -473,13 +477,16 @@ class Planner:
         result = self._validated(q, task, result)
         return result if result.status is PlanStatus.SOLVED else None
 
-    def fewest_hidden(self, knowledge: Knowledge, state: State, goal: m.Formula, mode: Mode | None) -> Planned:
+    def fewest_hidden(self, knowledge: Knowledge, state: State, goal: m.Formula, mode: Mode | None,
+                      hide: bool = True) -> Planned:
         """Step (a): a plan over visible and hidden actions with the fewest hidden steps (the
-        visibility predicates of the hidden actions it uses are Pred_v(h))."""
+        visibility predicates of the hidden actions it uses are Pred_v(h)); ``hide`` as for ``plan``."""
+        if not hide:
+            knowledge = replace(knowledge, avoid=frozenset())
         avoid = self.known(knowledge, state) if mode is Mode.ROBUST else ()
         r = self._call(knowledge, state, goal, ActionSet.COSTS, avoid=avoid, config="optimal")
-        if avoid and r.status is not PlanStatus.SOLVED and not r.status.is_failure:
-            r = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal")
+        if avoid and r.status is not PlanStatus.SOLVED and not r.status.is_failure:  # no robust one: any
+            r, avoid = self._call(knowledge, state, goal, ActionSet.COSTS, config="optimal"), ()
         return self._planned(knowledge, state, r, Guarantee.ROBUST if avoid else Guarantee.BEST_EFFORT)
 
     def empower(self, knowledge: Knowledge, state: State, pred_v: frozenset[str]) -> Planned:

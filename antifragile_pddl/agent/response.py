@@ -125,9 +125,12 @@ def within_visible(room: Room, k: Knowledge, s: Situation) -> tuple[Knowledge, O
 def pred_v(room: Room, k: Knowledge, s: Situation) -> tuple[Knowledge, Outcome]:
     """(a) Pred_v(h): the learned class's, or from a fewest-hidden plan for every mission so far."""
     a, rec = s.assessment, s.recommendation
-    if a is not None and a.learned is not None and a.learned.visibility and a.response < Response.UNLOCK:
+    if a is not None and a.learned is not None and a.learned.visibility - k.visible and a.response < Response.UNLOCK:
         return k, replace(s, pred_v=a.learned.visibility)  # the class is known: no fresh analysis
+    # (the class's Pred_v(h) already visible and no plan within it: a fresh analysis)
     found = room.checked(room.planner.fewest_hidden(k, k.belief, s.target, rec.mode))
+    if not isinstance(found, Stop) and not found.found and found.forbidden:  # the only way takes a trigger there
+        found = room.checked(room.planner.fewest_hidden(k, k.belief, s.target, rec.mode, hide=False))
     if not isinstance(found, Stop) and not found.found and room.learning:
         # a hazard nobody declared leaves what the visible actions' sensors cannot see
         # unknown (the robot's fine position): sense with every capability, then look again
@@ -226,6 +229,10 @@ def replan(room: Room, k: Knowledge, s: Situation) -> tuple[Knowledge, Planned |
     a = s.assessment
     strict = a is not None and a.response >= Response.ROBUST
     planned = room.checked(room.planner.plan(k, k.belief, s.target, s.recommendation.mode, fallback=not strict))
+    if not isinstance(planned, Stop) and not planned.found and strict:  # no robust way: any way on, rather than none
+        planned = room.checked(room.planner.plan(k, k.belief, s.target, s.recommendation.mode))
+    if not isinstance(planned, Stop) and not planned.found and planned.forbidden:  # never remove the only way on
+        planned = room.checked(room.planner.plan(k, k.belief, s.target, s.recommendation.mode, hide=False))
     if isinstance(planned, Stop):
         return k, planned
     if not planned.found:
