@@ -114,7 +114,7 @@ def fig3a(scene: Scene) -> Sketch:
     m1 = scene.mission_event(1)
     sk = Sketch(f"Fig. 3a  Mission 1, the planned path: {m1['name']}", scene.grid)
     plan = _mission_plan(scene, 1)
-    sources(sk, scene, plan, "at the start")
+    sources(sk, scene, plan if plan is not None else scene.first("mission", number=1)[0] + 1, "at the start")
     if plan is not None:
         sk.path(scene.planned(plan), "#1f77b4", f"planned path ({' '.join(scene.events[plan]['visible'])})")
     sk.mark(scene.position(m1["start"]), "S")

@@ -245,3 +245,9 @@ def test_a_source_the_agent_took_for_another_hazards_is_drawn_as_believed():
     assert [(s.place, s.hazard) for s in sk.shades if s.mistaken] == [("c1_0", "ice-skid")]
     assert ("c1_0", "oil-skid", False) in _shades(sk)  # the true world's oil, which it still does not know
     assert not any(s.mistaken for s in fig3a(scene).shades)
+
+
+def test_the_first_map_shows_what_was_known_at_the_start_even_without_a_plan():
+    events = _courier(["(wet corridor)"])
+    del events[1]  # mission 1 never got a plan
+    assert _shades(fig3a(_scene("hospital_courier", events))) == {("corridor", "slip", False)}
