@@ -97,19 +97,61 @@ def scenario_option(help: str):
     return click.option("--scenario", type=click.Path(dir_okay=False), help=help)
 
 
+def problem_option(help: str):
+    """``--problem FILE``: a problem file (for a game, its one-mission scenario)."""
+    return click.option("--problem", type=click.Path(dir_okay=False), help=help)
+
+
+def hazards_option(help: str, default: str = "declared"):
+    """``--hazards declared|learn``: the agent is told the domain's hazards, or learns them."""
+    return click.option("--hazards", type=click.Choice(["declared", "learn"]), default=default,
+                        show_default=True, help=help)
+
+
+def knowledge_option(help: str, required: bool = False):
+    """``--knowledge STORE`` (the parameter ``store``): a knowledge store."""
+    return click.option("--knowledge", "store", required=required, metavar="STORE", help=help)
+
+
+def world_option(help: str = "The world's name in the knowledge store (default: the problem's name)."):
+    """``--world NAME`` (the parameter ``world_name``): the world's name in a knowledge store."""
+    return click.option("--world", "world_name", metavar="NAME", help=help)
+
+
 def store_options(help: str):
     """``--knowledge STORE`` (the parameter ``store``), ``--agent`` and ``--world``: a knowledge
     store and the names the agent and its world have in it."""
     def decorate(command):
         for option in reversed((
-                click.option("--knowledge", "store", metavar="STORE", help=help),
+                knowledge_option(help),
                 click.option("--agent", "agent_name", default="agent-1", show_default=True,
                              help="The agent's name in the knowledge store."),
-                click.option("--world", "world_name", metavar="NAME",
-                             help="The world's name in the knowledge store (default: the problem's name)."))):
+                world_option())):
             command = option(command)
         return command
     return decorate
+
+
+@contextlib.contextmanager
+def knowledge_session(store: str | None, scenario, options, agent_name: str, world_name: str | None):
+    """The agent's ``Session`` on the knowledge store (``--knowledge``, ``--agent``,
+    ``--world``), or None without a store or for a design that neither learns nor recalls."""
+    if store is None:
+        yield None
+        return
+    import uuid
+
+    from ..agent.memory import Session
+    from ..store import open_store
+
+    if not options.mechanisms.learns:
+        note(f"--knowledge: the {options.design.name} agent neither learns nor recalls; the store is not used")
+        yield None
+        return
+    store_parents(store)
+    with open_store(store) as opened:
+        run = f"run-{uuid.uuid4().hex[:12]}"
+        yield Session(opened, scenario.authored.domain.name, world_name or scenario.problem.name, agent_name, run)
 
 
 def load(domain: str, problem: str | None, allow_domain_mismatch: bool = False,

@@ -5,31 +5,27 @@ from __future__ import annotations
 import click
 
 from ..errors import ExitCode
-from .common import check_output_dir, emit_json, note, store_parents
+from .common import (check_output_dir, design_option, emit_json, json_option, knowledge_option, note, problem_option,
+                     scenario_option, seed_option, store_parents, world_option)
 
 
 @click.command("fleet")
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.option("--agents", "n", type=click.IntRange(min=1, max=64), default=4, show_default=True,
               help="How many agents (processes).")
-@click.option("--knowledge", "store", required=True, metavar="STORE",
-              help="The store the agents share: an SQLite file (created if missing) or a postgresql:// URL.")
-@click.option("--scenario", type=click.Path(dir_okay=False),
-              help="Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
-@click.option("--problem", type=click.Path(dir_okay=False),
-              help="Play the one-mission scenario of this problem file instead.")
-@click.option("--seed", type=int, help="Seed of agent 1's environment (agent i: seed + 7919 (i - 1)); "
-                                       "default: the scenario's.")
-@click.option("--design", default="antifragile", show_default=True,
-              help="An antifragile design (antifragile, antifragile-<when>-<duration>-<mode>[-<strategy>]).")
+@knowledge_option("The store the agents share: an SQLite file (created if missing) or a postgresql:// URL.",
+                  required=True)
+@scenario_option("Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
+@problem_option("Play the one-mission scenario of this problem file instead.")
+@seed_option("Seed of agent 1's environment (agent i: seed + 7919 (i - 1)); default: the scenario's.")
+@design_option("An antifragile design (antifragile, antifragile-<when>-<duration>-<mode>[-<strategy>]).")
 @click.option("--run", "run_name", metavar="NAME",
               help="The fleet's run name in the store (default: a fresh one).")
-@click.option("--world", "world_name", metavar="NAME",
-              help="The world's name in the store (default: the problem's name).")
+@world_option("The world's name in the store (default: the problem's name).")
 @click.option("--no-rotate", is_flag=True, help="Every agent plays the missions in the scenario's order "
                                                  "(default: agent i begins with mission i).")
 @click.option("--trace-dir", type=click.Path(file_okay=False), help="Write each agent's trace here (agent-<i>.jsonl).")
-@click.option("--json", "as_json", is_flag=True, help="A JSON summary on stdout instead of the table.")
+@json_option("A JSON summary on stdout instead of the table.")
 def command(domain, n, store, scenario, problem, seed, design, run_name, world_name, no_rotate, trace_dir,
             as_json) -> None:
     """Run a fleet of antifragile agents on DOMAIN's scenario, sharing STORE; exit 0 when
@@ -49,21 +45,17 @@ def command(domain, n, store, scenario, problem, seed, design, run_name, world_n
     """
     import uuid
 
-    from ..experiments.designs import parse_design
     from ..experiments.fleet import FleetSpec, run_fleet
 
     if problem and scenario:
         raise click.UsageError("give --scenario or --problem, not both")
-    try:
-        if not parse_design(design).mechanisms.learns:
-            raise click.BadParameter(f"a fleet shares what its agents learn: {design} agents learn nothing",
-                                     param_hint="--design")
-    except ValueError as e:
-        raise click.BadParameter(str(e), param_hint="--design") from None
+    if not design.mechanisms.learns:
+        raise click.BadParameter(f"a fleet shares what its agents learn: {design.name} agents learn nothing",
+                                 param_hint="--design")
     check_output_dir(trace_dir, "--trace-dir")
     store_parents(store)
     spec = FleetSpec(domain, n, store, run_name or f"fleet-{uuid.uuid4().hex[:12]}", scenario, problem, seed,
-                     design, trace_dir, world=world_name, rotate=not no_rotate)
+                     design.name, trace_dir, world=world_name, rotate=not no_rotate)
 
     def progress(e: dict) -> None:
         if as_json:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .common import atomic_write, check_output_file, emit_json, note
+from .common import atomic_write, check_output_file, emit_json, json_option, note
 
 STORE_HELP = "STORE is an SQLite file or a postgresql://USER:PASSWORD@HOST/DB URL."
 
@@ -47,7 +47,7 @@ def command() -> None:
 @command.command("show")
 @click.argument("store", metavar="STORE")
 @_select_options
-@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout (described below).")
+@json_option("One JSON object on stdout (described below).")
 def show(store, domain, world, as_json) -> None:
     """Counts per domain, world and kind, then the facts (kind, key, who learned each,
     in which run and mission, and when).

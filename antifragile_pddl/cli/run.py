@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 
 import click
 
 from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
-from .common import (allow_domain_mismatch_option, design_option, store_parents, check_output_dir, check_output_file, config_option,
-                     emit_json, hold_trace, intended_option, json_option, note, planner_option, route_option,
-                     scenario_option, seed_option, store_options, timeout_option)
+from .common import (allow_domain_mismatch_option, check_output_dir, check_output_file, config_option, design_option,
+                     emit_json, hazards_option, hold_trace, intended_option, json_option, knowledge_session, note,
+                     planner_option, problem_option, route_option, scenario_option, seed_option, store_options,
+                     timeout_option)
 
 
 def _enum(cls):
@@ -21,9 +21,8 @@ def _enum(cls):
 @click.command("run")
 @click.argument("domain", type=click.Path(dir_okay=False))
 @scenario_option("Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
-@click.option("--problem", type=click.Path(dir_okay=False),
-              help="Play the one-mission scenario of this problem file instead (any domain, a FOND "
-                   "benchmark say: its other outcomes strike as hazards).")
+@problem_option("Play the one-mission scenario of this problem file instead (any domain, a FOND "
+                "benchmark say: its other outcomes strike as hazards).")
 @intended_option
 @seed_option("Seed of the environment (default: the scenario's).")
 @click.option("--trace", "trace_path", type=click.Path(dir_okay=False), help="Write the trace here (JSON Lines).")
@@ -34,12 +33,10 @@ def _enum(cls):
                "the visible actions only; all-visible: every action visible from the start; "
                "visible-only-learning, all-visible-learning: learning hazard sources without unlocking; "
                "antifragile-<when>-<duration>-<mode>[-<strategy>].")
-@click.option("--hazards", "hazards", type=click.Choice(["declared", "learn"]), default="declared",
-              show_default=True,
-              help="declared: the agent is told the domain's ;@ hazards; learn: the world keeps them but "
-                   "the agent is told none and learns hazard schemas from the deviations it observes "
-                   "(docs/learning.md); each plan event of the trace says which bound it used. A world "
-                   "with no hazards to learn from is refused (exit 2).")
+@hazards_option("declared: the agent is told the domain's ;@ hazards; learn: the world keeps them but "
+                "the agent is told none and learns hazard schemas from the deviations it observes "
+                "(docs/learning.md); each plan event of the trace says which bound it used. A world "
+                "with no hazards to learn from is refused (exit 2).")
 @click.option("--strategy", type=_enum(Strategy), help="Recovery after a hazard (default: the scenario's).")
 @click.option("--when", type=_enum(Timing), help="Override W of every recommendation.")
 @click.option("--duration", type=_enum(Duration), help="Override D of every recommendation.")
@@ -98,7 +95,7 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
                        Mode(mode) if mode else None, hazards)
     request = PlanRequest(planner, config, Route(route), timeout)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
-    with _memory(store, sc, opts, agent_name, world_name) as memory:
+    with knowledge_session(store, sc, opts, agent_name, world_name) as memory:
         result = run_game(sc, opts, request, seed, trace_path, listener, memory)
     if figures_dir:
         _figures(sc, opts, request, seed, result, figures_dir)
@@ -120,27 +117,6 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
         note(result.trace.events[-1]["reason"])
     if code is not ExitCode.SUCCESS:
         raise SystemExit(int(code))
-
-
-@contextlib.contextmanager
-def _memory(store, sc, opts, agent_name, world_name):
-    """The agent's Session on the knowledge store, or None without --knowledge."""
-    if store is None:
-        yield None
-        return
-    import uuid
-
-    from ..agent.memory import Session
-    from ..store import open_store
-
-    if not opts.mechanisms.learns:
-        note(f"--knowledge: the {opts.design.name} agent neither learns nor recalls; the store is not used")
-        yield None
-        return
-    store_parents(store)
-    with open_store(store) as opened:
-        run = f"run-{uuid.uuid4().hex[:12]}"
-        yield Session(opened, sc.authored.domain.name, world_name or sc.problem.name, agent_name, run)
 
 
 def _exit_code(result) -> ExitCode:

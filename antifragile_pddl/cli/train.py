@@ -7,7 +7,9 @@ from pathlib import Path
 import click
 
 from ..errors import InputError, Loc
-from .common import allow_domain_mismatch_option, check_output_file, emit_json, note
+from .common import (allow_domain_mismatch_option, check_output_file, config_option, emit_json, hazards_option,
+                     json_option, knowledge_session, note, problem_option, scenario_option, seed_option,
+                     store_options, timeout_option)
 
 DEFAULT_JOURNAL = "out/train/journal.jsonl"
 
@@ -16,31 +18,23 @@ DEFAULT_JOURNAL = "out/train/journal.jsonl"
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.option("--schedule", "schedule_path", required=True, type=click.Path(dir_okay=False),
               help="Injection schedule (TOML): [[inject]] tables and a [steady_state] (docs/training.md).")
-@click.option("--scenario", type=click.Path(dir_okay=False),
-              help="Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
-@click.option("--problem", type=click.Path(dir_okay=False),
-              help="Play the one-mission scenario of this problem file instead.")
+@scenario_option("Scenario file (TOML). Default: problems/<domain folder>/scenario.toml.")
+@problem_option("Play the one-mission scenario of this problem file instead.")
 @click.option("--episodes", type=click.IntRange(min=1), default=3, show_default=True,
               help="Episodes to play; episode E plays with seed --seed + E - 1.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the first episode.")
-@click.option("--hazards", type=click.Choice(["declared", "learn"]), default="learn", show_default=True,
-              help="declared: the agent is told the domain's ;@ hazards; learn: it learns them from "
-                   "what it observes (docs/learning.md).")
-@click.option("--knowledge", "store", metavar="STORE",
-              help="Knowledge store the injected games learn into, as with 'afplan run --knowledge' "
-                   "(the control games read it and never write to it).")
-@click.option("--agent", "agent_name", default="agent-1", show_default=True,
-              help="The agent's name in the knowledge store.")
-@click.option("--world", "world_name", metavar="NAME",
-              help="The world's name in the knowledge store (default: the problem's name).")
+@seed_option("Seed of the first episode.", default=0)
+@hazards_option("declared: the agent is told the domain's ;@ hazards; learn: it learns them from "
+                "what it observes (docs/learning.md).", default="learn")
+@store_options("Knowledge store the injected games learn into, as with 'afplan run --knowledge' "
+               "(the control games read it and never write to it).")
 @click.option("--journal", "journal_path", type=click.Path(dir_okay=False), default=DEFAULT_JOURNAL,
               show_default=True, help="The journal (JSON Lines, one line an episode, appended as each ends).")
 @click.option("--resume", is_flag=True,
               help="Continue the journal: play only the episodes it does not hold (it must be of the same "
                    "schedule, domain, scenario, seed and --hazards).")
-@click.option("--config", default="optimal", show_default=True, help="Fast Downward configuration.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), help="Seconds per planner call.")
-@click.option("--json", "as_json", is_flag=True, help="A JSON summary on stdout.")
+@config_option()
+@timeout_option()
+@json_option("A JSON summary on stdout.")
 @allow_domain_mismatch_option
 def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, store, agent_name, world_name,
             journal_path, resume, config, timeout, as_json, allow_domain_mismatch) -> None:
@@ -68,7 +62,6 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     from ..authoring.schedule import read_scenario_schedule
     from ..experiments.training import exit_status, train
     from ..planning.solve import PlanRequest, Route
-    from .run import _memory
 
     if problem and scenario:
         raise click.UsageError("give --scenario or --problem, not both")
@@ -89,7 +82,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     def progress(r: dict) -> None:
         note(f"episode {r['episode']}/{episodes} (seed {r['seed']}): {_line(r)}")
 
-    with _memory(store, sc, opts, agent_name, world_name) as base:
+    with knowledge_session(store, sc, opts, agent_name, world_name) as base:
         factory = None if base is None else (
             lambda e: Session(base.memory, base.domain, base.world, base.agent, f"{base.run}#{e}"))
         records = train(sc, schedule, episodes, seed, opts, request, factory, journal_path, progress, resume)
