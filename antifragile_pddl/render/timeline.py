@@ -203,20 +203,24 @@ def draw_timeline(events: Events, authored: AuthoredDomain, problem: m.Problem, 
     plt = pyplot()
     ss = spans(events, executed_costs(events, authored, problem))
     vis = visible_over_time(events, authored)
-    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(11, 2.2 + 0.45 * (len(ss) + len(vis))),
-                                      gridspec_kw={"height_ratios": [max(len(ss), 1) + 1, max(len(vis), 1) + 1]})
-    _missions(top, ss, marks(events, authored))
+    # a mission's row is taller than a visible action's: it holds marks and labels above and below
+    heights = [0.65 * (max(len(ss), 1) + 1), 0.45 * (max(len(vis), 1) + 1)]
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(11, 1.3 + sum(heights)),
+                                      gridspec_kw={"height_ratios": heights})
+    end = max([s.end for s in ss] + [1])
+    right = end + max(2.0, 0.25 * end)  # room for the cost labels
+    # a 7-point character's width in steps: the axes are some 8.5 of the figure's 11 inches
+    _missions(top, ss, marks(events, authored), (right + 0.5) / (8.5 * 72) * 3.9)
     _visible(bottom, vis, constraints_over_time(events))
     top.set_title(wrap(timeline_title(events, authored), 110), fontsize=10)
     bottom.set_xlabel("time (executed steps, whole run)")
-    end = max([s.end for s in ss] + [1])
-    bottom.set_xlim(-0.5, end + max(2.0, 0.25 * end))  # room for the cost labels
+    bottom.set_xlim(-0.5, right)
     fig.savefig(out, dpi=110, bbox_inches="tight", pad_inches=0.15)  # nothing clipped
     plt.close(fig)
     return out
 
 
-def _missions(ax, ss: list[Span], ms: list[Mark]) -> None:
+def _missions(ax, ss: list[Span], ms: list[Mark], char: float) -> None:
     colour = {True: "#98df8a", False: "#ff9896", None: "#dddddd"}
     rows = {(s.mission, s.attempt): i for i, s in enumerate(ss)}
     for i, s in enumerate(ss):
@@ -225,7 +229,7 @@ def _missions(ax, ss: list[Span], ms: list[Mark]) -> None:
         verdict = {True: "achieved", False: "FAILED", None: "stopped"}[s.achieved]
         ax.annotate(f"cost {s.cost:g}, {verdict}", (s.end, i), xytext=(10, 0), textcoords="offset points",
                     va="center", fontsize=8)
-    _marks(ax, ms, rows)
+    _marks(ax, ms, rows, char)
     ax.set_yticks(range(len(ss)), [wrap(f"{s.mission}{'' if s.attempt == 1 else f' (try {s.attempt})'}: {s.name}",
                                         40) for s in ss], fontsize=8)
     ax.set_ylim(len(ss) - 0.4, -0.8)
@@ -233,9 +237,10 @@ def _missions(ax, ss: list[Span], ms: list[Mark]) -> None:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
 
 
-def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int]) -> None:
+def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int], char: float) -> None:
     """The markers; hazards coloured by the domain's hazard name (in the legend: many hazards
-    close together would bury labels), escalations labelled above, unlocks below."""
+    close together would bury labels), escalations labelled above, unlocks below (``char``:
+    a label character's width in steps, to keep labels off each other)."""
     hazard_names = list(dict.fromkeys(mk.label for mk in ms if mk.kind == "hazard"))
     seen: set[str] = set()
     for mk in ms:
@@ -248,10 +253,45 @@ def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int]) -> None:
         ax.plot([mk.time], [row + dy], symbol, color=col, markersize=9 if mk.kind == "hazard" else 6,
                 label=None if legend in seen else legend, zorder=3)
         seen.add(legend)
-    for (row, kind, time), text, n in mark_labels(ms, rows):
+    labels = [(key, text + (f" x{n}" if n > 1 else "")) for key, text, n in mark_labels(ms, rows)]
+    merged = merged_labels(labels, char)
+    for ((row, kind, time), text), (x, y) in zip(merged, placed_labels(merged, char)):
         _, col, dy = MARKS[kind]
-        ax.annotate(text + (f" x{n}" if n > 1 else ""), (time, row + dy), textcoords="offset points",
-                    xytext=(4, 6 if kind == "escalation" else -12), fontsize=7, color=col)
+        leader = dict(arrowstyle="-", color=col, linewidth=0.5) if x > time + 2 * char else None
+        ax.annotate(text, (time, row + dy), xytext=(x, y), textcoords="data", va="center", fontsize=7, color=col,
+                    arrowprops=leader)
+
+
+def placed_labels(labels: list[tuple[tuple[int, str, int], str]], char: float) -> list[tuple[float, float]]:
+    """Where each label's text starts: in the gap above its row for an escalation, below it
+    for an unlock (the gap between two rows holds both), moved right past the label before
+    it in that gap (with a leader line back to its mark) rather than printed over it."""
+    out, ends = [], {}
+    for (row, kind, time), text in labels:
+        lane = row - 0.5 if kind == "escalation" else row + 0.5
+        x = max(time + 0.5 * char, ends.get(lane, float("-inf")))
+        ends[lane] = x + (len(text) + 2) * char
+        out.append((x, lane))
+    return out
+
+
+def merged_labels(labels: list[tuple[tuple[int, str, int], str]], char: float) -> list[tuple[tuple[int, str, int], str]]:
+    """The labels ((row, kind, time), text) with each that would start before the one before
+    it on its row and kind ends joined to that one (``char``: a character's width in steps):
+    ``stand-up, pick-from-floor``; escalations in a chain, ``recommended -> robust -> unlock``."""
+    out: list[tuple[tuple[int, str, int], str]] = []
+    last: dict[tuple[int, str], int] = {}
+    for key, text in labels:
+        i = last.get(key[:2])
+        if i is not None and key[2] <= out[i][0][2] + (len(out[i][1]) + 1) * char:
+            before = out[i][1]
+            head, _, rest = text.partition(" -> ")
+            chained = key[1] == "escalation" and rest and before.endswith(f"-> {head}")
+            out[i] = (out[i][0], f"{before} -> {rest}" if chained else f"{before}, {text}")
+            continue
+        last[key[:2]] = len(out)
+        out.append((key, text))
+    return out
 
 
 def mark_labels(ms: list[Mark], rows: dict[tuple[int, int], int]) -> list[tuple[tuple[int, str, int], str, int]]:

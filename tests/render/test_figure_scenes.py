@@ -14,7 +14,8 @@ from antifragile_pddl.authoring.scenario import read_scenario
 from antifragile_pddl.render.canvas import render
 from antifragile_pddl.render.figures import fig3a, fig3b, fig4, scene_of, sketches
 from antifragile_pddl.render.layout import counts_only, crossings, find_grid
-from antifragile_pddl.render.timeline import constraints_over_time, mark_labels, marks, spans
+from antifragile_pddl.render.timeline import (constraints_over_time, mark_labels, marks, merged_labels,
+                                              placed_labels, spans)
 
 from conftest import ROOT
 
@@ -222,6 +223,18 @@ def test_two_actions_unlocked_at_once_share_one_label():
                "reason": "executed (enable-fine-sensors)"}]
     rows = {(s.mission, s.attempt): i for i, s in enumerate(spans(events, {}))}
     assert mark_labels(marks(events, authored), rows) == [((0, "unlock", 1), "small-move, small-turn", 1)]
+
+
+def test_labels_close_together_are_joined_or_moved_apart_not_printed_over_each_other():
+    labels = [((0, "unlock", 6), "stand-up"), ((0, "unlock", 7), "pick-from-floor"),  # too close: joined
+              ((1, "escalation", 18), "recommended -> robust"), ((1, "escalation", 19), "robust -> unlock"),
+              ((0, "unlock", 40), "tiptoe")]  # far enough: a label of its own
+    merged = merged_labels(labels, char=0.5)
+    assert merged == [((0, "unlock", 6), "stand-up, pick-from-floor"),
+                      ((1, "escalation", 18), "recommended -> robust -> unlock"), ((0, "unlock", 40), "tiptoe")]
+    # row 0's unlocks and row 1's escalations share the gap between the rows: the later moves right
+    (x0, y0), (x1, y1), (x2, _) = placed_labels(merged, char=0.5)
+    assert y0 == y1 == 0.5 and x1 >= x0 + len("stand-up, pick-from-floor") * 0.5 and x2 == 40.25
 
 
 # ---------------------------------------------------------------- the files
