@@ -70,7 +70,8 @@ def test_combination(runs, w, d, mode):
         plan = _of(run, "plan", mission=2, purpose="mission")[0]
         cells = {a.split()[2] for a in plan["actions"] if a.startswith(("(move", "(small-move"))}
         coarse_in_a = [a for a in plan["actions"] if a.startswith("(move") and a.split()[1] in SPILL_A]
-        if mode is Mode.ROBUST:  # keeps out of the known spill's hazard sources
-            assert plan["mode"] == "robust" and not coarse_in_a
+        escalated = [e for e in _of(run, "escalation") if e["mission"] == 1 and e["to"] != "recommended"]
+        if mode is Mode.ROBUST or escalated:  # keeps out of the known spill's hazard sources
+            assert plan["mode"] == "robust" and not coarse_in_a  # (escalated: the class is handled robustly)
         else:  # may cross it with MOVE: every slip there can be recovered from
             assert plan["mode"] == "resilient" and coarse_in_a and cells & SPILL_A

@@ -45,8 +45,8 @@ class Faults:
         if event["type"] == "hazard":
             self.hazards += 1
             self.on = self.on or self.hazards == 1
-        if event["type"] == "plan" and self.once and self.injected:
-            self.on = False
+        if event["type"] == "plan" and self.once and self.injected and (self.kind != "killed" or self.killed):
+            self.on = False  # (a kill is tried until one has landed)
 
     def search_binary(self, real):
         def faulty(task, config, timeout=None, memory_mb=None):

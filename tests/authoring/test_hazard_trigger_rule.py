@@ -2,7 +2,7 @@
 
 import pytest
 
-from antifragile_pddl.authoring.declarations import HazardSchema
+from antifragile_pddl.authoring.hazards import HazardSchema, Strikes
 from antifragile_pddl.pddl import model as m
 
 SLIP = HazardSchema("slip", (), m.Atom("oil"), m.Add(m.Atom("skidded")), triggers=("move", "turn"))
@@ -34,4 +34,4 @@ def test_counts_before_any(hazard, actions, counts):
 
 
 def test_unrestricted_hazards_strike_after_steps():
-    assert JOLT.strikes_after_steps and not SLIP.strikes_after_steps
+    assert JOLT.strikes is Strikes.AFTER and SLIP.strikes is Strikes.INSTEAD
