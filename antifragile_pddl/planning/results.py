@@ -64,6 +64,7 @@ class PlanResult:
     hidden_steps: int = 0  # steps that are hidden actions (validated plans only)
     reason: str = ""  # why the planner failed, in one line (failures only)
     route: str = ""  # where the plan came from: "grounded", "cache", "up" or "driver"
+    fallback: str = ""  # why another route than the one chosen answered (route auto), if one did
 
 
 # How a process out of memory says so: Python, the dynamic loader mapping a

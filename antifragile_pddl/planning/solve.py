@@ -82,10 +82,22 @@ def plan(task: PlanningTask, request: PlanRequest = PlanRequest()) -> PlanResult
         verdict = None
     else:
         result, verdict = _through_unified(task, request, config, texts, deadline)
+        if _unreadable(result) and request.route is Route.AUTO and request.planner == FAST_DOWNWARD:
+            # the route auto never fails where the driver succeeds: it reads PDDL itself
+            why = f"{result.reason}: Fast Downward's driver planned it"
+            result, verdict, route = fast_downward.run(*texts, config, _left(deadline), request.memory_mb), None, \
+                Route.DRIVER
+            result = replace(result, fallback=why)
     result = replace(result, route=route.value)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
         return result
     return checked(task, result, verdict)
+
+
+def _unreadable(result: PlanResult) -> bool:
+    """Did unified-planning refuse to read the task (a name it cannot take, a type declared
+    twice) rather than the engine refuse its features?"""
+    return result.status is PlanStatus.UNSUPPORTED and result.reason.startswith("unified-planning cannot read")
 
 
 def _left(deadline: float | None) -> float | None:
