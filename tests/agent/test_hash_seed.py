@@ -19,16 +19,17 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.trace import read_trace, without_timings
 
-from conftest import ROOT
+from conftest import ROOT, read_trace, without_timings
 
 HASH_SEEDS = ("0", "1", "2", None)  # None: unset, a fresh random seed as in a user's shell
 CASE_STUDY = ("robot", ("domains/robot/domain.pddl",))
 LEARNING = ("robot --hazards learn", ("domains/robot/domain.pddl", "--hazards", "learn"))
 TEST_DOMAINS = [(p.parent.name, (str(p.parent / "domain.pddl"), "--scenario", str(p)))
                 for p in sorted((ROOT / "tests/domains").glob("*/scenario.toml"))]
-CASES = dict([CASE_STUDY, LEARNING, *TEST_DOMAINS])
+ZOO = [(f"zoo/{p.parent.name}/{p.stem}", (str(p.parent / "domain.pddl"), "--scenario", str(p)))
+       for p in sorted((ROOT / "tests/domains/zoo").glob("*/scenario*.toml"))]  # the user-written domains
+CASES = dict([CASE_STUDY, LEARNING, *TEST_DOMAINS, *ZOO])
 INPUT_ERROR = 2  # afplan's exit code for a scenario it refuses
 
 
@@ -48,7 +49,7 @@ def _started(out: Path) -> dict[tuple[str, str | None], Future]:
     runs = {}
     for name, args in CASES.items():
         for k, h in enumerate(HASH_SEEDS):
-            trace = out / f"{name.replace(' ', '_')}-{k}.jsonl"
+            trace = out / f"{name.replace(' ', '_').replace('/', '_')}-{k}.jsonl"
             runs[(name, h)] = pool.submit(_played, args, h, trace)
     pool.shutdown(wait=False)
     return runs
