@@ -76,7 +76,6 @@ def crossover(case: dict, reps: int) -> dict:
     from antifragile_pddl.planning import grounded
     from antifragile_pddl.planning.solve import Route
 
-    internals.forget_translations()
     planner = new_planner(case, Route.AUTO)
     replan(planner, case)  # pays the grounding
     k = case["knowledge"]

@@ -82,7 +82,6 @@ def up_ground(name: str, seed: str) -> dict:
 def translated(env):
     from antifragile_pddl.planning.grounded import GroundedTask
 
-    internals.forget_translations()
     return GroundedTask.translate(env)
 
 

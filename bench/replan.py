@@ -156,7 +156,6 @@ def bench_case(case: dict, reps: int, do_up: bool, work: Path) -> dict:
 
     name = case["name"]
     out: dict = {"case": name, **case["info"]}
-    internals.forget_translations()
     auto = new_planner(case, Route.AUTO)  # its first replan pays the grounding
     wall, cpu, p = measure(lambda: replan(auto, case))
     gt = internals.grounding(auto, case["knowledge"])

@@ -12,10 +12,10 @@ from ..planning.solve import PlanRequest
 from ..authoring.declarations import read_authored
 from ..authoring.scenario import Scenario, problem_scenario, read_scenario
 from ..authoring.schedule import Schedule
-from .trace import Trace
+from .trace import Trace, TraceLock
 from .manager import Manager
 from .room import RunOptions, RunSummary, agent_view
-from .planner import Planner
+from .planner import GameMemos, Planner
 from .memory import Session
 from .designs import Design
 from ..authoring.policy import Recommendation
@@ -63,21 +63,23 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
-             trace_path: str | Path | None = None, listener=None, memory: Session | None = None,
-             schedule: Schedule | None = None) -> RunResult:
+             trace_path: str | Path | TraceLock | None = None, listener=None, memory: Session | None = None,
+             schedule: Schedule | None = None, memos: GameMemos | None = None) -> RunResult:
     """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event.
 
     A scenario refused on input (a waypoint nothing reaches) raises before the trace is
     opened, so an earlier trace at the same path stays as it was; a planner failure while
     checking it is a run that stopped, and is traced as one.  With a ``memory`` the
-    antifragile agent starts each mission from what it holds and writes back what it learns."""
+    antifragile agent starts each mission from what it holds and writes back what it learns.
+    ``trace_path``: a file, or the lock of a caller holding one (``trace.hold``).  ``memos``:
+    those of the games the caller plays (``GameMemos``; None: this game's own)."""
     start = time.perf_counter()
     env = Environment(scenario, seed, schedule)  # the world: the hazards as declared (and injected)
     learning, mechanisms = options.learning, options.mechanisms
     view = agent_view(scenario.authored, options)  # the agent's: none, when it learns them
     planner = Planner.for_scenario(view, scenario.problem, request, every_action=not mechanisms.partition,
                                    routes=mechanisms.routes, fluents=scenario.authored.fluent_predicates,
-                                   learned=learning, robust=mechanisms.robust)
+                                   learned=learning, robust=mechanisms.robust, memos=memos)
     try:
         check_reachable(replace(scenario, authored=view) if learning else scenario, planner)
         failure = None

@@ -107,8 +107,8 @@ class HashedOnce(tuple):
 
 
 class GameMemo:
-    """What is the same in every game on one domain and problem, kept for the games this
-    process plays on them (the episodes of a batch play one scenario again and again).
+    """What is the same in every game on one domain and problem, kept for the games one
+    player plays on them (``GameMemos``: the episodes of a batch play one scenario again and again).
 
     Pure computations only: the envelope task's translation, the ground sources of a
     hazard, whether a belief is in a hazard's area, the states a plan visits and a hazard's
@@ -154,21 +154,29 @@ class GameMemo:
             table[key] = value
 
 
-GAMES_KEPT = 4  # the game memos of this process, the oldest dropped first (a batch plays one world at a time)
-_GAMES: dict[tuple[AuthoredDomain, m.Problem], GameMemo] = {}
-_GAMES_LOCK = threading.Lock()
+class GameMemos:
+    """The game memos of whoever plays many games (a command, a batch worker), by domain and
+    problem: created by it and handed to every game it plays (``run_game``), so no game
+    shares a memo with a game it was not given to.  The oldest is dropped past ``kept``
+    (a batch worker plays one world at a time)."""
 
+    GAMES_KEPT = 4
 
-def game_memo(authored: AuthoredDomain, problem: m.Problem) -> GameMemo:
-    """The memo of the games on ``authored`` and ``problem`` (equal values share one)."""
-    key = (authored, problem)
-    with _GAMES_LOCK:
-        memo = _GAMES.get(key)
-        if memo is None:
-            while len(_GAMES) >= GAMES_KEPT:
-                del _GAMES[next(iter(_GAMES))]
-            memo = _GAMES[key] = GameMemo()
-        return memo
+    def __init__(self, kept: int = GAMES_KEPT):
+        self.kept = kept
+        self._memos: dict[tuple[AuthoredDomain, m.Problem], GameMemo] = {}
+        self._lock = threading.Lock()
+
+    def of(self, authored: AuthoredDomain, problem: m.Problem) -> GameMemo:
+        """The memo of the games on ``authored`` and ``problem`` (equal values share one)."""
+        key = (authored, problem)
+        with self._lock:
+            memo = self._memos.get(key)
+            if memo is None:
+                while len(self._memos) >= self.kept:
+                    del self._memos[next(iter(self._memos))]
+                memo = self._memos[key] = GameMemo()
+            return memo
 
 
 def hazard_bound(knowledge: Knowledge) -> str | None:
@@ -211,10 +219,11 @@ class Planner:
     def for_scenario(cls, authored: AuthoredDomain, problem: m.Problem, request: PlanRequest,
                      every_action: bool = False, routes: bool = False,
                      fluents: frozenset[str] | None = None, learned: bool = False,
-                     robust: bool = True) -> "Planner":
+                     robust: bool = True, memos: GameMemos | None = None) -> "Planner":
         """``learned``: the agent learns its hazards (``authored`` its own view, none declared):
-        the memo keys hazards by their schemas, and no resilient routes (built once per memo)."""
-        memo = game_memo(authored, problem)
+        the memo keys hazards by their schemas, and no resilient routes (built once per memo).
+        ``memos``: the memos of the games its player plays (None: this game's own)."""
+        memo = (GameMemos() if memos is None else memos).of(authored, problem)
         if learned:
             memo.by_schema = True
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,

@@ -73,23 +73,14 @@ class TraceLock:
             self.path.unlink(missing_ok=True)
         os.close(self.fd)
         self.fd = None
-        _HELD.pop(_key(self.path), None)
-
-
-_HELD: dict[str, TraceLock] = {}  # the trace files this process holds, by real path
-
-
-def _key(path: str | Path) -> str:
-    return os.path.realpath(path)
 
 
 @contextlib.contextmanager
 def hold(path: str | Path) -> Iterator[TraceLock]:
-    """Hold ``path`` for a whole run: every ``Trace`` of this process on it writes under this
-    lock.  Raises ``TraceInUse`` when another run holds it.  At the end, removes the file
-    again if it was created here and nothing was written (a run that failed on its input)."""
+    """Hold ``path`` for a whole run: a ``Trace`` given the lock this yields writes under it.
+    Raises ``TraceInUse`` when another run holds it.  At the end, removes the file again if
+    it was created here and nothing was written (a run that failed on its input)."""
     lock = TraceLock(path)
-    _HELD[_key(path)] = lock
     try:
         yield lock
     finally:
@@ -109,17 +100,25 @@ def atom_of(text: str) -> m.Atom:
     return m.Atom(words[0], tuple(words[1:]))
 
 
-class Trace:
-    """Collects events; writes them as JSON Lines as they come when given a file."""
+def event_line(event: dict[str, Any]) -> str:
+    """An event as a line of a trace file (JSON, its keys in the order emitted)."""
+    return json.dumps(event, sort_keys=False) + "\n"
 
-    def __init__(self, path: str | Path | None = None,
+
+class Trace:
+    """Collects events; writes them as JSON Lines as they come when given a file: a path
+    (the Trace holds it while open) or the lock of a caller holding it (``hold``)."""
+
+    def __init__(self, path: str | Path | TraceLock | None = None,
                  listener: Callable[[dict[str, Any]], None] | None = None):
         self.events: list[dict[str, Any]] = []
         self._file: IO[str] | None = None
         self._lock: TraceLock | None = None  # when this Trace took the lock itself
+        if isinstance(path, TraceLock):
+            path = path.path
+        elif path:
+            self._lock = TraceLock(path)
         if path:
-            if _key(path) not in _HELD:
-                self._lock = TraceLock(path)
             self._file = open(path, "w")  # from scratch, under the lock
         self._listener = listener  # e.g. the CLI printing the account as the run goes
 
@@ -127,7 +126,7 @@ class Trace:
         event = {"type": type_, **fields}
         self.events.append(event)
         if self._file:
-            self._file.write(json.dumps(event, sort_keys=False) + "\n")
+            self._file.write(event_line(event))
             self._file.flush()
         if self._listener:
             self._listener(event)

@@ -21,6 +21,7 @@ import click
 from ..errors import InputError, Loc
 
 if TYPE_CHECKING:
+    from ..agent.trace import TraceLock
     from ..authoring.declarations import AuthoredDomain
     from ..pddl.model import Problem
 
@@ -252,8 +253,9 @@ def _remove_dirs(dirs: list[Path]) -> None:
 
 
 @contextlib.contextmanager
-def trace_output(path: str | Path, option: str = "--trace") -> Iterator[None]:
-    """Hold the trace file ``path`` (another run given it is refused: exit 2, nothing touched).
+def trace_output(path: str | Path, option: str = "--trace") -> Iterator[TraceLock]:
+    """Hold the trace file ``path`` (another run given it is refused: exit 2, nothing touched);
+    yields the lock, which the game's ``Trace`` writes under.
 
     Creates missing parent directories; when the command ends with nothing written (it
     failed on its input), removes the file and those directories again."""
@@ -262,17 +264,19 @@ def trace_output(path: str | Path, option: str = "--trace") -> Iterator[None]:
     check_output_file(path, option)
     created = _make_parents(Path(path), option)
     try:
-        with hold(path):
-            yield
+        with hold(path) as lock:
+            yield lock
     finally:
         if not Path(path).exists():
             _remove_dirs(created)
 
 
-def hold_trace(path: str | Path | None, option: str = "--trace") -> None:
-    """``trace_output`` for the rest of the running command (until its click context closes)."""
-    if path:
-        click.get_current_context().with_resource(trace_output(path, option))
+def hold_trace(path: str | Path | None, option: str = "--trace") -> TraceLock | None:
+    """``trace_output`` for the rest of the running command (until its click context closes):
+    the lock to write the trace under (None without a path)."""
+    if not path:
+        return None
+    return click.get_current_context().with_resource(trace_output(path, option))
 
 
 def atomic_write(path: str | Path, text: str, option: str = "output") -> None:

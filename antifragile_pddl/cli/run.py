@@ -89,14 +89,14 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
         # cannot switch every declared hazard off: its [[hazard]] entries name declared hazards,
         # active from one of its missions, and an empty list means all of them.)
         raise InputError("declares no hazards: --hazards learn has nothing to learn from", Loc(domain, 1, 1))
-    hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
+    trace = hold_trace(trace_path)  # exit 2 when another run holds it; removed again if nothing is written
     opts = options_for(sc, design, Strategy(strategy) if strategy else None,
                        Timing(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None, hazards)
     request = PlanRequest(planner, config, Route(route), timeout)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     with knowledge_session(store, sc, opts, agent_name, world_name) as memory:
-        result = run_game(sc, opts, request, seed, trace_path, listener, memory)
+        result = run_game(sc, opts, request, seed, trace, listener, memory)
     if figures_dir:
         _figures(sc, opts, request, seed, result, figures_dir)
     code = _exit_code(result)

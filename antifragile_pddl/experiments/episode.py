@@ -21,26 +21,27 @@ machine needs no access to the results directory.
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import socket
 import tempfile
 import threading
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
 from .knowledge import private_store
 from .replay import replay_fields, worlds_dir
 from .results import TRACE_TEXTS, trace_name
+from .scenario_cache import ScenarioCache
 from .spec import Job
 
 if TYPE_CHECKING:
-    from ..authoring.scenario import Scenario
+    from ..agent.planner import GameMemos
 
 # A process plays one episode at a time: a Dask worker started with several threads would
-# otherwise run episodes side by side in one interpreter, and the planning layer's caches
-# (the translations it keeps per process) and unified-planning are not meant for threads.
+# otherwise run episodes side by side in one interpreter, and the caches its episodes share
+# (EpisodeCaches) and unified-planning are not meant for threads.
 _ONE_AT_A_TIME = threading.Lock()
 
 OK, FAILED = "ok", "failed"
@@ -66,9 +67,27 @@ def record_of(job: Job, out_dir: str | Path, status: str = OK, error: str | None
             **replay_fields(job, out_dir), "traces": []}
 
 
-def run_episode(job: Job, out_dir: str, traces: bool = False) -> dict[str, Any]:
+def _game_memos() -> GameMemos:
+    from ..agent.planner import GameMemos  # the agent's modules load with the first episode, not the runner
+
+    return GameMemos()
+
+
+@dataclass
+class EpisodeCaches:
+    """What a process that plays many episodes (a batch worker) keeps between them, created
+    by it and passed to each: the scenarios it read and the game memos.  Pure values only,
+    never what a game learned: an episode plays the same for what the process played before."""
+
+    scenarios: ScenarioCache = field(default_factory=ScenarioCache)
+    memos: GameMemos = field(default_factory=_game_memos)
+
+
+def run_episode(job: Job, out_dir: str, traces: bool = False, caches: EpisodeCaches | None = None) -> dict[str, Any]:
     """Play ``job`` (its scenario, generated under ``out_dir/worlds`` for a generated world)
-    and return its record; with ``traces``, its traces in it (``TRACE_TEXTS``)."""
+    and return its record; with ``traces``, its traces in it (``TRACE_TEXTS``).  ``caches``:
+    what the process keeps between its episodes (None: this episode's own)."""
+    caches = EpisodeCaches() if caches is None else caches
     with _ONE_AT_A_TIME:
         start = time.perf_counter()
         out = Path(out_dir)
@@ -77,7 +96,7 @@ def run_episode(job: Job, out_dir: str, traces: bool = False) -> dict[str, Any]:
         try:
             path = _scenario_file(job, out)
             scenario = _shown(job, path, out)
-            missions, error = _play(job, path, out, lines)
+            missions, error = _play(job, path, out, lines, caches)
         except Exception as e:  # anything inside the episode is its failure, not the batch's
             error = error_text(e)
         record = record_of(job, out, OK if error is None else FAILED, error, scenario, missions,
@@ -96,13 +115,15 @@ def _scenario_file(job: Job, out: Path) -> Path:
 
 
 def _tracer(lines: Lines | None) -> Callable[[dict], None] | None:
-    """A ``run_game`` listener keeping the game's trace in ``lines[""]``: each event a JSON
-    line as ``Trace.emit`` writes it into an ``afplan run --trace`` file, when it is emitted
-    (no file: a worker killed mid-game leaves nothing behind)."""
+    """A ``run_game`` listener keeping the game's trace in ``lines[""]``: each event the line
+    ``Trace.emit`` writes into an ``afplan run --trace`` file (``event_line``), when it is
+    emitted (no file: a worker killed mid-game leaves nothing behind)."""
+    from ..agent.trace import event_line
+
     if lines is None:
         return None
     kept = lines.setdefault("", [])
-    return lambda event: kept.append(json.dumps(event, sort_keys=False) + "\n")
+    return lambda event: kept.append(event_line(event))
 
 
 def _shown(job: Job, path: Path, out: Path) -> str:
@@ -117,7 +138,8 @@ def _shown(job: Job, path: Path, out: Path) -> str:
     return str(named if named is not None else path)
 
 
-def _play(job: Job, path: Path, out: Path, lines: Lines | None) -> tuple[list[dict], str | None]:
+def _play(job: Job, path: Path, out: Path, lines: Lines | None,
+          caches: EpisodeCaches) -> tuple[list[dict], str | None]:
     """The missions' metrics, and the error when the game stopped (a planner failure); the
     recorded game's trace into ``lines`` when given."""
     from ..agent.episode import run_game
@@ -126,18 +148,18 @@ def _play(job: Job, path: Path, out: Path, lines: Lines | None) -> tuple[list[di
 
     if job.design.fleet:
         return _play_fleet(job, path, out, lines)
-    scenario = _scenario(str(job.source.domain), str(path), job.source.problem is not None)
+    scenario = caches.scenarios.load(str(job.source.domain), str(path), job.source.problem is not None)
     options, request = run_options(job.design, scenario), plan_request()
     if job.design.trained:  # one game, from what the experiment's training taught
         from .trained import snapshot_path
 
         with private_store(None, out, start=snapshot_path(out)) as store:
             result = run_game(scenario, options, request, seed=job.seed, listener=_tracer(lines),
-                              memory=_session(store, scenario, job, 1))
+                              memory=_session(store, scenario, job, 1), memos=caches.memos)
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     if not job.design.memory:
-        result = run_game(scenario, options, request, seed=job.seed, listener=_tracer(lines))
+        result = run_game(scenario, options, request, seed=job.seed, listener=_tracer(lines), memos=caches.memos)
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     with private_store(job.knowledge, out) as store:
@@ -145,7 +167,7 @@ def _play(job: Job, path: Path, out: Path, lines: Lines | None) -> tuple[list[di
             session = _session(store, scenario, job, episode)
             last = episode == len(job.chain) + 1  # the game the record is of
             result = run_game(scenario, options, request, seed=seed, listener=_tracer(lines) if last else None,
-                              memory=session)
+                              memory=session, memos=caches.memos)
             if result.stopped is not None:
                 return [], f"episode {episode} of the chain (seed {seed}) stopped: {result.stopped}"
     missions = mission_metrics(result.trace.events, scenario)
@@ -187,40 +209,6 @@ def _play_fleet(job: Job, path: Path, out: Path, lines: Lines | None) -> tuple[l
     missions = [m | {"episode": 1} for r in results for m in r.missions]
     stopped = [f"{r.agent}: {r.stopped}" for r in results if r.stopped]
     return missions, ("the fleet stopped: " + "; ".join(stopped)) if stopped else None
-
-
-# The scenarios this process has read, and the files they were read from as they were then:
-# the episodes of a batch play each scenario many times (designs x seeds), and a Scenario is
-# a frozen value no game changes.
-SCENARIOS_KEPT = 64
-_SCENARIOS: dict[tuple[str, str, bool], tuple[dict[str, tuple | None], "Scenario"]] = {}
-
-
-def _scenario(domain: str, path: str, problem: bool = False) -> "Scenario":
-    """``agent.episode.load`` (of a scenario file, or of a problem file's one-mission
-    scenario), read again only when a file it read has changed since."""
-    from ..agent.episode import load
-
-    kept = _SCENARIOS.get((domain, path, problem))
-    if kept is not None and all(_stamp(f) == stamp for f, stamp in kept[0].items()):
-        return kept[1]
-    scenario = load(domain, None, problem=path) if problem else load(domain, path)
-    read = {path, scenario.authored.source.name if scenario.authored.source else domain}
-    if scenario.problem.loc is not None:
-        read.add(scenario.problem.loc.file)
-    while len(_SCENARIOS) >= SCENARIOS_KEPT:
-        del _SCENARIOS[next(iter(_SCENARIOS))]
-    _SCENARIOS[(domain, path, problem)] = ({f: _stamp(f) for f in sorted(read)}, scenario)
-    return scenario
-
-
-def _stamp(path: str) -> tuple | None:
-    """What says a file is as it was: its inode, size and modification time (None if gone)."""
-    try:
-        st = os.stat(path)
-    except OSError:
-        return None
-    return st.st_ino, st.st_size, st.st_mtime_ns
 
 
 def error_text(e: BaseException) -> str:

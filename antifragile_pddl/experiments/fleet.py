@@ -15,19 +15,20 @@ share one run name; facts from earlier runs (of this fleet or any other agent) a
 recalled from the first round.
 
 ``run_fleet`` is what ``afplan fleet`` and the batch design ``fleet-<N>`` call.  Agents are
-fresh interpreters (like the batch's local workers), each on its end of a pipe to the fleet.
+fresh interpreters (``children.py``, as the batch's local workers), each on its end of a pipe to the fleet.
 """
 
 from __future__ import annotations
 
 import contextlib
 import multiprocessing.connection
-import signal
 import subprocess
 import sys
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable
+
+from .children import become_child, exit_reason, reap, receive, spawn, wait_or_kill
 
 AGENT_SEED_STRIDE = 7919
 
@@ -99,8 +100,6 @@ def prepare(spec: FleetSpec):
 def run_fleet(spec: FleetSpec, on_event: Callable[[dict], None] | None = None) -> list[AgentResult]:
     """Play the fleet to its end; one result per agent, in agent order.  ``on_event`` hears
     ``{"type": "round", "round": r, "waiting": n}`` and ``{"type": "agent_done", ...}``."""
-    from .runner import _exit_reason, _receive, _reap
-
     scenario = prepare(spec)
     rounds = len(scenario.missions)
     seed = spec.seed if spec.seed is not None else scenario.seed
@@ -116,18 +115,18 @@ def run_fleet(spec: FleetSpec, on_event: Callable[[dict], None] | None = None) -
             for a in live:
                 if a.conn not in ready:
                     continue
-                msg = _receive(a)
+                msg = receive(a)
                 if msg is None:  # it died
-                    code = _reap(a)
+                    code = reap(a)
                     results[a.index] = AgentResult(agent_name(a.index), a.index, a.seed, (),
-                                                   f"the agent's process died ({_exit_reason(code)})")
+                                                   f"the agent's process died ({exit_reason(code)})")
                     waiting.pop(a.index, None)
                 elif msg[0] == "at":
                     waiting[a.index] = msg[1]
                 else:
                     results[a.index] = msg[1]
                     waiting.pop(a.index, None)
-                    _reap(a)
+                    reap(a)
                     if on_event:
                         r = msg[1]
                         on_event({"type": "agent_done", "agent": r.agent, "achieved": r.achieved,
@@ -156,8 +155,6 @@ class _Agent:
 
 
 def _start(spec: FleetSpec, i: int, seed: int) -> _Agent:
-    from .runner import spawn
-
     process, conn = spawn("from antifragile_pddl.experiments.fleet import agent_main; agent_main()")
     conn.send((asdict(spec), i, seed))
     return _Agent(i, seed, process, conn)
@@ -165,12 +162,8 @@ def _start(spec: FleetSpec, i: int, seed: int) -> _Agent:
 
 def agent_main() -> None:
     """An agent process (``sys.argv``: its pipe's fd, the fleet's pid): plays its game."""
-    from .runner import _die_with, _exit
-
     fd, parent = int(sys.argv[1]), int(sys.argv[2])
-    signal.signal(signal.SIGTERM, _exit)
-    signal.signal(signal.SIGINT, lambda *_: None)  # Ctrl-C reaches the group: the fleet decides
-    _die_with(parent)
+    become_child(parent)
     conn = multiprocessing.connection.Connection(fd)
     try:
         fields, i, seed = conn.recv()
@@ -220,10 +213,8 @@ def play_agent(spec: FleetSpec, i: int, seed: int, before_mission: Callable[[int
 
 def _stop(agents: list[_Agent]) -> None:
     """Every agent gone: the live ones terminated (they unwind), stragglers killed."""
-    from .runner import _wait_or_kill
-
     for a in agents:
         if a.process.poll() is None:
             with contextlib.suppress(OSError):
                 a.process.terminate()
-    _wait_or_kill(agents)
+    wait_or_kill(agents)

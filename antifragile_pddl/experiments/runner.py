@@ -11,7 +11,9 @@ unsafe.  Each worker plays one job at a time, sent to it over its end of a socke
 the runner always knows which episode a worker that dies was playing (a process pool
 would only say that the pool broke): that episode is tried once more on a fresh worker,
 then recorded as failed with the reason.  A worker dies with the batch (its parent death
-signal, SIGTERM, on which it unwinds and stops its planner processes).
+signal, SIGTERM, on which it unwinds and stops its planner processes: ``children.py``).  A
+worker keeps an ``EpisodeCaches`` between its episodes (the scenarios it read, the game
+memos); on Dask a worker plugin holds it (``on_dask.py``).
 
 On Ctrl-C (or SIGTERM) the runner stops handing out jobs, records what had finished,
 terminates the workers (SIGTERM: each unwinds, stopping its planner processes and removing
@@ -34,7 +36,6 @@ from __future__ import annotations
 
 import collections
 import contextlib
-import ctypes
 import dataclasses
 import multiprocessing
 import multiprocessing.connection
@@ -51,13 +52,12 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from ..errors import AfplanError, InputError
-from .episode import FAILED, error_text, record_of, run_episode
+from .children import become_child, exit_reason, reap, receive, spawn, wait_or_kill
+from .episode import FAILED, EpisodeCaches, error_text, record_of, run_episode
 from .spec import Job
 
 RETRIES = 1  # a job whose worker died is tried once more, then recorded as failed
 POLL_S = 0.25
-GRACE_S = 5.0  # for a terminated worker to unwind before it is killed
-PR_SET_PDEATHSIG = 1
 TASK = "afplan-episode"
 
 OnRecord = Callable[[dict], None]
@@ -172,7 +172,7 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
         if w.job is not None or not queue:
             return
         if w.process.poll() is not None:  # died idle (killed from outside): replace it
-            _reap(w)
+            reap(w)
             workers[i] = w = _start(str(out_dir))
         w.job = queue.popleft()
         try:
@@ -192,17 +192,17 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
             for i, w in enumerate(workers):
                 if w.job is None or w.conn not in ready:
                     continue
-                result = _receive(w)
+                result = receive(w)
                 if result is not None:
                     w.job = None
                     if not stop.is_set():
                         give(i)  # its next job first: it plays while the record is written (fsync)
                     record(result)
                     continue
-                job, code = w.job, _reap(w)  # its end of the pipe closed: it died
+                job, code = w.job, reap(w)  # its end of the pipe closed: it died
                 w.job = None
                 deaths[job.id] += 1
-                why = f"its worker process died ({_exit_reason(code)})"
+                why = f"its worker process died ({exit_reason(code)})"
                 if deaths[job.id] <= RETRIES:
                     queue.appendleft(job)
                     if progress is not None:
@@ -216,7 +216,7 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
                 progress.tick()
         for w in workers:  # what finished while stopping is recorded too
             if w.job is not None:
-                result = _receive(w)
+                result = receive(w)
                 if result is not None:
                     w.job = None
                     record(result)
@@ -227,53 +227,6 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
 def _start(out_dir: str) -> _Worker:
     """A worker: a fresh interpreter running ``worker()`` on its end of a pipe."""
     return _Worker(*spawn("from antifragile_pddl.experiments.runner import worker; worker()", out_dir))
-
-
-def spawn(code: str, *args: str) -> tuple[subprocess.Popen, multiprocessing.connection.Connection]:
-    """A fresh interpreter (not a fork of this process, which may hold threads) running
-    ``code`` with ``sys.argv`` = its end of a pipe's fd, ``args``, this process's pid; in this
-    process group, so that a Ctrl-C or a kill of the group reaches it.  The batch's workers
-    and a fleet's agents are started so."""
-    parent, child = multiprocessing.connection.Pipe()
-    root = str(Path(__file__).resolve().parents[2])  # the afplan this process runs, first
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
-    try:
-        process = subprocess.Popen([sys.executable, "-c", code, str(child.fileno()), *args, str(os.getpid())],
-                                   pass_fds=[child.fileno()], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                   env=env)
-    finally:
-        child.close()
-    return process, parent
-
-
-def _receive(w) -> Any:
-    """What the process on ``w.conn`` sent, or None when it died (its pipe closed) before sending."""
-    try:
-        if not w.conn.closed and w.conn.poll(0):
-            return w.conn.recv()
-    except Exception:  # closed, or cut off mid-record: it died
-        pass
-    return None
-
-
-def _reap(w) -> int | None:
-    """``w.process``'s exit code, its pipe closed (killed if it lingers after its pipe closed)."""
-    try:
-        code = w.process.wait(GRACE_S)
-    except subprocess.TimeoutExpired:  # its pipe closed but it lives on: not to be trusted
-        w.process.kill()
-        code = w.process.wait()
-    w.conn.close()
-    return code
-
-
-def _exit_reason(code: int | None) -> str:
-    if code is not None and code < 0:
-        try:
-            return f"killed by {signal.Signals(-code).name}"
-        except ValueError:
-            return f"killed by signal {-code}"
-    return f"exit code {code}"
 
 
 def _stop_workers(workers: list[_Worker]) -> None:
@@ -288,20 +241,7 @@ def _stop_workers(workers: list[_Worker]) -> None:
         else:
             with contextlib.suppress(OSError):
                 w.process.terminate()
-    _wait_or_kill(workers)
-
-
-def _wait_or_kill(processes) -> None:
-    """Each ``.process`` waited for, together at most GRACE_S, then killed; each ``.conn`` closed."""
-    end = time.monotonic() + GRACE_S
-    for w in processes:
-        try:
-            w.process.wait(max(0.0, end - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            w.process.kill()
-            w.process.wait()
-        if not w.conn.closed:
-            w.conn.close()
+    wait_or_kill(workers)
 
 
 def worker() -> None:
@@ -309,13 +249,10 @@ def worker() -> None:
     pid): plays the jobs it is sent (with whether to send their traces back) until it is
     sent None or its batch goes away."""
     fd, out_dir, parent = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
-    signal.signal(signal.SIGTERM, _exit)
-    signal.signal(signal.SIGINT, _ignore)  # Ctrl-C reaches the whole group: the batch decides
-    _die_with(parent)
+    become_child(parent)
     conn = multiprocessing.connection.Connection(fd)
+    caches = EpisodeCaches()  # what the worker keeps between its episodes
     try:
-        from . import episode  # noqa: F401  (imported while the first job is on its way)
-
         while True:
             try:
                 sent = conn.recv()
@@ -324,26 +261,9 @@ def worker() -> None:
             if sent is None:
                 return
             job, traces = sent
-            conn.send(run_episode(job, out_dir, traces))
+            conn.send(run_episode(job, out_dir, traces, caches))
     except (KeyboardInterrupt, SystemExit, BrokenPipeError):
         return
-
-
-def _exit(signum, frame) -> None:
-    raise SystemExit(128 + signum)  # unwinds: planner processes stopped, their directories removed
-
-
-def _ignore(signum, frame) -> None:
-    pass
-
-
-def _die_with(parent: int) -> None:
-    """SIGTERM when the batch dies, however it dies (Linux); gone at once if it already has."""
-    if sys.platform.startswith("linux"):
-        with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-    if os.getppid() != parent:
-        raise SystemExit(1)
 
 
 # -- a Dask cluster -----------------------------------------------------------------------
@@ -440,6 +360,8 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
               stop: threading.Event, progress: Progress | None, traces: bool) -> None:
     from distributed import as_completed
 
+    from .on_dask import CachesPlugin, play
+
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     owned = isinstance(scheduler, str)
     cwd = Path.cwd()
@@ -448,10 +370,11 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
     by_key: dict[tuple, Job] = {}
     futures = []
     try:
+        client.register_plugin(CachesPlugin())  # each worker's caches, kept between its episodes
         for i, job in enumerate(jobs):
             key = (TASK, job.id, token)  # one task group ("afplan-episode"), a key per job and run
             by_key[key] = job
-            futures.append(client.submit(run_episode, _absolute(job, cwd), out, traces, key=key, pure=False,
+            futures.append(client.submit(play, _absolute(job, cwd), out, traces, key=key, pure=False,
                                          retries=0, priority=-i))
         pending = as_completed(futures, loop=client.loop)
         while not stop.is_set() and not pending.is_empty():

@@ -34,11 +34,12 @@ def snapshot_path(out_dir: str | Path) -> Path:
 
 
 def _scenario(source: ScenarioSource, world: int, worlds_dir: Path):
-    from .episode import _scenario as load
+    """World ``world`` of the family (generated under ``worlds_dir`` when it is generated)."""
+    from ..agent.episode import load
     from .worlds import scenario_path
 
-    path = scenario_path(source, world, worlds_dir)
-    return load(str(source.domain), str(path), source.problem is not None)
+    path, domain = str(scenario_path(source, world, worlds_dir)), str(source.domain)
+    return load(domain, None, problem=path) if source.problem is not None else load(domain, path)
 
 
 def check_schedule(source: ScenarioSource, schedule: Path) -> None:

@@ -23,8 +23,9 @@ from typing import TYPE_CHECKING, Any, Callable
 from ..errors import InputError, Loc
 
 if TYPE_CHECKING:
-    from ..agent.manager import RunOptions
     from ..agent.memory import Session
+    from ..agent.planner import GameMemos
+    from ..agent.room import RunOptions
     from ..authoring.scenario import Scenario
     from ..authoring.schedule import Schedule
     from ..planning.solve import PlanRequest
@@ -100,7 +101,10 @@ def train(scenario: Scenario, schedule: Schedule, episodes: int, seed: int, opti
     the journal's earlier ones included when resuming, by episode.
 
     ``memory_factory(e)``: episode e's Session on the knowledge store (None: no store);
-    ``progress(record)``: told of each episode as it ends."""
+    ``progress(record)``: told of each episode as it ends.  Its games share one ``GameMemos``."""
+    from ..agent.planner import GameMemos
+
+    memos = GameMemos()
     ident = identity(scenario, schedule, seed, options)
     done = read_journal(journal_path, ident) if (resume and journal_path) else []
     held = {r["episode"] for r in done}
@@ -109,7 +113,8 @@ def train(scenario: Scenario, schedule: Schedule, episodes: int, seed: int, opti
         if episode in held:
             continue
         session = memory_factory(episode) if memory_factory is not None else None
-        record = ident | play_episode(scenario, schedule, episode, seed + episode - 1, options, request, session)
+        record = ident | play_episode(scenario, schedule, episode, seed + episode - 1, options, request, session,
+                                      memos)
         if journal_path is not None:
             append(journal_path, record)
         records.append(record)
@@ -119,19 +124,21 @@ def train(scenario: Scenario, schedule: Schedule, episodes: int, seed: int, opti
 
 
 def play_episode(scenario: Scenario, schedule: Schedule, episode: int, seed: int, options: RunOptions,
-                 request: PlanRequest, session: Session | None = None) -> dict[str, Any]:
-    """One episode: the control game, then the injected one; its record (without the identity)."""
+                 request: PlanRequest, session: Session | None = None,
+                 memos: GameMemos | None = None) -> dict[str, Any]:
+    """One episode: the control game, then the injected one; its record (without the identity).
+    ``memos``: those of the games the trainer plays (None: the episode's own)."""
     from ..agent.episode import run_game
     from ..agent.memory import Session
 
     start = time.perf_counter()
     control_memory = None if session is None else Session(ReadOnly(session.memory), session.domain,
                                                           session.world, session.agent, f"{session.run}-control")
-    control = run_game(scenario, options, request, seed, memory=control_memory)
+    control = run_game(scenario, options, request, seed, memory=control_memory, memos=memos)
     before = _probe(control, schedule)
     after, injected_run, error = None, None, None
     if control.stopped is None:
-        injected_run = run_game(scenario, options, request, seed, memory=session, schedule=schedule)
+        injected_run = run_game(scenario, options, request, seed, memory=session, schedule=schedule, memos=memos)
         after = _probe(injected_run, schedule, before["cost"])
         error = None if injected_run.stopped is None else f"the injected game stopped: {injected_run.stopped}"
     else:

@@ -64,12 +64,6 @@ class Query:
     avoid_steps: tuple[AvoidSteps, ...] = ()  # searched in process only
 
 
-# Translations made in this process, by envelope text: the episodes of a batch share them
-# (the oldest is dropped past TRANSLATIONS_KEPT).
-TRANSLATIONS_KEPT = 16
-_TRANSLATED: dict[tuple[str, str], "GroundedTask"] = {}
-
-
 class GroundedTask:
     def __init__(self, envelope: PlanningTask, sas: SasTask, seconds: float):
         self.envelope, self.sas, self.seconds = envelope, sas, seconds
@@ -109,13 +103,14 @@ class GroundedTask:
 
     @classmethod
     def translate(cls, envelope: PlanningTask, timeout: float | None = None) -> "GroundedTask":
-        """Translate ``envelope`` with Fast Downward's translator (a PlannerFailure if it fails)."""
+        """Translate ``envelope`` with Fast Downward's translator (a PlannerFailure if it fails).
+
+        Every call translates: the games that share a translation share the memo that keeps
+        it (the agent's ``GameMemo``)."""
         from ..errors import PlannerFailure
 
         start = time.perf_counter()
         texts = write_domain(envelope.domain), write_problem(envelope.problem, envelope.domain)
-        if texts in _TRANSLATED:
-            return _TRANSLATED[texts]
         with processes.workdir("ground") as work:
             (work / "domain.pddl").write_text(texts[0])
             (work / "problem.pddl").write_text(texts[1])
@@ -126,10 +121,7 @@ class GroundedTask:
                 what = "timeout" if done.returncode is None else f"exit code {done.returncode}"
                 raise PlannerFailure(f"Fast Downward's translator failed on the envelope task ({what})")
             sas = read_sas((work / "output.sas").read_text())
-        while len(_TRANSLATED) >= TRANSLATIONS_KEPT:
-            del _TRANSLATED[next(iter(_TRANSLATED))]
-        _TRANSLATED[texts] = cls(envelope, sas, time.perf_counter() - start)
-        return _TRANSLATED[texts]
+        return cls(envelope, sas, time.perf_counter() - start)
 
     # ------------------------------------------------------------ one query
 

@@ -1,8 +1,9 @@
 """The product's private parts a measurement reaches into, kept in this one file.
 
 A benchmark of the fast path must make a Planner search again (not answer from its
-store), translate again (not from the process's memo), put a query to the stored
-translation itself, or plan without the step guards to measure what they save.  The
+store), put a query to the stored translation itself, or plan without the step guards
+to measure what they save.  (A new Planner translates again: the translations a player
+keeps are in the ``GameMemos`` it passes, and a benchmark passes none.)  The
 product has no public way to ask for these, as nothing but a benchmark needs them; a
 rename in the product breaks this file only.
 """
@@ -21,11 +22,6 @@ def forget_answers(planner) -> None:
         answers = getattr(planner, name, None)
         if answers is not None:
             answers.clear()
-
-
-def forget_translations() -> None:
-    """Empty the process's memo of translated tasks: the next grounding translates."""
-    grounded._TRANSLATED.clear()
 
 
 def grounding(planner, knowledge):

@@ -17,6 +17,7 @@ import pytest
 
 from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.planner import GameMemos
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.planning.validate import validate
 
@@ -26,9 +27,10 @@ TRIANGLE = (str(FOND / "triangle-tireworld" / "domain.pddl"), str(FOND / "triang
 SEEDS = range(1, 13)
 
 
-def play(design: designs.Design, seed: int, files=TRIANGLE):
+def play(design: designs.Design, seed: int, files=TRIANGLE, memos: GameMemos | None = None):
     scenario = load(files[0], None, problem=files[1])
-    return scenario, run_game(scenario, options_for(scenario, design), PlanRequest(config="optimal"), seed=seed)
+    return scenario, run_game(scenario, options_for(scenario, design), PlanRequest(config="optimal"), seed=seed,
+                              memos=memos)
 
 
 def test_the_antifragile_agent_always_arrives_and_the_replanner_is_stranded_sometimes():
@@ -91,19 +93,17 @@ def test_afplan_run_with_a_problem_file():
 
 
 def test_a_game_plays_the_same_whatever_the_process_played_before():
-    """The outcome graphs behind the routes are kept for the process (the games of a batch
-    share them), explored from wherever the first game asked: a route must not depend on it."""
-    from antifragile_pddl.agent import planner
-
+    """The outcome graphs behind the routes are kept for the games one player plays (the
+    games of a batch worker share them), explored from wherever the first game asked: a
+    route must not depend on it."""
     files = (str(FOND / "triangle-tireworld" / "domain.pddl"), str(FOND / "triangle-tireworld" / "p03.pddl"))
 
-    def trace(seed):
-        _, r = play(designs.ANTIFRAGILE, seed, files)
+    def trace(seed, memos):
+        _, r = play(designs.ANTIFRAGILE, seed, files, memos)
         return [{k: v for k, v in e.items() if not k.endswith("_s")} for e in r.trace.events]
 
-    planner._GAMES.clear()
-    fresh = {seed: trace(seed) for seed in (7, 8)}
-    planner._GAMES.clear()
+    fresh = {seed: trace(seed, GameMemos()) for seed in (7, 8)}
+    played = GameMemos()
     for seed in (3, 4, 5):
-        trace(seed)
-    assert {seed: trace(seed) for seed in (8, 7)} == fresh
+        trace(seed, played)
+    assert {seed: trace(seed, played) for seed in (8, 7)} == fresh

@@ -140,8 +140,8 @@ def test_trace_in_missing_directories_is_written(tmp_path):
 HOLDER = """
 import sys
 from antifragile_pddl.agent.trace import Trace, hold
-with hold(sys.argv[1]):
-    t = Trace(sys.argv[1])
+with hold(sys.argv[1]) as lock:
+    t = Trace(lock)
     t.emit("run", seed=1)
     t.emit("mission", number=1)
     print("ready", flush=True)
