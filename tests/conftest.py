@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -46,3 +47,18 @@ def afplan(*args: str, cwd: Path = ROOT, timeout: float = 600) -> subprocess.Com
 @pytest.fixture
 def run_afplan():
     return afplan
+
+
+def read_trace(path: str | Path) -> list[dict]:
+    """The events of a trace file (``afplan run --trace``), one JSON object a line."""
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+
+
+def without_timings(event):
+    """The event with every ``*_s`` key dropped (recursively): what two runs with the same
+    seed must agree on."""
+    if isinstance(event, dict):
+        return {k: without_timings(v) for k, v in event.items() if not k.endswith("_s")}
+    if isinstance(event, list):
+        return [without_timings(v) for v in event]
+    return event

@@ -141,19 +141,6 @@ class Trace:
             self._lock = None
 
 
-def without_timings(event: Any) -> Any:
-    """The event with every ``*_s`` key dropped (recursively)."""
-    if isinstance(event, dict):
-        return {k: without_timings(v) for k, v in event.items() if not k.endswith("_s")}
-    if isinstance(event, list):
-        return [without_timings(v) for v in event]
-    return event
-
-
-def read_trace(path: str | Path) -> list[dict[str, Any]]:
-    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
-
-
 def formula_text(f: m.Formula) -> str:
     from ..pddl.writer import write_formula
 

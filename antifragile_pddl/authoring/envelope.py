@@ -47,10 +47,6 @@ def envelope(authored: AuthoredDomain, problem: m.Problem) -> CompiledTask:
     return replace(base, domain=out_domain, problem=out_problem)
 
 
-def is_pseudo(action: str) -> bool:
-    return action.startswith(PSEUDO)
-
-
 def _hazard_actions(authored: AuthoredDomain, problem: m.Problem) -> list[m.Action]:
     known = {a.predicate for a in problem.init} | {
         x.predicate for act in authored.domain.actions for x in m.atoms_of(act.precondition)}

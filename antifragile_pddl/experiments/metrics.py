@@ -130,16 +130,6 @@ def episode_metrics(missions: list[dict]) -> dict:
     return out
 
 
-def stopped_reason(events: list[dict]) -> str | None:
-    """Why the episode stopped early (a ``stopped`` event), or None when it ended."""
-    for e in reversed(events):
-        if e.get("type") == "stopped":
-            return str(e.get("reason", "stopped"))
-        if e.get("type") == "end":
-            return None
-    return None
-
-
 def _blank(number: int, name: str | None = None) -> dict:
     return {"number": number, "name": name or f"mission {number}", "achieved": False, "reason": "",
             "attempts": 0, "steps": 0, "cost": 0.0, "hazards": 0, "hazards_before": 0, "surprises": 0,

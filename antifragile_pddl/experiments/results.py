@@ -134,10 +134,6 @@ class Results:
         self.records = {r["id"]: r for r in recorded.records}
         self.meta = meta
 
-    @property
-    def episodes_path(self) -> Path:
-        return self.directory / EPISODES
-
     def recorded(self) -> set[str]:
         return set(self.records)
 

@@ -37,10 +37,6 @@ def fact_json(r: Recalled) -> dict[str, Any]:
             "mission": f.mission, "agent": r.agent, "run": r.run, "learned_at": r.learned_at}
 
 
-def export_json(facts: list[Recalled]) -> dict[str, Any]:
-    return {"format": FORMAT, "version": SCHEMA_VERSION, "facts": [fact_json(r) for r in facts]}
-
-
 def export_text(facts: list[Recalled]) -> str:
     """The export file: one fact a line, so that a diff of two exports reads."""
     head = json.dumps({"format": FORMAT, "version": SCHEMA_VERSION})[:-1]

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from antifragile_pddl.agent.trace import read_trace
 
-from conftest import ROOT, afplan
+from conftest import ROOT, afplan, read_trace
 
 DOMAIN = str(ROOT / "domains/robot/domain.pddl")
 

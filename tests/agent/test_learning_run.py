@@ -10,11 +10,10 @@ import pytest
 
 from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
-from antifragile_pddl.agent.trace import read_trace, without_timings
 from antifragile_pddl.experiments.designs import parse_design, run_options
 from antifragile_pddl.planning.solve import PlanRequest
 
-from conftest import ROOT, afplan
+from conftest import ROOT, afplan, read_trace, without_timings
 
 DOMAIN = "domains/robot/domain.pddl"
 REQUEST = PlanRequest(config="optimal")

@@ -8,9 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.trace import read_trace, without_timings
 
-from conftest import ROOT, afplan
+from conftest import ROOT, afplan, read_trace, without_timings
 
 DOMAIN = "domains/robot/domain.pddl"
 BAD = sorted((ROOT / "tests/scenarios/bad").glob("*.toml"))

@@ -15,9 +15,8 @@ from pathlib import Path
 import pytest
 from batch_support import env  # noqa: F401  (a fixture)
 from batch_support import CASE_STUDY, DOMAIN, FAULTS, ROOT, batch, batch_command, records, start_batch, wait_for
+from conftest import read_trace, without_timings
 from leftovers import assert_nothing_left
-
-from antifragile_pddl.agent.trace import read_trace, without_timings
 
 SEEDS = (1, 2)
 DESIGNS = ("antifragile", "visible-only")

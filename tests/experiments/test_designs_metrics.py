@@ -14,7 +14,7 @@ from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from antifragile_pddl.agent.designs import REGISTRY
 from antifragile_pddl.experiments.designs import parse_design, run_options
-from antifragile_pddl.experiments.metrics import episode_metrics, mission_metrics, stopped_reason
+from antifragile_pddl.experiments.metrics import episode_metrics, mission_metrics
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate
 from antifragile_pddl.planning.solve import PlanRequest
@@ -165,7 +165,7 @@ def test_episode_totals(games, case):
     total = episode_metrics(metrics)
     assert total["missions"] == 4 and total["achieved"] == 4 and total["success"] == 1.0
     assert total["cost"] == sum(o.cost for o in games["antifragile"].summary.missions)
-    assert total["hazards"] == 3 and stopped_reason(games["antifragile"].trace.events) is None
+    assert total["hazards"] == 3 and games["antifragile"].stopped is None
 
 
 def test_a_trace_cut_short_lists_the_missions_never_reached(games, case):
@@ -175,8 +175,6 @@ def test_a_trace_cut_short_lists_the_missions_never_reached(games, case):
     assert [x["number"] for x in metrics] == [1, 2, 3, 4]
     assert [x["achieved"] for x in metrics] == [True, True, False, False]
     assert metrics[2]["attempts"] == 0 and metrics[3]["name"] == case.missions[3].name
-    assert stopped_reason(events[:cut] + [{"type": "stopped", "reason": "planner failure: x"}]) == \
-        "planner failure: x"
 
 
 @pytest.mark.parametrize("design", BASE + ["antifragile-later-all-robust"])

@@ -39,7 +39,7 @@ from hypothesis import given, settings, strategies as st
 from antifragile_pddl.agent.episode import load
 from antifragile_pddl.authoring.compiler import ActionSet, CompiledTask, compile_task
 from antifragile_pddl.authoring.declarations import AuthoredDomain, HazardSchema, Partition, read_authored
-from antifragile_pddl.authoring.envelope import envelope, is_pseudo
+from antifragile_pddl.authoring.envelope import PSEUDO, envelope
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.reader import read_problem
 from antifragile_pddl.pddl.semantics import Semantics
@@ -469,7 +469,7 @@ def test_sas_round_trip_on_a_real_translation(tmp_path):
     assert task == world.grounded.sas
     assert read_sas(write_sas(task)) == task
     assert [ln.rstrip() for ln in write_sas(task).splitlines()] == [ln.rstrip() for ln in text.splitlines()]
-    assert any(is_pseudo(o.schema) for o in task.operators)
+    assert any(o.schema.startswith(PSEUDO) for o in task.operators)
 
 
 @pytest.mark.parametrize("domain,instance", [("elevators-opt08-strips", "p01.pddl"), ("grid", "prob01.pddl")])

@@ -13,13 +13,12 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.trace import read_trace
 from antifragile_pddl.authoring.scenario import read_scenario
 from antifragile_pddl.render.figures import fig3b_title, hazard_cell_labels, hazard_label, scene_of
 from antifragile_pddl.render.layout import coordinate_cells, find_grid
 from antifragile_pddl.render.timeline import marks, spans, timeline_title, visible_over_time
 
-from conftest import BENCHMARKS, ROOT, afplan, require_benchmarks
+from conftest import BENCHMARKS, ROOT, afplan, read_trace, require_benchmarks
 
 DRONE = ROOT / "tests/domains/drone"
 WAREHOUSE = ROOT / "problems/warehouse/scenario.toml"
@@ -185,10 +184,11 @@ def test_figures_are_drawn_without_the_agent_or_a_planner(drone_run, tmp_path):
         "for m in ('antifragile_pddl.agent.episode', 'antifragile_pddl.agent.manager',"
         " 'antifragile_pddl.planning.solve', 'unified_planning'):\n"
         "    sys.modules[m] = None\n"
-        "from antifragile_pddl.agent.trace import read_trace\n"
+        "import json\n"
         "from antifragile_pddl.authoring.scenario import read_scenario\n"
         "from antifragile_pddl.render.figures import draw_figures\n"
-        "files = draw_figures(read_trace(sys.argv[1]), read_scenario(sys.argv[2]), sys.argv[3])\n"
+        "events = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]\n"
+        "files = draw_figures(events, read_scenario(sys.argv[2]), sys.argv[3])\n"
         "print(' '.join(sorted(f.name for f in files)))\n")
     events, figs, _ = drone_run
     done = subprocess.run([sys.executable, "-c", code, str(figs.parent / "trace.jsonl"),
