@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 from typing import Callable
 
 from ..authoring.declarations import Partition
-from ..errors import InputError, Loc
+from ..errors import InputError, Loc, PlannerFailure
 from ..planning.plans import Plan, check_plan_names
 from ..planning.validate import validate
 from . import unlock as ul
@@ -230,7 +230,10 @@ def _plan_report(system: System, plan: Plan | None, source: str, mission: int, f
                          "mission ends): classify a plan of a mission with a start", system.mission_loc(mission))
     if plan is None:
         choice = system.visible_only()
-        a = ask(compiled(system, choice, ms.start, ms.goal), FINDING, timeout)
+        try:
+            a = ask(compiled(system, choice, ms.start, ms.goal), FINDING, timeout)
+        except PlannerFailure as e:  # no answer about the plan, and none about the system's verdicts
+            return PlanReport(FRESH, ms.name, choice, (), None, f"no fresh plan: {e}")
         if not a.exists:
             return PlanReport(FRESH, ms.name, choice, (), None,
                               "no plan with the visible actions" + (" (proven)" if a.exists is False else ""))

@@ -10,7 +10,7 @@ import click
 
 from ..errors import ExitCode, InputError, Loc, PlannerFailure
 from .common import (allow_domain_mismatch_option, atomic_write, check_output_file, emit_json, intended_option,
-                     json_option, note, scenario_option, timeout_option)
+                     json_option, note, problem_option, scenario_option, timeout_option)
 
 
 class Depth(click.ParamType):
@@ -36,8 +36,7 @@ class Depth(click.ParamType):
 @click.command("classify")
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.argument("problem_file", metavar="[PROBLEM]", required=False, type=click.Path(dir_okay=False))
-@click.option("--problem", type=click.Path(dir_okay=False),
-              help="One mission: the problem's init and goal (or give PROBLEM after DOMAIN).")
+@problem_option("One mission: the problem's init and goal (or give PROBLEM after DOMAIN).")
 @scenario_option("The missions of a scenario file (TOML).")
 @click.option("--plan", "plan_file", type=click.Path(dir_okay=False),
               help="Classify this IPC plan (for --mission); default: a fresh visible plan from Fast Downward.")
@@ -115,30 +114,17 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
 
 
 def _analyze(system, plan, plan_source: str, mission: int, fresh: bool, limit: int, unlock, timeout):
-    """The analysis; a planner failure leaves no verdict (exit 3) -- unless it was the fresh
-    plan's, which is no part of the system's verdicts: then the system without a plan."""
+    """The analysis; a planner failure leaves no verdict (exit 3).  (The fresh plan's own
+    failure is no part of the system's verdicts: the analysis reports the plan missing.)"""
     from ..analysis import analyze as an
 
-    def run(fresh_plan: bool):
-        return an.analyze(system, plan=plan, plan_source=plan_source, plan_mission=mission, fresh_plan=fresh_plan,
-                          state_limit=limit, unlock=unlock, timeout=timeout, progress=_progress(), say=_say())
-
     try:
-        return run(fresh and plan is None)
+        return an.analyze(system, plan=plan, plan_source=plan_source, plan_mission=mission,
+                          fresh_plan=fresh and plan is None, state_limit=limit, unlock=unlock, timeout=timeout,
+                          progress=_progress(), say=_say())
     except PlannerFailure as e:  # a timeout is no answer about the design: never a verdict
-        failure = e
-    if fresh and plan is None:
-        # The fresh plan is asked for last, after every system verdict: asked again without
-        # it, the system's planner calls are repeated (a failure among them is again exit 3).
-        try:
-            result = run(False)
-        except PlannerFailure as e:
-            failure = e
-        else:
-            note(f"no fresh plan to classify, the system's verdicts stand: {failure}")
-            return result
-    note(str(failure))
-    raise SystemExit(int(ExitCode.PLANNER_FAILURE)) from None
+        note(str(e))
+        raise SystemExit(int(ExitCode.PLANNER_FAILURE)) from None
 
 
 def _one_problem(positional: str | None, option: str | None, scenario: str | None) -> str | None:

@@ -42,7 +42,7 @@ def test_a_fresh_plan_out_of_time_is_no_exit_3_when_the_system_is_decided(tmp_pa
     plan = _plan_file(WAREHOUSE, tmp_path / "warehouse.plan", "--hidden", "allow")
     codes = _codes(WAREHOUSE, plan, "--timeout", "0.05")
     assert {name: code for name, (code, _, _) in codes.items()} == {"fresh": 0, "no plan": 0, "--plan": 0}
-    _, fresh, err = codes["fresh"]
-    assert fresh["antifragile"] is True and fresh["plan"] is None
-    assert "no fresh plan to classify, the system's verdicts stand: planner timeout" in err
+    _, fresh, _ = codes["fresh"]
+    assert fresh["antifragile"] is True and fresh["plan"]["note"].startswith("no fresh plan: planner timeout")
+    assert "fragile" not in fresh["plan"]  # no plan, no verdict on it
     assert codes["--plan"][1]["antifragile"] is True
