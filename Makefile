@@ -3,6 +3,7 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
+TEST_WORKERS ?= $(shell nproc 2>/dev/null || echo 2)
 
 .PHONY: install demo test bench bench-macq-setup bench-macq clean
 
@@ -18,9 +19,10 @@ install: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/afplan run domains/robot/domain.pddl --trace out/demo/trace.jsonl --figures out/demo
 
+# On every core (pytest-xdist), a test file's tests on one worker so that its shared fixtures run once.
 test: $(STAMP)
 	$(BIN)/lint-imports
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
