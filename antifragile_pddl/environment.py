@@ -58,7 +58,6 @@ class Environment:
         self.semantics = Semantics(self.authored.domain, scenario.problem)
         self.state: State = scenario.true_state()
         self.mission_number = 0
-        self.vis_preds = set(self.authored.visibility_predicates)
         # deliberate hazards: a generator of their own, so a game without a schedule is unchanged
         self.schedule = schedule
         self.inject_rng = random.Random(f"{self.seed}/inject")
@@ -134,10 +133,10 @@ class Environment:
                 injected: bool = False, planted: frozenset[m.Atom] = frozenset()) -> Strike:
         """The strike of ``h`` under ``b`` in ``state``, logged in ``strikes``."""
         outcome = self.semantics.apply_effect(h.effect, state, b)
-        world = State(a for a in outcome.state if a.predicate not in self.vis_preds)
-        gained = sorted({a.predicate for a in outcome.state if a.predicate in self.vis_preds})
+        world, held = self.authored.split_visibility(outcome.state)
+        gained = sorted(held)
         lost = sorted({x.atom.predicate for x in m.literals(h.effect)
-                       if isinstance(x, m.Delete) and x.atom.predicate in self.vis_preds})
+                       if isinstance(x, m.Delete) and self.authored.is_visibility(x.atom.predicate)})
         vis = tuple((p, True) for p in gained) + tuple((p, False) for p in lost if p not in gained)
         strike = Strike(h.name, tuple(sorted(b.items())), state, world, vis, step, cost=outcome.cost,
                         injected=injected)

@@ -267,29 +267,37 @@ class Planner:
     def _solve(self, knowledge: Knowledge, q: Question, task, request: PlanRequest) -> PlanResult:
         """The fast path (a lookup, or a search on the task grounded once), else a fresh call."""
         if request.route is not Route.AUTO:
-            return run_planner(task(), request)
+            return self._fresh(task(), request)
         start = time.perf_counter()
         query = self._query(knowledge, q.state, q.goal, q.action_set, q.avoid)
         grounded = self._grounding(knowledge) if query is not None else None
         if grounded is None:
-            return run_planner(task(), request)
+            return self._fresh(task(), request)
         key = (query, request.config)
         known = self._answers.get(key)
         if known is not None:
             return replace(known, route="cache", planner_s=time.perf_counter() - start)
         result = grounded.solve(query, search_config(request.config), request.timeout, request.memory_mb)
         if result is None:
-            return run_planner(task(), request)
+            return self._fresh(task(), request)
         if result.status.is_failure and result.status is not PlanStatus.UNSUPPORTED:
             # the fast path failed (an unsupported configuration is the caller's to change):
             # a fresh call, which may answer
             self.faults.append(f"{result.engine}: {result.status.value}"
                                + (f" ({result.reason})" if result.reason else "") + "; fell back to a fresh call")
-            return run_planner(task(), request)
+            return self._fresh(task(), request)
         if result.status is PlanStatus.SOLVED:
             result = self._validated(q, task, result)
         if not result.status.is_failure or result.status is PlanStatus.UNSUPPORTED:  # answers, kept
             self._answers[key] = result
+        return result
+
+    def _fresh(self, task, request: PlanRequest) -> PlanResult:
+        """A fresh planner call; when the route auto had another route answer (unified-planning
+        could not read the task, the driver planned it), that is traced as a fault."""
+        result = run_planner(task, request)
+        if result.fallback:
+            self.faults.append(f"{result.fallback} (route {result.route})")
         return result
 
     def _validated(self, q: Question, task, result: PlanResult) -> PlanResult:
@@ -312,10 +320,9 @@ class Planner:
             schemas = frozenset(knowledge.visible_actions())
         else:  # every action: behind its visibility predicate (costs), or with all of them true
             schemas = frozenset(a.name for a in domain.actions)
-        vis = set(knowledge.authored.visibility_predicates)
-        visible = vis if action_set is ActionSet.ALL else knowledge.visible
-        told = [a for a in state if a.predicate in vis]  # visibility the state holds: `visible` says it
-        init = frozenset(state).difference(told) | {m.Atom(v) for v in visible}
+        world, _ = knowledge.authored.split_visibility(state)  # visibility the state holds: `visible` says it
+        visible = knowledge.authored.visibility_predicates if action_set is ActionSet.ALL else knowledge.visible
+        init = world | {m.Atom(v) for v in visible}
         avoided, steps = [], []
         for h in avoid:
             if h.trigger_args:  # bound to its trigger's arguments: a guard on ground steps

@@ -245,8 +245,7 @@ def sense_more(room: Room, k: Knowledge, number: int) -> tuple[Knowledge, bool |
     """Make every hidden action visible with the empowering actions, for the sensors that
     come with them (--hazards learn: what a learned hazard's effect does not say)."""
     authored = room.authored
-    empowerable = {authored.role(t).visibility for r in authored.roles
-                   if r.partition is Partition.EMPOWERING for t in r.makes_visible}
+    empowerable = {v for r in authored.roles for v in authored.made_visible_by(r.action)}
     needed = frozenset(v for v in authored.visibility_predicates if v not in k.visible and v in empowerable)
     if not needed:
         return k, False

@@ -70,8 +70,8 @@ class ResilientRoutes:
         return Plan(tuple(steps))
 
     def _explore(self, state: State, goal: m.Formula, visible: frozenset[str], hazards: frozenset[str]):
-        vis = set(self.authored.visibility_predicates)
-        problem = replace(self.problem, init=tuple(sorted((a for a in state if a.predicate not in vis), key=str)), goal=goal)
+        world, _ = self.authored.split_visibility(state)
+        problem = replace(self.problem, init=tuple(sorted(world, key=str)), goal=goal)
         system = replace(from_problem(self.authored, problem, "(the agent's belief)"), initial_visibility=visible)
         system = replace(system, missions=(replace(system.missions[0], hazards=hazards),))
         choice = system.visible_only()

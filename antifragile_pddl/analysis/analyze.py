@@ -269,10 +269,10 @@ def _recoverable(system: System, choice: ActionChoice, ms: MissionSpec, goal, e:
     if e.complete:
         cor = can_reach(e.graph, goal)
         return lambda t: bool(cor[e.graph.ids[t]])
-    task, vis_preds = system.ground, set(system.authored.visibility_predicates)
+    task = system.ground
 
     def by_planner(t: int) -> bool | None:
-        atoms = frozenset(a for a in task.full_state(t) if a.predicate not in vis_preds)
+        atoms, _ = system.authored.split_visibility(task.full_state(t))
         return plan_exists(system, replace(choice, visibility=visibility_of_state(system, t)), atoms, ms.goal,
                            timeout=timeout).exists
     return by_planner

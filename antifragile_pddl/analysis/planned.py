@@ -52,8 +52,7 @@ def compiled(system: System, choice: ActionChoice, start: frozenset[m.Atom], goa
              avoid: tuple[HazardSchema, ...] = (), visibility: frozenset[str] | None = None) -> CompiledTask:
     """The task of ``choice`` from ``start`` (visibility atoms of ``start`` are ignored; the
     choice's visibility, or ``visibility`` when given, holds) to ``goal``."""
-    vis_preds = set(system.authored.visibility_predicates)
-    init = frozenset(a for a in start if a.predicate not in vis_preds)
+    init, _ = system.authored.split_visibility(start)
     task = compile_task(system.authored, system.problem, ActionSet.COSTS,
                         visible=choice.visibility if visibility is None else visibility,
                         init=init, goal=goal, avoid=avoid)
@@ -115,5 +114,4 @@ def robust_plan_exists(system: System, choice: ActionChoice, start: frozenset[m.
 
 
 def visibility_of_state(system: System, state: int) -> frozenset[str]:
-    vis = set(system.authored.visibility_predicates)
-    return frozenset(a.predicate for a in system.ground.fluents(state) if a.predicate in vis)
+    return system.authored.split_visibility(system.ground.fluents(state))[1]

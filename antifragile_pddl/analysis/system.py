@@ -126,8 +126,7 @@ class System:
     @cached_property
     def gained_by_hazards(self) -> frozenset[str]:
         """The visibility predicates some hazard counting here can set (opportunistic gains)."""
-        vis = set(self.authored.visibility_predicates)
-        return frozenset(p for h in self.hazards for p in _added(h.effect) if p in vis)
+        return frozenset(p for h in self.hazards for p in _added(h.effect) if self.authored.is_visibility(p))
 
     def choice(self, unlocked: frozenset[str] | set[str] = frozenset()) -> ActionChoice:
         unlocked = frozenset(unlocked)

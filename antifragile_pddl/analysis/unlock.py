@@ -400,8 +400,7 @@ def _path(system: System, choice: ActionChoice, start: frozenset[m.Atom],
 
 
 def _without_visibility(system: System, atoms) -> frozenset[m.Atom]:
-    vis = set(system.authored.visibility_predicates)
-    return frozenset(a for a in atoms if a.predicate not in vis)
+    return system.authored.split_visibility(atoms)[0]
 
 
 def _end_state(system: System, choice: ActionChoice, start: frozenset[m.Atom], answer: Answer) -> frozenset[m.Atom]:

@@ -100,15 +100,14 @@ def compile_task(
 
 def _initial_state(authored: AuthoredDomain, problem: m.Problem, init, visible):
     """The initial atoms without visibility predicates, and the true visibility predicates."""
-    vis_preds = set(authored.visibility_predicates)
     if init is None:
         atoms: tuple[m.Atom, ...] = problem.init
     else:
         atoms = tuple(sorted(init, key=_atom_key)) if isinstance(init, frozenset) else tuple(init)
+    world, held = authored.split_visibility(atoms)
     if visible is None:
-        visible = (frozenset(a.predicate for a in atoms if a.predicate in vis_preds)
-                   if init is not None else authored.initially_visible())
-    return tuple(a for a in atoms if a.predicate not in vis_preds), visible
+        visible = held if init is not None else authored.initially_visible()
+    return tuple(a for a in atoms if a in world), visible
 
 
 def _actions(authored: AuthoredDomain, action_set: ActionSet, visible: frozenset[str],
@@ -125,7 +124,7 @@ def _actions(authored: AuthoredDomain, action_set: ActionSet, visible: frozenset
         if r.partition is Partition.EMPOWERING:
             if action_set is ActionSet.VISIBLE:
                 continue
-            adds = tuple(m.Add(m.Atom(roles[t].visibility)) for t in r.makes_visible)
+            adds = tuple(m.Add(m.Atom(v)) for v in authored.made_visible_by(a.name))
             eff = m.combine_effects(eff, *adds)
         else:
             if action_set is ActionSet.VISIBLE and r.visibility not in visible:
@@ -144,9 +143,8 @@ def _gated(authored: AuthoredDomain, action_set: ActionSet, actions: list[m.Acti
     if action_set is ActionSet.ALL:
         return []
     kept = {a.name for a in actions}
-    vis_preds = set(authored.visibility_predicates)
     gated = [r.visibility for r in authored.roles if r.visibility and r.action in kept]
-    gated += [x.predicate for x in m.atoms_of(goal) if x.predicate in vis_preds]
+    gated += [x.predicate for x in m.atoms_of(goal) if authored.is_visibility(x.predicate)]
     return list(dict.fromkeys(gated))
 
 
