@@ -7,7 +7,9 @@
 ; (made visible by `engage-studs`) never skids (robust on slippery cells), the
 ; hidden `right-self` (made visible by `extend-outriggers`) gets a toppled robot
 ; up, and the hidden `rock-free` (made visible by `heat-wheels`) frees stuck
-; wheels (creep gets stuck too).
+; wheels (creep gets stuck too).  Glue and tar catch half the time
+; (`:probability 0.5`): nothing leaves them without risk, so if they always
+; caught, no agent could ever get off them.
 ;@ (:visible move)
 ;@ (:hidden (creep :cost 2) (right-self :cost 1) (rock-free :cost 1))
 ;@ (:empowering (engage-studs :makes-visible (creep))
@@ -18,9 +20,11 @@
 ;@ (:hazard ice-skid :parameters (?c - cell) :triggers (move)
 ;@   :source (and (at ?c) (ice ?c) (not (toppled))) :effect (toppled) :class slippery)
 ;@ (:hazard glue-catch :parameters (?c - cell) :triggers (move creep)
-;@   :source (and (at ?c) (glue ?c) (not (wheels-stuck))) :effect (wheels-stuck) :class sticky)
+;@   :source (and (at ?c) (glue ?c) (not (wheels-stuck))) :effect (wheels-stuck) :class sticky
+;@   :probability 0.5)
 ;@ (:hazard tar-catch :parameters (?c - cell) :triggers (move creep)
-;@   :source (and (at ?c) (tar ?c) (not (wheels-stuck))) :effect (wheels-stuck) :class sticky)
+;@   :source (and (at ?c) (tar ?c) (not (wheels-stuck))) :effect (wheels-stuck) :class sticky
+;@   :probability 0.5)
 
 (define (domain floor-scrubber)
   (:requirements :strips :typing :negative-preconditions :action-costs)
