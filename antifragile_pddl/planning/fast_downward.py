@@ -68,7 +68,7 @@ def run(domain_text: str, problem_text: str, config: SearchConfig,
         if done.returncode is None:
             return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log)
         status = status_of(done.returncode, done.log, memory_mb)
-        plan = read_plan(work) if status is PlanStatus.SOLVED else None
+        plan = read_found_plan(work) if status is PlanStatus.SOLVED else None
     reason = "" if status is PlanStatus.SOLVED else failure(done.returncode, done.log)
     if status is PlanStatus.SOLVED and plan is None:
         status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"
@@ -111,7 +111,7 @@ def failure(code: int, log: str) -> str:
     return f"Fast Downward {what}" + (f": {detail}" if detail else "")
 
 
-def read_plan(work: Path) -> Plan | None:
+def read_found_plan(work: Path) -> Plan | None:
     """The plan file; for anytime configurations, the last (best) one."""
     single = work / "sas_plan"
     if single.exists():

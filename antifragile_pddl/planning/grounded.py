@@ -354,7 +354,7 @@ def search_binary(task: SasTask | str, config: SearchConfig, timeout: float | No
         if done.returncode is None:
             return PlanResult(PlanStatus.TIMEOUT, None, engine, done.seconds, done.log, reason="planner timeout")
         status = fast_downward.status_of(done.returncode, done.log, memory_mb)
-        plan = fast_downward.read_plan(work) if status is PlanStatus.SOLVED else None
+        plan = fast_downward.read_found_plan(work) if status is PlanStatus.SOLVED else None
     reason = "" if status is PlanStatus.SOLVED else fast_downward.failure(done.returncode, done.log)
     if status is PlanStatus.SOLVED and plan is None:
         status, reason = PlanStatus.ERROR, "Fast Downward reported a plan but wrote no plan file"

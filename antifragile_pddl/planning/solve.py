@@ -117,8 +117,8 @@ def _through_unified(task: PlanningTask, request: PlanRequest, config: SearchCon
         solve_texts = _without_costs(task)
     engine_config = config if request.planner == FAST_DOWNWARD else None
     check = texts if _quantifiers_affordable(task) else None
-    return unified.run(unified.Job(*solve_texts, request.planner, engine_config, deadline,
-                                   request.memory_mb, check))
+    return unified.run(unified.UnifiedCall(*solve_texts, request.planner, engine_config, deadline,
+                                           request.memory_mb, check))
 
 
 def checked(task: PlanningTask, result: PlanResult,

@@ -64,7 +64,7 @@ PRELOAD = ("antifragile_pddl.planning.up_worker",)
 
 
 @dataclass(frozen=True)
-class Job:
+class UnifiedCall:
     """What the child process plans: ``solve``'s arguments, and the task to check a plan on."""
 
     domain_text: str
@@ -79,8 +79,8 @@ class Job:
 Verdict = tuple[bool, str]  # unified-planning's validator: valid, and why not
 
 
-def run(job: Job) -> tuple[PlanResult, Verdict | None]:
-    """``solve`` (and ``validate`` on a plan, given ``job.check``) in a child process.
+def run(job: UnifiedCall) -> tuple[PlanResult, Verdict | None]:
+    """``solve`` (and ``up_verdict`` on a plan, given ``job.check``) in a child process.
 
     Bounded by ``job.deadline``; a timeout, a crash of the child or a Ctrl-C
     leaves no process and no file behind.  An InputError in the child is raised here.
@@ -108,7 +108,7 @@ def _answer(path: Path) -> Any:
     return pickle.loads(path.read_bytes()) if path.exists() else None
 
 
-def _died(job: Job, label: str, done: processes.Finished) -> PlanResult:
+def _died(job: UnifiedCall, label: str, done: processes.Finished) -> PlanResult:
     """The result of a child that exited without an answer."""
     memout = job.memory_mb is not None and out_of_memory(done.log)
     status = PlanStatus.MEMOUT if memout else PlanStatus.ERROR
@@ -239,8 +239,9 @@ def _one_line(e: Exception) -> str:
     return f"{type(e).__name__}: {text}" if text else type(e).__name__
 
 
-def validate(domain_text: str, problem_text: str, plan: Plan) -> tuple[bool, str]:
-    """unified-planning's sequential plan validator on the task and plan."""
+def up_verdict(domain_text: str, problem_text: str, plan: Plan) -> Verdict:
+    """unified-planning's sequential plan validator on the task and plan (afplan's own is
+    ``validate.validate``)."""
     from unified_planning.engines import ValidationResultStatus
     from unified_planning.io import PDDLReader
 

@@ -29,7 +29,7 @@ import unified_planning.io  # noqa: F401
 from ..errors import InputError
 from . import up_engines  # noqa: F401
 from .results import PlanStatus
-from .unified import ANSWER, JOB, Job, environment, planner_names, solve, validate
+from .unified import ANSWER, JOB, UnifiedCall, environment, planner_names, solve, up_verdict
 
 try:
     planner_names(environment())  # imports the engines' modules, builds nothing that lasts
@@ -38,7 +38,7 @@ except Exception:  # noqa: BLE001 - a call reports whatever this was, in its own
 
 
 def main() -> None:
-    job: Job = pickle.loads(Path(JOB).read_bytes())
+    job: UnifiedCall = pickle.loads(Path(JOB).read_bytes())
     if job.memory_mb is not None:
         limit = job.memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
@@ -54,12 +54,12 @@ def main() -> None:
     part.replace(ANSWER)
 
 
-def _work(job: Job):
+def _work(job: UnifiedCall):
     timeout = None if job.deadline is None else max(0.01, job.deadline - time.time())
     result = solve(job.domain_text, job.problem_text, job.engine, job.config, timeout)
     if job.check is None or result.status is not PlanStatus.SOLVED or result.plan is None:
         return result, None
-    return result, validate(*job.check, result.plan)
+    return result, up_verdict(*job.check, result.plan)
 
 
 if __name__ == "__main__":
