@@ -50,7 +50,7 @@ def analysis_graph(a: "Analysis") -> "nx.MultiDiGraph":
     return state_graph(graph, goals, starts | set(graph.starts))
 
 
-def graphml(a: "Analysis") -> str:
+def analysis_graphml(a: "Analysis") -> str:
     import networkx as nx
 
     return "\n".join(nx.generate_graphml(analysis_graph(a))) + "\n"

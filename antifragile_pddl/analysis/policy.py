@@ -104,7 +104,7 @@ def policy_graph(doc: dict[str, Any]) -> "nx.MultiDiGraph":
     return out
 
 
-def graphml(doc: dict[str, Any]) -> str:
+def policy_graphml(doc: dict[str, Any]) -> str:
     import networkx as nx
 
     return "\n".join(nx.generate_graphml(policy_graph(doc))) + "\n"

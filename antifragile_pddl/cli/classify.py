@@ -201,9 +201,9 @@ def _write_outputs(result, deep: _Deep | None, graph_file: str | None, policy_fi
     if not graph_file:
         return None
     if deep is None:
-        from ..analysis.export import graphml
+        from ..analysis.export import analysis_graphml
 
-        atomic_write(graph_file, graphml(result), "--graph")
+        atomic_write(graph_file, analysis_graphml(result), "--graph")
     elif graph_file.lower().endswith(".png"):
         from ..render.policy import draw_policy
 
@@ -212,7 +212,7 @@ def _write_outputs(result, deep: _Deep | None, graph_file: str | None, policy_fi
         except InputError as e:
             return e
     else:
-        from ..analysis.policy import graphml as policy_graphml
+        from ..analysis.policy import policy_graphml
 
         atomic_write(graph_file, policy_graphml(deep.document), "--graph")
     return None
