@@ -155,7 +155,7 @@ def knowledge_session(store: str | None, scenario, options, agent_name: str, wor
         yield Session(opened, scenario.authored.domain.name, world_name or scenario.problem.name, agent_name, run)
 
 
-def load(domain: str, problem: str | None, allow_domain_mismatch: bool = False,
+def load_task(domain: str, problem: str | None, allow_domain_mismatch: bool = False,
          intended: tuple[str, ...] = ()) -> tuple[AuthoredDomain, Problem | None]:
     """The authored domain (a FOND one determinised, ``intended`` its ACTION=K choices)
     and the problem."""

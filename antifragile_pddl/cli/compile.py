@@ -7,7 +7,7 @@ import click
 from ..authoring.compiler import HIDDEN_PENALTY, ActionSet, compile_task
 from ..authoring.writer import write_authored
 from ..pddl.writer import write_domain, write_problem
-from .common import allow_domain_mismatch_option, check_output_dir, intended_option, load, note, write_files
+from .common import allow_domain_mismatch_option, check_output_dir, intended_option, load_task, note, write_files
 
 
 @click.command("compile")
@@ -40,7 +40,7 @@ def command(domain: str, problem: str, outdir: str, action_set: str, penalty: in
         afplan compile domains/warehouse/domain.pddl problems/warehouse/p01.pddl -o out/warehouse
     """
     check_output_dir(outdir, "-o/--output")
-    authored, prob = load(domain, problem, allow_domain_mismatch, intended)
+    authored, prob = load_task(domain, problem, allow_domain_mismatch, intended)
     assert prob is not None
     task = compile_task(authored, prob, ActionSet(action_set), penalty=penalty, project=not no_project)
     files = {"domain.pddl": write_domain(task.domain), "problem.pddl": write_problem(task.problem, task.domain)}

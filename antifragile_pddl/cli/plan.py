@@ -14,7 +14,7 @@ from ..pddl import model as m
 from ..planning.solve import FAST_DOWNWARD, PlanRequest, Route
 from ..planning.results import COST_CONFIG, DEFAULT_CONFIG, PlanStatus, search_config
 from .common import (allow_domain_mismatch_option, atomic_write, check_output_file, config_option, emit_json,
-                     json_option, load, note, planner_option, route_option, timeout_option)
+                     json_option, load_task, note, planner_option, route_option, timeout_option)
 
 HIDDEN_MODES = {"forbid": ActionSet.VISIBLE, "allow": ActionSet.COSTS, "minimize": ActionSet.COSTS}
 # Exact like LM-cut, and Fast Downward's search takes conditional effects and axioms with it.
@@ -57,7 +57,7 @@ def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, 
         afplan plan domains/warehouse/domain.pddl problems/warehouse/p01.pddl --hidden minimize
     """
     check_output_file(plan_file, "--plan-file")
-    authored, prob = load(domain, problem, allow_domain_mismatch)
+    authored, prob = load_task(domain, problem, allow_domain_mismatch)
     assert prob is not None
     if config is None:
         config = COST_CONFIG if hidden == "minimize" else DEFAULT_CONFIG

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError, Loc
+from ..errors import ExitCode, InputError, Loc
 from .common import (allow_domain_mismatch_option, check_output_file, config_option, emit_json, hazards_option,
                      json_option, knowledge_session, note, problem_option, scenario_option, seed_option,
                      store_options, timeout_option)
@@ -60,7 +60,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     from ..agent.episode import load, options_for
     from ..agent.memory import Session
     from ..authoring.schedule import read_scenario_schedule
-    from ..experiments.training import exit_status, train
+    from ..experiments.training import exit_code, train
     from ..planning.solve import PlanRequest, Route
 
     if problem and scenario:
@@ -86,10 +86,10 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
         factory = None if base is None else (
             lambda e: Session(base.memory, base.domain, base.world, base.agent, f"{base.run}#{e}"))
         records = train(sc, schedule, episodes, seed, opts, request, factory, journal_path, progress, resume)
-    code = exit_status(records)
+    code = exit_code(records)
     held = sum(1 for r in records if r["status"] == "completed" and not r["deviated"])
     if as_json:
-        emit_json({"exit": code, "experiment": schedule.path, "journal": str(journal_path),
+        emit_json({"exit": int(code), "experiment": schedule.path, "journal": str(journal_path),
                    "episodes": len(records), "held": held,
                    "deviated": sum(1 for r in records if r["deviated"]),
                    "failed": sum(1 for r in records if r["status"] == "failed"),
@@ -98,8 +98,8 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
         for r in records:
             click.echo(f"episode {r['episode']} (seed {r['seed']}): {_line(r)}")
         click.echo(f"steady state held in {held} of {len(records)} episodes; journal: {journal_path}")
-    if code:
-        raise SystemExit(code)
+    if code is not ExitCode.SUCCESS:
+        raise SystemExit(int(code))
 
 
 def _line(r: dict) -> str:

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-from ..errors import InputError, Loc
+from ..errors import ExitCode, InputError, Loc
 
 if TYPE_CHECKING:
     from ..agent.memory import Session
@@ -171,8 +171,8 @@ def append(path: str | Path, record: dict) -> None:
         os.fsync(f.fileno())
 
 
-def exit_status(records: list[dict]) -> int:
-    """3 when an episode failed (a planner failure), else 1 when one deviated, else 0."""
+def exit_code(records: list[dict]) -> ExitCode:
+    """PLANNER_FAILURE when an episode failed, else NOT_ACHIEVED when one deviated, else SUCCESS."""
     if any(r["status"] == FAILED for r in records):
-        return 3
-    return 1 if any(r["deviated"] for r in records) else 0
+        return ExitCode.PLANNER_FAILURE
+    return ExitCode.NOT_ACHIEVED if any(r["deviated"] for r in records) else ExitCode.SUCCESS

@@ -16,7 +16,7 @@ from antifragile_pddl.agent.episode import load, options_for
 from antifragile_pddl.agent.memory import Session
 from antifragile_pddl.authoring.schedule import SteadyState, read_schedule
 from antifragile_pddl.errors import InputError
-from antifragile_pddl.experiments.training import exit_status, train
+from antifragile_pddl.experiments.training import exit_code, train
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.store import open_store
 from conftest import ROOT
@@ -62,7 +62,7 @@ def test_each_episode_probes_the_steady_state_before_and_after(full):
         assert after["achieved"] == 1 and after["cost"] > 1.25 * before["cost"] and not after["met"]
         assert r["deviated"] is True
         assert r["experiment"] == str(HERE / "aisle-spills.toml") and r["base_seed"] == 0
-    assert exit_status(records) == 1
+    assert exit_code(records) == 1
     assert lines(path) == [{k: v for k, v in r.items() if k != "elapsed_s"} for r in records]
 
 
