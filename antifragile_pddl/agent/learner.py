@@ -319,7 +319,7 @@ def _learn(task: _Task, observations: tuple[_Observation, ...]) -> dict[str, tup
             groups.setdefault(o.strike.group, []).append(i)
     out: dict[str, list[Learned]] = {b: [] for b in BOUNDS}
     names: set[str] = set()
-    search = _Search(task)
+    search = _GroundingSearch(task)
     for key, members in groups.items():
         first = observations[members[0]].strike
         quiet = _situations(observations, key, first, quiet=True)
@@ -492,7 +492,7 @@ def _join_order(source: frozenset[Lit], first: _Strike, before: State) -> list[L
 # ---------------------------------------------------------------- groundings at a state
 
 
-class _Search:
+class _GroundingSearch:
     """Groundings of literal sets in states, with at most a given number of literals false."""
 
     def __init__(self, task: _Task):

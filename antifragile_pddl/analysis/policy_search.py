@@ -58,7 +58,7 @@ class _OutOfBudget(Exception):
     pass
 
 
-class _Search:
+class _PolicySearch:
     def __init__(self, task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition,
                  budget: int):
         self.b = OutcomeBuilder(task, actions, hazards, goal)
@@ -149,7 +149,7 @@ def search_policy(task: GroundTask, actions: frozenset[str], starts: Iterable[in
                   goal: Condition, budget: int) -> SearchedPolicy:
     """A strong-cyclic policy from ``starts`` (encoded states), generating at most ``budget`` states."""
     starts = tuple(starts)
-    search = _Search(task, actions, hazards, goal, budget)
+    search = _PolicySearch(task, actions, hazards, goal, budget)
     try:
         search.run(starts)
     except _OutOfBudget:

@@ -129,10 +129,10 @@ EXTRA_TABLES = {"figures", "batch"}
 
 def read_scenario(path: str | Path, domain_path: str | Path | None = None,
                   allow_domain_mismatch: bool = False, intended: dict[str, int] | None = None) -> Scenario:
-    return _Reader(Path(path), domain_path, allow_domain_mismatch, intended).read()
+    return _ScenarioReader(Path(path), domain_path, allow_domain_mismatch, intended).read()
 
 
-class _Reader:
+class _ScenarioReader:
     def __init__(self, path: Path, domain_path: str | Path | None, allow_domain_mismatch: bool = False,
                  intended: dict[str, int] | None = None):
         self.intended = intended

@@ -105,10 +105,10 @@ def schedule_from(doc: TomlText, data: dict[str, Any], authored: AuthoredDomain,
                   path: str, init: Iterable[m.Atom] = ()) -> Schedule:
     """The ``[[inject]]`` and ``[steady_state]`` tables of an open TOML file (a schedule
     file, or an experiment file embedding them); other keys are the caller's."""
-    return _Reader(doc, authored, set(objects), tuple(init)).read(data, path)
+    return _ScheduleReader(doc, authored, set(objects), tuple(init)).read(data, path)
 
 
-class _Reader:
+class _ScheduleReader:
     def __init__(self, doc: TomlText, authored: AuthoredDomain, objects: set[str], init: tuple[m.Atom, ...]):
         self.doc, self.authored, self.objects, self.init = doc, authored, objects, init
 
