@@ -11,15 +11,13 @@ from .common import check_output_dir, note
 
 class _Command(click.Command):
     def format_epilog(self, ctx, formatter) -> None:
-        """The designs an experiment may name (read from the designs module only for --help)."""
-        try:
-            from ..experiments.designs import design_forms
-        except ImportError:  # not there yet
-            return
+        """The designs an experiment may name (the registry is imported only for --help)."""
+        from ..agent.designs import REGISTRY
+
         formatter.write_paragraph()
         formatter.write_text("Designs (the experiment's designs = [...]):")
         with formatter.indentation():
-            formatter.write_dl(design_forms())
+            formatter.write_dl(REGISTRY.forms())
 
 
 @click.command("batch", cls=_Command)

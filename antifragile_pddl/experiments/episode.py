@@ -142,14 +142,13 @@ def _play(job: Job, path: Path, out: Path, lines: Lines | None,
           caches: EpisodeCaches) -> tuple[list[dict], str | None]:
     """The missions' metrics, and the error when the game stopped (a planner failure); the
     recorded game's trace into ``lines`` when given."""
-    from ..agent.episode import run_game
-    from .designs import run_options
+    from ..agent.episode import options_for, run_game
     from .metrics import mission_metrics
 
     if job.design.fleet:
         return _play_fleet(job, path, out, lines)
     scenario = caches.scenarios.load(str(job.source.domain), str(path), job.source.problem is not None)
-    options, request = run_options(job.design, scenario), plan_request()
+    options, request = options_for(scenario, job.design), plan_request()
     if job.design.trained:  # one game, from what the experiment's training taught
         from .trained import snapshot_path
 

@@ -70,8 +70,7 @@ from ..authoring.declarations import read_authored
 from ..authoring.scenario import problem_scenario, read_scenario
 from ..authoring.toml_text import TomlText, decode
 from ..errors import InputError, read_input_bytes
-from .designs import parse_design
-from ..agent.designs import Design
+from ..agent.designs import Design, design
 from .spec import Experiment, ScenarioSource, Training, WorldParams
 from .trained import check_schedule
 from .worlds import HAZARDS
@@ -93,10 +92,10 @@ _ROBOT_PREDICATES = ("at", "facing", "fine-pos", "free", "adj", "oil", "ice", "s
 
 
 def read_experiment(path: str | Path) -> Experiment:
-    return _Reader(Path(path)).read()
+    return _ExperimentReader(Path(path)).read()
 
 
-class _Reader:
+class _ExperimentReader:
     def __init__(self, path: Path):
         self.path = path
         self.text = decode(read_input_bytes(path, "experiment ", "an experiment file (TOML)"), path,
@@ -237,7 +236,7 @@ class _Reader:
         out = []
         for i, d in enumerate(value):
             try:
-                out.append(parse_design(d))
+                out.append(design(d))
             except ValueError as e:
                 raise self.error(str(e), key="designs", item=d) from None
             if d in value[:i]:

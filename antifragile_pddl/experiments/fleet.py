@@ -42,7 +42,7 @@ class FleetSpec:
     scenario: str | None = None  # a scenario file (default: the domain's)
     problem: str | None = None  # or a problem file's one-mission scenario
     seed: int | None = None  # default: the scenario's
-    design: str = "antifragile"  # an antifragile design name (experiments.designs)
+    design: str = "antifragile"  # an antifragile design's name (agent.designs)
     trace_dir: str | None = None  # agent-<i>.jsonl per agent
     config: str = "optimal"
     world: str | None = None  # the world's name in the store (default: the problem's name)
@@ -186,11 +186,11 @@ def _barrier(conn) -> Callable[[int], None]:
 def play_agent(spec: FleetSpec, i: int, seed: int, before_mission: Callable[[int], None] | None = None,
                trace_path: str | None = None) -> AgentResult:
     """Agent ``i`` of the fleet: its rotated scenario, its seed, the shared store."""
-    from ..agent.episode import load, run_game
+    from ..agent.episode import load, options_for, run_game
     from ..agent.memory import Session
     from ..planning.solve import PlanRequest
     from ..store import open_store
-    from .designs import parse_design, run_options
+    from ..agent.designs import design
     from .metrics import mission_metrics
 
     scenario = rotated(load(spec.domain, spec.scenario, problem=spec.problem), i if spec.rotate else 0)
@@ -200,9 +200,8 @@ def play_agent(spec: FleetSpec, i: int, seed: int, before_mission: Callable[[int
     with open_store(spec.store) as store:
         session = Session(store, scenario.authored.domain.name, spec.world or scenario.problem.name, name,
                           spec.run, before_mission)
-        design = parse_design(spec.design)
-        result = run_game(scenario, run_options(design, scenario), PlanRequest(config=spec.config), seed=seed,
-                          trace_path=trace_path, memory=session)
+        result = run_game(scenario, options_for(scenario, design(spec.design)), PlanRequest(config=spec.config),
+                          seed=seed, trace_path=trace_path, memory=session)
     missions = mission_metrics(result.trace.events, scenario)
     for m in missions:
         m["agent"] = name

@@ -10,7 +10,6 @@ import pytest
 
 from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
-from antifragile_pddl.experiments.designs import parse_design, run_options
 from antifragile_pddl.planning.solve import PlanRequest
 
 from conftest import ROOT, afplan, read_trace, without_timings
@@ -124,7 +123,7 @@ def test_without_learning_the_trace_is_as_it_was(tmp_path, case):
 
 
 def test_the_learning_design_runs_the_learning_agent(case):
-    spec = parse_design("antifragile-learning")
+    spec = designs.design("antifragile-learning")
     assert spec.learn and spec.mechanisms.unlocking and spec.mechanisms.identifies
-    assert run_options(spec, case).learning
-    assert not run_options(parse_design("antifragile"), case).learning
+    assert options_for(case, spec).learning
+    assert not options_for(case, designs.design("antifragile")).learning

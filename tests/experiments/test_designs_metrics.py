@@ -13,7 +13,6 @@ from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from antifragile_pddl.agent.designs import REGISTRY
-from antifragile_pddl.experiments.designs import parse_design, run_options
 from antifragile_pddl.experiments.metrics import episode_metrics, mission_metrics
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate
@@ -37,7 +36,7 @@ def case():
 @pytest.fixture(scope="module")
 def games(case):
     """One game of the case study per design (seed 1)."""
-    return {d: run_game(case, run_options(parse_design(d), case), REQUEST, seed=1) for d in BASE + VARIANTS}
+    return {d: run_game(case, options_for(case, designs.design(d)), REQUEST, seed=1) for d in BASE + VARIANTS}
 
 
 # ---------------------------------------------------------------- designs
@@ -46,61 +45,61 @@ def games(case):
 def test_every_named_design_is_documented_and_parses_to_itself():
     names = REGISTRY.names()
     assert names[:4] == BASE and len(names) == len(set(names))
-    assert parse_design("antifragile-memory").memory and parse_design("antifragile-learning").learn
-    assert not parse_design("antifragile-learning").memory and not parse_design("antifragile").learn
-    trained = parse_design("antifragile-trained")
-    assert trained.learn and trained.trained and not parse_design("antifragile-learning").trained
+    assert designs.design("antifragile-memory").memory and designs.design("antifragile-learning").learn
+    assert not designs.design("antifragile-learning").memory and not designs.design("antifragile").learn
+    trained = designs.design("antifragile-trained")
+    assert trained.learn and trained.trained and not designs.design("antifragile-learning").trained
     for name, doc in REGISTRY.forms():
         assert len(doc) > 20 and "\n" not in doc
         if "<" not in name:
-            assert parse_design(name).name == name and parse_design(name).description == doc
+            assert designs.design(name).name == name and designs.design(name).description == doc
     for name in ("antifragile-now-all-robust", "antifragile-later-current-resilient-direct",
                  "antifragile-now-current-resilient-leave-first"):
-        assert parse_design(name).name == name
+        assert designs.design(name).name == name
 
 
 def test_fleet_designs_name_their_size():
     for n in (1, 2, 8, 64):
-        spec = parse_design(f"fleet-{n}")
+        spec = designs.design(f"fleet-{n}")
         assert spec.fleet == n and spec.mechanisms == replace(designs.ANTIFRAGILE.mechanisms, fleet=n)
         assert not spec.memory and spec.description.startswith(f"{n} antifragile agents")
     for bad in ("fleet", "fleet-0", "fleet-65", "fleet-04", "fleet-x", "fleet-2-robust"):
         with pytest.raises(ValueError, match="fleet-<N>"):
-            parse_design(bad)
+            designs.design(bad)
 
 
 def test_design_names_mean_what_they_say():
-    assert parse_design("plan-once") is designs.PLAN_ONCE and not designs.PLAN_ONCE.mechanisms.replans
-    assert parse_design("visible-only") is designs.VISIBLE_ONLY
-    assert parse_design("all-visible") is designs.ALL_VISIBLE and not designs.ALL_VISIBLE.mechanisms.partition
-    plain = parse_design("antifragile")
+    assert designs.design("plan-once") is designs.PLAN_ONCE and not designs.PLAN_ONCE.mechanisms.replans
+    assert designs.design("visible-only") is designs.VISIBLE_ONLY
+    assert designs.design("all-visible") is designs.ALL_VISIBLE and not designs.ALL_VISIBLE.mechanisms.partition
+    plain = designs.design("antifragile")
     assert plain is designs.ANTIFRAGILE and plain.strategy is None and plain.recommendation is None
-    v = parse_design("antifragile-later-current-resilient-direct")
+    v = designs.design("antifragile-later-current-resilient-direct")
     assert v.mechanisms == designs.ANTIFRAGILE.mechanisms and v.strategy is Strategy.DIRECT
     assert v.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
-    w = parse_design("antifragile-now-all-robust")
+    w = designs.design("antifragile-now-all-robust")
     assert w.strategy is None and w.recommendation == Recommendation(Timing.NOW, Duration.ALL, Mode.ROBUST)
-    assert parse_design("antifragile-now-all-robust-leave-first").strategy is Strategy.LEAVE_FIRST
+    assert designs.design("antifragile-now-all-robust-leave-first").strategy is Strategy.LEAVE_FIRST
 
 
 @pytest.mark.parametrize("bad", ["antifragle", "antifragile-soon-all-robust", "antifragile-now-all",
                                  "antifragile-now-all-robust-sideways", "", "ANTIFRAGILE"])
 def test_an_unknown_design_is_a_value_error_naming_the_valid_forms(bad):
     with pytest.raises(ValueError) as e:
-        parse_design(bad)
+        designs.design(bad)
     text = str(e.value)
     assert repr(bad) in text and "antifragile-<when>-<duration>-<mode>[-<strategy>]" in text
     assert "plan-once" in text and "rejoin | leave-first | direct" in text
 
 
 def test_run_options_take_the_scenarios_policy_unless_the_design_sets_one(case):
-    assert run_options(parse_design("antifragile"), case) == options_for(case, designs.ANTIFRAGILE)
-    assert run_options(parse_design("visible-only"), case) == options_for(case, designs.VISIBLE_ONLY)
-    o = run_options(parse_design("antifragile-later-current-resilient-direct"), case)
+    assert options_for(case, designs.design("antifragile")) == options_for(case, designs.ANTIFRAGILE)
+    assert options_for(case, designs.design("visible-only")) == options_for(case, designs.VISIBLE_ONLY)
+    o = options_for(case, designs.design("antifragile-later-current-resilient-direct"))
     assert o.mechanisms == designs.ANTIFRAGILE.mechanisms and o.strategy is Strategy.DIRECT
     assert o.recommendation == Recommendation(Timing.LATER, Duration.CURRENT, Mode.RESILIENT)
     assert o.max_hazards == case.max_hazards
-    kept = run_options(parse_design("antifragile-now-all-resilient"), case)
+    kept = options_for(case, designs.design("antifragile-now-all-resilient"))
     assert kept.strategy is case.strategy and kept.recommendation.mode is Mode.RESILIENT
 
 
@@ -183,6 +182,6 @@ def test_metrics_agree_with_the_summary_on_a_generated_world(tmp_path_factory, d
     params = WorldParams(width=5, height=5, blocked=0.1, oil=2, ice=1, missions=3, hazard_probability=0.8)
     scenario = load(ROBOT, str(generate(params, 3, ROOT / "domains/robot/domain.pddl", out)))
     for seed in (1, 2):
-        r = run_game(scenario, run_options(parse_design(design), scenario), REQUEST, seed=seed)
+        r = run_game(scenario, options_for(scenario, designs.design(design)), REQUEST, seed=seed)
         assert r.stopped is None
         _agree(r.trace.events, scenario, r.summary)
