@@ -34,7 +34,7 @@ from typing import Any
 
 from .canvas import HAZARD_COLOURS, Shade, Sketch, Slip, render
 from .layout import find_grid
-from .scene import Events, Scene, Strike
+from .scene import Events, Scene, SceneStrike
 from .timeline import draw_timeline
 from ..authoring.scenario import Scenario
 
@@ -122,7 +122,7 @@ def fig3a(scene: Scene) -> Sketch:
     return sk
 
 
-def strike(sk: Sketch, st: Strike, label: str, colour: str, times: int = 1) -> None:
+def strike(sk: Sketch, st: SceneStrike, label: str, colour: str, times: int = 1) -> None:
     """A hazard on the map: a mark where it struck, named (and how many times it struck
     there), and an arrow if it moved the agent."""
     name = st.hazard or "an unexplained change"
@@ -131,7 +131,7 @@ def strike(sk: Sketch, st: Strike, label: str, colour: str, times: int = 1) -> N
     sk.mark(st.at, f"{label} {name}" + (f" x{times}" if times > 1 else ""), colour=colour, marker="X", size=11)
 
 
-def _way_back(sk: Sketch, scene: Scene, st: Strike, label: str, colour: str, shift=(0.0, 0.0)) -> None:
+def _way_back(sk: Sketch, scene: Scene, st: SceneStrike, label: str, colour: str, shift=(0.0, 0.0)) -> None:
     """The way the agent went from where the hazard of ``st`` left it."""
     mission = scene.events[st.index]["mission"]
     strategy = recovery_strategy(scene, st.index)
@@ -148,10 +148,10 @@ def _followed(scene: Scene, index: int) -> list:
     return pts + [st.at] if st else pts
 
 
-def _strikes(scene: Scene, mission: int, after: int = -1) -> list[tuple[Strike, int]]:
+def _strikes(scene: Scene, mission: int, after: int = -1) -> list[tuple[SceneStrike, int]]:
     """The mission's hazards on the map after event ``after``, one per distinct strike
     (hazard, place, landing), with how many times it struck."""
-    seen: dict[tuple, list[Strike]] = {}
+    seen: dict[tuple, list[SceneStrike]] = {}
     for i, e in enumerate(scene.events):
         if i > after and e["type"] == "hazard" and e["mission"] == mission:
             st = scene.strike(i)

@@ -46,12 +46,12 @@ from __future__ import annotations
 import io
 import json
 import math
-import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..agent.designs import fleet_size
 from ..errors import InputError, Loc
 
 CONFIDENCE = 0.95
@@ -83,7 +83,6 @@ MISSION_NUMBERS = ("cost", "steps", "hazards", "replans", "planning_s", "empower
 AGENT = "agent-1"  # the agent of a mission that names none: the only one
 MEMORY = "antifragile-memory"
 NO_MEMORY = "antifragile"  # the same agent, starting every episode from nothing
-FLEET = re.compile(r"fleet-([1-9][0-9]*)")
 RATES = ("success", "surprise_free")  # per-seed fractions: their intervals are kept within [0, 1]
 
 SUMMARY_COLUMNS = [
@@ -101,7 +100,7 @@ SUMMARY_COLUMNS = [
 
 
 @dataclass(frozen=True)
-class Results:
+class ResultTables:
     """A batch's results, read: one row per episode, one per mission of an ``ok`` episode."""
 
     directory: Path
@@ -123,7 +122,7 @@ class Results:
 # ---------------------------------------------------------------- reading
 
 
-def read_results(directory: str | Path) -> Results:
+def read_results(directory: str | Path) -> ResultTables:
     """Read a batch's results directory; bad input is an InputError located in its file."""
     d = Path(directory)
     if not d.exists():
@@ -159,7 +158,7 @@ def read_results(directory: str | Path) -> Results:
         missions[c] = pd.to_numeric(missions[c], errors="coerce").astype(float)
     missions["number"] = missions["number"].astype(int)
     missions["agent"] = missions["agent"].astype(str)
-    return Results(d, _experiment_name(d), episodes, missions, torn, len(records) - len(by_id))
+    return ResultTables(d, _experiment_name(d), episodes, missions, torn, len(records) - len(by_id))
 
 
 def _experiment_name(d: Path) -> str:
@@ -336,7 +335,7 @@ def _interval_columns(frame, by: list[str], metrics: dict[str, str]):
     return frame.groupby(by)[list(metrics)].apply(one).reset_index()
 
 
-def summary(results: Results):
+def summary(results: ResultTables):
     """One row per design and scenario family, columns ``SUMMARY_COLUMNS``."""
     keys = ["design", "family"]
     eps = results.episodes.groupby(keys).agg(
@@ -362,17 +361,16 @@ def summary(results: Results):
         "surprises_per_mission_low": "surprises_per_mission_ci_low",
         "surprises_per_mission_high": "surprises_per_mission_ci_high",
         "surprise_free_rate_low": "surprise_free_rate_ci_low", "surprise_free_rate_high": "surprise_free_rate_ci_high"})
-    table["agents"] = [fleet_size(d) for d in table["design"]]
+    table["agents"] = [agents_of(d) for d in table["design"]]
     table["interval"] = [_interval_words(n) for n in table["success_rate_n"].fillna(0).astype(int)]
     order = {d: i for i, d in enumerate(results.designs)}
     table = table.sort_values(["family", "design"], key=lambda c: c.map(order) if c.name == "design" else c)
     return table[SUMMARY_COLUMNS].reset_index(drop=True)
 
 
-def fleet_size(design: str) -> int:
+def agents_of(design: str) -> int:
     """The agents of a design: N for ``fleet-N``, 1 for any other."""
-    m = FLEET.fullmatch(design)
-    return int(m.group(1)) if m else 1
+    return fleet_size(design) or 1
 
 
 def _interval_words(n: int) -> str:
@@ -469,13 +467,13 @@ def _png(fig) -> bytes:
     return buf.getvalue()
 
 
-def _curve(results: Results, metric: str):
+def _curve(results: ResultTables, metric: str):
     """Per design, family and mission index: mean, low, high over the seeds."""
     seeds = per_seed(results.missions, ["design", "family", "number"])
     return _interval_columns(seeds, ["design", "family", "number"], {metric: "value"})
 
 
-def _seeds_note(results: Results, what: str = "bands") -> str:
+def _seeds_note(results: ResultTables, what: str = "bands") -> str:
     n = results.episodes.groupby(["design", "family"])["seed"].nunique()
     if n.max() < 2:
         return "one seed: no confidence interval"
@@ -483,7 +481,7 @@ def _seeds_note(results: Results, what: str = "bands") -> str:
     return f"{what}: 95% t-interval over seeds (n = {seeds})"
 
 
-def _grid(results: Results, rows: int, height: float, col_width: float = 4.6):
+def _grid(results: ResultTables, rows: int, height: float, col_width: float = 4.6):
     plt = _pyplot()
     cols = len(results.families)
     rows_of_legend = math.ceil(len(results.designs) / _legend_columns(results, col_width * cols + 1.4))
@@ -492,7 +490,7 @@ def _grid(results: Results, rows: int, height: float, col_width: float = 4.6):
     return fig, axes
 
 
-def _legend(fig, results: Results, styles) -> None:
+def _legend(fig, results: ResultTables, styles) -> None:
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=styles[d][0], marker=styles[d][1], linewidth=2, label=d)
@@ -501,13 +499,13 @@ def _legend(fig, results: Results, styles) -> None:
                ncols=_legend_columns(results, fig.get_figwidth()))
 
 
-def _legend_columns(results: Results, width: float) -> int:
+def _legend_columns(results: ResultTables, width: float) -> int:
     """As many legend columns as the longest design name lets fit in ``width`` inches."""
     longest = max(len(d) for d in results.designs)
     return max(1, min(len(results.designs), int(width / (0.075 * longest + 0.7))))
 
 
-def _lines(ax, curve, family: str, results: Results, styles, scale: float = 1.0, floor: float = 0.0) -> bool:
+def _lines(ax, curve, family: str, results: ResultTables, styles, scale: float = 1.0, floor: float = 0.0) -> bool:
     """One line per design (with its band) against the mission index; False: nothing to draw.
     With ``floor`` (a log scale), a 0 is a gap in the line and a band reaches down to the floor."""
     drawn = False
@@ -540,14 +538,14 @@ def _no_data(ax) -> None:
     ax.text(0.5, 0.5, "no data: not recorded", transform=ax.transAxes, ha="center", va="center", color="#999999")
 
 
-def _family_title(results: Results, family: str) -> str:
+def _family_title(results: ResultTables, family: str) -> str:
     e = results.episodes[results.episodes["family"] == family]
     worlds = e["world"].nunique()
     return f"{family}  ({worlds} world{'s' if worlds != 1 else ''}, {e['seed'].nunique()} " \
            f"seed{'s' if e['seed'].nunique() != 1 else ''})"
 
 
-def learning_curve(results: Results) -> bytes:
+def learning_curve(results: ResultTables) -> bytes:
     """Success rate, executed cost of achieved missions and hazards met, against the mission
     index: one line per design with its 95% band, one column per scenario family."""
     styles = design_styles(results.designs)
@@ -575,7 +573,7 @@ def learning_curve(results: Results) -> bytes:
     return _png(fig)
 
 
-def planning_time(results: Results) -> bytes:
+def planning_time(results: ResultTables) -> bytes:
     """Planning time per mission: per design (bars with 95% whiskers) and against the mission index."""
     top = results.missions["planning_s"].max()
     ms = not math.isnan(top) and top < 1.0  # milliseconds read better than 0.004 s
@@ -584,13 +582,13 @@ def planning_time(results: Results) -> bytes:
                           1000.0 if ms else 1.0)
 
 
-def support_cost(results: Results) -> bytes:
+def support_cost(results: ResultTables) -> bytes:
     """Support cost carried per mission (visible actions x steps): per design and against the mission index."""
     return _metric_figure(results, "support_cost", "support cost carried per mission\n(visible actions × steps)",
                           "Support cost carried: the visible action set, paid for at every step")
 
 
-def _metric_figure(results: Results, metric: str, label: str, title: str, scale: float = 1.0) -> bytes:
+def _metric_figure(results: ResultTables, metric: str, label: str, title: str, scale: float = 1.0) -> bytes:
     """Rows: per design over all missions (horizontal bars with 95% whiskers; points and
     whiskers on a log scale when the designs are orders of magnitude apart), then against
     the mission index; one column per family."""
@@ -678,12 +676,12 @@ def _fmt(v: float) -> str:
 # ---------------------------------------------------------------- memory and fleets
 
 
-def has_memory_or_fleet(results: Results) -> bool:
+def has_memory_or_fleet(results: ResultTables) -> bool:
     """Whether the results have a design memory-and-fleet.png is about."""
-    return any(d == MEMORY or fleet_size(d) > 1 for d in results.designs)
+    return any(d == MEMORY or agents_of(d) > 1 for d in results.designs)
 
 
-def memory_curve(results: Results):
+def memory_curve(results: ResultTables):
     """The antifragile-memory design against the episode index, and its reference.
 
     Returns ``(curve, reference)``.  ``curve``: one row per family and episode index (the
@@ -716,7 +714,7 @@ def memory_curve(results: Results):
     return curve, reference
 
 
-def fleet_curve(results: Results):
+def fleet_curve(results: ResultTables):
     """Surprises per agent-mission and the surprise-free rate against the number of agents:
     one row per family and design (``antifragile`` is 1 agent, ``fleet-N`` N), sorted by
     ``agents``, each with ``_low``, ``_high`` and ``_n``: the 95% t-interval over seeds (as
@@ -724,13 +722,13 @@ def fleet_curve(results: Results):
     import pandas as pd
 
     ms = results.missions
-    chosen = ms[(ms["design"] == NO_MEMORY) | ms["design"].map(lambda d: fleet_size(d) > 1)]
+    chosen = ms[(ms["design"] == NO_MEMORY) | ms["design"].map(lambda d: agents_of(d) > 1)]
     if chosen.empty:
         return pd.DataFrame(columns=["family", "design", "agents"])
     seeds = per_seed(chosen, ["family", "design"])
     curve = _interval_columns(seeds, ["family", "design"], {"surprises": "surprises",
                                                             "surprise_free": "surprise_free"})
-    curve.insert(2, "agents", [fleet_size(d) for d in curve["design"]])
+    curve.insert(2, "agents", [agents_of(d) for d in curve["design"]])
     return curve.sort_values(["family", "agents"]).reset_index(drop=True)
 
 
@@ -739,7 +737,7 @@ FLEET_ROWS = (("surprises", "surprises per agent-mission", 1.0),
               ("surprise_free", "surprise-free rate (%):\nachieved, no surprise", 100.0))
 
 
-def memory_and_fleet(results: Results) -> bytes:
+def memory_and_fleet(results: ResultTables) -> bytes:
     """memory-and-fleet.png: does knowledge carried between episodes, or shared between agents,
     spare the agent surprises?  The rows for memory (when the results have antifragile-memory):
     surprises per mission and success rate against the episode index, the antifragile agent
@@ -750,7 +748,7 @@ def memory_and_fleet(results: Results) -> bytes:
 
     plt = _pyplot()
     styles = design_styles(results.designs)
-    fleets = sorted((d for d in results.designs if fleet_size(d) > 1), key=fleet_size)
+    fleets = sorted((d for d in results.designs if agents_of(d) > 1), key=agents_of)
     memory = MEMORY in results.designs
     sections = ([("memory", r) for r in MEMORY_ROWS] if memory else []) + \
                ([("fleet", r) for r in FLEET_ROWS] if fleets else [])
@@ -793,7 +791,7 @@ def memory_and_fleet(results: Results) -> bytes:
              MEMORY: "antifragile-memory: memory carried episode to episode"}
     handles = [Line2D([], [], color=styles[d][0], marker=styles[d][1], linewidth=2,
                       linestyle="--" if d == NO_MEMORY and memory else "-",
-                      label=words.get(d, f"{d}: {fleet_size(d)} agents sharing one store")) for d in shown]
+                      label=words.get(d, f"{d}: {agents_of(d)} agents sharing one store")) for d in shown]
     fig.legend(handles=handles, title="design", loc="outside lower center", frameon=False, fontsize=9,
                ncols=max(1, min(len(handles), int(fig.get_figwidth() / 4.2))))
     return _png(fig)
@@ -868,11 +866,11 @@ def _fleet_panel(ax, curve, family: str, metric: str, scale: float, styles) -> f
     return float(max(values.max(), highs.max() if not highs.empty else 0.0))
 
 
-def has_learners(results: Results) -> bool:
+def has_learners(results: ResultTables) -> bool:
     return any(d in LEARNERS for d in results.designs)
 
 
-def learning_and_training(results: Results) -> bytes:
+def learning_and_training(results: ResultTables) -> bytes:
     """learning-and-training.png: does an agent that learns its hazards, or learned them in
     training, do as well as one told them?  A row per family, a column per measure, a bar
     per design with its 95% whisker over seeds."""
@@ -906,7 +904,7 @@ def learning_and_training(results: Results) -> bytes:
     return _png(fig)
 
 
-def report_files(results: Results):
+def report_files(results: ResultTables):
     """The summary table, and every file of the report by name: the table as CSV, the plots
     as PNG; memory-and-fleet.png only when the results have an antifragile-memory or a
     fleet-N design, learning-and-training.png only with antifragile-learning or -trained."""

@@ -32,7 +32,7 @@ def formula_atoms(text: str) -> list[m.Atom]:
 
 
 @dataclass(frozen=True)
-class Strike:
+class SceneStrike:
     """A hazard event on the map: where it struck and, when it moved the agent, where to."""
     index: int  # the hazard event's index in the trace
     hazard: str | None
@@ -154,7 +154,7 @@ class Scene:
         return {a.predicate for s in self.sites if s.hazard == schema for a in s.facts
                 if len(a.args) == 1 and a.args[0] in s.places}
 
-    def strike(self, index: int) -> Strike | None:
+    def strike(self, index: int) -> SceneStrike | None:
         """The hazard event ``index`` on the map (None when the agent's place is not on it).
 
         A hazard moved the agent when it ended in a place neither where it was nor where
@@ -169,10 +169,10 @@ class Scene:
             return None
         here = self.cell_of(hz["actual"])
         if here in (self.cell_of(before), self.cell_of(expected)):
-            return Strike(index, hz.get("hazard"), actual, None)
+            return SceneStrike(index, hz.get("hazard"), actual, None)
         after = self._strikes(hz.get("hazard")) is Strikes.AFTER
         origin = self.position(expected if after or not before else before)
-        return Strike(index, hz.get("hazard"), origin, actual) if origin else Strike(index, hz.get("hazard"),
+        return SceneStrike(index, hz.get("hazard"), origin, actual) if origin else SceneStrike(index, hz.get("hazard"),
                                                                                       actual, None)
 
     def _strikes(self, name: str | None) -> Strikes | None:

@@ -37,7 +37,7 @@ class Span:
 
 
 @dataclass(frozen=True)
-class Mark:
+class TimelineMark:
     time: int
     kind: str  # a key of MARKS
     label: str
@@ -49,7 +49,7 @@ def _visibility_names(authored: AuthoredDomain) -> dict[str, str]:
     return {r.visibility: r.action for r in authored.roles if r.visibility}
 
 
-def marks(events: Events, authored: AuthoredDomain) -> list[Mark]:
+def marks(events: Events, authored: AuthoredDomain) -> list[TimelineMark]:
     """The events worth a marker, each at its time in steps."""
     names, t, out, at, fresh = _visibility_names(authored), 0, [], (None, 1), True
     hidden = set(authored.actions_in(Partition.HIDDEN))
@@ -60,18 +60,18 @@ def marks(events: Events, authored: AuthoredDomain) -> list[Mark]:
         elif kind == "mission":
             at, fresh = (e["number"], e.get("attempt", 1)), True
         elif kind == "hazard":
-            out.append(Mark(t, "hazard", e.get("hazard") or "unexplained change", *at))
+            out.append(TimelineMark(t, "hazard", e.get("hazard") or "unexplained change", *at))
         elif kind == "plan" and "not executed" not in (e.get("note") or "") and e["purpose"] != "continue":
             if not fresh:
-                out.append(Mark(t, "replan", e["purpose"], *at))
+                out.append(TimelineMark(t, "replan", e["purpose"], *at))
             fresh = fresh and e["purpose"] == "empower"  # the first mission plan may follow an empowering one
         elif kind == "escalation":
-            out.append(Mark(t, "escalation", f"{e.get('from')} -> {e.get('to')}", *at))
+            out.append(TimelineMark(t, "escalation", f"{e.get('from')} -> {e.get('to')}", *at))
         elif kind == "visibility" and e["on"] and names.get(e["predicate"]) in hidden:
             # an unlock: a hidden action made visible (not a visible one given back)
-            out.append(Mark(t, "unlock", names.get(e["predicate"], e["predicate"]), *at))
+            out.append(TimelineMark(t, "unlock", names.get(e["predicate"], e["predicate"]), *at))
         elif kind == "reset":
-            out.append(Mark(t, "reset", f"reset to {e['waypoint']}", *at))
+            out.append(TimelineMark(t, "reset", f"reset to {e['waypoint']}", *at))
     return out
 
 
@@ -220,7 +220,7 @@ def draw_timeline(events: Events, authored: AuthoredDomain, problem: m.Problem, 
     return out
 
 
-def _missions(ax, ss: list[Span], ms: list[Mark], char: float) -> None:
+def _missions(ax, ss: list[Span], ms: list[TimelineMark], char: float) -> None:
     colour = {True: "#98df8a", False: "#ff9896", None: "#dddddd"}
     rows = {(s.mission, s.attempt): i for i, s in enumerate(ss)}
     for i, s in enumerate(ss):
@@ -237,7 +237,7 @@ def _missions(ax, ss: list[Span], ms: list[Mark], char: float) -> None:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
 
 
-def _marks(ax, ms: list[Mark], rows: dict[tuple[int, int], int], char: float) -> None:
+def _marks(ax, ms: list[TimelineMark], rows: dict[tuple[int, int], int], char: float) -> None:
     """The markers; hazards coloured by the domain's hazard name (in the legend: many hazards
     close together would bury labels), escalations labelled above, unlocks below (``char``:
     a label character's width in steps, to keep labels off each other)."""
@@ -294,7 +294,8 @@ def merged_labels(labels: list[tuple[tuple[int, str, int], str]], char: float) -
     return out
 
 
-def mark_labels(ms: list[Mark], rows: dict[tuple[int, int], int]) -> list[tuple[tuple[int, str, int], str, int]]:
+def mark_labels(ms: list[TimelineMark],
+                rows: dict[tuple[int, int], int]) -> list[tuple[tuple[int, str, int], str, int]]:
     """The escalations' and unlocks' labels: those at one time on one row in one label (two
     actions unlocked at once), each label once on its row, at its first time, with how many."""
     at: dict[tuple[int, str, int], list[str]] = {}
@@ -310,7 +311,7 @@ def mark_labels(ms: list[Mark], rows: dict[tuple[int, int], int]) -> list[tuple[
     return [(key, text, count[(row, kind, text)]) for (row, kind, text), key in first.items()]
 
 
-def _row(mk: Mark, rows: dict[tuple[int, int], int]) -> int:
+def _row(mk: TimelineMark, rows: dict[tuple[int, int], int]) -> int:
     """The row of the mark's mission attempt (the mission's latest one, if it has no row)."""
     if (mk.mission, mk.attempt) in rows:
         return rows[(mk.mission, mk.attempt)]
