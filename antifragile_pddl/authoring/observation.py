@@ -42,13 +42,6 @@ def observable_predicates(authored: AuthoredDomain, actions: Iterable[str]) -> f
     return frozenset(pred for pred, _ in sensed_patterns(authored, actions))
 
 
-def can_come_to_observe(authored: AuthoredDomain, camera: Iterable[str] = ()) -> frozenset[str]:
-    """The predicates the agent senses now or once it unlocks a hidden action (those the
-    visible and hidden actions mention), and those the ``camera`` recognises."""
-    gated = [r.action for r in authored.roles if r.partition is not Partition.EMPOWERING]
-    return observable_predicates(authored, gated) | frozenset(camera)
-
-
 def unlocking(authored: AuthoredDomain, predicate: str) -> tuple[str, ...]:
     """The hidden actions whose unlocking would let the agent sense ``predicate``, in the
     domain's order."""

@@ -11,8 +11,7 @@ import pytest
 from antifragile_pddl.agent.monitor import Monitor
 from antifragile_pddl.authoring.declarations import Partition, Severity, read_authored
 from antifragile_pddl.authoring.lint import lint
-from antifragile_pddl.authoring.observation import (can_come_to_observe, observable_predicates,
-                                                     sensed_patterns, unlocking)
+from antifragile_pddl.authoring.observation import observable_predicates, sensed_patterns, unlocking
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.reader import read_problem
 from antifragile_pddl.pddl.semantics import Semantics
@@ -52,9 +51,9 @@ def test_what_the_robot_observes_before_and_after_unlocking():
     assert ("fine-pos", (None,)) not in sensed_patterns(authored, visible)  # ... not where in the cell
     assert ("fine-pos", (None,)) in sensed_patterns(authored, (*visible, "small-move"))
     assert "oil" not in observable_predicates(authored, visible)
-    assert "fine-sensors-on" in can_come_to_observe(authored)  # small-move reads it
-    assert {"oil", "ice"} <= can_come_to_observe(authored, ("oil", "ice"))
-    assert "oil" not in can_come_to_observe(authored)  # only hazard sources mention it
+    once_unlocked = observable_predicates(authored, (*visible, *authored.actions_in(Partition.HIDDEN)))
+    assert "fine-sensors-on" in once_unlocked  # small-move reads it
+    assert "oil" not in once_unlocked  # only hazard sources mention it
 
 
 def test_unlocking_and_what_only_an_empowering_action_mentions():
@@ -63,8 +62,8 @@ def test_unlocking_and_what_only_an_empowering_action_mentions():
     assert unlocking(authored, "greasy") == ("wipe",)
     assert unlocking(authored, "smudged") == ()
     # has-cloth: wipe (hidden) reads it; an empowering action alone senses nothing
-    assert "has-cloth" in can_come_to_observe(authored)
-    assert {"greasy", "has-cloth", "at", "road"} == can_come_to_observe(authored)
+    gated = (*authored.actions_in(Partition.VISIBLE), *authored.actions_in(Partition.HIDDEN))
+    assert {"greasy", "has-cloth", "at", "road"} == observable_predicates(authored, gated)
 
 
 def _new(findings):
