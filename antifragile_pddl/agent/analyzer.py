@@ -97,7 +97,7 @@ class Analyzer:
         handle = tuple(sorted(learned.schemas)) if learned else self.same_class(schema)
         recurring = schema.name in knowledge.avoid and identified.source_facts <= knowledge.belief
         response = knowledge.response(hazard_class)
-        if recurring and schema.probability is None:  # a chance outcome (FOND) recurs by nature: no escalation
+        if recurring and not knowledge.is_chance(schema):  # a chance outcome (FOND) recurs by nature: no escalation
             response = Response(min(response + 1, Response.UNLOCK))
         rec = self.recommend(knowledge, schema.name)
         if response >= Response.ROBUST:

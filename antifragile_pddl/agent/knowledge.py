@@ -104,6 +104,12 @@ class Knowledge:
         where they strike (domain knowledge: MOVE and TURN cannot be used in the oil)."""
         return tuple(h for h in self.authored.hazards if h.name in self.avoid)
 
+    def is_chance(self, h: HazardSchema) -> bool:
+        """Is ``h`` a chance outcome of its trigger the domain declares (a FOND action's other
+        outcome: the step may work next time)?  A learned schema's probability is only the
+        share of its strikes so far: the agent treats it as any hazard it met."""
+        return h.is_chance_outcome and h.name not in dict(self.hazard_bounds)
+
     def learned_class(self, schema: str) -> LearnedClass | None:
         for c in self.classes:
             if schema in c.schemas:

@@ -377,7 +377,7 @@ class Planner:
         outcome of its trigger (FOND): the step may work next time."""
         if not self.robust:
             return ()
-        return tuple(h for h in knowledge.met_hazards() if h.triggers is not None and not h.is_chance_outcome
+        return tuple(h for h in knowledge.met_hazards() if h.triggers is not None and not knowledge.is_chance(h)
                      and h.in_area(self.semantics, state))
 
     def known(self, knowledge: Knowledge, state: State) -> tuple[HazardSchema, ...]:
