@@ -25,7 +25,7 @@
 ``authored`` is the ``AuthoredDomain`` or, better, the ``Scenario``: with it a task with no
 metric costs a step apiece (as the agent counts it), a cost that depends on the state is
 evaluated in the traced state, and missions the episode never reached (it stopped) are
-listed too, not achieved, with ``attempts`` 0.  ``episode_metrics`` sums the missions up.
+listed too, not achieved, with ``attempts`` 0.
 """
 
 from __future__ import annotations
@@ -35,10 +35,6 @@ from typing import Any
 from ..authoring.declarations import AuthoredDomain, Partition
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
-
-
-_SUMMED = ("steps", "cost", "hazards", "surprises", "recalled", "recalled_from_others", "replans", "planning_s", "empowering", "empowering_cost", "unlocked",
-           "support_cost", "attempts")
 
 
 def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
@@ -119,15 +115,6 @@ def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
     return missions
 
 
-def episode_metrics(missions: list[dict]) -> dict:
-    """The episode's totals: missions, achieved, success (the fraction achieved) and the
-    sum of every count of ``mission_metrics``."""
-    out: dict[str, Any] = {"missions": len(missions), "achieved": sum(bool(x["achieved"]) for x in missions)}
-    out["success"] = out["achieved"] / len(missions) if missions else 0.0
-    for k in _SUMMED:
-        out[k] = sum(x[k] for x in missions)
-    out["planning_s"] = round(out["planning_s"], 6)
-    return out
 
 
 def _blank(number: int, name: str | None = None) -> dict:

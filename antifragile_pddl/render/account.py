@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import collections
 
-from typing import Any, Iterable
+from typing import Any
 
 
 def _state(atoms: list[str]) -> str:
@@ -26,11 +26,6 @@ def plural(n: int, word: str) -> str:
 def stop_reason(reason: str) -> str:
     """Why a run stopped, in words (older traces wrote an interrupt as 'KeyboardInterrupt: ')."""
     return "interrupted (Ctrl-C)" if reason.startswith("KeyboardInterrupt") else reason
-
-
-def account(events: Iterable[dict[str, Any]]) -> list[str]:
-    """One line (or a few) per event that matters to a reader."""
-    return [line for e in events for line in lines(e)]
 
 
 def lines(e: dict[str, Any]) -> list[str]:

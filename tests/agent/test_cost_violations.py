@@ -24,7 +24,7 @@ from antifragile_pddl.errors import InputError
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.semantics import Semantics
 from antifragile_pddl.planning.plans import Step
-from antifragile_pddl.render.account import account
+from antifragile_pddl.render.account import lines
 
 DRAG = Path(__file__).parent / "fixtures" / "drag"
 REQUEST_CONFIG = "optimal"
@@ -136,7 +136,7 @@ def test_a_drag_is_a_hazard_identified_traced_and_told(declared):
     assert h["hazard"] == "drag" and h["hazard_class"] == "sandy"
     assert h["expected"] == h["actual"] == ["(at c2_0)"]  # the state is as expected: only the cost is not
     assert h["cost_violation"] == {"expected": 1, "executed": 5}
-    text = "\n".join(account(declared.trace.events))
+    text = "\n".join(line for e in declared.trace.events for line in lines(e))
     assert "cost violation: move c1_0 c2_0 cost 5, expected 1" in text
     record = declared.summary.knowledge.history[0]
     assert record.cost == (1.0, 5.0) and record.hazard == "drag"

@@ -13,7 +13,7 @@ from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.episode import load, options_for, run_game
 from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from antifragile_pddl.agent.designs import REGISTRY
-from antifragile_pddl.experiments.metrics import episode_metrics, mission_metrics
+from antifragile_pddl.experiments.metrics import mission_metrics
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate
 from antifragile_pddl.planning.solve import PlanRequest
@@ -159,12 +159,11 @@ def test_plan_once_meets_its_hazard_and_stops(games, case):
     assert metrics[0]["reason"].startswith("a deviation from its only plan")
 
 
-def test_episode_totals(games, case):
+def test_the_missions_metrics_add_up_to_the_game(games, case):
     metrics = mission_metrics(games["antifragile"].trace.events, case)
-    total = episode_metrics(metrics)
-    assert total["missions"] == 4 and total["achieved"] == 4 and total["success"] == 1.0
-    assert total["cost"] == sum(o.cost for o in games["antifragile"].summary.missions)
-    assert total["hazards"] == 3 and games["antifragile"].stopped is None
+    assert len(metrics) == 4 and all(m["achieved"] for m in metrics)
+    assert sum(m["cost"] for m in metrics) == sum(o.cost for o in games["antifragile"].summary.missions)
+    assert sum(m["hazards"] for m in metrics) == 3 and games["antifragile"].stopped is None
 
 
 def test_a_trace_cut_short_lists_the_missions_never_reached(games, case):

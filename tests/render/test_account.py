@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from antifragile_pddl.render.account import account, lines
+from antifragile_pddl.render.account import lines
 
 
 def _hazard(step: int) -> dict:
@@ -20,7 +20,7 @@ def test_a_hazard_is_at_the_step_the_trace_gives():
     # the step events' index and the hazard's step are 0-based within the plan: the account says the same N
     trace = [{"type": "step", "mission": 1, "index": i, "action": "(move x y)", "state": []} for i in range(6)]
     trace.append(_hazard(5))
-    text = account(trace)
+    text = [line for e in trace for line in lines(e)]  # as afplan run prints them, event by event
     assert text[0] == "  HAZARD at step 5 of the plan, (move c3 c4): skid"
     assert not any("step 6" in line for line in text)
 
