@@ -437,7 +437,7 @@ class Planner:
         if not hide:
             knowledge = replace(knowledge, avoid=frozenset())
         hazards = self.known(knowledge, state)
-        routed = self._route(knowledge, state, goal, hazards) if mode is not Mode.ROBUST or not fallback else None
+        routed = self._route(knowledge, state, goal, hazards) if mode is not Mode.ROBUST else None  # robust: no route
         if routed is not None:
             return self._planned(knowledge, state, routed, Guarantee.RESILIENT)
         if not hazards:

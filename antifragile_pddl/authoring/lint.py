@@ -121,8 +121,8 @@ def _assumed(camera: tuple[str, ...] | None) -> str:
 def _when(authored: AuthoredDomain, pred: str) -> str:
     hidden = unlocking(authored, pred)
     if hidden:
-        return f"the agent will not notice it until it unlocks {' or '.join(repr(a) for a in hidden)}"
-    return "the agent will never notice it"
+        return f"the agent will not sense it until it unlocks {' or '.join(repr(a) for a in hidden)}"
+    return "the agent will never sense it (at best it infers it from a later deviation it explains)"
 
 
 def _clashing_effects(authored: AuthoredDomain) -> list[Finding]:

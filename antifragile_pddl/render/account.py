@@ -54,7 +54,7 @@ def _plan(e) -> list[str]:
     hidden = f", {plural(e['hidden_steps'], 'hidden step')}" if e["hidden_steps"] else ""
     visible = " ".join(e["visible"]) or "no action visible (empowering actions only)"
     return [f"  plan ({e['purpose']}{mode}{note}): {plural(len(e['actions']), 'step')}{hidden}, "
-            f"cost {e['cost']:g}; visible: {visible}", "    " + " ".join(e["actions"])]
+            f"cost {e['cost']:g}; visible: {visible}", "    " + (" ".join(e["actions"]) or "(no step: it holds already)")]
 
 
 def _hazard(e) -> list[str]:

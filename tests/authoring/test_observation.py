@@ -79,14 +79,14 @@ def test_the_warnings_and_where_they_stand():
     assert all(f.loc.file == GREASE for f in findings)
     assert _new(findings) == [
         (7, 4, f"hazard 'grease' sets 'greasy', which no visible action mentions and {NO_CAMERA}: "
-               "the agent will not notice it until it unlocks 'wipe'"),
+               "the agent will not sense it until it unlocks 'wipe'"),
         (12, 4, f"hazard 'smudge' sets 'smudged', which no visible action mentions and {NO_CAMERA}: "
-                "the agent will never notice it"),
+                "the agent will never sense it (at best it infers it from a later deviation it explains)"),
         (12, 4, f"hazard 'smudge' clears 'clean-lens', which no visible action mentions and {NO_CAMERA}: "
-                "the agent will never notice it"),
+                "the agent will never sense it (at best it infers it from a later deviation it explains)"),
         (16, 4, "effect adds and deletes (greasy): in PDDL the add wins"),
         (16, 4, f"hazard 'flicker' sets and clears 'greasy', which no visible action mentions and "
-                f"{NO_CAMERA}: the agent will not notice it until it unlocks 'wipe'"),
+                f"{NO_CAMERA}: the agent will not sense it until it unlocks 'wipe'"),
         (43, 3, "effect adds and deletes (has-cloth): in PDDL the add wins"),  # fetch-cloth's (:action
     ]
     # 'gift' sets only the visibility predicate visible-wipe: the agent's own, always known
@@ -98,7 +98,7 @@ def test_a_scenarios_camera_sees_what_it_recognises():
     messages = [msg for _, _, msg in _new(findings)]
     assert not any("'smudged'" in msg for msg in messages)  # the camera recognises it
     assert ("hazard 'grease' sets 'greasy', which no visible action mentions and no camera sees: "
-            "the agent will not notice it until it unlocks 'wipe'") in messages
+            "the agent will not sense it until it unlocks 'wipe'") in messages
     assert not any("no scenario given" in msg for msg in messages)
 
 
@@ -147,6 +147,6 @@ def test_check_prints_them_and_exits_0_or_1_with_strict():
     done = afplan("check", GREASE, "--scenario", CAMERA)
     assert done.returncode == 0 and done.stdout == ""
     assert (f"{GREASE}:7:4: warning: hazard 'grease' sets 'greasy', which no visible action mentions "
-            "and no camera sees: the agent will not notice it until it unlocks 'wipe'") in done.stderr.splitlines()
+            "and no camera sees: the agent will not sense it until it unlocks 'wipe'") in done.stderr.splitlines()
     assert "0 errors, 5 warnings" in done.stderr
     assert afplan("check", "--strict", GREASE).returncode == 1
