@@ -125,7 +125,7 @@ _DEEP_ALONE = """
 import json, sys, time
 from antifragile_pddl.analysis.analyze import DEFAULT_STATE_LIMIT
 from antifragile_pddl.analysis.deep import analyze_depth
-from antifragile_pddl.analysis.policy import policy_document, searched_document
+from antifragile_pddl.analysis.policy_document import policy_document, searched_document
 from antifragile_pddl.analysis.system import from_problem
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.pddl.reader import read_problem

@@ -87,7 +87,7 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
         afplan classify domains/warehouse/domain.pddl problems/warehouse/p01.pddl --no-plan --depth inf
     """
     from ..analysis import analyze as an
-    from ..analysis.report import to_json, to_text
+    from ..analysis.analysis_report import to_json, to_text
 
     problem = _one_problem(problem_file, problem, scenario)
     if plan_file and no_plan:
@@ -159,7 +159,7 @@ class _Deep:
 
 def _deep(system, result, depth, limit: int, mission: int) -> _Deep:
     from ..analysis.deep import analyze_depth
-    from ..analysis.policy import policy_document, searched_document
+    from ..analysis.policy_document import policy_document, searched_document
 
     if not 1 <= mission <= len(system.missions):
         raise InputError(f"there is no mission {mission} (the system has {len(system.missions)})",
@@ -205,14 +205,14 @@ def _write_outputs(result, deep: _Deep | None, graph_file: str | None, policy_fi
 
         atomic_write(graph_file, analysis_graphml(result), "--graph")
     elif graph_file.lower().endswith(".png"):
-        from ..render.policy import draw_policy
+        from ..render.policy_figure import draw_policy
 
         try:
             draw_policy(deep.document, graph_file)
         except InputError as e:
             return e
     else:
-        from ..analysis.policy import policy_graphml
+        from ..analysis.policy_document import policy_graphml
 
         atomic_write(graph_file, policy_graphml(deep.document), "--graph")
     return None

@@ -41,7 +41,7 @@ def command(results_dir, out) -> None:
 
         afplan report out/antifragility -o out/antifragility/report
     """
-    from ..render.report import OPTIONAL_FILES, read_results, report_files, summary_text
+    from ..render.batch_report import OPTIONAL_FILES, read_results, report_files, summary_text
 
     check_output_dir(out, "-o")
     results = read_results(results_dir)

@@ -23,7 +23,7 @@ from policy_validator import PolicyError, validate
 from test_oracle import SETTINGS, Random, build, systems
 from antifragile_pddl.analysis import deep
 from antifragile_pddl.analysis.evaluate import evaluate
-from antifragile_pddl.analysis.policy import policy_document
+from antifragile_pddl.analysis.policy_document import policy_document
 from antifragile_pddl.analysis.system import System, from_problem
 from antifragile_pddl.authoring.declarations import parse_authored
 from antifragile_pddl.authoring.scenario import override

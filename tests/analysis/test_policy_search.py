@@ -7,7 +7,7 @@ import pytest
 
 from policy_validator import validate
 from test_deep import deep_from_start, fond_system
-from antifragile_pddl.analysis.policy import searched_document
+from antifragile_pddl.analysis.policy_document import searched_document
 from antifragile_pddl.analysis.policy_search import search_policy
 
 

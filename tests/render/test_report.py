@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.errors import InputError
-from antifragile_pddl.render import report as rp
+from antifragile_pddl.render import batch_report as rp
 
 from conftest import afplan
 

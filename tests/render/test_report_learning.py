@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from antifragile_pddl.render import report as rp
+from antifragile_pddl.render import batch_report as rp
 
 from test_report_memory import _assert_png, _records, _write
 

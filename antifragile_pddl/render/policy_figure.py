@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..analysis.policy import policy_graph
+from ..analysis.policy_document import policy_graph
 from ..errors import InputError, Loc
 from .canvas import pyplot
 
