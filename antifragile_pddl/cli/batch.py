@@ -57,7 +57,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> N
 
     from ..experiments import runner
     from ..experiments.experiment_file import read_experiment
-    from ..experiments.results import check_results_dir, open_results
+    from ..experiments.results_dir import check_results_dir, open_results
     from ..experiments.spec import jobs as jobs_of
 
     if workers is not None and scheduler is not None:
@@ -73,7 +73,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> N
             note(message)
         with open_results(out_dir, exp.text, resume, {"jobs": len(selected), **where}) as results:
             if exp.knowledge is not None:  # what the memory and fleet episodes start from
-                from ..experiments.knowledge import take_snapshot
+                from ..experiments.experiment_store import take_snapshot
 
                 take_snapshot(exp.knowledge, out_dir)
             if exp.training is not None and any(j.design.trained for j in selected):

@@ -14,7 +14,7 @@ plays it: the same loaded scenario, options, PlanRequest and seed (``run_game``)
 With ``traces``, the episode's traces -- the JSON Lines ``afplan run --trace`` writes, one
 per game recorded, one per agent of a fleet -- travel back in the record under
 ``TRACE_TEXTS`` (name in the results directory -> text), which the results' writer takes
-out and writes beside ``episodes.jsonl`` (``results.Results.append``): a worker on another
+out and writes beside ``episodes.jsonl`` (``results_dir.Results.append``): a worker on another
 machine needs no access to the results directory.
 """
 
@@ -30,9 +30,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-from .knowledge import private_store
+from .experiment_store import private_store
 from .replay import replay_fields, worlds_dir
-from .results import TRACE_TEXTS, trace_name
+from .results_dir import TRACE_TEXTS, trace_name
 from .scenario_cache import ScenarioCache
 from .spec import Job
 

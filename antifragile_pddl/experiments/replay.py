@@ -99,7 +99,7 @@ def _seeded(job: Job, out_dir: str | Path) -> str:
     """The experiment's knowledge snapshot imported first, when the episode starts from it."""
     if job.knowledge is None:
         return ""
-    from .knowledge import SNAPSHOT
+    from .experiment_store import SNAPSHOT
 
     snapshot = Path(out_dir).absolute() / SNAPSHOT
     return shlex.join([PROGRAM, "knowledge", "import", "NEW.sqlite", str(snapshot)]) + "; then "

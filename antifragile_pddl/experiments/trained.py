@@ -57,7 +57,7 @@ def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], Non
     from ..planning.solve import PlanRequest
     from ..store import open_store
     from ..store.exchange import export_text
-    from .results import write_atomically
+    from .results_dir import write_atomically
     from .training import train
 
     t = exp.training

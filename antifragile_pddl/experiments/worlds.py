@@ -38,7 +38,7 @@ from ..authoring.robot_grid import DELTA, DIRS, SURFACES, GridMap, cell, problem
 from ..pddl import model as m
 from ..pddl.reader import read_domain
 from ..pddl.writer import write_problem
-from .results import write_atomically
+from .results_dir import write_atomically
 from .spec import ScenarioSource, WorldParams
 
 Cell = tuple[int, int]

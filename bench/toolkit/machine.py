@@ -30,7 +30,7 @@ def commit() -> tuple[str | None, bool | None]:
 
 def machine() -> dict:
     import antifragile_pddl
-    from antifragile_pddl.experiments.results import cpu_model
+    from antifragile_pddl.experiments.results_dir import cpu_model
 
     head, dirty = commit()
     return {"cpus": os.cpu_count(), "cpus_usable": len(os.sched_getaffinity(0)), "cpu_model": cpu_model(),

@@ -19,7 +19,7 @@ from batch_support import (CASE_STUDY, FAULTS, batch, by_id, job_ids, records, s
 from leftovers import assert_nothing_left, cmdline, marked
 
 from antifragile_pddl.errors import InputError
-from antifragile_pddl.experiments import results as results_module
+from antifragile_pddl.experiments import results_dir as results_module
 from antifragile_pddl.experiments.runner import Progress
 
 SEEDS = (1, 2, 3)

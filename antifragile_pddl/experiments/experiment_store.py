@@ -23,7 +23,7 @@ def take_snapshot(spec: str, out_dir: str | Path) -> Path:
     """``DIR/knowledge-start.json``: the facts of ``spec`` now (kept when it exists: a resume)."""
     from ..store import open_store
     from ..store.exchange import export_text
-    from .results import write_atomically
+    from .results_dir import write_atomically
 
     path = Path(out_dir) / SNAPSHOT
     if not path.exists():
