@@ -122,9 +122,8 @@ def test_a_design_that_is_no_single_run_says_so(tmp_path):
     exp = read_experiment(experiment(tmp_path / "designs.toml", designs, world=False))
     got = {(j.design.name, j.seed): replay_fields(j, tmp_path / "out") for j in jobs(exp)}
     policy = got["antifragile-later-current-resilient-direct", 2]["replay"]
-    assert policy.endswith("--seed 2 --design antifragile --strategy direct --when later --duration current "
-                           "--mode resilient")
-    assert got["antifragile-learning", 1]["replay"].endswith("--design antifragile --hazards learn")
+    assert policy.endswith("--seed 2 --design antifragile-later-current-resilient-direct")
+    assert got["antifragile-learning", 1]["replay"].endswith("--design antifragile-learning")
     memory = got["antifragile-memory", 2]
     assert memory["replay"] is None and "chain" in memory["replay_note"]
     assert "--seed 1 --design antifragile --knowledge NEW.sqlite; then" in memory["replay_note"]
