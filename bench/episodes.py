@@ -39,14 +39,14 @@ def options(parser) -> None:
 
 
 def scenario():
-    from antifragile_pddl.agent.episode import load
+    from antifragile_pddl.agent.game import load
 
     return load(str(ROBOT_DOMAIN), None)
 
 
 def episode(sc, route: str, seed=None):
     from antifragile_pddl.agent import designs
-    from antifragile_pddl.agent.episode import options_for, run_game
+    from antifragile_pddl.agent.game import options_for, run_game
     from antifragile_pddl.planning.solve import PlanRequest, Route
 
     return run_game(sc, options_for(sc, designs.ANTIFRAGILE), PlanRequest(config="optimal", route=Route(route)),

@@ -28,7 +28,7 @@ from toolkit.cli import Benchmark, run
 from toolkit.paths import ROBOT_DOMAIN as DOMAIN
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.experiments.results_dir import cpu_model
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate

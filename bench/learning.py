@@ -33,7 +33,7 @@ from toolkit.paths import ROBOT_DOMAIN as ROBOT
 from toolkit.paths import ROOT, SHARED
 from toolkit.results import earlier
 
-from antifragile_pddl.agent.episode import load
+from antifragile_pddl.agent.game import load
 from antifragile_pddl.experiments.learning_quality import learn, quality, true_hazards, walk
 from antifragile_pddl.experiments.spec import WorldParams
 from antifragile_pddl.experiments.worlds import generate

@@ -95,7 +95,7 @@ from itertools import permutations, product
 from typing import Iterator, Literal
 
 from ..authoring.hazards import HazardSchema
-from ..authoring.writer import write_hazards
+from ..authoring.declarations_writer import write_hazards
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Step

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from ..authoring.hazards import HazardSchema
-from ..authoring.writer import write_hazards
+from ..authoring.declarations_writer import write_hazards
 from ..pddl import model as m
 from ..pddl.semantics import State
 from .analyzer import Assessment

@@ -41,7 +41,7 @@ from typing import Any, Protocol
 
 from ..authoring.declarations import read_hazards
 from ..authoring.hazards import HazardSchema
-from ..authoring.writer import write_hazards
+from ..authoring.declarations_writer import write_hazards
 from ..errors import InputError
 from ..pddl import model as m
 from ..pddl.semantics import State

@@ -23,7 +23,7 @@ Observation then carries ``cost = (expected, executed)``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Callable
 
 from ..authoring.declarations import AuthoredDomain
@@ -49,7 +49,7 @@ class Observation:
     cost: tuple[float, float] | None = None  # (expected, executed): a cost violation
 
     def covers(self, atom: m.Atom) -> bool:
-        return _matches(atom, self.patterns)
+        return Sensed.of(self.patterns).covers(atom)
 
     @property
     def actual(self) -> State:
@@ -62,28 +62,37 @@ def merge(expected: State, observation: Observation) -> State:
     return (expected - covered(expected, observation.patterns)) | observation.atoms
 
 
-@lru_cache(maxsize=256)
+class Sensed(frozenset):
+    """The patterns a Monitor senses with one visible set, indexed by predicate once (the
+    Monitor keeps one per visible set: no cache outlives it)."""
+
+    @classmethod
+    def of(cls, patterns) -> "Sensed":
+        return patterns if isinstance(patterns, Sensed) else cls(patterns)
+
+    @cached_property
+    def by_predicate(self) -> dict[str, tuple[tuple[str | None, ...], ...]]:
+        out: dict[str, list] = {}
+        for pred, args in self:
+            out.setdefault(pred, []).append(args)
+        return {pred: tuple(sorted(args, key=lambda a: tuple(x is not None for x in a)))
+                for pred, args in out.items()}
+
+    def covers(self, atom: m.Atom) -> bool:
+        for args in self.by_predicate.get(atom.predicate, ()):
+            if len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args)):
+                return True
+        return False
+
+    def covered(self, state: State) -> State:
+        """The atoms of ``state`` these patterns cover (the predicates first: most are not sensed)."""
+        sensed = self.by_predicate
+        return State([a for a in state if a.predicate in sensed and self.covers(a)])
+
+
 def covered(state: State, patterns: frozenset[Pattern]) -> State:
-    """The atoms of ``state`` the patterns cover (the predicates first: most are not sensed)."""
-    sensed = _by_predicate(patterns)
-    return State([a for a in state if a.predicate in sensed and _matches(a, patterns)])
-
-
-@lru_cache(maxsize=1 << 16)
-def _matches(atom: m.Atom, patterns: frozenset[Pattern]) -> bool:
-    for args in _by_predicate(patterns).get(atom.predicate, ()):
-        if len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args)):
-            return True
-    return False
-
-
-@lru_cache(maxsize=64)
-def _by_predicate(patterns: frozenset[Pattern]) -> dict[str, tuple[tuple[str | None, ...], ...]]:
-    out: dict[str, list] = {}
-    for pred, args in patterns:
-        out.setdefault(pred, []).append(args)
-    return {pred: tuple(sorted(args, key=lambda a: tuple(x is not None for x in a)))
-            for pred, args in out.items()}
+    """The atoms of ``state`` the patterns cover."""
+    return Sensed.of(patterns).covered(state)
 
 
 class Monitor:
@@ -96,8 +105,8 @@ class Monitor:
         self.camera = camera
         self._patterns = lru_cache(maxsize=64)(self._compute_patterns)
 
-    def _compute_patterns(self, actions: tuple[str, ...]) -> frozenset[Pattern]:
-        return sensed_patterns(self.authored, actions)
+    def _compute_patterns(self, actions: tuple[str, ...]) -> Sensed:
+        return Sensed(sensed_patterns(self.authored, actions))
 
     def patterns(self, visible_actions: tuple[str, ...]) -> frozenset[Pattern]:
         return self._patterns(tuple(sorted(visible_actions)))

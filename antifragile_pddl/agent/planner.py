@@ -111,7 +111,7 @@ class GameMemo:
     player plays on them (``GameMemos``: the episodes of a batch play one scenario again and again).
 
     Pure computations only: the envelope task's translation, the ground sources of a
-    hazard, whether a belief is in a hazard's area, the states a plan visits and a hazard's
+    hazard, the states a plan visits and a hazard's
     consequences by the agent's model, and verdicts of the validator on a plan for an exact
     question (the same plan, from the same state, for the same task).  Never a planner's
     answer: a search may time out or fail, and a game must not play differently
@@ -131,18 +131,9 @@ class GameMemo:
         self.walks: dict[tuple, tuple] = {}  # (state, steps) -> the states visited, the total-cost
         self.consequences: dict[tuple, tuple] = {}  # (hazard name, state, next step) -> the states it leaves
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
-        self._statics: dict[State, State] = {}  # one object per distinct set of static facts
 
     def hazard_key(self, h: HazardSchema):
         return h if self.by_schema else h.name
-
-    def interned(self, static: State) -> State:
-        """The one kept object equal to ``static`` (keys that share it cost its memory once)."""
-        known = self._statics.get(static)
-        if known is None:
-            self.keep(self._statics, static, static)
-            known = static
-        return known
 
     _lock = threading.Lock()  # the Manager's concurrent task (W = Later) plans too
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..authoring.compiler import HIDDEN_PENALTY, ActionSet, compile_task
-from ..authoring.writer import write_authored
+from ..authoring.declarations_writer import write_authored
 from ..pddl.writer import write_domain, write_problem
 from .common import allow_domain_mismatch_option, check_output_dir, intended_option, load_task, note, write_files
 

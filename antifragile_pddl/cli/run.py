@@ -69,7 +69,7 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
         afplan run domains/robot/domain.pddl --trace out/robot/trace.jsonl
         afplan run domains/robot/domain.pddl --knowledge out/robot/knowledge.sqlite
     """
-    from ..agent.episode import load, options_for, run_game
+    from ..agent.game import load, options_for, run_game
     from ..planning.solve import PlanRequest, Route
     from ..render.account import lines
 

@@ -57,7 +57,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
         afplan train domains/robot/domain.pddl --schedule experiments/schedules/robot-spills.toml --hazards declared --episodes 1 --journal out/train/robot.jsonl
     """
     from ..agent.designs import ANTIFRAGILE
-    from ..agent.episode import load, options_for
+    from ..agent.game import load, options_for
     from ..agent.memory import Session
     from ..authoring.schedule import read_scenario_schedule
     from ..experiments.training import exit_code, train

@@ -142,7 +142,7 @@ def _play(job: Job, path: Path, out: Path, lines: Lines | None,
           caches: EpisodeCaches) -> tuple[list[dict], str | None]:
     """The missions' metrics, and the error when the game stopped (a planner failure); the
     recorded game's trace into ``lines`` when given."""
-    from ..agent.episode import options_for, run_game
+    from ..agent.game import options_for, run_game
     from .metrics import mission_metrics
 
     if job.design.fleet:

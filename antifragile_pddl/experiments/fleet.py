@@ -87,7 +87,7 @@ def rotated(scenario, i: int):
 def prepare(spec: FleetSpec):
     """The scenario and the store, checked in this process before any agent starts (bad
     input is reported once, with its location, and no agent is left running)."""
-    from ..agent.episode import load
+    from ..agent.game import load
     from ..store import open_store
 
     scenario = load(spec.domain, spec.scenario, problem=spec.problem)
@@ -186,7 +186,7 @@ def _barrier(conn) -> Callable[[int], None]:
 def play_agent(spec: FleetSpec, i: int, seed: int, before_mission: Callable[[int], None] | None = None,
                trace_path: str | None = None) -> AgentResult:
     """Agent ``i`` of the fleet: its rotated scenario, its seed, the shared store."""
-    from ..agent.episode import load, options_for, run_game
+    from ..agent.game import load, options_for, run_game
     from ..agent.memory import Session
     from ..planning.solve import PlanRequest
     from ..store import open_store

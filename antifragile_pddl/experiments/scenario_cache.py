@@ -28,7 +28,7 @@ class ScenarioCache:
     def load(self, domain: str, path: str, problem: bool = False) -> Scenario:
         """``agent.episode.load`` of a scenario file (or of a problem file's one-mission
         scenario), read again only when a file it read has changed since."""
-        from ..agent.episode import load
+        from ..agent.game import load
 
         key = (domain, path, problem)
         kept = self._kept.get(key)

@@ -35,7 +35,7 @@ def snapshot_path(out_dir: str | Path) -> Path:
 
 def _scenario(source: ScenarioSource, world: int, worlds_dir: Path):
     """World ``world`` of the family (generated under ``worlds_dir`` when it is generated)."""
-    from ..agent.episode import load
+    from ..agent.game import load
     from .worlds import scenario_path
 
     path, domain = str(scenario_path(source, world, worlds_dir)), str(source.domain)
@@ -50,7 +50,7 @@ def check_schedule(source: ScenarioSource, schedule: Path) -> None:
 
 def run_training(exp: Experiment, out_dir: str | Path, note: Callable[[str], None] = lambda s: None) -> Path:
     """Train (or finish training, on a resume) and write the snapshot; its path."""
-    from ..agent.episode import options_for
+    from ..agent.game import options_for
     from ..agent.designs import ANTIFRAGILE
     from ..agent.memory import Session
     from ..errors import PlannerFailure

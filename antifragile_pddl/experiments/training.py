@@ -128,7 +128,7 @@ def play_episode(scenario: Scenario, schedule: Schedule, episode: int, seed: int
                  memos: GameMemos | None = None) -> dict[str, Any]:
     """One episode: the control game, then the injected one; its record (without the identity).
     ``memos``: those of the games the trainer plays (None: the episode's own)."""
-    from ..agent.episode import run_game
+    from ..agent.game import run_game
     from ..agent.memory import Session
 
     start = time.perf_counter()

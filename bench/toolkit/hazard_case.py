@@ -28,7 +28,7 @@ LANDING = {"north": "s", "south": "n", "east": "w", "west": "e"}  # the edge a s
 
 def case_study() -> tuple:
     """(authored, problem, known oil, displaced (cell, heading, offset), goal cell, info)."""
-    from antifragile_pddl.agent.episode import load
+    from antifragile_pddl.agent.game import load
 
     scenario = load(str(ROBOT_DOMAIN), None)
     seen = [m.Atom("oil", (c,)) for c in ("c1_0", "c1_1", "c2_0", "c2_1", "c3_0", "c3_1")]

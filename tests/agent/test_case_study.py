@@ -14,7 +14,7 @@ import pytest
 from antifragile_pddl.agent import designs
 from antifragile_pddl.authoring.policy import Mode, Strategy
 from antifragile_pddl.agent.planner import Planner
-from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.agent.game import options_for, run_game
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.render.account import lines
 from antifragile_pddl.pddl.semantics import Semantics

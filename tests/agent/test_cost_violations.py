@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.agent.game import options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.agent.learner import HazardModel, Transition, to_declarations
 from antifragile_pddl.agent.monitor import Monitor

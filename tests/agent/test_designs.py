@@ -13,7 +13,7 @@ import pytest
 
 from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.designs import Design, Mechanisms, Registry
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest
 
 from conftest import ROOT

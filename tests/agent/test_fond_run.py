@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.agent.planner import GameMemos
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.planning.validate import validate

@@ -15,13 +15,13 @@ import pytest
 from click.testing import CliRunner
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.agent.learner import HazardModel, Transition
 from antifragile_pddl.agent.memory import DOMAIN_WIDE, KINDS, Fact, Session, facts_of, learned_key, with_facts
 from antifragile_pddl.agent.trace import atom_of
 from antifragile_pddl.authoring.declarations import read_authored, read_hazards
-from antifragile_pddl.authoring.writer import write_hazards
+from antifragile_pddl.authoring.declarations_writer import write_hazards
 from antifragile_pddl.cli.main import main
 from antifragile_pddl.pddl.semantics import State
 from antifragile_pddl.planning.plans import Step

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from antifragile_pddl.agent.episode import load
+from antifragile_pddl.agent.game import load
 from antifragile_pddl.agent.learner import HazardModel, Transition, to_declarations
 from antifragile_pddl.authoring.declarations import read_authored
 from antifragile_pddl.authoring.scenario import HazardActivation, Waypoint
-from antifragile_pddl.authoring.writer import write_authored
+from antifragile_pddl.authoring.declarations_writer import write_authored
 from antifragile_pddl.experiments.learning_quality import learn, quality, true_hazards, walk
 from antifragile_pddl.pddl import model as m
 from antifragile_pddl.pddl.semantics import Semantics

@@ -13,7 +13,7 @@ from pathlib import Path
 from click.testing import CliRunner
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.agent.memory import DOMAIN_WIDE, Fact, Session, facts_of, with_facts
 from antifragile_pddl.cli.main import main
 from antifragile_pddl.pddl.semantics import State

@@ -13,7 +13,7 @@ from dataclasses import replace
 import pytest
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.agent.game import options_for, run_game
 from antifragile_pddl.agent.knowledge import Knowledge
 from antifragile_pddl.authoring.scenario import read_scenario
 from antifragile_pddl.planning.solve import PlanRequest

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.agent.game import options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.authoring.scenario import read_scenario
 

@@ -14,7 +14,7 @@ import pytest
 
 from antifragile_pddl.agent import designs
 from antifragile_pddl.authoring.policy import Duration, Mode, Timing
-from antifragile_pddl.agent.episode import options_for, run_game
+from antifragile_pddl.agent.game import options_for, run_game
 from antifragile_pddl.planning.solve import PlanRequest
 from antifragile_pddl.authoring.scenario import read_scenario
 

@@ -23,7 +23,7 @@ import pytest
 
 from antifragile_pddl.agent import planner as planner_module
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.planning import grounded
 from antifragile_pddl.planning.solve import PlanRequest
 from conftest import ROOT
@@ -150,7 +150,7 @@ def test_when_the_fresh_call_fails_too_the_agent_resets_to_a_waypoint(monkeypatc
 EPISODE = """
 import sys
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.planning import grounded
 from antifragile_pddl.planning.solve import PlanRequest
 

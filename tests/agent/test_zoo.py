@@ -23,7 +23,7 @@ import json
 import pytest
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.agent.trace import atom_of
 from antifragile_pddl.authoring.compiler import ActionSet, compile_task
 from antifragile_pddl.authoring.scenario import Scenario

@@ -16,7 +16,7 @@ import pytest
 from antifragile_pddl.authoring.declarations import determinised, read_authored
 from antifragile_pddl.authoring.fond import determinise, outcomes
 from antifragile_pddl.authoring.scenario import problem_scenario
-from antifragile_pddl.authoring.writer import write_authored
+from antifragile_pddl.authoring.declarations_writer import write_authored
 from antifragile_pddl.environment import Environment
 from antifragile_pddl.errors import InputError
 from antifragile_pddl.planning.plans import Step

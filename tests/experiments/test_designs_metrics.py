@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for, run_game
+from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.authoring.policy import Duration, Mode, Recommendation, Strategy, Timing
 from antifragile_pddl.agent.designs import REGISTRY
 from antifragile_pddl.experiments.metrics import mission_metrics

@@ -13,7 +13,7 @@ import psutil
 import pytest
 from click.testing import CliRunner
 
-from antifragile_pddl.agent.episode import load
+from antifragile_pddl.agent.game import load
 from antifragile_pddl.cli.main import main
 from antifragile_pddl.experiments.fleet import FleetSpec, agent_seed, play_agent, rotated, run_fleet
 

@@ -7,7 +7,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from antifragile_pddl.agent.episode import load
+from antifragile_pddl.agent.game import load
 from antifragile_pddl.agent.learner import HazardModel
 from antifragile_pddl.authoring.scenario import HazardActivation
 from antifragile_pddl.environment import Environment

@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 import macq_observer  # noqa: E402
 
-from antifragile_pddl.agent.episode import load  # noqa: E402
+from antifragile_pddl.agent.game import load  # noqa: E402
 from antifragile_pddl.experiments.learning_quality import true_hazards, walk  # noqa: E402
 from antifragile_pddl.pddl.semantics import Semantics  # noqa: E402
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from antifragile_pddl.agent import designs
-from antifragile_pddl.agent.episode import load, options_for
+from antifragile_pddl.agent.game import load, options_for
 from antifragile_pddl.agent.memory import Session
 from antifragile_pddl.authoring.schedule import SteadyState, read_schedule
 from antifragile_pddl.errors import InputError

@@ -36,7 +36,7 @@ from functools import cache
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from antifragile_pddl.agent.episode import load
+from antifragile_pddl.agent.game import load
 from antifragile_pddl.authoring.compiler import ActionSet, CompiledTask, compile_task
 from antifragile_pddl.authoring.declarations import AuthoredDomain, HazardSchema, Partition, read_authored
 from antifragile_pddl.authoring.envelope import PSEUDO, envelope

@@ -181,7 +181,7 @@ def test_figures_are_drawn_without_the_agent_or_a_planner(drone_run, tmp_path):
     """Drawing reads the trace: with the agent and the planners unimportable it still works."""
     code = (
         "import sys\n"
-        "for m in ('antifragile_pddl.agent.episode', 'antifragile_pddl.agent.manager',"
+        "for m in ('antifragile_pddl.agent.game', 'antifragile_pddl.agent.manager',"
         " 'antifragile_pddl.planning.solve', 'unified_planning'):\n"
         "    sys.modules[m] = None\n"
         "import json\n"
