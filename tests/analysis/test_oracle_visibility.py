@@ -11,20 +11,16 @@ visible, as the agent's Act_v does.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import oracle
+from place_systems import system_of
 from antifragile_pddl.analysis.verdicts import Properties
 from antifragile_pddl.analysis.evaluate import evaluate
-from antifragile_pddl.analysis.system import MissionSpec, System, from_problem
-from antifragile_pddl.authoring.declarations import parse_authored
-from antifragile_pddl.authoring.scenario import override
-from antifragile_pddl.pddl import model as m
-from antifragile_pddl.pddl.reader import parse_problem
-from antifragile_pddl.pddl.sexpr import Source
+from antifragile_pddl.analysis.system import System
 
 GAIN, LOSS, KEEP = "gain", "loss", "keep"
 
@@ -109,21 +105,7 @@ def to_pddl(c: Case) -> tuple[str, str]:
 
 
 def build(c: Case) -> System:
-    dtext, ptext = to_pddl(c)
-    authored = parse_authored(Source("vis.pddl", dtext))
-    assert not authored.errors(), authored.errors()
-    problem = parse_problem(Source("vis-p.pddl", ptext), authored.domain)
-    system = from_problem(authored, problem, "vis-p.pddl")
-    base = frozenset(problem.init)
-
-    def goal(places: frozenset[int]) -> m.Formula:
-        atoms = tuple(m.Atom("at", (f"s{i}",)) for i in sorted(places))
-        return atoms[0] if len(atoms) == 1 else m.Or(atoms)
-
-    missions = tuple(MissionSpec(f"m{k}", goal(g), None if start is None else
-                                 override(base, (m.Atom("at", (f"s{start}",)),)), active)
-                     for k, (start, g, active) in enumerate(c.missions))
-    return replace(system, missions=missions)
+    return system_of("vis", *to_pddl(c), list(c.missions))
 
 
 def explicit_id(system: System, s: int) -> int:
