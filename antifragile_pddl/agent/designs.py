@@ -34,6 +34,7 @@ class Mechanisms:
     contingencies: bool = True  # plans the recoveries from known sources' consequences before executing
     routes: bool = True  # follows resilient routes where actions have chance outcomes (FOND)
     learns_schemas: bool = False  # told no hazard: learns hazard schemas from deviations (--hazards learn)
+    clairvoyant: bool = False  # told the true world: the scenario's [world] facts, which hazards strike when
     memory: bool = False  # experiments: knowledge carried from episode to episode, seed to seed
     trained: bool = False  # experiments: starts from what the experiment's [training] learned
     fleet: int = 0  # experiments: this many agents sharing one knowledge store (0: one agent, no fleet)
@@ -139,6 +140,11 @@ _add(Design("visible-only-learning", "the antifragile agent without unlocking: i
             _LEARNING))
 _add(Design("all-visible-learning", "every action visible from the start, learning hazard sources and planning "
                                     "around them like the antifragile agent", replace(_LEARNING, partition=False)))
+CLAIRVOYANT = _add(Design("clairvoyant", "told the true world (the scenario's world facts, which hazards strike "
+                                         "when) with every action visible from the start: robust plans around "
+                                         "every hazard source from mission 1, the bound on cost",
+                          replace(_LEARNING, partition=False, clairvoyant=True),
+                          recommendation=Recommendation(Timing.NOW, Duration.ALL, Mode.ROBUST)))
 _add(Design("antifragile-memory", "the antifragile agent remembering: each episode starts from what the "
                                   "episodes of the earlier seeds learned on its world", Mechanisms(memory=True)))
 _add(Design("antifragile-learning", "the antifragile agent told no hazard: it learns hazard schemas from the "

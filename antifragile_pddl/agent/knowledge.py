@@ -81,6 +81,9 @@ class Knowledge:
     # learned schemas recalled from a memory (``learned`` facts), each with its bound: the
     # agent's hazards from the start, in ``authored`` before those it learns in this run
     prior_hazards: tuple[tuple[HazardSchema, str], ...] = ()
+    # hazards known not to strike in this mission (a clairvoyant agent is told the scenario's
+    # activation schedule): nothing to plan around yet
+    dormant: frozenset[str] = frozenset()
 
     @classmethod
     def initial(cls, authored: AuthoredDomain, problem: m.Problem, belief: State,
@@ -96,7 +99,10 @@ class Knowledge:
 
     def hazards_to_avoid(self) -> tuple[HazardSchema, ...]:
         """The known hazards: every one the agent is told of or has learned (where each
-        strikes is a matter of its belief: ``HazardSchema.ground_sources``)."""
+        strikes is a matter of its belief: ``HazardSchema.ground_sources``), but those it
+        knows to be dormant in this mission."""
+        if self.dormant:
+            return tuple(h for h in self.authored.hazards if h.name not in self.dormant)
         return self.authored.hazards
 
     def met_hazards(self) -> tuple[HazardSchema, ...]:
@@ -150,6 +156,9 @@ class Knowledge:
 
     def with_hazard_model(self, model: Any) -> "Knowledge":
         return replace(self, hazard_model=model)
+
+    def with_dormant(self, hazards: frozenset[str]) -> "Knowledge":
+        return replace(self, dormant=frozenset(hazards))
 
     def with_switch_off(self, preds: frozenset[str]) -> "Knowledge":
         return replace(self, switch_off=frozenset(preds))

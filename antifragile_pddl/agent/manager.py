@@ -61,6 +61,9 @@ class Manager:
             stopped = None
             for number, mission in self.env.missions():
                 k = self._regain(room, self._recall(room, k, number), number, mission)
+                if room.mechanisms.clairvoyant:  # told which hazards can strike in this mission
+                    active = {h.name for h in self.env.active_hazards()}
+                    k = k.with_dormant(frozenset(h.name for h in self.authored.hazards if h.name not in active))
                 k, outcome, stopped = self._mission(room, k.with_belief(self._observe_all(room, k, mission)),
                                                     number, mission)
                 remember(room, k, number)
@@ -159,8 +162,9 @@ class Manager:
     def _observe_all(self, room: Room, k: Knowledge, mission: Mission | None = None) -> State:
         """The agent's picture at a mission start: what it was told (the problem's initial
         state at first, its static facts later: the world has moved on), what it learned,
-        where the mission starts when it names a start, what it sees."""
-        init = self.scenario.problem.init
+        where the mission starts when it names a start, what it sees.  A clairvoyant agent
+        is told the true world too: the scenario's world facts are part of its told facts."""
+        init = self.scenario.problem.init + (self.scenario.world_facts if room.mechanisms.clairvoyant else ())
         first = not any(a.predicate in self.fluents for a in k.belief)  # recalled facts are static
         told = frozenset(a for a in init if first or a.predicate not in self.fluents)
         belief = told | k.belief
