@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
 from .experiment_store import private_store
+from .optimum import Optima, with_optima
 from .replay import replay_fields, worlds_dir
 from .results_dir import TRACE_TEXTS, trace_name
 from .scenario_cache import ScenarioCache
@@ -55,15 +56,18 @@ def worker_name() -> str:
 
 def record_of(job: Job, out_dir: str | Path, status: str = OK, error: str | None = None,
               scenario: str | None = None, missions: list[dict] | None = None, elapsed_s: float | None = None,
-              worker: str | None = None) -> dict[str, Any]:
+              worker: str | None = None, optima: Optima | None = None) -> dict[str, Any]:
     """The record of ``job`` played into ``out_dir``, every key present (a failure found
-    outside the episode -- its worker died -- is recorded with the same keys)."""
+    outside the episode -- its worker died -- is recorded with the same keys).  Each
+    mission's hazard-free optimum (``optimum.with_optima``; ``optima``: what the process
+    keeps between its episodes) replaces the start and goal ``mission_metrics`` kept."""
     named = job.source.file or job.source.problem
     if scenario is None and named is not None:
         scenario = str(named)
+    missions = with_optima(job, lambda: _scenario_file(job, Path(out_dir)), missions or [], optima)  # optimum.py
     return {"id": job.id, "family": job.family, "world": job.world, "design": job.design.name,
             "scenario": scenario, "seed": job.seed, "status": status, "error": error,
-            "missions": missions or [], "elapsed_s": elapsed_s, "worker": worker,
+            "missions": missions, "elapsed_s": elapsed_s, "worker": worker,
             **replay_fields(job, out_dir), "traces": []}
 
 
@@ -81,6 +85,7 @@ class EpisodeCaches:
 
     scenarios: ScenarioCache = field(default_factory=ScenarioCache)
     memos: GameMemos = field(default_factory=_game_memos)
+    optima: Optima = field(default_factory=Optima)  # the missions' hazard-free optima (optimum.py)
 
 
 def run_episode(job: Job, out_dir: str, traces: bool = False, caches: EpisodeCaches | None = None) -> dict[str, Any]:
@@ -100,7 +105,7 @@ def run_episode(job: Job, out_dir: str, traces: bool = False, caches: EpisodeCac
         except Exception as e:  # anything inside the episode is its failure, not the batch's
             error = error_text(e)
         record = record_of(job, out, OK if error is None else FAILED, error, scenario, missions,
-                           round(time.perf_counter() - start, 3), worker_name())
+                           round(time.perf_counter() - start, 3), worker_name(), caches.optima)
         if lines is not None:  # what was traced, up to where the game stopped or raised
             texts = {trace_name(job.id, suffix): "".join(kept) for suffix, kept in lines.items()}
             record["traces"] = sorted(texts)

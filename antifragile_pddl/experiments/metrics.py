@@ -20,7 +20,10 @@
   switched on (``visibility`` events, cause ``empowering``);
 - ``support_cost``: the support cost carried, the sum over every step executed (empowering
   ones too) of the support costs of the actions visible at that step: the mission's
-  ``visible`` list, changed by each ``visibility`` event in trace order.
+  ``visible`` list, changed by each ``visibility`` event in trace order;
+- ``start``, ``goal``: the mission's true start fluents (its first attempt's ``mission``
+  event) and its goal as written; None if it was never reached.  ``optimum.with_optima``
+  puts the mission's hazard-free optimum in their place in a batch's record.
 
 ``authored`` is the ``AuthoredDomain`` or, better, the ``Scenario``: with it a task with no
 metric costs a step apiece (as the agent counts it), a cost that depends on the state is
@@ -58,6 +61,8 @@ def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
             rec = out.setdefault(current, _blank(current))
             rec["name"] = e.get("name", rec["name"])
             rec["attempts"] = max(rec["attempts"], e.get("attempt", 1))
+            if rec["start"] is None:  # where the mission started, not where a reset put it
+                rec["start"], rec["goal"] = e.get("start"), e.get("goal")
             visible, executing, state = set(e.get("visible", ())), None, e.get("start")
         elif kind == "plan":
             rec = out.setdefault(e["mission"], _blank(e["mission"]))
@@ -115,13 +120,12 @@ def mission_metrics(events: list[dict], authored: Any) -> list[dict]:
     return missions
 
 
-
-
 def _blank(number: int, name: str | None = None) -> dict:
     return {"number": number, "name": name or f"mission {number}", "achieved": False, "reason": "",
             "attempts": 0, "steps": 0, "cost": 0.0, "hazards": 0, "hazards_before": 0, "surprises": 0,
             "recalled": 0, "recalled_from_others": 0, "replans": 0,
-            "planning_s": 0.0, "empowering": 0, "empowering_cost": 0.0, "unlocked": 0, "support_cost": 0}
+            "planning_s": 0.0, "empowering": 0, "empowering_cost": 0.0, "unlocked": 0, "support_cost": 0,
+            "start": None, "goal": None}
 
 
 def _step(text: str) -> tuple[str, tuple[str, ...]]:
