@@ -66,9 +66,26 @@ def record_of(job: Job, out_dir: str | Path, status: str = OK, error: str | None
         scenario = str(named)
     missions = with_optima(job, lambda: _scenario_file(job, Path(out_dir)), missions or [], optima)  # optimum.py
     return {"id": job.id, "family": job.family, "world": job.world, "design": job.design.name,
-            "scenario": scenario, "seed": job.seed, "status": status, "error": error,
+            "scenario": scenario, "seed": job.seed, **axes_fields(job), "status": status, "error": error,
             "missions": missions, "elapsed_s": elapsed_s, "worker": worker,
             **replay_fields(job, out_dir), "traces": []}
+
+
+def axes_fields(job: Job) -> dict[str, Any]:
+    """Where the episode stands on the experiment's axes besides family, world, design and
+    seed: its mission ``order``, ``mission_order`` (the missions as written, numbered from 1,
+    in the order played) and ``sweep`` (the scenario keys its point overrides, {} for none)."""
+    return {"order": job.order, "mission_order": [i + 1 for i in job.mission_order], "sweep": dict(job.sweep)}
+
+
+def with_mission_index(missions: list[dict], job: Job) -> list[dict]:
+    """Each mission's ``mission_index``: its number as written, where ``number`` is its
+    position in the game (the same for missions played as written)."""
+    for m in missions:
+        n = m.get("number")
+        if isinstance(n, int) and 1 <= n <= len(job.mission_order):
+            m["mission_index"] = job.mission_order[n - 1] + 1
+    return missions
 
 
 def _game_memos() -> GameMemos:
@@ -102,6 +119,7 @@ def run_episode(job: Job, out_dir: str, traces: bool = False, caches: EpisodeCac
             path = _scenario_file(job, out)
             scenario = _shown(job, path, out)
             missions, error = _play(job, path, out, lines, caches)
+            missions = with_mission_index(missions, job)
         except Exception as e:  # anything inside the episode is its failure, not the batch's
             error = error_text(e)
         record = record_of(job, out, OK if error is None else FAILED, error, scenario, missions,
@@ -114,9 +132,9 @@ def run_episode(job: Job, out_dir: str, traces: bool = False, caches: EpisodeCac
 
 
 def _scenario_file(job: Job, out: Path) -> Path:
-    from .worlds import scenario_path
+    from .variants import scenario_of
 
-    return Path(scenario_path(job.source, job.world, worlds_dir(out)))
+    return scenario_of(job, worlds_dir(out))
 
 
 def _tracer(lines: Lines | None) -> Callable[[dict], None] | None:
@@ -133,7 +151,7 @@ def _tracer(lines: Lines | None) -> Callable[[dict], None] | None:
 
 def _shown(job: Job, path: Path, out: Path) -> str:
     """The scenario as the record names it: relative to the results directory when it was
-    generated there, else the file as the experiment names it."""
+    generated there (a generated world, a variant), else the file as the experiment names it."""
     for p, o in ((path, out), (path.absolute(), out.absolute())):
         try:
             return p.relative_to(o).as_posix()

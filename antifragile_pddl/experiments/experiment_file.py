@@ -71,17 +71,21 @@ from ..authoring.scenario import problem_scenario, read_scenario
 from ..authoring.toml_text import TomlText, decode
 from ..errors import InputError, read_input_bytes
 from ..agent.designs import Design, design
-from .spec import Experiment, ScenarioSource, Training, WorldParams
+from .axes_table import AxesTable
+from .orders import AS_WRITTEN
+from .sampler_table import SamplerTable
+from .spec import Experiment, ScenarioSource, SweepPoint, Training, WorldParams
 from .trained import check_schedule
 from .worlds import HAZARDS
 
-_TOP = ("name", "seeds", "designs", "knowledge", "scenario", "training")
+_TOP = ("name", "seeds", "designs", "knowledge", "order", "sweep", "scenario", "training")
 _TRAINING_KEYS = ("scenario", "schedule", "episodes", "seed")
 TRAINED = "antifragile-trained"
-_FILE_KEYS = ("name", "file", "domain")
-_WORLD_KEYS = ("name", "domain", "count", "world_seed", "world")
-_PROBLEM_KEYS = ("name", "domain", "problem")
-_SCENARIO_KEYS = tuple(dict.fromkeys(_FILE_KEYS + _WORLD_KEYS + _PROBLEM_KEYS))
+_FILE_KEYS = ("name", "file", "domain", "order")
+_WORLD_KEYS = ("name", "domain", "count", "world_seed", "world", "order")
+_PROBLEM_KEYS = ("name", "domain", "problem", "order")
+_SAMPLED_KEYS = ("name", "domain", "problem", "count", "world_seed", "world", "order")
+_SCENARIO_KEYS = tuple(dict.fromkeys(_FILE_KEYS + _WORLD_KEYS + _PROBLEM_KEYS + _SAMPLED_KEYS))
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 # (low, high) of each world parameter; high None: no upper bound
 _INT_RANGES = {"width": (3, 40), "height": (3, 40), "oil": (0, None), "ice": (0, None), "sand": (0, None),
@@ -115,10 +119,14 @@ class _ExperimentReader:
             raise self.error("'name' must be a non-empty string", key="name")
         seeds = self.seeds(data)
         designs = self.designs(data)
+        self.axes = AxesTable(self.doc)
+        self.orders_here = self.axes.orders(data.get("order", AS_WRITTEN), None, None)
+        sweep = self.axes.sweep(data)
         scenarios = self.scenarios(data)
+        self.sweepable(scenarios, sweep, data)
         knowledge = self.knowledge(data)
         training = self.training(data, scenarios, designs)
-        return Experiment(self.path, name, scenarios, seeds, designs, self.text, knowledge, training)
+        return Experiment(self.path, name, scenarios, seeds, designs, self.text, knowledge, training, sweep)
 
     def training(self, data: dict, scenarios: tuple[ScenarioSource, ...],
                  designs: tuple[Design, ...]) -> Training | None:
@@ -250,6 +258,18 @@ class _ExperimentReader:
         later = self.doc.item_offset(offset + 1, value[i])
         return InputError(message, self.doc.loc_at(later) if later is not None else first)
 
+    # ---- mission orders and sweeps
+
+    def sweepable(self, scenarios: tuple[ScenarioSource, ...], sweep: tuple[SweepPoint, ...], data: dict) -> None:
+        """A sweep overrides scenario keys: a problem file's family has no scenario to override."""
+        if sweep == ((),):
+            return
+        for i, s in enumerate(scenarios):
+            if s.problem is not None:
+                raise self.error(f"[sweep] sets scenario keys, and '{s.name}' is a problem file's one-mission "
+                                 "scenario, which has none: write a scenario file for it (file = ...)",
+                                 "scenario", i, "problem")
+
     # ---- scenarios
 
     def scenarios(self, data: dict) -> tuple[ScenarioSource, ...]:
@@ -282,20 +302,22 @@ class _ExperimentReader:
         if not isinstance(name, str) or not _NAME.match(name):
             raise self.error(f"a scenario 'name' must be a string of letters, digits, '.', '_' and '-' "
                              f"(it names results and a folder), not {name!r}", "scenario", i, "name")
+        orders = self.axes.orders(t["order"], "scenario", i) if "order" in t else self.orders_here
         if "file" in t:
             for k in t:
                 if k not in _FILE_KEYS:
                     raise self.error(f"'{k}' is for generated worlds, and this scenario names a 'file'",
                                      "scenario" if k != "world" else "scenario.world", i,
                                      k if k != "world" else None, at_key=True)
-            return self.scenario_file(t, i, name)
+            return self.scenario_file(t, i, name, orders)
         if "domain" not in t:
             raise self.error(f"scenario '{name}' needs a 'file' (a scenario file) or a 'domain' "
                              "(with a 'problem' file, or generated robot worlds)", "scenario", i)
         domain = self.file_key(t, i, "domain", "domain")
-        if "problem" in t:
-            return self.problem_file(t, i, name, domain)
-        self.robot_domain(domain, i)
+        if "problem" in t and "world" not in t:
+            return self.problem_file(t, i, name, domain, orders)
+        if "problem" not in t:
+            self.robot_domain(domain, i)
         count = t.get("count", 1)
         if not _int(count) or count < 1:
             raise self.error(f"'count' must be an integer of at least 1, not {count!r}", "scenario", i, "count")
@@ -303,33 +325,60 @@ class _ExperimentReader:
         if not _int(world_seed) or world_seed < 0:
             raise self.error(f"'world_seed' must be an integer of at least 0, not {world_seed!r}",
                              "scenario", i, "world_seed")
-        return ScenarioSource(name, domain, world=self.world(t.get("world", {}), i), count=count,
-                              world_seed=world_seed)
+        if "problem" in t:  # sampled worlds of the user's own domain and problem
+            world = self.sampled(t, i, domain, count, world_seed)
+            return ScenarioSource(name, domain, world=world, count=count, world_seed=world_seed, orders=orders,
+                                  missions=world.mission_count)
+        world = self.world(t.get("world", {}), i)
+        return ScenarioSource(name, domain, world=world, count=count, world_seed=world_seed, orders=orders,
+                              missions=world.missions)
 
-    def scenario_file(self, t: dict, i: int, name: str) -> ScenarioSource:
+    def sampled(self, t: dict, i: int, domain: Path, count: int, world_seed: int):
+        """``[scenario.world]`` of worlds sampled on the family's problem (``sampler_table.py``)."""
+        problem = self.file_key(t, i, "problem", "problem")
+        if not isinstance(t["world"], dict):
+            raise self.error("'world' must be a table ([scenario.world])", "scenario", i, "world")
+        return SamplerTable(self.doc, i, domain, problem, self.doc.loc_of("scenario", i, "problem")).read(
+            t["world"], count, world_seed)
+
+    def scenario_file(self, t: dict, i: int, name: str, orders: tuple[str, ...]) -> ScenarioSource:
         file = self.file_key(t, i, "file", "scenario")
         domain = self.file_key(t, i, "domain", "domain") if "domain" in t else None
         try:
             scenario = read_scenario(file, domain)
         except InputError as e:
             raise self.error(f"scenario file of '{name}' is bad: {e}", "scenario", i, "file") from None
+        self.reorderable(scenario, orders, t, i)
         source = scenario.authored.source
         used = Path(_absolute(Path(source.name))) if source is not None else domain
-        return ScenarioSource(name, used, file=file)
+        return ScenarioSource(name, used, file=file, orders=orders, missions=len(scenario.missions))
 
-    def problem_file(self, t: dict, i: int, name: str, domain: Path) -> ScenarioSource:
+    def reorderable(self, scenario, orders: tuple[str, ...], t: dict, i: int) -> None:
+        """A scenario whose missions another order plays must name every mission's start: one
+        without starts where the mission before it ended, which the order changes."""
+        moved = [o for o in orders if o != AS_WRITTEN]
+        loose = [(k, x) for k, x in enumerate(scenario.missions, 1) if x.start is None]
+        if not moved or not loose or len(scenario.missions) < 2:
+            return
+        k, x = loose[0]
+        where = ("scenario", i, "order") if "order" in t else (None, None, "order")
+        raise self.error(f"order '{moved[0]}' plays the missions of {Path(scenario.path).name} in another order, "
+                         f"and its mission {k} '{x.name}' ({x.loc}) names no 'start': it starts where the mission "
+                         "before it ended, which another order changes; give every mission a start (a waypoint "
+                         "or facts), or play it as-written", *where, item=moved[0])
+
+    def problem_file(self, t: dict, i: int, name: str, domain: Path, orders: tuple[str, ...]) -> ScenarioSource:
         """A problem file's one-mission scenario (``afplan run DOMAIN --problem PROBLEM``)."""
         for k in t:
             if k not in _PROBLEM_KEYS:
-                raise self.error(f"'{k}' is not for a scenario that names a 'problem'",
-                                 "scenario" if k != "world" else "scenario.world", i,
-                                 k if k != "world" else None, at_key=True)
+                raise self.error(f"'{k}' is for generated worlds: a 'problem' without a [scenario.world] "
+                                 "is that problem's one mission", "scenario", i, k, at_key=True)
         problem = self.file_key(t, i, "problem", "problem")
         try:
             problem_scenario(read_authored(domain), problem)
         except InputError as e:
             raise self.error(f"scenario '{name}' is bad: {e}", "scenario", i, "problem") from None
-        return ScenarioSource(name, domain, problem=problem)
+        return ScenarioSource(name, domain, problem=problem, orders=orders)
 
     def file_key(self, t: dict, i: int, key: str, what: str) -> Path:
         value = t[key]

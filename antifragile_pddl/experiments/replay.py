@@ -3,8 +3,9 @@
 An episode of a one-game design is the game ``afplan run`` plays with the episode's domain,
 scenario (or problem file), seed, design and the design's options: ``replay`` is that
 command line (POSIX shell quoting), its files named by absolute path so that it replays
-from any directory of the machine that ran the batch -- a generated world by the scenario
-file the batch wrote under ``DIR/worlds/<family>/``.  Its trace (``--trace``) is the
+from any directory of the machine that ran the batch -- a generated world, or an episode
+whose missions are reordered or whose scenario keys a sweep overrides, by the scenario file
+the batch wrote under ``DIR/worlds/<family>/`` (``variants.py``).  Its trace (``--trace``) is the
 episode's trace (``afplan batch --traces``) but for the keys ending in ``_s``.
 
 A design whose episode is not one ``afplan run`` has ``replay`` null and a ``replay_note``
@@ -52,10 +53,10 @@ def run_args(job: Job, out_dir: str | Path, seed: int | None = None) -> list[str
 
 def _files(job: Job, out_dir: str | Path) -> list[str]:
     """The domain and ``--scenario``/``--problem`` as the episode reads them (``episode.run_episode``)."""
-    from .worlds import scenario_path
+    from .variants import scenario_of
 
     src = job.source
-    where = scenario_path(src, job.world, worlds_dir(out_dir), write=False)
+    where = scenario_of(job, worlds_dir(out_dir), write=False)
     return [str(Path(src.domain).absolute()), "--problem" if src.problem is not None else "--scenario",
             str(Path(where).absolute())]
 

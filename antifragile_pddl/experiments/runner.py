@@ -401,8 +401,10 @@ def _dask_record(future, job: Job, out_dir: str) -> dict:
     status = future.status
     if status == "finished":
         result = future.result()
+        from .variants import is_variant
+
         named = job.source.file or job.source.problem
-        if named is not None and result.get("scenario") is not None:
+        if named is not None and not is_variant(job) and result.get("scenario") is not None:
             result["scenario"] = str(named)  # as the experiment names it, not from the root
         return result
     if status == "error":

@@ -20,7 +20,8 @@ byte-identical files:
   active from mission ``active_from``, striking with ``hazard_probability``; the default
   <W, D, M> is the case study's <now, all, robust>, the strategy ``rejoin``.
 
-Files are written only when missing or different, each through a temporary name and
+The drawing is ``world_graphs.py``'s, which the worlds of any domain (``world_sampler.py``)
+are drawn with too.  Files are written only when missing or different, each through a temporary name and
 ``os.replace``, so that workers generating the same world at once are safe.  The
 scenario names no domain: run it with the robot domain (``afplan run
 domains/robot/domain.pddl --scenario world-<seed>.toml``).
@@ -29,7 +30,6 @@ domains/robot/domain.pddl --scenario world-<seed>.toml``).
 from __future__ import annotations
 
 import random
-from collections import deque
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -38,8 +38,9 @@ from ..authoring.robot_grid import DELTA, DIRS, SURFACES, GridMap, cell, problem
 from ..pddl import model as m
 from ..pddl.reader import read_domain
 from ..pddl.writer import write_problem
-from .results_dir import write_atomically
-from .spec import ScenarioSource, WorldParams
+from .spec import SampledWorld, ScenarioSource, WorldParams
+from .world_graphs import far_node, grow_patch, remove_keeping_connected, shortest_path
+from .world_sampler import write_if_changed
 
 Cell = tuple[int, int]
 HAZARDS = {s: f"{s}-slip" for s in SURFACES}  # the hazard schema of each surface
@@ -64,26 +65,17 @@ def build(params: WorldParams, seed: int) -> World:
     w, h = params.width, params.height
     cells = [(x, y) for y in range(h) for x in range(w)]
     free = set(cells)
-    keep = params.missions + 1  # the dock and a goal per mission need free cells
-    target = round(params.blocked * w * h)
     order = list(cells)
     rng.shuffle(order)
-    blocked: set[Cell] = set()
-    for c in order:
-        if len(blocked) >= target or len(free) <= keep:
-            break
-        free.discard(c)
-        if _connected(free):
-            blocked.add(c)
-        else:
-            free.add(c)
+    # the dock and a goal per mission need free cells
+    blocked = remove_keeping_connected(order, free, round(params.blocked * w * h), params.missions + 1, _neighbours)
     dock = rng.choice(sorted(free))
     ends = [dock]
     for _ in range(params.missions):
-        ends.append(_far_cell(free, ends, rng))
+        ends.append(far_node(free, ends, rng, _neighbours))
     route: list[Cell] = []  # the cells strictly between consecutive mission ends, in route order
     for a, b in zip(ends, ends[1:]):
-        route += [c for c in _path(free, a, b)[1:-1] if c not in route]
+        route += [c for c in shortest_path(free, a, b, _neighbours)[1:-1] if c not in route]
     spills = []
     taken = set(ends)
     kinds = ["oil"] * params.oil + ["ice"] * params.ice + ["sand"] * params.sand
@@ -93,16 +85,7 @@ def build(params: WorldParams, seed: int) -> World:
             break
         on_route = [c for c in route if c not in taken]
         start = rng.choice(on_route) if on_route else rng.choice(room)
-        patch = [start]
-        taken.add(start)
-        for _ in range(rng.randint(1, 3) - 1):
-            grow = sorted({n for c in patch for n in _neighbours(c) if n in free and n not in taken})
-            if not grow:
-                break
-            nxt = rng.choice(grow)
-            patch.append(nxt)
-            taken.add(nxt)
-        spills.append((kind, tuple(sorted(patch))))
+        spills.append((kind, grow_patch(start, free, taken, rng.randint(1, 3), rng, _neighbours)))
     surfaces = {s: frozenset(c for k, p in spills if k == s for c in p) for s in SURFACES}
     grid = GridMap(w, h, frozenset(blocked), surfaces)
     return World(grid, dock, rng.choice(DIRS), tuple(ends[1:]),
@@ -115,15 +98,16 @@ def generate(params: WorldParams, seed: int, domain: Path, out_dir: Path) -> Pat
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     name = world_name(seed)
-    _write(out_dir / f"{name}.pddl", problem_text(world, params, seed, domain))
+    write_if_changed(out_dir / f"{name}.pddl", problem_text(world, params, seed, domain))
     toml = out_dir / f"{name}.toml"
-    _write(toml, scenario_text(world, params, seed))
+    write_if_changed(toml, scenario_text(world, params, seed))
     return toml
 
 
 def scenario_path(source: ScenarioSource, world: int, out_dir: Path, write: bool = True) -> Path:
-    """The scenario of world ``world`` of a family: its file, or the generated world
-    (seed ``world_seed + world``) written under ``out_dir / <family>`` (with ``write``
+    """The scenario of world ``world`` of a family: its file, or the generated world -- a
+    robot world, or a sampled world of any domain (``world_sampler.py``) -- of seed
+    ``world_seed + world`` written under ``out_dir / <family>`` (with ``write``
     false, only where it is written: what a record's replay command names)."""
     if source.file is not None:
         return Path(source.file)
@@ -132,7 +116,13 @@ def scenario_path(source: ScenarioSource, world: int, out_dir: Path, write: bool
     if source.world is None:
         raise ValueError(f"scenario family '{source.name}' has neither a file nor world parameters")
     seed, where = source.world_seed + world, Path(out_dir) / source.name
-    return generate(source.world, seed, source.domain, where) if write else where / f"{world_name(seed)}.toml"
+    if not write:
+        return where / f"{world_name(seed)}.toml"
+    if isinstance(source.world, SampledWorld):
+        from .world_sampler import generate as sample
+
+        return sample(source.world, seed, source.domain, where)
+    return generate(source.world, seed, source.domain, where)
 
 
 def world_name(seed: int) -> str:
@@ -216,63 +206,8 @@ def _domain(path: str) -> m.Domain:
     return read_domain(path)
 
 
-def _write(path: Path, text: str) -> None:
-    """``text`` into ``path`` unless it holds it already: a temporary file, then os.replace."""
-    try:
-        if path.read_text(encoding="utf-8") == text:
-            return
-    except (FileNotFoundError, UnicodeDecodeError):
-        pass
-    write_atomically(path, text)
-
-
 # ---------------------------------------------------------------- the grid
 
 
 def _neighbours(c: Cell) -> list[Cell]:
     return [(c[0] + dx, c[1] + dy) for dx, dy in (DELTA[d] for d in DIRS)]
-
-
-def _distances(free: set[Cell], start: Cell) -> dict[Cell, int]:
-    dist = {start: 0}
-    todo = deque([start])
-    while todo:
-        c = todo.popleft()
-        for n in _neighbours(c):
-            if n in free and n not in dist:
-                dist[n] = dist[c] + 1
-                todo.append(n)
-    return dist
-
-
-def _connected(free: set[Cell]) -> bool:
-    return not free or len(_distances(free, min(free))) == len(free)
-
-
-def _far_cell(free: set[Cell], chosen: list[Cell], rng: random.Random) -> Cell:
-    """A free cell far from every cell in ``chosen``: one of the three farthest, by chance."""
-    nearest: dict[Cell, int] = {}
-    for c in chosen:
-        for x, d in _distances(free, c).items():
-            nearest[x] = min(d, nearest.get(x, d))
-    candidates = sorted((c for c in free if c not in chosen), key=lambda c: (-nearest[c], c))
-    return rng.choice(candidates[:3]) if candidates else chosen[-1]
-
-
-def _path(free: set[Cell], a: Cell, b: Cell) -> list[Cell]:
-    """A shortest 4-neighbour path from ``a`` to ``b`` through free cells (both included)."""
-    parent: dict[Cell, Cell | None] = {a: None}
-    todo = deque([a])
-    while todo:
-        c = todo.popleft()
-        if c == b:
-            break
-        for n in _neighbours(c):
-            if n in free and n not in parent:
-                parent[n] = c
-                todo.append(n)
-    out, c = [], b
-    while c is not None:
-        out.append(c)
-        c = parent.get(c)
-    return out[::-1]
