@@ -38,6 +38,9 @@ class Mechanisms:
     memory: bool = False  # experiments: knowledge carried from episode to episode, seed to seed
     trained: bool = False  # experiments: starts from what the experiment's [training] learned
     fleet: int = 0  # experiments: this many agents sharing one knowledge store (0: one agent, no fleet)
+    # acts by a policy solved when a mission starts, not by plans (agent/policy_play.py):
+    # "strong-cyclic" (the deep analysis's, else k-resilient) or "mdp" (value iteration); None: plans
+    acts_by: str | None = None
 
     @property
     def learns(self) -> bool:
@@ -145,6 +148,14 @@ CLAIRVOYANT = _add(Design("clairvoyant", "told the true world (the scenario's wo
                                          "every hazard source from mission 1, the bound on cost",
                           replace(_LEARNING, partition=False, clairvoyant=True),
                           recommendation=Recommendation(Timing.NOW, Duration.ALL, Mode.ROBUST)))
+POLICY = _add(Design("policy", "acts by the strong-cyclic policy the deep analysis finds on its visible actions "
+                               "and the declared hazards (else the k-resilient one with the largest k), by "
+                               "lookup; off the policy it solves again from its belief; no policy: the mission "
+                               "fails", replace(_BARE, acts_by="strong-cyclic"), strategy=Strategy.DIRECT))
+MDP_OPTIMAL = _add(Design("mdp-optimal", "knows the model, the true world and the hazards' probabilities, every "
+                                         "action visible: acts greedily by value iteration's expected-cost "
+                                         "optimum on the explicit state space (past its state limit: does not fit)",
+                          replace(_BARE, partition=False, acts_by="mdp"), strategy=Strategy.DIRECT))
 _add(Design("antifragile-memory", "the antifragile agent remembering: each episode starts from what the "
                                   "episodes of the earlier seeds learned on its world", Mechanisms(memory=True)))
 _add(Design("antifragile-learning", "the antifragile agent told no hazard: it learns hazard schemas from the "

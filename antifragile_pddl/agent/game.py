@@ -14,6 +14,7 @@ from ..authoring.scenario import Scenario, problem_scenario, read_scenario
 from ..authoring.schedule import Schedule
 from .trace import Trace, TraceLock
 from .manager import Manager
+from .policy_play import is_unfit, play_by_policy
 from .room import RunOptions, RunSummary, agent_view
 from .planner import GameMemos, Planner
 from .memory import Session
@@ -97,7 +98,10 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     summary = None
     if failure is None:
         try:
-            summary = Manager(scenario, env, options, trace, planner, memory).run()
+            if mechanisms.acts_by:  # a design that acts by a policy plays a game of its own
+                summary = play_by_policy(scenario, env, options, trace, planner)
+            else:
+                summary = Manager(scenario, env, options, trace, planner, memory).run()
         except BaseException as e:
             reason = "interrupted (Ctrl-C)" if isinstance(e, KeyboardInterrupt) else f"{type(e).__name__}: {e}"
             trace.emit("stopped", reason=reason, elapsed_s=time.perf_counter() - start)
@@ -106,7 +110,8 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
         if summary.stopped is not None:  # a planner failure that will recur stopped the run
             failure, summary = summary.stopped, None
     if failure is not None:
-        trace.emit("stopped", reason=f"planner failure: {failure}", elapsed_s=time.perf_counter() - start)
+        why = str(failure) if is_unfit(failure) else f"planner failure: {failure}"
+        trace.emit("stopped", reason=why, elapsed_s=time.perf_counter() - start)
     else:
         trace.emit("end", achieved=sum(o.achieved for o in summary.missions), missions=len(summary.missions),
                    visible=list(summary.visible), elapsed_s=time.perf_counter() - start)
