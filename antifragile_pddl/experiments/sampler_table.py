@@ -279,6 +279,8 @@ class SamplerTable:
         """``text`` parsed where it is written (its errors point into the experiment file)."""
         loc = self.loc(key, entry, inner)
         offset = self.doc.starts[loc.line - 1] + loc.col - 1
+        if self.doc.text[offset:offset + 1] in ("\"", "'") and text.startswith("("):
+            offset += 1  # the formula starts after the quote
         blank = "".join(c if c == "\n" else " " for c in self.doc.text[:offset])
         src = Source(str(self.doc.path), blank + text)
         nodes = parse(src)
@@ -291,7 +293,7 @@ class SamplerTable:
             try:
                 self.base.draw(params, seed)
             except SamplerError as e:
-                raise self.error(f"world seed {seed}: {e}", e.key, e.index) from None
+                raise self.error(f"world seed {seed}: {e}", e.key, e.index, e.inner) from None
         with tempfile.TemporaryDirectory(prefix="afplan-sampled-") as d:
             path = generate(params, world_seed, self.domain, Path(d))
             try:

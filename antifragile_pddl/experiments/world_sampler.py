@@ -55,9 +55,9 @@ class SamplerError(Exception):
     """A world the parameters cannot give: ``key`` (start, missions, place) and the index of
     its entry say which part (the experiment reader turns it into ``file:line:col``)."""
 
-    def __init__(self, message: str, key: str, index: int | None = None):
+    def __init__(self, message: str, key: str, index: int | None = None, inner: str | None = None):
         super().__init__(message)
-        self.key, self.index = key, index
+        self.key, self.index, self.inner = key, index, inner
 
 
 # ---------------------------------------------------------------- a world of the user's problem
@@ -144,8 +144,8 @@ class Base:
             return t.text
         pool = [o for o in self.objects(t.over) if o not in used]
         if not pool:
-            raise SamplerError(f"no object of {_over(t.over)} is left for another goal: the start and the "
-                               "goals before it name every one (each mission ends somewhere new)", "missions", i)
+            raise SamplerError(f"no object of {_over(t.over)} is left for another goal: the start and the goals "
+                               "before it name every one (each mission ends somewhere new)", "missions", i, "count")
         o = rng.choice(pool)
         used.add(o)
         return substitute(t.text, o)
@@ -193,7 +193,8 @@ class Base:
         if not candidates:
             why = " whose removal keeps the rest connected" if p.connected_by else ""
             raise SamplerError(f"only {k} of {p.count} '{p.predicate}' fit: no object of {_over(p.over)} is left "
-                               f"that the start, the goals and the other placements leave free{why}", "place", i)
+                               f"that the start, the goals and the other placements leave free{why}",
+                               "place", i, "count")
         return candidates[0]
 
 
