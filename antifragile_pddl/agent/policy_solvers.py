@@ -68,6 +68,7 @@ class Solved:
     outcomes: Callable[[int, int], list[Outcome]]  # (state, ground action) -> its outcomes, own effect first
     costs: mdp_.StepCosts
     fields: dict = field(default_factory=dict)  # the plan event's mode, engine, note, details, times
+    relevant: Callable[[int], int] = field(default=lambda s: s, repr=False)  # the part ``outcomes`` name
 
     def encode(self, belief: State, visible: frozenset[str]) -> int | None:
         """The agent's state in this task (None: not a state of it, a packed atom missing)."""
@@ -196,11 +197,11 @@ class MdpSolver:
             return Stop(f"no policy {where}: no sequence of outcomes reaches the goal (a dead end)")
 
         def act(s: int) -> int | None:
-            i = model.ids.get(s)
+            i = model.id_of(s)
             return None if i is None or values.step[i] < 0 else model.step_action[values.step[i]]
 
         def outcomes(s: int, a: int) -> list[Outcome]:
-            i = model.ids[s]
+            i = model.id_of(s)
             k_ = next(k_ for k_ in model.steps(i) if model.step_action[k_] == a)
             return [(model.states[model.target[j]], model.hazard[j], model.probability[j])
                     for j in model.outcomes(k_)]
@@ -216,14 +217,16 @@ class MdpSolver:
                 f"{values.iterations} rounds)")
         return Solved(task, self.authored, act, outcomes, costs,
                       {"mode": "mdp-optimal", "engine": self.engine, "note": note, "policy": details,
-                       "times": times, "planner_s": time.perf_counter() - clock})
+                       "times": times, "planner_s": time.perf_counter() - clock},
+                      model.project or (lambda s: s))
 
     @staticmethod
     def after(solved: Solved, s: int, a: int, k: Knowledge, env: Environment) -> tuple[State, int]:
         """The whole state after the step, and the ground hazard of the outcome it is (-1: the
         action's own effect)."""
         u = solved.encode(env.state, k.visible)
-        return env.state, next((h for t, h, _ in solved.outcomes(s, a) if t == u), -1)
+        found = [h for t, h, _ in solved.outcomes(s, a) if t == solved.relevant(u)]
+        return env.state, found[0] if found else None
 
 
 def plural(n: int, word: str) -> str:

@@ -32,6 +32,13 @@ value), at most ``MAX_ITERATIONS`` rounds.  The greedy step of a state is one of
 Q within that tolerance, the one with an outcome nearest the goal (so that a step of
 cost 0 that goes round in a circle never wins a tie), then the lowest ground action.
 
+**States merged by what can still be read** (``relevance.py``, as the outcome graph of the
+deep analysis): two states that differ only in atoms no step from them can read have the
+same applicable actions, the same hazards whose sources hold (so the same draw), the same
+costs and successors that agree again -- the MDP on their relevant parts is an exact
+quotient, with the same values.  On triangle-tireworld the spares left behind stop
+multiplying states.  ``MDP.id_of`` finds a state's relevant part.
+
 **The state limit.**  Exploration stops once more than ``limit`` states are known; the
 MDP is then incomplete and ``solve`` refuses it: the caller says it does not fit.
 """
@@ -42,6 +49,7 @@ import time
 from array import array
 from collections import deque
 from dataclasses import dataclass, field
+from typing import Callable
 
 from ..pddl import model as m
 from ..pddl.semantics import Semantics, State
@@ -157,6 +165,11 @@ class MDP:
     hazard: array = field(repr=False)
     complete: bool
     explore_s: float = 0.0
+    project: Callable[[int], int] | None = field(default=None, repr=False)  # a state's relevant part
+
+    def id_of(self, state: int) -> int | None:
+        """The id of an encoded state (through its relevant part), None when the MDP has none."""
+        return self.ids.get(state if self.project is None else self.project(state))
 
     def __len__(self) -> int:
         return len(self.states)
@@ -186,6 +199,8 @@ def step_outcomes(b: OutcomeBuilder, draw: Draw, costs: StepCosts, s: int, a: in
     own = costs.action(a, s)
     out = [(struck[h], p, own + costs.hazard(h, s), h) for h, p in shares]
     if none > 0:
+        if b.project is not None:
+            t = b.project(t)
         after = dict(b.after(t))
         later, calm = draw.shares(list(after))
         out[:0] = [(t, none * calm, own, -1)] if calm > 0 else []
@@ -194,11 +209,14 @@ def step_outcomes(b: OutcomeBuilder, draw: Draw, costs: StepCosts, s: int, a: in
 
 
 def explore_mdp(task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition,
-                start: int, draw: Draw, costs: StepCosts, limit: int = STATE_LIMIT) -> MDP:
+                start: int, draw: Draw, costs: StepCosts, limit: int = STATE_LIMIT, merge: bool = True) -> MDP:
     """The MDP from ``start`` (an encoded state) over the ground actions of schemas
-    ``actions`` and the ground hazards of schemas ``hazards``; incomplete past ``limit``."""
+    ``actions`` and the ground hazards of schemas ``hazards``, on relevant parts with
+    ``merge``; incomplete past ``limit``."""
     clock = time.perf_counter()
-    b = OutcomeBuilder(task, actions, hazards, goal)
+    b = OutcomeBuilder(task, actions, hazards, goal, merge)
+    project = b.project
+    start = start if project is None else project(start)
     states, ids, is_goal = [start], {start: 0}, bytearray([goal.holds(start)])
     s_off, s_act = array("i", [0]), array("i")
     o_off, tgt, prob, cost, hz = array("i", [0]), array("i"), array("d"), array("d"), array("i")
@@ -210,6 +228,8 @@ def explore_mdp(task: GroundTask, actions: frozenset[str], hazards: frozenset[st
             for a, t in b.succ(s):
                 s_act.append(a)
                 for u, p, c, h in step_outcomes(b, draw, costs, s, a, t, here):
+                    if project is not None:
+                        u = project(u)
                     j = ids.get(u)
                     if j is None:
                         j = ids[u] = len(states)
@@ -223,7 +243,7 @@ def explore_mdp(task: GroundTask, actions: frozenset[str], hazards: frozenset[st
     for _ in range(i, len(states)):
         s_off.append(len(s_act))
     return MDP(task, states, ids, is_goal, s_off, s_act, o_off, tgt, prob, cost, hz, complete,
-               time.perf_counter() - clock)
+               time.perf_counter() - clock, project)
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from antifragile_pddl.planning.plans import Step
 from conftest import ROOT
 
 CHAIN = ROOT / "tests" / "domains" / "chain"
+FOND = ROOT.parent / "shared" / "benchmarks" / "fond" / "triangle-tireworld"
 
 
 def _scenario(name: str, p: float | None = None):
@@ -30,7 +31,7 @@ def _scenario(name: str, p: float | None = None):
     return sc if p is None else replace(sc, environment=replace(sc.environment, hazard_probability=p))
 
 
-def _solved(scenario):
+def _solved(scenario, merge: bool = True):
     """The MDP of the scenario's first mission from its true world, every action, and its values."""
     world = scenario.true_state()
     problem = replace(scenario.problem, init=tuple(sorted(world, key=str)))
@@ -40,7 +41,7 @@ def _solved(scenario):
     hazards = frozenset(h.name for h in scenario.authored.hazards)
     model = mdp.explore_mdp(task, choice.actions, hazards, task.condition(scenario.missions[0].goal), start,
                             mdp.Draw(task, scenario.environment.hazard_probability),
-                            mdp.StepCosts(task, scenario.authored.domain, scenario.problem))
+                            mdp.StepCosts(task, scenario.authored.domain, scenario.problem), merge=merge)
     return task, model, mdp.solve(model)
 
 
@@ -71,7 +72,8 @@ def test_a_gust_the_agent_is_not_told_of_is_in_the_mdp_of_the_true_world():
 def test_a_dead_end_costs_the_stated_penalty():
     sc = load(str(CHAIN / "domain.pddl"), None, problem=str(CHAIN / "crumbling.pddl"))
     task, model, values = _solved(sc)  # the fall is certain (hazard probability 1): the jump it is
-    fallen = next(i for i, s in enumerate(model.states) if m.Atom("fallen") in task.full_state(s))
+    # nothing reads 'fallen': the fallen walker's relevant part is the state where it is nowhere
+    fallen = next(i for i, s in enumerate(model.states) if not any(a.predicate == "at" for a in task.full_state(s)))
     assert values.dead[fallen] and values.value[fallen] == mdp.DEAD_END_COST
     assert _at(task, model, values, "c0") == (5.0, "(jump c0 c2)")
     # from c1 the only step falls, for certain: c1 is a dead end too, not a step from one
@@ -119,3 +121,15 @@ def test_past_the_state_limit_the_mdp_is_incomplete_and_not_solved():
     assert not model.complete
     with pytest.raises(ValueError, match="incomplete"):
         mdp.solve(model)
+
+
+@pytest.mark.skipif(not FOND.is_dir(), reason=f"the FOND benchmarks are absent ({FOND})")
+def test_states_merged_by_what_can_still_be_read_give_the_same_values():
+    """Triangle-tireworld p03: the spares left behind multiply the states, not the values."""
+    sc = load(str(FOND / "domain.pddl"), None, problem=str(FOND / "p03.pddl"))
+    task, merged, v = _solved(sc)
+    _, whole, w = _solved(sc, merge=False)
+    assert len(merged) < len(whole) // 10 and v.converged and w.converged
+    assert v.value[0] == pytest.approx(w.value[0], abs=1e-6) == pytest.approx(17.5, abs=1e-6)
+    for i, s in enumerate(whole.states):  # every state's value is its relevant part's
+        assert w.value[i] == pytest.approx(v.value[merged.id_of(s)], abs=1e-6)
