@@ -10,6 +10,7 @@ The format (``tests/experiments/small.toml`` is a complete, commented example)::
     seeds = [1, 2, 3]                 # or: seeds = { from = 1, count = 20 }
     designs = ["plan-once", "visible-only", "all-visible", "antifragile",
                "antifragile-later-current-resilient-direct"]
+    order = "as-written"              # or reversed, shuffled, latin, or a list of them (an axis)
 
     [[scenario]]                      # a scenario file (paths relative to this file)
     name = "case-study"
@@ -38,13 +39,27 @@ The format (``tests/experiments/small.toml`` is a complete, commented example)::
     hazard_probability = 1.0          # 0 to 1
     max_hazards = 12                  # strikes per mission attempt before the agent asks for help
 
+    [[scenario]]                      # seeded worlds of the user's own domain (sampler_table.py)
+    name = "rover"
+    domain = "../tests/domains/zoo/sample_rover/domain.pddl"
+    problem = "../tests/domains/zoo/sample_rover/problem.pddl"
+    count = 5
+    order = ["as-written", "latin"]   # this family's orders (default: the top level's)
+    [scenario.world]
+    start = ["(at lander)"]
+    missions = [{ goal = "(at ?s)", over = "site", count = 4 }]
+    place = [{ predicate = "soft", count = 2, on_route = "road" }]
+
+    [sweep]                           # scenario keys as axes, crossed ([[sweep.point]]: listed)
+    hazard_probability = [0.25, 0.5, 1.0]
+
     [training]                        # what the antifragile-trained design learns first
     scenario = "grid-8x8"             # a [[scenario]] family, played only to train
     schedule = "schedules/robot-spills.toml"   # its deliberate hazards (docs/training.md)
     episodes = 2                      # per world of that family (default 1)
     seed = 0
 
-Top-level keys: ``name``, ``knowledge`` (a knowledge store, an SQLite file or a
+Top-level keys: ``name``, ``order``, ``sweep``, ``knowledge`` (a knowledge store, an SQLite file or a
 ``postgresql://`` URL: the ``antifragile-memory`` and ``fleet-<N>`` episodes start from what
 it held when the batch began and add what they learn to it), ``seeds`` (a non-empty list of distinct integers of at least
 0, or ``{ from, count }``), ``designs`` (a non-empty list of distinct design names:
@@ -54,8 +69,13 @@ needs it: ``trained.py``) and at least one ``[[scenario]]``.  A scenario family 
 folder) and either a ``file`` (read here: a bad scenario file is reported where the
 experiment names it, with the scenario's own error) or a ``domain`` for generated worlds
 (``worlds.py``) with optional ``count`` (at least 1), ``world_seed`` (at least 0) and
-``[scenario.world]`` table.  Paths are relative to the experiment file and kept as
-absolute paths, so that workers elsewhere find them.
+``[scenario.world]`` table -- robot worlds, or with a ``problem`` worlds sampled on it --
+and an optional ``order``.  ``order`` at the top level is every family's default
+(``orders.py``: a mission without a ``start`` refuses every order but ``as-written``, since it
+starts where the mission before it ended); ``[sweep]`` is ``axes_table.py``'s, and a family of
+a problem file's one mission takes none (it has no scenario keys to override).  Paths are
+relative to the experiment file and kept as absolute paths, so that workers elsewhere find
+them.
 """
 
 from __future__ import annotations
