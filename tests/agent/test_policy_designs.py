@@ -8,6 +8,7 @@ FOND triangle-tireworld and on the robot case study.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -156,3 +157,19 @@ def test_afplan_run_plays_the_mdp_design(run_afplan, tmp_path: Path):
     assert done.returncode == 0, done.stderr
     assert "plan (policy, mdp-optimal; expected cost 4 over 3 states" in done.stdout
     assert "3/3 missions achieved" in done.stdout
+
+
+def test_afplan_batch_records_the_policy_designs_and_afplan_report_reads_them(run_afplan, tmp_path: Path):
+    exp = tmp_path / "exp.toml"
+    exp.write_text(f'name = "policies"\nseeds = [1, 2]\ndesigns = ["policy", "mdp-optimal"]\n\n[[scenario]]\n'
+                   f'name = "chain"\ndomain = "{CHAIN / "domain.pddl"}"\nfile = "{CHAIN / "scenario.toml"}"\n')
+    done = run_afplan("batch", str(exp), "-o", str(tmp_path / "out"), "--workers", "1")
+    assert done.returncode == 0, done.stderr
+    records = [json.loads(line) for line in (tmp_path / "out" / "episodes.jsonl").read_text().splitlines()]
+    assert sorted(r["id"] for r in records) == [f"chain/0/{d}/{s}" for d in ("mdp-optimal", "policy") for s in (1, 2)]
+    assert all(r["status"] == "ok" and len(r["missions"]) == 3 and all(m["achieved"] for m in r["missions"])
+               for r in records)
+    report = run_afplan("report", str(tmp_path / "out"), "-o", str(tmp_path / "report"))
+    assert report.returncode == 0, report.stderr
+    rows = (tmp_path / "report" / "summary.csv").read_text().splitlines()
+    assert {row.split(",")[0] for row in rows[1:]} == {"policy", "mdp-optimal"}
