@@ -58,7 +58,7 @@ def attempt(room: Room, k: Knowledge, number: int, goal: m.Formula) -> Attempt:
         leg, before = todo[0], k.belief
         ex = room.executor.run(leg.plan, k, number, leg.target if leg.purpose != "continue" else None)
         k = ex.knowledge
-        tally.steps += ex.steps
+        tally.steps += room.executor.agent_steps(leg.plan.steps[:ex.steps])
         tally.cost += room.planner.cost(before, Plan(leg.plan.steps[:ex.steps]))
         reached += ex.steps if on_earlier else 0
         if ex.observation is None:

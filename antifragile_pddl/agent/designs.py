@@ -35,6 +35,7 @@ class Mechanisms:
     routes: bool = True  # follows resilient routes where actions have chance outcomes (FOND)
     learns_schemas: bool = False  # told no hazard: learns hazard schemas from deviations (--hazards learn)
     clairvoyant: bool = False  # told the true world: the scenario's [world] facts, which hazards strike when
+    determinises: bool = False  # plans on the all-outcomes determinisation: every declared hazard's outcome an action
     memory: bool = False  # experiments: knowledge carried from episode to episode, seed to seed
     trained: bool = False  # experiments: starts from what the experiment's [training] learned
     fleet: int = 0  # experiments: this many agents sharing one knowledge store (0: one agent, no fleet)
@@ -148,6 +149,11 @@ CLAIRVOYANT = _add(Design("clairvoyant", "told the true world (the scenario's wo
                                          "every hazard source from mission 1, the bound on cost",
                           replace(_LEARNING, partition=False, clairvoyant=True),
                           recommendation=Recommendation(Timing.NOW, Duration.ALL, Mode.ROBUST)))
+FF_REPLAN = _add(Design("ff-replan", "FF-Replan (Yoon, Fern and Givan 2007): plans on the all-outcomes "
+                                     "determinisation of the declared hazards, counting on those that help, and "
+                                     "replans with the visible actions whenever the state is not the one its plan "
+                                     "predicted; identifies nothing, never unlocks",
+                        replace(_BARE, determinises=True), strategy=Strategy.DIRECT))
 POLICY = _add(Design("policy", "acts by the strong-cyclic policy the deep analysis finds on its visible actions "
                                "and the declared hazards (else the k-resilient one with the largest k), by "
                                "lookup; off the policy it solves again from its belief; no policy: the mission "

@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from ..authoring.compiler import ActionSet, compile_task
+from ..authoring.compiler import ActionSet, OutcomeAction, compile_task
 from ..authoring.scenario import override
 from ..environment import Environment, Strike
 from ..errors import InternalError
@@ -45,7 +45,7 @@ class InvalidPlan(InternalError):
 
 class Executor:
     def __init__(self, environment: Environment, monitor: Monitor, semantics: Semantics, trace: Trace,
-                 fluents: set[str], memo: GameMemo | None = None):
+                 fluents: set[str], memo: GameMemo | None = None, outcomes: tuple[OutcomeAction, ...] = ()):
         self.env = environment
         self.monitor = monitor
         self.semantics = semantics
@@ -54,6 +54,9 @@ class Executor:
         self.memo = GameMemo() if memo is None else memo  # the Planner's: shared by the games on one problem
         # --hazards learn: told of every step that went as expected (knowledge, belief before, step)
         self.on_quiet: Callable[[Knowledge, frozenset, Step], Knowledge] | None = None
+        # FF-Replan: a plan's steps may be hazards' outcomes (``semantics`` knows their actions)
+        self.outcomes = {o.action.name: o for o in outcomes}
+        self.action_set = ActionSet.ALL_OUTCOMES if outcomes else ActionSet.COSTS
 
     def check(self, plan: Plan, knowledge: Knowledge, goal: m.Formula | None) -> str | None:
         """Validate ``plan`` from the belief: each step visible (or empowering) and applicable.
@@ -62,16 +65,15 @@ class Executor:
         The same plan from the same belief, visible set and goal has the same verdict: it is
         validated once per game memo."""
         goal = m.TRUE if goal is None else goal
-        key = (knowledge.visible, knowledge.belief, goal, plan.steps)
+        key = (self.action_set, knowledge.visible, knowledge.belief, goal, plan.steps)
         checks = self.memo.checks
         if key not in checks:
             self.memo.keep(checks, key, self._verdict(plan, knowledge, goal))
         return checks[key]
 
-    @staticmethod
-    def _verdict(plan: Plan, knowledge: Knowledge, goal: m.Formula) -> str | None:
+    def _verdict(self, plan: Plan, knowledge: Knowledge, goal: m.Formula) -> str | None:
         """None when ``plan`` is valid against the compiled task of the agent's model, else why not."""
-        task = compile_task(knowledge.authored, knowledge.problem, ActionSet.COSTS, visible=knowledge.visible,
+        task = compile_task(knowledge.authored, knowledge.problem, self.action_set, visible=knowledge.visible,
                             init=knowledge.belief, goal=goal, project=False)
         found = validate(task.domain, task.problem, plan)
         return None if found.valid else _wording(found, plan, knowledge)
@@ -82,24 +84,55 @@ class Executor:
         if why is not None:
             raise InvalidPlan(f"the agent was about to execute a plan its own model refuses: {why}")
         for i, step in enumerate(plan.steps):
+            if self._after_a_step(step):  # expected with the step before it
+                continue
             before = knowledge.belief
-            predicted = self.semantics.apply(step.action, step.args, before)
-            expected = predicted.state
-            strike = self.env.execute(step)
-            self.trace.emit("step", mission=mission, index=i, action=str(step),
+            j, expected, cost = self._predicted(plan, i, before)
+            taken = self._taken(step)
+            strike = self.env.execute(taken)
+            expects = [self.outcomes[s.action].hazard for s in plan.steps[i:j] if s.action in self.outcomes]
+            self.trace.emit("step", mission=mission, index=i, action=str(taken),
                             state=atoms(self.env.state, self.fluents),
-                            **({"injected": strike.hazard} if strike is not None and strike.injected else {}))
-            knowledge = self._visibility_of_step(knowledge, step, strike)
-            nxt = plan.steps[i + 1] if i + 1 < len(plan.steps) else None
-            seen = self.monitor.after_step(self.env.state, knowledge.visible_actions(), before, step,
-                                           expected, nxt, (predicted.cost, self.env.step_cost))
+                            **({"injected": strike.hazard} if strike is not None and strike.injected else {}),
+                            **({"outcomes": expects} if expects else {}))
+            knowledge = self._visibility_of_step(knowledge, taken, strike)
+            nxt = self._taken(plan.steps[j]) if j < len(plan.steps) else None
+            seen = self.monitor.after_step(self.env.state, knowledge.visible_actions(), before, taken,
+                                           expected, nxt, (cost, self.env.step_cost))
             if seen.deviation:
-                return Execution(knowledge, i + 1, False, seen)
+                return Execution(knowledge, j, False, seen)
             knowledge = knowledge.with_belief(seen.actual)
             if self.on_quiet is not None:
                 knowledge = self.on_quiet(knowledge, before, step)
         done = goal is None or self.semantics.holds(goal, knowledge.belief, {})
         return Execution(knowledge, len(plan.steps), done)
+
+    def _predicted(self, plan: Plan, i: int, before) -> tuple[int, frozenset, float]:
+        """What the plan predicts after its step ``i`` and the unrestricted hazards' outcomes it
+        counts on after that step: the index past them, the state, the cost."""
+        predicted = self.semantics.apply(plan.steps[i].action, plan.steps[i].args, before)
+        j, expected, cost = i + 1, predicted.state, predicted.cost
+        while j < len(plan.steps) and self._after_a_step(plan.steps[j]):
+            after = self.semantics.apply(plan.steps[j].action, plan.steps[j].args, expected)
+            j, expected, cost = j + 1, after.state, cost + after.cost
+        return j, expected, cost
+
+    def agent_steps(self, steps: tuple[Step, ...]) -> int:
+        """How many of a plan's ``steps`` are the agent's (an unrestricted hazard's outcome is not)."""
+        return sum(not self._after_a_step(s) for s in steps)
+
+    def _after_a_step(self, step: Step) -> bool:
+        """Is ``step`` an unrestricted hazard's outcome (FF-Replan: it strikes after a step)?"""
+        o = self.outcomes.get(step.action)
+        return o is not None and o.trigger is None
+
+    def _taken(self, step: Step) -> Step:
+        """The agent's step for a plan step: a triggered hazard's outcome is its trigger's step."""
+        o = self.outcomes.get(step.action)
+        if o is None:
+            return step
+        action, args = o.trigger_step(step.args)
+        return Step(action, args)
 
     def _visibility_of_step(self, knowledge: Knowledge, step, strike: Strike | None) -> Knowledge:
         """What an empowering step made visible, and what a hazard set or cleared (opportunistic gain)."""

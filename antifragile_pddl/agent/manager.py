@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 
+from ..authoring.compiler import determinised_domain, outcome_actions
 from ..authoring.scenario import Mission, Scenario
 from ..environment import Environment
 from ..pddl.semantics import Semantics, State
@@ -41,8 +42,13 @@ class Manager:
         camera = environment.camera if scenario.environment.camera else None
         self.monitor = Monitor(self.authored, self.semantics, self.fluents, camera,
                                cost_tolerance=scenario.cost_tolerance)
-        self.executor = Executor(environment, self.monitor, self.semantics, trace, set(self.fluents),
-                                 memo=planner.memo)
+        outcomes, semantics = (), self.semantics
+        if options.mechanisms.determinises:  # FF-Replan: the hazards' outcomes are steps its plans may take
+            outcomes = outcome_actions(self.authored)
+            semantics = Semantics(determinised_domain(self.authored), scenario.problem)
+            planner.determinise(self.authored, scenario.problem)
+        self.executor = Executor(environment, self.monitor, semantics, trace, set(self.fluents),
+                                 memo=planner.memo, outcomes=outcomes)
 
     # ================================================================ the game
 

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import threading
 import time
 
-from ..authoring.compiler import ActionSet, compile_task
+from ..authoring.compiler import ActionSet, compile_task, determinised_domain, outcome_actions
 from ..authoring.declarations import AuthoredDomain, Partition
 from ..authoring.hazards import HazardSchema
 from ..authoring.envelope import envelope
@@ -46,6 +46,7 @@ class Guarantee(enum.Enum):
     RESILIENT = "resilient"
     BEST_EFFORT = "best-effort"
     NONE_NEEDED = "no known hazards"
+    OPTIMISTIC = "optimistic"  # on the all-outcomes determinisation: counting on the hazards that help
 
 
 @dataclass(frozen=True)
@@ -197,6 +198,7 @@ class Planner:
         self.robust = robust  # plans around the known hazards (else: plans as if there were none)
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self.fluents = fluents  # predicates actions or hazards change: the rest is static
+        self.after_a_step: frozenset[str] = frozenset()  # FF-Replan: unrestricted hazards' outcome actions
         self._exists_cache: dict[tuple, bool] = {}
         self._answers: dict[tuple, PlanResult] = {}  # query -> validated answer (route "cache")
         self._asked: dict[tuple, PlanResult] = {}  # the same question asked again: a lookup
@@ -220,6 +222,15 @@ class Planner:
         return cls(request, Semantics(authored.domain, problem), unit_cost=problem.metric is None,
                    fluents=authored.fluent_predicates if fluents is None else fluents, every_action=every_action,
                    memo=memo, routes=routes and not learned, robust=robust)
+
+    def determinise(self, authored: AuthoredDomain, problem: m.Problem) -> None:
+        """From now on, plan on the all-outcomes determinisation of ``authored``'s hazards
+        (FF-Replan): the visible actions and every hazard's outcome as an action the plan
+        may take, each plan a fresh call (the game's grounded task holds no outcome), the
+        plan's steps walked by a model that knows the outcome actions."""
+        self.own = ActionSet.ALL_OUTCOMES
+        self.semantics = Semantics(determinised_domain(authored), problem)
+        self.after_a_step = frozenset(o.action.name for o in outcome_actions(authored) if o.trigger is None)
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -307,6 +318,8 @@ class Planner:
     def _query(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
                avoid: tuple[HazardSchema, ...]) -> Query | None:
         domain = knowledge.authored.domain
+        if action_set is ActionSet.ALL_OUTCOMES:  # the envelope holds no outcome actions
+            return None
         if action_set is ActionSet.VISIBLE:
             schemas = frozenset(knowledge.visible_actions())
         else:  # every action: behind its visibility predicate (costs), or with all of them true
@@ -433,7 +446,8 @@ class Planner:
             return self._planned(knowledge, state, routed, Guarantee.RESILIENT)
         if not hazards:
             r = self._call(knowledge, state, goal, self.own)
-            return self._planned(knowledge, state, r, Guarantee.NONE_NEEDED)
+            optimistic = self.own is ActionSet.ALL_OUTCOMES
+            return self._planned(knowledge, state, r, Guarantee.OPTIMISTIC if optimistic else Guarantee.NONE_NEEDED)
         order = [Guarantee.ROBUST, Guarantee.RESILIENT] if mode is Mode.ROBUST else \
             [Guarantee.RESILIENT, Guarantee.ROBUST]
         spent, plain = 0.0, None
@@ -523,9 +537,10 @@ class Planner:
         return list(self._walk(state, plan.steps)[0])
 
     def cost(self, state: State, plan: Plan) -> float:
-        """What ``plan`` costs from ``state``: its total-cost, or its length for a task without a metric."""
+        """What ``plan`` costs from ``state``: its total-cost, or its length for a task without a
+        metric (the agent's steps: an unrestricted hazard's outcome is none)."""
         if self.unit_cost:
-            return float(len(plan))
+            return float(sum(s.action not in self.after_a_step for s in plan.steps))
         return self._walk(state, plan.steps)[1]
 
     def _walk(self, state: State, steps: tuple[Step, ...]) -> tuple[tuple[State, ...], float]:

@@ -11,6 +11,10 @@ Action sets:
   cost ``penalty`` more: a cost-optimal plan has the fewest hidden steps, then
   the lowest cost (exact while a plan's own cost stays below the penalty).
 - ``all``: every action usable, no visibility predicates (the declarations stripped).
+- ``all-outcomes``: the visible actions and every declared hazard's outcome as an action
+  the planner may choose (``outcome_actions``: the all-outcomes determinisation of
+  FF-Replan, Yoon, Fern and Givan 2007): a plan is optimistic, counting on the hazards
+  that help.
 
 Hazards to avoid (robust planning) are compiled in as preconditions: an action
 that triggers a hazard may not be taken where the hazard would strike on it, and
@@ -25,6 +29,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 from ..pddl import model as m
 from .declarations import AuthoredDomain, Partition
@@ -40,6 +45,13 @@ class ActionSet(enum.Enum):
     VISIBLE = "visible"
     COSTS = "costs"
     ALL = "all"
+    ALL_OUTCOMES = "all-outcomes"
+
+
+# In an all-outcomes task, an unrestricted hazard's outcome may only follow a step of the
+# agent's (it strikes after a step, not instead of one): the agent's actions set this, every
+# outcome clears it.
+AFTER_STEP = m.Atom("afplan-after-step")
 
 
 @dataclass(frozen=True)
@@ -78,6 +90,8 @@ def compile_task(
     atoms, visible = _initial_state(authored, problem, init, visible)
     own_costs = _has_costs(domain)
     actions = _actions(authored, action_set, visible, avoid, penalty, own_costs)
+    if action_set is ActionSet.ALL_OUTCOMES:
+        actions, domain = _with_outcomes(authored, actions)
     goal = avoiding_goal(problem.goal if goal is None else goal, avoid)
     gated = _gated(authored, action_set, actions, goal)
     predicates = _predicates(domain, action_set, actions, goal, gated, project)
@@ -93,7 +107,7 @@ def compile_task(
     out_domain = replace(out_domain, requirements=requirements(out_domain, domain.requirements))
     roles = {r.action: r for r in authored.roles}
     kept = {a.name for a in actions}
-    hidden = frozenset(a for a in kept if roles[a].partition is Partition.HIDDEN)
+    hidden = frozenset(a for a in kept if a in roles and roles[a].partition is Partition.HIDDEN)
     return CompiledTask(out_domain, out_problem, action_set, frozenset(v for v in gated if v in visible),
                         hidden, penalty if action_set is ActionSet.COSTS else 0, not own_costs)
 
@@ -122,12 +136,12 @@ def _actions(authored: AuthoredDomain, action_set: ActionSet, visible: frozenset
             actions.append(forbidding(a, avoid))
             continue
         if r.partition is Partition.EMPOWERING:
-            if action_set is ActionSet.VISIBLE:
+            if action_set in _VISIBLE_ONLY:
                 continue
             adds = tuple(m.Add(m.Atom(v)) for v in authored.made_visible_by(a.name))
             eff = m.combine_effects(eff, *adds)
         else:
-            if action_set is ActionSet.VISIBLE and r.visibility not in visible:
+            if action_set in _VISIBLE_ONLY and r.visibility not in visible:
                 continue
             pre = m.conjoin(m.Atom(r.visibility), pre)
         if action_set is ActionSet.COSTS and not own_costs:
@@ -152,11 +166,139 @@ def _predicates(domain: m.Domain, action_set: ActionSet, actions: list[m.Action]
                 gated: list[str], project: bool) -> list[m.PredicateDecl]:
     """The domain's predicates and the visibility ones; for ``visible``, only those used."""
     predicates = list(domain.predicates) + [m.PredicateDecl(v) for v in gated]
-    if project and action_set is ActionSet.VISIBLE:
+    if project and action_set in _VISIBLE_ONLY:
         used = {x.predicate for a in actions for x in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect))}
         used |= {x.predicate for x in m.atoms_of(goal)}
         predicates = [p for p in predicates if p.name in used]
     return predicates
+
+
+_VISIBLE_ONLY = (ActionSet.VISIBLE, ActionSet.ALL_OUTCOMES)
+
+
+@dataclass(frozen=True)
+class OutcomeAction:
+    """A declared hazard's outcome as an action of the all-outcomes determinisation.
+
+    A triggered hazard's strikes instead of ``trigger``: the trigger's precondition and the
+    hazard's source, the hazard's effect and the trigger's cost (the environment charges
+    the step it struck instead of).  An unrestricted hazard's (``trigger`` None) follows a
+    step of the agent's: its source, its effect.  The action's parameters are the hazard's,
+    then the trigger's it does not bind; ``trigger_terms`` are the trigger step's
+    arguments in their terms."""
+
+    action: m.Action
+    hazard: str
+    trigger: str | None = None
+    trigger_terms: tuple[str, ...] = ()
+
+    def trigger_step(self, args: tuple[str, ...]) -> tuple[str, tuple[str, ...]] | None:
+        """The agent's step that ``(action args)`` stands for (None: none, it follows one)."""
+        if self.trigger is None:
+            return None
+        value = {p.name: a for p, a in zip(self.action.parameters, args)}
+        return self.trigger, tuple(value.get(t, t) for t in self.trigger_terms)
+
+
+@lru_cache(maxsize=8)
+def outcome_actions(authored: AuthoredDomain) -> tuple[OutcomeAction, ...]:
+    """Every declared hazard's outcomes as actions, one per trigger (one for an unrestricted
+    hazard), named apart from the domain's actions: ``<hazard>-instead-of-<trigger>``,
+    ``<hazard>-after-a-step``."""
+    taken = {a.name for a in authored.domain.actions}
+    out = []
+    for h in authored.hazards:
+        for trigger in h.triggers if h.triggers is not None else (None,):
+            name = _fresh(f"{h.name}-instead-of-{trigger}" if trigger else f"{h.name}-after-a-step", taken)
+            taken.add(name)
+            if trigger is None:
+                out.append(OutcomeAction(m.Action(name, h.parameters, h.source, h.effect), h.name))
+            else:
+                out.append(_instead_of(h, authored.domain.action(trigger), name))
+    return tuple(out)
+
+
+def _instead_of(h: HazardSchema, trigger: m.Action, name: str) -> OutcomeAction:
+    """The outcome of ``h`` striking instead of ``trigger``: a bound trigger's arguments are
+    the hazard's terms; its other parameters are renamed apart from the hazard's."""
+    terms = dict(h.trigger_args).get(trigger.name)
+    own = {p.name for p in trigger.parameters}
+    inner = {x for a in (*m.atoms_of(trigger.precondition), *m.atoms_of(trigger.effect)) for x in a.args} - own
+    taken = {p.name for p in h.parameters} | inner  # a quantified variable of the trigger's is not captured
+    mapping: dict[str, str] = {}
+    extra: list[m.Typed] = []
+    for i, p in enumerate(trigger.parameters):
+        term = terms[i] if terms is not None and i < len(terms) else None
+        if term is not None and (not term.startswith("?") or term in {q.name for q in h.parameters}):
+            mapping[p.name] = term
+            continue
+        fresh = _fresh(p.name, taken)
+        taken.add(fresh)
+        mapping[p.name] = fresh
+        extra.append(replace(p, name=fresh))
+    cost = [_renamed(e, mapping) for e in m.effect_parts(trigger.effect) if isinstance(e, m.Increase)]
+    pre = m.conjoin(_renamed(trigger.precondition, mapping), h.source)
+    action = m.Action(name, h.parameters + tuple(extra), pre, _one_cost(m.combine_effects(h.effect, *cost)))
+    return OutcomeAction(action, h.name, trigger.name, tuple(mapping[p.name] for p in trigger.parameters))
+
+
+def determinised_domain(authored: AuthoredDomain) -> m.Domain:
+    """The domain with every outcome action beside its own: the agent's model of an
+    all-outcomes plan, step by step."""
+    domain = authored.domain
+    return replace(domain, actions=domain.actions + tuple(o.action for o in outcome_actions(authored)))
+
+
+def _with_outcomes(authored: AuthoredDomain, actions: list[m.Action]) -> tuple[list[m.Action], m.Domain]:
+    """The task's actions with the outcomes of the hazards their kept triggers (or any step)
+    may meet, each gated as its trigger is; with an unrestricted hazard's, ``AFTER_STEP``
+    declared, set by the agent's actions and cleared by every outcome."""
+    kept = {a.name for a in actions}
+    outcomes = [o for o in outcome_actions(authored) if o.trigger is None or o.trigger in kept]
+    after = any(o.trigger is None for o in outcomes)
+    out = [replace(a, effect=m.combine_effects(a.effect, m.Add(AFTER_STEP))) if after else a for a in actions]
+    for o in outcomes:
+        a = o.action
+        if o.trigger is not None:
+            gate = authored.role(o.trigger).visibility
+            a = replace(a, precondition=m.conjoin(*((m.Atom(gate),) if gate else ()), a.precondition))
+        elif after:
+            a = replace(a, precondition=m.conjoin(AFTER_STEP, a.precondition))
+        out.append(replace(a, effect=m.combine_effects(a.effect, m.Delete(AFTER_STEP))) if after else a)
+    domain = authored.domain
+    if after:
+        domain = replace(domain, predicates=domain.predicates + (m.PredicateDecl(AFTER_STEP.predicate),))
+    return out, domain
+
+
+def _one_cost(effect: m.Effect) -> m.Effect:
+    """``effect`` with its numeric total-cost increases summed into one (planners keep only one)."""
+    parts = m.effect_parts(effect)
+    costs = [e for e in parts if isinstance(e, m.Increase) and e.function == TOTAL_COST]
+    if len(costs) < 2 or not all(isinstance(e.amount, (int, float)) for e in costs):
+        return effect
+    rest = [e for e in parts if e not in costs]
+    return m.combine_effects(*rest, m.Increase(TOTAL_COST, sum(e.amount for e in costs)))
+
+
+def _renamed(node, mapping: dict[str, str]):
+    """A formula, or a cost increase, with its free variables renamed by ``mapping``."""
+    if isinstance(node, m.Atom):
+        return replace(node, args=tuple(mapping.get(a, a) for a in node.args))
+    if isinstance(node, m.FunctionTerm):
+        return replace(node, args=tuple(mapping.get(a, a) for a in node.args))
+    if isinstance(node, m.Increase):
+        amount = node.amount if not isinstance(node.amount, m.FunctionTerm) else _renamed(node.amount, mapping)
+        return replace(node, amount=amount)
+    if isinstance(node, m.Not):
+        return replace(node, arg=_renamed(node.arg, mapping))
+    if isinstance(node, (m.And, m.Or)):
+        return replace(node, parts=tuple(_renamed(p, mapping) for p in node.parts))
+    if isinstance(node, m.Imply):
+        return replace(node, antecedent=_renamed(node.antecedent, mapping),
+                       consequent=_renamed(node.consequent, mapping))
+    inner = {k: v for k, v in mapping.items() if k not in {p.name for p in node.parameters}}
+    return replace(node, body=_renamed(node.body, inner))
 
 
 def _with_costs(authored: AuthoredDomain, actions: list[m.Action], functions, numeric, penalty: int,

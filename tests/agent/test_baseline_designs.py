@@ -71,3 +71,80 @@ def test_the_clairvoyant_cost_is_at_most_the_antifragile_agents_on_the_case_stud
     assert sum(_costs(clairvoyant)) <= sum(_costs(antifragile))
     assert all(c <= a for c, a in zip(_costs(clairvoyant), _costs(antifragile)))
     assert sum(_costs(clairvoyant)) < sum(_costs(antifragile))  # the first mission's slips cost it
+
+
+# ---------------------------------------------------------------- FF-Replan
+
+CONVEYOR = ROOT / "tests/domains/conveyor"
+
+
+@pytest.fixture(scope="module")
+def belt():
+    return load(str(CONVEYOR / "domain.pddl"), str(CONVEYOR / "scenario.toml"))
+
+
+def _both_ways(scenario, hazard: str) -> dict[bool, object]:
+    """A game in which the hazard the plan counts on happens, and one in which it does not
+    (seeds in order: it happens half the time)."""
+    found: dict[bool, object] = {}
+    for seed in range(1, 13):
+        run = _play(scenario, "ff-replan", seed)
+        found.setdefault(any(s["hazard"] == hazard for s in run.strikes), run)
+        if len(found) == 2:
+            return found
+    raise AssertionError(f"{hazard} struck in every game or in none")
+
+
+def test_ff_replan_plans_through_a_helpful_hazard_and_replans_when_it_does_not_happen(belt):
+    games = _both_ways(belt, "belt-ride")
+    for run in games.values():
+        assert run.all_achieved
+        first = _events(run, "plan")[0]
+        assert first["mode"] == "optimistic"
+        assert first["actions"] == ["(step s b)", "(belt-ride-instead-of-step b g b c)"]  # 2, not 4 steps
+        steps = _events(run, "step")
+        assert [s["action"] for s in steps[:2]] == ["(step s b)", "(step b c)"]  # the trigger is executed
+        assert steps[1]["outcomes"] == ["belt-ride"]
+    carried, missed = games[True], games[False]
+    assert not _events(carried, "hazard") and len(_events(carried, "plan")) == 1
+    assert carried.summary.missions[0].steps == 2
+    deviation = _events(missed, "hazard")
+    assert len(deviation) == 1 and deviation[0]["expected"] == ["(at g)"] and deviation[0]["actual"] == ["(at c)"]
+    replan = _events(missed, "plan")[1]
+    assert replan["purpose"] == "recovery:goal" and replan["actions"] == ["(step c d)", "(step d e)", "(step e g)"]
+    assert missed.summary.missions[0].steps == 5
+
+
+def test_without_the_determinisation_the_replanner_takes_the_direct_way(belt):
+    run = _play(belt, "visible-only", 2)
+    assert _events(run, "plan")[0]["actions"] == ["(step s a1)", "(step a1 a2)", "(step a2 a3)", "(step a3 g)"]
+    assert run.summary.missions[0].steps == 4
+
+
+def test_ff_replan_counts_on_an_unrestricted_hazard_only_after_a_step():
+    """The lift comes after the step to b, or not: the plan never begins with it."""
+    lift = load(str(CONVEYOR / "domain.pddl"), str(CONVEYOR / "lift.toml"))
+    games = _both_ways(lift, "lift-ride")
+    for run in games.values():
+        assert _events(run, "plan")[0]["actions"] == ["(step s b)", "(lift-ride-after-a-step b g)"]
+        assert _events(run, "step")[0]["outcomes"] == ["lift-ride"]
+    assert games[True].summary.missions[0].steps == 1  # the lift is not a step of the agent's
+    missed = games[False]
+    assert _events(missed, "plan")[1]["actions"] == ["(step b c)", "(step c d)", "(step d e)", "(step e g)"]
+    assert missed.summary.missions[0].steps == 5 and missed.summary.missions[0].cost == 5
+
+
+def test_ff_replan_on_the_case_study_is_a_replanner_that_never_unlocks(case):
+    """No hazard source is known there: nothing to count on, the visible-only replanner's game."""
+    run = _play(case, "ff-replan")
+    for kind in ("analysis", "visibility", "escalation"):
+        assert not _events(run, kind)
+    plans = _events(run, "plan")
+    assert plans and all(e["purpose"] != "empower" and e["mode"] == "optimistic" for e in plans)
+    bare = _play(case, "visible-only")
+
+    def game(r):
+        return [{k: v for k, v in e.items() if not k.endswith("_s") and k not in ("route", "engine", "mode")}
+                for e in r.trace.events[1:]]
+
+    assert game(run) == game(bare)
