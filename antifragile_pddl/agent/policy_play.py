@@ -157,7 +157,9 @@ class PolicyGame:
                             hazard=name, hazard_class=decl.hazard_class if decl else None, class_known=False,
                             recurring=h is not None, source=atoms(before, self.fluents),
                             camera=atoms(o.camera) if o is not None else [], inferred=[],
-                            policy_step=tally[0] - 1)
+                            policy_step=tally[0] - 1,
+                            **({"cost_violation": {"expected": o.cost[0], "executed": o.cost[1]}}
+                               if o is not None and o.cost is not None else {}))
         return k, struck
 
 
