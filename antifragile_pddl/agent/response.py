@@ -110,7 +110,15 @@ def within_visible(room: Room, k: Knowledge, s: Situation) -> tuple[Knowledge, O
         if planned.found and (planned.guarantee is not Guarantee.BEST_EFFORT or not room.mechanisms.unlocking):
             emit_plan(room, s.number, s.purpose, planned, note="within the visible actions")
             return k, planned
-    if not room.mechanisms.unlocking:
+    if not room.mechanisms.unlocking:  # nothing to unlock: no robust way left, any way on rather than none
+        planned = room.checked(room.planner.plan(k, k.belief, s.target, a.recommendation.mode))
+        if isinstance(planned, Stop) or not planned.found:
+            planned = room.checked(room.planner.plan(k, k.belief, s.target, a.recommendation.mode, hide=False))
+        if isinstance(planned, Stop):
+            return k, planned
+        if planned.found:
+            emit_plan(room, s.number, s.purpose, planned, note="within the visible actions")
+            return k, planned
         return k, Stop("no plan with the visible actions after the hazard")
     rec = a.recommendation
     room.trace.emit("analysis", mission=s.number, hazard=a.schema, hazard_class=a.hazard_class, fresh=a.fresh,
