@@ -18,15 +18,29 @@ from .common import check_output_dir, note
 @click.option("-o", "--output", "out", required=True, type=click.Path(),
               help="Write the report into this directory (created if missing; the report's files in it "
                    "are replaced, nothing else).")
-def command(results_dir, out) -> None:
-    """Report on a batch's results DIR (what afplan batch -o DIR wrote): per design and
-    scenario family, success rate and executed cost with 95% confidence intervals over
-    seeds, hazards, replans, planning time, empowering and unlocked actions, the
-    support cost carried, and surprises (hazards at a source the agent did not know of)
-    with the rate of missions achieved with no surprise.  A fleet-N design's missions
-    are its agents' missions: its means are per agent-mission (column agents: N).
+@click.option("--reference", metavar="DESIGN", default=None,
+              help="The design every other is compared with in the paired table (default: antifragile, "
+                   "else the first design of the table).")
+def command(results_dir, out, reference) -> None:
+    """Report on a batch's results DIR (what afplan batch -o DIR wrote).  The world is the
+    unit: every interval is a 95% percentile bootstrap over the family's worlds (a one-world
+    family: over its seeds, said so), a rate at 0% or 100% the exact binomial interval
+    over its missions.
 
-    Writes OUT/summary.csv (one row per design and family), learning-curve.png (success
+    First the paired table (OUT/paired.csv): per family, each design against the
+    reference (--reference) on the same world, seed and mission -- the difference in
+    success rate, in relative cost (executed cost / the mission's hazard-free optimum, a
+    mission not achieved at 10x) with the shares of pairs better, worse and tied, the
+    rank-biserial effect size and a Wilcoxon test over worlds, and in executed cost on
+    the missions both achieved.  Then per design and family (OUT/summary.csv): success
+    rate, relative cost and the cost of the missions achieved, hazards, replans,
+    planning time, empowering and unlocked actions, the support cost carried, and
+    surprises (hazards at a source the agent did not know of) with the rate of missions
+    achieved with no surprise.  A fleet-N design's missions are its agents' missions:
+    its means are per agent-mission (column agents: N).
+
+    Writes performance-profile.png (the share of runs, and of missions, within tau times
+    the hazard-free optimum, per design), learning-curve.png (success
     rate, executed cost and hazards met against the mission index: does mission k go
     better once hazards have been met?), planning-time.png and support-cost.png, and,
     when the results have an antifragile-memory or fleet-N design, memory-and-fleet.png
@@ -41,10 +55,12 @@ def command(results_dir, out) -> None:
 
         afplan report out/antifragility -o out/antifragility/report
     """
-    from ..render.batch_report import OPTIONAL_FILES, read_results, report_files, summary_text
+    from ..render.batch_report import OPTIONAL_FILES, read_results, report_files
+    from ..render.comparison import PAIRED, comparison_files, reference_design
 
     check_output_dir(out, "-o")
     results = read_results(results_dir)
+    reference = reference_design(results, reference)
     if results.torn:
         note(f"{Path(results_dir) / 'episodes.jsonl'}: ignored a torn last line (a batch stopped while writing it)")
     if results.duplicates:
@@ -52,12 +68,16 @@ def command(results_dir, out) -> None:
     failed = int((results.episodes["status"] == "failed").sum())
     if failed:
         note(f"{failed} of {len(results.episodes)} episodes failed: counted, and left out of the means")
-    table, files = report_files(results)
+    text, files = report_files(results)
+    paired, more = comparison_files(results, reference)
+    files = {**more, **files}
     _publish(Path(out), files)
-    click.echo(summary_text(table))
+    click.echo("\n\n".join(t for t in (paired, text) if t))
+    if reference is None:
+        note("one design: no paired table")
     for name in files:
         note(f"wrote {Path(out) / name}")
-    for name in OPTIONAL_FILES:  # an earlier report's figure these results do not have: it would mislead
+    for name in (PAIRED, *OPTIONAL_FILES):  # an earlier report's file these results do not have: it would mislead
         stale = Path(out) / name
         if name not in files and stale.is_file():
             try:

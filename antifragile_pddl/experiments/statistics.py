@@ -5,8 +5,8 @@ never do.  So every interval here is a cluster bootstrap over the family's world
 world's value is the mean of its missions over every seed it was played with (the seeds'
 episodes averaged), the estimate is the mean of the worlds' values (each world counts
 once), and the interval is ``scipy.stats.bootstrap`` of that mean, resampling worlds with
-replacement (``METHOD`` BCa, ``RESAMPLES`` resamples, seeded with ``SEED``: the same
-numbers give the same interval).  A family with one world -- a scenario file -- has no
+replacement (``METHOD`` percentile, ``RESAMPLES`` resamples, seeded with ``SEED``: the
+same numbers give the same interval).  A family with one world -- a scenario file -- has no
 interval over worlds: its unit is the seed (a seed's value, the mean of its missions), and
 the interval is the seeds' spread only, said so ("over 6 seeds of one world").  Values
 that do not vary give a point, [x, x]; one unit gives no interval.
@@ -46,7 +46,8 @@ from typing import Any
 
 CONFIDENCE = 0.95
 RESAMPLES = 9999
-METHOD = "BCa"
+METHOD = "percentile"  # BCa's bias correction counts resamples below the estimate: with few worlds
+# many resamples equal it but for rounding, and the interval moved with the order of a sum
 SEED = 20260522  # the bootstrap's: a report is the same report each time it is made
 PENALTY = 10.0  # a mission not achieved counts at this many times its hazard-free optimum
 KEYS = ("family", "world", "seed", "number", "agent")  # what makes two missions a pair
@@ -86,16 +87,9 @@ def bootstrap_interval(values) -> tuple[float, float]:
         return math.nan, math.nan
     if np.all(a == a[0]):
         return float(a[0]), float(a[0])
-    with warnings.catch_warnings():  # BCa on a few discrete values warns of what it then handles
-        warnings.simplefilter("ignore")
-        ci = stats.bootstrap((a,), np.mean, confidence_level=CONFIDENCE, n_resamples=RESAMPLES, method=METHOD,
-                             rng=np.random.default_rng(SEED)).confidence_interval
-        low, high = float(ci.low), float(ci.high)
-        if math.isnan(low) or math.isnan(high):  # BCa undefined (a degenerate jackknife): percentile
-            ci = stats.bootstrap((a,), np.mean, confidence_level=CONFIDENCE, n_resamples=RESAMPLES,
-                                 method="percentile", rng=np.random.default_rng(SEED)).confidence_interval
-            low, high = float(ci.low), float(ci.high)
-    return low, high
+    ci = stats.bootstrap((a,), np.mean, confidence_level=CONFIDENCE, n_resamples=RESAMPLES, method=METHOD,
+                         rng=np.random.default_rng(SEED)).confidence_interval
+    return float(ci.low), float(ci.high)
 
 
 def exact_interval(successes: int, trials: int) -> tuple[float, float]:

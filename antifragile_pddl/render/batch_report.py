@@ -53,8 +53,8 @@ from typing import Any
 
 from ..agent.designs import fleet_size
 from ..errors import InputError, Loc
+from ..experiments.statistics import CONFIDENCE, METHOD, PENALTY, Estimate, relative_cost, summarise
 
-CONFIDENCE = 0.95
 EPISODES = "episodes.jsonl"
 MEMORY_AND_FLEET = "memory-and-fleet.png"
 LEARNING_AND_TRAINING = "learning-and-training.png"
@@ -77,17 +77,19 @@ DODGE = 0.05  # mission indices apart, design after design, in the plots against
 # ``surprises``: hazards that struck at a source the agent did not know of (a first
 # encounter gone wrong); ``recalled``: facts recalled from the knowledge store before the
 # mission, ``recalled_from_others`` those of them another agent learned; ``episode``: the
-# episode's place in an antifragile-memory chain (1 = an empty store).
-MISSION_NUMBERS = ("cost", "steps", "hazards", "replans", "planning_s", "empowering", "unlocked",
+# episode's place in an antifragile-memory chain (1 = an empty store); ``optimum``: the
+# mission's hazard-free optimum (experiments/optimum.py), the yardstick of relative cost.
+MISSION_NUMBERS = ("cost", "optimum", "steps", "hazards", "replans", "planning_s", "empowering", "unlocked",
                    "support_cost", "attempts", "surprises", "recalled", "recalled_from_others", "episode")
 AGENT = "agent-1"  # the agent of a mission that names none: the only one
 MEMORY = "antifragile-memory"
 NO_MEMORY = "antifragile"  # the same agent, starting every episode from nothing
-RATES = ("success", "surprise_free")  # per-seed fractions: their intervals are kept within [0, 1]
+RATES = ("success", "surprise_free")  # proportions: exact intervals at 0% and 100% (statistics.rate_estimate)
 
 SUMMARY_COLUMNS = [
     "design", "family", "episodes", "failed_episodes", "seeds", "worlds", "agents", "missions",
-    "success_rate", "success_rate_ci_low", "success_rate_ci_high",
+    "success_rate", "success_rate_ci_low", "success_rate_ci_high", "success_rate_interval",
+    "relative_cost", "relative_cost_ci_low", "relative_cost_ci_high",
     "cost_achieved", "cost_achieved_ci_low", "cost_achieved_ci_high",
     "hazards_per_mission", "replans_per_mission",
     "planning_s_per_mission", "planning_s_ci_low", "planning_s_ci_high",
@@ -273,66 +275,26 @@ def _kind(v: Any) -> str:
 # ---------------------------------------------------------------- statistics
 
 
-def t_interval(values, confidence: float = CONFIDENCE) -> tuple[float, float, float, int]:
-    """(mean, low, high, n) of the values (NaN dropped): Student's t-interval for the mean.
-    Fewer than two values give no interval (NaN bounds); values all equal, a point."""
-    import numpy as np
-    from scipy import stats
-
-    a = np.asarray(values, dtype=float)
-    a = a[~np.isnan(a)]
-    n = len(a)
-    if n == 0:
-        return math.nan, math.nan, math.nan, 0
-    mean = float(a.mean())
-    if n < 2:
-        return mean, math.nan, math.nan, n
-    sem = float(stats.sem(a))
-    if sem == 0:
-        return mean, mean, mean, n
-    low, high = stats.t.interval(confidence, n - 1, loc=mean, scale=sem)
-    return mean, float(low), float(high), n
-
-
 def surprise_free(missions):
     """Per mission: 1.0 if achieved with no surprise, 0.0 if not, NaN if surprises were not recorded."""
     return (missions["achieved"] & (missions["surprises"] == 0)).astype(float).where(missions["surprises"].notna())
 
 
-def per_seed(missions, by: list[str], unit: str = "seed"):
-    """One row per ``by`` + ``unit`` (the seed): the fraction of missions achieved, the mean
-    executed cost of those achieved, the fraction achieved with no surprise, and each
-    metric's mean per mission -- the values intervals are over.  A fleet's mission is an
-    agent's: every agent-mission of the seed counts once."""
-    import pandas as pd
-
-    keys = [*by, unit]
-    g = missions.assign(surprise_free=surprise_free(missions)).groupby(keys)
-    out = g.agg(missions=("achieved", "size"), success=("achieved", "mean"),
-                hazards=("hazards", "mean"), replans=("replans", "mean"), planning_s=("planning_s", "mean"),
-                empowering=("empowering", "mean"), unlocked=("unlocked", "mean"),
-                support_cost=("support_cost", "mean"), surprises=("surprises", "mean"),
-                surprise_free=("surprise_free", "mean"))
-    cost = missions[missions["achieved"]].groupby(keys)["cost"].mean().rename("cost")
-    return pd.concat([out, cost], axis=1).reset_index()
+def mission_values(missions):
+    """The missions with what the statistics average: ``success`` (1 or 0),
+    ``cost_achieved`` (the executed cost of a mission achieved, else NaN), ``relative_cost``
+    (over the hazard-free optimum, a failure at ``PENALTY``) and ``surprise_free``."""
+    return missions.assign(success=missions["achieved"].astype(float),
+                           cost_achieved=missions["cost"].where(missions["achieved"]),
+                           relative_cost=relative_cost(missions), surprise_free=surprise_free(missions))
 
 
-def _interval_columns(frame, by: list[str], metrics: dict[str, str]):
-    """For each group of ``by``: mean, low and high of each metric over its seeds, the
-    bounds clipped to the metric's range (a rate within [0, 1], the others not below 0)."""
-    import pandas as pd
-
-    def one(group) -> pd.Series:
-        row = {}
-        for metric, name in metrics.items():
-            mean, low, high, n = t_interval(group[metric])
-            top = 1.0 if metric in RATES else math.inf
-            if not math.isnan(low):
-                low, high = max(low, 0.0), min(high, top)
-            row |= {name: mean, f"{name}_low": low, f"{name}_high": high, f"{name}_n": n}
-        return pd.Series(row)
-
-    return frame.groupby(by)[list(metrics)].apply(one).reset_index()
+def interval_columns(missions, by: list[str], metrics: dict[str, str], unit: str | None = None):
+    """For each group of ``by`` of ``missions``: each metric's mean, ``_low``, ``_high``,
+    ``_n`` and ``_interval`` (its words), over the family's worlds (``statistics.summarise``;
+    ``unit`` forces one)."""
+    frame = mission_values(missions)
+    return summarise(frame, by, metrics, tuple(m for m in metrics if m in RATES), unit)
 
 
 def summary(results: ResultTables):
@@ -341,31 +303,39 @@ def summary(results: ResultTables):
     eps = results.episodes.groupby(keys).agg(
         episodes=("id", "size"), failed_episodes=("status", lambda s: int((s == "failed").sum())),
         seeds=("seed", "nunique"), worlds=("world", "nunique")).reset_index()
-    seeds = per_seed(results.missions, keys)
-    stats = _interval_columns(seeds, keys, {"success": "success_rate", "cost": "cost_achieved",
-                                            "planning_s": "planning_s", "support_cost": "support_cost",
-                                            "surprises": "surprises_per_mission",
-                                            "surprise_free": "surprise_free_rate"})
+    stats = interval_columns(results.missions, keys, {
+        "success": "success_rate", "relative_cost": "relative_cost", "cost_achieved": "cost_achieved",
+        "planning_s": "planning_s", "support_cost": "support_cost", "surprises": "surprises_per_mission",
+        "surprise_free": "surprise_free_rate"})
     means = results.missions.groupby(keys).agg(
         missions=("achieved", "size"), hazards_per_mission=("hazards", "mean"),
         replans_per_mission=("replans", "mean"), empowering_per_mission=("empowering", "mean"),
         unlocked_per_mission=("unlocked", "mean")).reset_index()
     table = eps.merge(means, on=keys, how="left").merge(stats, on=keys, how="left")
     table["missions"] = table["missions"].fillna(0).astype(int)
-    table = table.rename(columns={
-        "success_rate_low": "success_rate_ci_low", "success_rate_high": "success_rate_ci_high",
-        "cost_achieved_low": "cost_achieved_ci_low", "cost_achieved_high": "cost_achieved_ci_high",
-        "planning_s": "planning_s_per_mission", "planning_s_low": "planning_s_ci_low",
-        "planning_s_high": "planning_s_ci_high", "support_cost": "support_cost_per_mission",
-        "support_cost_low": "support_cost_ci_low", "support_cost_high": "support_cost_ci_high",
-        "surprises_per_mission_low": "surprises_per_mission_ci_low",
-        "surprises_per_mission_high": "surprises_per_mission_ci_high",
-        "surprise_free_rate_low": "surprise_free_rate_ci_low", "surprise_free_rate_high": "surprise_free_rate_ci_high"})
+    renamed = {"planning_s": "planning_s_per_mission", "support_cost": "support_cost_per_mission"}
+    for name in ("success_rate", "relative_cost", "cost_achieved", "planning_s", "support_cost",
+                 "surprises_per_mission", "surprise_free_rate"):
+        table = table.rename(columns={f"{name}_low": f"{name}_ci_low", f"{name}_high": f"{name}_ci_high"})
+    table = table.rename(columns=renamed)
     table["agents"] = [agents_of(d) for d in table["design"]]
-    table["interval"] = [_interval_words(n) for n in table["success_rate_n"].fillna(0).astype(int)]
+    units = _units(results)
+    table["interval"] = [units.get((d, f), "none: no mission recorded") for d, f in zip(table["design"], table["family"])]
+    table["success_rate_interval"] = table["success_rate_interval"].fillna("none: no mission recorded")
     order = {d: i for i, d in enumerate(results.designs)}
     table = table.sort_values(["family", "design"], key=lambda c: c.map(order) if c.name == "design" else c)
     return table[SUMMARY_COLUMNS].reset_index(drop=True)
+
+
+def _units(results: ResultTables) -> dict[tuple[str, str], str]:
+    """What the bootstrap intervals of each design and family are over, in words."""
+    ms = results.missions
+    worlds = ms.groupby("family")["world"].nunique()
+    out = {}
+    for (design, family), g in ms.groupby(["design", "family"]):
+        unit = "world" if worlds[family] >= 2 else "seed"
+        out[(design, family)] = Estimate(0.0, 0.0, 0.0, g[unit].nunique(), unit).words
+    return out
 
 
 def agents_of(design: str) -> int:
@@ -373,37 +343,45 @@ def agents_of(design: str) -> int:
     return fleet_size(design) or 1
 
 
-def _interval_words(n: int) -> str:
-    if n >= 2:
-        return f"t {CONFIDENCE:.0%} over {n} seeds"
-    return "none: 1 seed" if n == 1 else "none: no mission recorded"
-
-
 def summary_csv(table) -> str:
     return table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
 
 
+def pct(m, lo, hi) -> str:
+    """A rate and its interval, in percent ("-": unknown)."""
+    if m != m:
+        return "-"
+    return f"{m:.0%}" + (f" [{lo:.0%}, {hi:.0%}]" if lo == lo else "")
+
+
+def num(m, lo, hi, fmt: str = ".1f") -> str:
+    """A number and its interval ("-": unknown)."""
+    if m != m:
+        return "-"
+    return format(m, fmt) + (f" [{lo:{fmt}}, {hi:{fmt}}]" if lo == lo else "")
+
+
+def aligned(rows) -> str:
+    """A table of strings, left-aligned, its lines' trailing blanks cut."""
+    widths = {c: max(len(c), *(len(v) for v in rows[c])) for c in rows.columns}
+    text = rows.to_string(index=False, justify="left",
+                          formatters={c: (lambda v, w=w: v.ljust(w)) for c, w in widths.items()})
+    return "\n".join(line.rstrip() for line in text.splitlines())
+
+
 def summary_text(table) -> str:
-    """The short table for a terminal, a block per scenario family: episodes, success rate
-    and executed cost with their intervals, hazards (and surprises, when the batch recorded
-    them) per mission, planning time and support cost per mission.  A fleet's missions are
-    its agents' missions: its means are per agent-mission."""
+    """The per-design table for a terminal, a block per scenario family: episodes, success
+    rate, relative cost and executed cost of the missions achieved with their intervals,
+    hazards (and surprises, when the batch recorded them) per mission, planning time and
+    support cost per mission.  A fleet's missions are its agents' missions: its means are
+    per agent-mission."""
     import pandas as pd
-
-    def pct(m, lo, hi) -> str:
-        if pd.isna(m):
-            return "-"
-        return f"{m:.0%}" + (f" [{lo:.0%}, {hi:.0%}]" if not pd.isna(lo) else "")
-
-    def num(m, lo, hi) -> str:
-        if pd.isna(m):
-            return "-"
-        return f"{m:.1f}" + (f" [{lo:.1f}, {hi:.1f}]" if not pd.isna(lo) else "")
 
     def plain(v, fmt: str) -> str:  # rounded first: two means of the same numbers print alike
         return "-" if pd.isna(v) else format(round(float(v), 9), fmt)
 
-    surprises = table["surprises_per_mission"].notna().any()  # results of an older batch: the table as it was
+    surprises = table["surprises_per_mission"].notna().any()  # results of an older batch: no column
+    relative = table["relative_cost"].notna().any()  # an older batch recorded no optimum
     fleets = (table["agents"] > 1).any()
     blocks = []
     for family, t in table.groupby("family", sort=False):
@@ -411,6 +389,8 @@ def summary_text(table) -> str:
             "design": t["design"],
             "episodes": [f"{e}" + (f" ({f} failed)" if f else "") for e, f in zip(t["episodes"], t["failed_episodes"])],
             "success": [pct(*r) for r in zip(t["success_rate"], t["success_rate_ci_low"], t["success_rate_ci_high"])],
+            **({"relative cost": [num(*r, fmt=".2f") for r in zip(t["relative_cost"], t["relative_cost_ci_low"],
+                                                                 t["relative_cost_ci_high"])]} if relative else {}),
             "cost if achieved": [num(*r) for r in zip(t["cost_achieved"], t["cost_achieved_ci_low"],
                                                       t["cost_achieved_ci_high"])],
             "hazards": [plain(v, ".2f") for v in t["hazards_per_mission"]],
@@ -418,15 +398,23 @@ def summary_text(table) -> str:
             "planning s": [plain(v, ".3f") for v in t["planning_s_per_mission"]],
             "support": [plain(v, ".0f") for v in t["support_cost_per_mission"]],
         })
-        worlds, seeds = int(t["worlds"].max()), int(t["seeds"].max())
-        head = f"{family} ({worlds} world{'s' if worlds != 1 else ''}, {seeds} seed{'s' if seeds != 1 else ''}): " \
-               + ("means per mission" + (" (per agent-mission for a fleet)" if fleets else "")) \
-               + (", [95% t-interval over seeds]" if seeds > 1 else "; no confidence interval: one seed")
-        widths = {c: max(len(c), *(len(v) for v in rows[c])) for c in rows.columns}
-        text = rows.to_string(index=False, justify="left",
-                              formatters={c: (lambda v, w=w: v.ljust(w)) for c, w in widths.items()})
-        blocks.append(head + "\n" + "\n".join(line.rstrip() for line in text.splitlines()))
+        blocks.append(_summary_head(family, t, fleets, relative) + "\n" + aligned(rows))
     return "\n\n".join(blocks)
+
+
+def _summary_head(family: str, t, fleets: bool, relative: bool) -> str:
+    """A family block's first lines: what the rows are and what each interval is over."""
+    worlds, seeds = int(t["worlds"].max()), int(t["seeds"].max())
+    head = f"{family} ({worlds} world{'s' if worlds != 1 else ''}, {seeds} seed{'s' if seeds != 1 else ''}): " \
+           f"per design, means per mission" + (" (per agent-mission for a fleet)" if fleets else "")
+    over = next((w for w in t["interval"] if not w.startswith("none")), t["interval"].iloc[0])
+    lines = [head, f"  [{over}]" if not over.startswith("none") else f"  no interval: {over.removeprefix('none: ')}"]
+    exact = sorted({w for w in t["success_rate_interval"] if "exact" in w})
+    if exact:
+        lines.append(f"  success at 0% or 100%: {' / '.join(exact)} (world x mission, seeds pooled)")
+    if relative:
+        lines.append(f"  relative cost: executed cost / hazard-free optimum, a mission not achieved at {PENALTY:g}x")
+    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------- plots
@@ -451,7 +439,7 @@ def design_styles(designs) -> dict[str, tuple[str, str]]:
     return out
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")  # files only: no display is needed, nor wanted
@@ -460,29 +448,36 @@ def _pyplot():
     return plt
 
 
-def _png(fig) -> bytes:
+def png(fig) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
-    _pyplot().close(fig)
+    pyplot().close(fig)
     return buf.getvalue()
 
 
 def _curve(results: ResultTables, metric: str):
-    """Per design, family and mission index: mean, low, high over the seeds."""
-    seeds = per_seed(results.missions, ["design", "family", "number"])
-    return _interval_columns(seeds, ["design", "family", "number"], {metric: "value"})
+    """Per design, family and mission index: mean, low, high over the family's worlds."""
+    return interval_columns(results.missions, ["design", "family", "number"], {metric: "value"})
 
 
-def _seeds_note(results: ResultTables, what: str = "bands") -> str:
-    n = results.episodes.groupby(["design", "family"])["seed"].nunique()
-    if n.max() < 2:
-        return "one seed: no confidence interval"
-    seeds = f"{n.min()}" if n.min() == n.max() else f"{n.min()} to {n.max()}"
-    return f"{what}: 95% t-interval over seeds (n = {seeds})"
+def units_note(results: ResultTables, what: str = "bands") -> str:
+    """What a figure's bands or whiskers are over, in words."""
+    ms = results.missions
+    if ms.empty:
+        return "no mission recorded"
+    worlds = ms.groupby("family")["world"].nunique()
+    seeds = ms.groupby("family")["seed"].nunique()
+    over = sorted({f"{n} worlds" for n in worlds if n >= 2}, key=lambda w: int(w.split()[0]))
+    one = [f for f in worlds.index if worlds[f] < 2]
+    if one and any(seeds[f] >= 2 for f in one):
+        over.append("the seeds of a one-world family")
+    if not over:
+        return "one world, one seed: no interval"
+    return f"{what}: {CONFIDENCE:.0%} {METHOD} bootstrap over {', '.join(over)}"
 
 
 def _grid(results: ResultTables, rows: int, height: float, col_width: float = 4.6):
-    plt = _pyplot()
+    plt = pyplot()
     cols = len(results.families)
     rows_of_legend = math.ceil(len(results.designs) / _legend_columns(results, col_width * cols + 1.4))
     fig, axes = plt.subplots(rows, cols, figsize=(col_width * cols + 1.4, height + 0.3 + 0.22 * rows_of_legend),
@@ -490,7 +485,7 @@ def _grid(results: ResultTables, rows: int, height: float, col_width: float = 4.
     return fig, axes
 
 
-def _legend(fig, results: ResultTables, styles) -> None:
+def legend(fig, results: ResultTables, styles) -> None:
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=styles[d][0], marker=styles[d][1], linewidth=2, label=d)
@@ -530,15 +525,15 @@ def _lines(ax, curve, family: str, results: ResultTables, styles, scale: float =
         ax.set_xlim(numbers[0] - 0.35, numbers[-1] + 0.35)
     ax.grid(alpha=0.3)
     if not drawn:
-        _no_data(ax)
+        no_data(ax)
     return drawn
 
 
-def _no_data(ax) -> None:
+def no_data(ax) -> None:
     ax.text(0.5, 0.5, "no data: not recorded", transform=ax.transAxes, ha="center", va="center", color="#999999")
 
 
-def _family_title(results: ResultTables, family: str) -> str:
+def family_title(results: ResultTables, family: str) -> str:
     e = results.episodes[results.episodes["family"] == family]
     worlds = e["world"].nunique()
     return f"{family}  ({worlds} world{'s' if worlds != 1 else ''}, {e['seed'].nunique()} " \
@@ -550,7 +545,8 @@ def learning_curve(results: ResultTables) -> bytes:
     index: one line per design with its 95% band, one column per scenario family."""
     styles = design_styles(results.designs)
     fig, axes = _grid(results, 3, 9.0)
-    rows = [("success", "success rate (%)", 100.0), ("cost", "executed cost of\nachieved missions (cost units)", 1.0),
+    rows = [("success", "success rate (%)", 100.0),
+            ("cost_achieved", "executed cost of\nachieved missions (cost units)", 1.0),
             ("hazards", "hazards met (per mission)", 1.0)]
     for r, (metric, label, scale) in enumerate(rows):
         curve = _curve(results, metric)
@@ -564,13 +560,13 @@ def learning_curve(results: ResultTables) -> bytes:
             if c == 0:
                 ax.set_ylabel(label)
             if r == 0:
-                ax.set_title(_family_title(results, family), fontsize=10)
+                ax.set_title(family_title(results, family), fontsize=10)
             if r == len(rows) - 1:
                 ax.set_xlabel("mission index (order of play)")
     fig.suptitle(f"Learning curve: does mission k go better once hazards have been met?\n"
-                 f"{results.name} — {_seeds_note(results)}; a mission's points set slightly apart", fontsize=11)
-    _legend(fig, results, styles)
-    return _png(fig)
+                 f"{results.name} — {units_note(results)}; a mission's points set slightly apart", fontsize=11)
+    legend(fig, results, styles)
+    return png(fig)
 
 
 def planning_time(results: ResultTables) -> bytes:
@@ -595,8 +591,7 @@ def _metric_figure(results: ResultTables, metric: str, label: str, title: str, s
     styles = design_styles(results.designs)
     designs = results.designs
     fig, axes = _grid(results, 2, 4.0 + 0.32 * len(designs) + 3.4)
-    seeds = per_seed(results.missions, ["design", "family"])
-    overall = _interval_columns(seeds, ["design", "family"], {metric: "value"})
+    overall = interval_columns(results.missions, ["design", "family"], {metric: "value"})
     curve = _curve(results, metric)
     positive = [v * scale for v in (*overall["value"], *overall["value_low"], *curve["value"]) if v > 0]
     log = bool(positive) and max(positive) / min(positive) > LOG_SPREAD
@@ -607,7 +602,7 @@ def _metric_figure(results: ResultTables, metric: str, label: str, title: str, s
         ys = list(range(len(designs)))[::-1]
         values = o["value"].to_numpy(dtype=float) * scale
         if all(math.isnan(v) for v in values):
-            _no_data(ax)
+            no_data(ax)
         elif log:
             _dots(ax, ys, designs, values, o["value_low"].to_numpy(dtype=float) * scale,
                   o["value_high"].to_numpy(dtype=float) * scale, styles, floor)
@@ -617,7 +612,7 @@ def _metric_figure(results: ResultTables, metric: str, label: str, title: str, s
         ax.set_yticks(ys, designs if c == 0 else [""] * len(designs))
         ax.set_ylim(-0.6, len(designs) - 0.4)
         ax.set_xlabel(label + (" (log scale)" if log else ""))
-        ax.set_title(f"{_family_title(results, family)}\nall missions", fontsize=10)
+        ax.set_title(f"{family_title(results, family)}\nall missions", fontsize=10)
         ax.grid(axis="x", alpha=0.3)
         ax2 = axes[1][c]
         _lines(ax2, curve, family, results, styles, scale, floor)
@@ -630,9 +625,9 @@ def _metric_figure(results: ResultTables, metric: str, label: str, title: str, s
         ax2.set_xlabel("mission index (order of play)")
         if c == 0:
             ax2.set_ylabel(label + ("\n(log scale)" if log else ""))
-    fig.suptitle(f"{title}\n{results.name} — {_seeds_note(results, 'whiskers and bands')}", fontsize=11)
-    _legend(fig, results, styles)
-    return _png(fig)
+    fig.suptitle(f"{title}\n{results.name} — {units_note(results, 'whiskers and bands')}", fontsize=11)
+    legend(fig, results, styles)
+    return png(fig)
 
 
 def _bars(ax, ys, designs, values, lows, highs, styles) -> None:
@@ -687,11 +682,11 @@ def memory_curve(results: ResultTables):
     Returns ``(curve, reference)``.  ``curve``: one row per family and episode index (the
     mission's ``episode``; a record without one is placed by its seed's rank among the
     design's seeds, as a batch chains them), with ``surprises`` (per mission) and
-    ``success`` (the fraction achieved), each with ``_low``, ``_high`` and ``_n``: the 95%
-    t-interval over the family's worlds -- the seed of a memory episode is its place in the
-    chain, so the worlds are the repetitions.  ``reference``: one row per family, the same
-    for the ``antifragile`` design (no memory: one value a world, the mean over its seeds;
-    the interval over the worlds)."""
+    ``success`` (the fraction achieved), each with ``_low``, ``_high``, ``_n`` and
+    ``_interval``: the bootstrap over the family's worlds -- the seed of a memory episode is
+    its place in the chain, so the worlds are the repetitions (one world: no interval).
+    ``reference``: one row per family, the same for the ``antifragile`` design (no memory:
+    one value a world, the mean over its seeds; the interval over the worlds)."""
     import pandas as pd
 
     metrics = {"surprises": "surprises", "success": "success"}
@@ -702,32 +697,28 @@ def memory_curve(results: ResultTables):
     else:
         rank = memory.groupby("family")["seed"].rank(method="dense")
         memory["episode"] = memory["episode"].fillna(rank).astype(int)
-        worlds = per_seed(memory, ["family", "episode"], unit="world")
-        curve = _interval_columns(worlds, ["family", "episode"], metrics)
+        curve = interval_columns(memory, ["family", "episode"], metrics, unit="world")
     plain = ms[ms["design"] == NO_MEMORY]
     if plain.empty:
         reference = pd.DataFrame(columns=["family"])
     else:
-        seeds = per_seed(plain, ["family", "world"])
-        worlds = seeds.groupby(["family", "world"])[list(metrics)].mean().reset_index()
-        reference = _interval_columns(worlds, ["family"], metrics)
+        reference = interval_columns(plain, ["family"], metrics, unit="world")
     return curve, reference
 
 
 def fleet_curve(results: ResultTables):
     """Surprises per agent-mission and the surprise-free rate against the number of agents:
     one row per family and design (``antifragile`` is 1 agent, ``fleet-N`` N), sorted by
-    ``agents``, each with ``_low``, ``_high`` and ``_n``: the 95% t-interval over seeds (as
-    in summary.csv)."""
+    ``agents``, each with ``_low``, ``_high``, ``_n`` and ``_interval``: as in summary.csv,
+    over the family's worlds (the seeds of a one-world family)."""
     import pandas as pd
 
     ms = results.missions
     chosen = ms[(ms["design"] == NO_MEMORY) | ms["design"].map(lambda d: agents_of(d) > 1)]
     if chosen.empty:
         return pd.DataFrame(columns=["family", "design", "agents"])
-    seeds = per_seed(chosen, ["family", "design"])
-    curve = _interval_columns(seeds, ["family", "design"], {"surprises": "surprises",
-                                                            "surprise_free": "surprise_free"})
+    curve = interval_columns(chosen, ["family", "design"], {"surprises": "surprises",
+                                                           "surprise_free": "surprise_free"})
     curve.insert(2, "agents", [agents_of(d) for d in curve["design"]])
     return curve.sort_values(["family", "agents"]).reset_index(drop=True)
 
@@ -746,7 +737,7 @@ def memory_and_fleet(results: ResultTables) -> bytes:
     rate against the number of agents, whiskers over seeds.  One column per family."""
     from matplotlib.lines import Line2D
 
-    plt = _pyplot()
+    plt = pyplot()
     styles = design_styles(results.designs)
     fleets = sorted((d for d in results.designs if agents_of(d) > 1), key=agents_of)
     memory = MEMORY in results.designs
@@ -764,13 +755,13 @@ def memory_and_fleet(results: ResultTables) -> bytes:
             ax = axes[r][c]
             if section == "memory":
                 top = _memory_panel(ax, curve, reference, family, metric, scale, styles)
-                note = _over(curve[curve["family"] == family], metric, "world")
+                note = _over(curve[curve["family"] == family], metric, "bands")
                 ax.set_xlabel(f"episode on the same world (seed k = episode k; 1 = empty memory)\n{note}",
                               fontsize=9)
                 title = "Does memory help? Episode after episode"
             else:
                 top = _fleet_panel(ax, fcurve, family, metric, scale, styles)
-                note = _over(fcurve[fcurve["family"] == family], metric, "seed")
+                note = _over(fcurve[fcurve["family"] == family], metric, "whiskers")
                 ax.set_xlabel(f"agents sharing one store (1 = antifragile alone)\n{note}", fontsize=9)
                 title = "Does sharing help? Against fleet size"
             if metric in RATES:
@@ -780,7 +771,7 @@ def memory_and_fleet(results: ResultTables) -> bytes:
             if c == 0:
                 ax.set_ylabel(label)
             if first[section]:
-                head = f"{_family_title(results, family)}\n" if r == 0 else ""
+                head = f"{family_title(results, family)}\n" if r == 0 else ""
                 ax.set_title(head + title, fontsize=10)
                 first[section] = False
             ax.grid(alpha=0.3)
@@ -794,17 +785,16 @@ def memory_and_fleet(results: ResultTables) -> bytes:
                       label=words.get(d, f"{d}: {agents_of(d)} agents sharing one store")) for d in shown]
     fig.legend(handles=handles, title="design", loc="outside lower center", frameon=False, fontsize=9,
                ncols=max(1, min(len(handles), int(fig.get_figwidth() / 4.2))))
-    return _png(fig)
+    return png(fig)
 
 
-def _over(curve, metric: str, unit: str) -> str:
+def _over(curve, metric: str, what: str) -> str:
     """What a panel's bands or whiskers are, in words."""
-    n = curve[f"{metric}_n"].max() if not curve.empty and f"{metric}_n" in curve else 0
-    n = 0 if n != n else int(n)  # NaN: nothing recorded
-    what = "bands" if unit == "world" else "whiskers"
-    if n >= 2:
-        return f"{what}: 95% t-interval over {n} {unit}s"
-    return f"one {unit}: no {what[:-1]}" if n == 1 else "not recorded"
+    words = list(curve[f"{metric}_interval"].dropna()) if not curve.empty and f"{metric}_interval" in curve else []
+    if not words:
+        return "not recorded"
+    best = max(words, key=lambda w: (not w.startswith("none"), METHOD in w))
+    return f"{what}: {best}" if not best.startswith("none") else f"no {what}: {best.removeprefix('none: ')}"
 
 
 def _memory_panel(ax, curve, reference, family: str, metric: str, scale: float, styles) -> float:
@@ -837,7 +827,7 @@ def _memory_panel(ax, curve, reference, family: str, metric: str, scale: float, 
         ax.set_xlim(episodes[0] - 0.3, episodes[-1] + 0.3)
         drawn = True
     if not drawn:
-        _no_data(ax)
+        no_data(ax)
     return top
 
 
@@ -847,7 +837,7 @@ def _fleet_panel(ax, curve, family: str, metric: str, scale: float, styles) -> f
     c = curve[(curve["family"] == family)]
     c = c[c[metric].notna()] if not c.empty else c
     if c.empty:
-        _no_data(ax)
+        no_data(ax)
         return 0.0
     x = c["agents"].astype(float).to_numpy()
     values = c[metric].to_numpy(dtype=float) * scale
@@ -873,23 +863,23 @@ def has_learners(results: ResultTables) -> bool:
 def learning_and_training(results: ResultTables) -> bytes:
     """learning-and-training.png: does an agent that learns its hazards, or learned them in
     training, do as well as one told them?  A row per family, a column per measure, a bar
-    per design with its 95% whisker over seeds."""
-    plt = _pyplot()
+    per design with its 95% whisker over the family's worlds (as in the table)."""
+    plt = pyplot()
     styles, designs, families = design_styles(results.designs), results.designs, results.families
     measures = (("success", "success rate"), ("surprise_free", "surprise-free rate"),
-                ("surprises", "surprises per mission"), ("cost", "cost of the missions achieved"))
-    seeds = per_seed(results.missions, ["design", "family"])
+                ("surprises", "surprises per mission"), ("cost_achieved", "cost of the missions achieved"))
+    ms = results.missions
     fig, axes = plt.subplots(len(families), len(measures), squeeze=False, layout="constrained",
                              figsize=(3.9 * len(measures) + 1.6, (0.45 * len(designs) + 1.3) * len(families) + 0.8))
     ys = list(range(len(designs)))[::-1]
     for r, family in enumerate(families):
         for c, (metric, label) in enumerate(measures):
             ax = axes[r][c]
-            o = _interval_columns(seeds[seeds["family"] == family], ["design"], {metric: "value"})
+            o = interval_columns(ms[ms["family"] == family], ["design"], {metric: "value"})
             o = o.set_index("design").reindex(designs)
             values = o["value"].to_numpy(dtype=float)
             if all(math.isnan(v) for v in values):
-                _no_data(ax)
+                no_data(ax)
             else:
                 _bars(ax, ys, designs, values, o["value_low"].to_numpy(dtype=float),
                       o["value_high"].to_numpy(dtype=float), styles)
@@ -898,16 +888,18 @@ def learning_and_training(results: ResultTables) -> bytes:
             ax.set_title(label if r == 0 else "", fontsize=10)
             ax.grid(axis="x", alpha=0.3)
             if c == 0:
-                ax.set_ylabel(_family_title(results, family), fontsize=9)
+                ax.set_ylabel(family_title(results, family), fontsize=9)
     fig.suptitle(f"Declared, learned and trained hazards\n{results.name} — "
-                 f"{_seeds_note(results, 'whiskers')}", fontsize=11)
-    return _png(fig)
+                 f"{units_note(results, 'whiskers')}", fontsize=11)
+    return png(fig)
 
 
 def report_files(results: ResultTables):
-    """The summary table, and every file of the report by name: the table as CSV, the plots
-    as PNG; memory-and-fleet.png only when the results have an antifragile-memory or a
-    fleet-N design, learning-and-training.png only with antifragile-learning or -trained."""
+    """The per-design table's text, and these files of the report by name: the table as
+    CSV, the plots as PNG; memory-and-fleet.png only when the results have an
+    antifragile-memory or a fleet-N design, learning-and-training.png only with
+    antifragile-learning or -trained (the paired table and the performance profile:
+    ``comparison.comparison_files``)."""
     table = summary(results)
     files = {"summary.csv": summary_csv(table).encode(), "learning-curve.png": learning_curve(results),
              "planning-time.png": planning_time(results), "support-cost.png": support_cost(results)}
@@ -915,4 +907,4 @@ def report_files(results: ResultTables):
         files[MEMORY_AND_FLEET] = memory_and_fleet(results)
     if has_learners(results):
         files[LEARNING_AND_TRAINING] = learning_and_training(results)
-    return table, files
+    return summary_text(table), files

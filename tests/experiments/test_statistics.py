@@ -18,10 +18,10 @@ ROBOT = "domains/robot/domain.pddl"
 CASE = "problems/robot/scenario.toml"
 
 
-def _scipy_bca(values) -> tuple[float, float]:
+def _scipy_percentile(values) -> tuple[float, float]:
     """The interval statistics.py should give: scipy's own, on the same numbers."""
     ci = stats.bootstrap((np.asarray(values, dtype=float),), np.mean, confidence_level=0.95, n_resamples=9999,
-                         method="BCa", rng=np.random.default_rng(st.SEED)).confidence_interval
+                         method="percentile", rng=np.random.default_rng(st.SEED)).confidence_interval
     return ci.low, ci.high
 
 
@@ -42,7 +42,7 @@ SAME_SEEDS = {("grid", w, s): values for w, values in enumerate([[1, 1, 0, 0], [
 
 def test_the_bootstrap_is_scipys_on_the_same_numbers():
     values = [0.2, 0.4, 0.0, 0.6, 0.2, 0.8, 0.4]
-    assert st.bootstrap_interval(values) == pytest.approx(_scipy_bca(values))
+    assert st.bootstrap_interval(values) == pytest.approx(_scipy_percentile(values))
     assert st.bootstrap_interval(values) == st.bootstrap_interval(values)  # seeded: the same each time
     assert st.bootstrap_interval([3.0, 3.0, 3.0]) == (3.0, 3.0)  # no spread: a point
     assert all(math.isnan(x) for x in st.bootstrap_interval([0.4, float("nan")]))  # one value: none
@@ -53,9 +53,9 @@ def test_the_world_is_the_unit_not_the_seed():
     # A world's value: its missions over every seed -- 2/4, 3/4, 0, 1.
     by_world = st.summarise(frame, ["family"], {"value": "v"}).iloc[0]
     assert by_world["v"] == pytest.approx(0.5625)
-    assert (by_world["v_low"], by_world["v_high"]) == pytest.approx(_scipy_bca([0.5, 0.75, 0.0, 1.0]))
+    assert (by_world["v_low"], by_world["v_high"]) == pytest.approx(_scipy_percentile([0.5, 0.75, 0.0, 1.0]))
     assert by_world["v_low"] < by_world["v_high"] and by_world["v_n"] == 4
-    assert by_world["v_interval"] == "95% BCa bootstrap over 4 worlds"
+    assert by_world["v_interval"] == "95% percentile bootstrap over 4 worlds"
     # The old unit: each seed pooling every world -- 9/16 three times, an interval of nothing.
     by_seed = st.summarise(frame, ["family"], {"value": "v"}, unit="seed").iloc[0]
     assert by_seed["v"] == pytest.approx(0.5625) and by_seed["v_low"] == by_seed["v_high"] == pytest.approx(0.5625)
@@ -65,8 +65,8 @@ def test_one_world_is_the_spread_of_its_seeds_and_says_so():
     frame = _missions({("case", 0, s): v for s, v in [(1, [10.0, 20.0]), (2, [10.0, 30.0]), (3, [14.0, 20.0])]})
     row = st.summarise(frame, ["family"], {"value": "v"}).iloc[0]
     assert row["v"] == pytest.approx((15 + 20 + 17) / 3)
-    assert (row["v_low"], row["v_high"]) == pytest.approx(_scipy_bca([15.0, 20.0, 17.0]))
-    assert row["v_interval"] == "95% BCa bootstrap over 3 seeds of one world"
+    assert (row["v_low"], row["v_high"]) == pytest.approx(_scipy_percentile([15.0, 20.0, 17.0]))
+    assert row["v_interval"] == "95% percentile bootstrap over 3 seeds of one world"
     one = st.summarise(frame[frame["seed"] == 1], ["family"], {"value": "v"}).iloc[0]
     assert one["v"] == 15.0 and math.isnan(one["v_low"]) and one["v_interval"] == "none: one world, one seed"
 
@@ -90,7 +90,7 @@ def test_a_rate_at_100_or_0_percent_has_an_exact_interval_over_its_missions():
     # a rate between: the bootstrap over worlds, not the exact interval
     mixed = _missions(SAME_SEEDS, "success")
     row = st.summarise(mixed, ["family"], {"success": "rate"}, rates=("success",)).iloc[0]
-    assert (row["rate_low"], row["rate_high"]) == pytest.approx(_scipy_bca([0.5, 0.75, 0.0, 1.0]))
+    assert (row["rate_low"], row["rate_high"]) == pytest.approx(_scipy_percentile([0.5, 0.75, 0.0, 1.0]))
 
 
 # ---------------------------------------------------------------- relative cost and the profile
@@ -138,8 +138,8 @@ def test_a_paired_difference_by_hand():
     # differences a - b, world by world: (2, 0, 1, 1) -> 1; (0, -1, 1, -1) -> -1/4; (8, 0, 7, 0) -> 15/4
     worlds = [1.0, -0.25, 3.75]
     assert p.pairs == 12 and p.difference.value == pytest.approx(sum(worlds) / 3)
-    assert (p.difference.low, p.difference.high) == pytest.approx(_scipy_bca(worlds))
-    assert p.difference.words == "95% BCa bootstrap over 3 worlds"
+    assert (p.difference.low, p.difference.high) == pytest.approx(_scipy_percentile(worlds))
+    assert p.difference.words == "95% percentile bootstrap over 3 worlds"
     # lower is better: a is better where its value is lower (2 pairs), worse in 6, tied in 4
     assert (p.better, p.worse, p.tied) == pytest.approx((2 / 12, 6 / 12, 4 / 12))
     # rank-biserial of the worlds' mean differences: ranks of |1|, |-0.25|, |3.75| are 2, 1, 3
@@ -165,7 +165,7 @@ def test_a_pair_needs_both_missions_and_one_world_has_no_test():
     assert p.pairs == 3 and p.difference.unit == "seed" and math.isnan(p.p)
     # seed 1: (2, 0) -> 1; seed 2: (1,) -> 1
     assert p.difference.value == pytest.approx(1.0) and p.difference.low == p.difference.high == 1.0
-    assert p.difference.words == "95% BCa bootstrap over 2 seeds of one world"
+    assert p.difference.words == "95% percentile bootstrap over 2 seeds of one world"
 
 
 # ---------------------------------------------------------------- the hazard-free optimum

@@ -1,10 +1,12 @@
-"""``afplan report``: a batch's results as a table and plots.
+"""``afplan report``: a batch's results as tables and plots.
 
 The results directories here are synthetic (``write_results``: episodes as ``afplan
 batch`` records them, with designs that behave as the real ones do -- the fragile
 baseline failing once a hazard strikes, the antifragile agent meeting fewer hazards as
-it learns); the numbers of the CSV are checked against values computed here by hand,
-the plots for being real images of a sensible size, bad inputs for exit 2 at a location.
+it learns); the numbers of the CSVs are checked against values computed here by hand
+(a world's value averaged here, its interval scipy's bootstrap called directly on those
+values), the plots for being real images of a sensible size, bad inputs for exit 2 at a
+location.  test_report_batch.py reports on a small real batch.
 """
 
 from __future__ import annotations
@@ -17,18 +19,21 @@ import random
 import statistics
 from pathlib import Path
 
+import numpy as np
 import pytest
+from scipy import stats
 
 from antifragile_pddl.errors import InputError
+from antifragile_pddl.experiments.statistics import SEED
 from antifragile_pddl.render import batch_report as rp
+from antifragile_pddl.render import comparison as cp
 
 from conftest import afplan
 
 PNG = b"\x89PNG\r\n\x1a\n"
 PLOTS = ["learning-curve.png", "planning-time.png", "support-cost.png"]
+FILES = ["paired.csv", "performance-profile.png", "summary.csv", *PLOTS]
 DESIGNS = ["plan-once", "visible-only", "all-visible", "antifragile", "antifragile-now-all-robust-rejoin"]
-# Student's t quantile t(0.975, df), from a printed table: the check does not use scipy.
-T975 = {1: 12.7062047, 2: 4.30265273, 3: 3.18244631, 4: 2.77644511, 5: 2.57058184, 9: 2.26215716}
 
 
 # ---------------------------------------------------------------- synthetic results
@@ -50,7 +55,7 @@ def _mission(rng: random.Random, design: str, number: int, met_before: int) -> d
     visible = {"all-visible": 4, "plan-once": 2, "visible-only": 2}.get(design, 2 + min(met_before, 2))
     replans = 0 if design == "plan-once" else hazards + int(rng.random() < 0.3)
     return {"number": number, "name": f"mission {number}", "achieved": achieved,
-            "cost": float(steps * rng.choice([2, 3, 4])) if achieved else float(steps),
+            "cost": float(steps * rng.choice([2, 3, 4])) if achieved else float(steps), "optimum": 20.0 + number,
             "steps": steps, "hazards": hazards, "replans": replans,
             "planning_s": round(0.004 * (1 + replans) * (3 if design == "all-visible" else 1) * rng.uniform(0.5, 1.5), 5),
             "empowering": int(learns and hazards > 0), "unlocked": 2 if learns and hazards and not met_before else 0,
@@ -111,12 +116,34 @@ def _row(rows: list[dict], design: str, family: str) -> dict:
     return row
 
 
-def _t_interval(values: list[float], top: float = math.inf) -> tuple[float, float, float]:
-    """mean -/+ t(0.975, n - 1) s / sqrt(n), the bounds kept within [0, top]."""
-    n = len(values)
-    mean = sum(values) / n
-    half = T975[n - 1] * statistics.stdev(values) / math.sqrt(n)
-    return mean, max(0.0, mean - half), min(top, mean + half)
+def percentile(values) -> tuple[float, float]:
+    """scipy's percentile bootstrap of the mean, as the report's statistics are to call it."""
+    v = np.asarray(values, dtype=float)
+    if np.all(v == v[0]):
+        return v[0], v[0]
+    ci = stats.bootstrap((v,), np.mean, confidence_level=0.95, n_resamples=9999, method="percentile",
+                         rng=np.random.default_rng(SEED)).confidence_interval
+    return ci.low, ci.high
+
+
+def clopper_pearson(k: int, n: int) -> tuple[float, float]:
+    """In closed form, from the beta distribution."""
+    return (0.0 if k == 0 else stats.beta.ppf(0.025, k, n - k + 1)), (1.0 if k == n else stats.beta.ppf(0.975, k + 1, n - k))
+
+
+def units_of(records: list[dict], design: str, family: str) -> dict[int, list[dict]]:
+    """The missions of each unit of a family: its worlds, or the seeds of a one-world family."""
+    mine = [r for r in records if r["design"] == design and r["family"] == family and r["status"] == "ok"]
+    worlds = {r["world"] for r in records if r["family"] == family}
+    key = "world" if len(worlds) > 1 else "seed"
+    out: dict[int, list[dict]] = {}
+    for r in mine:
+        out.setdefault(r[key], []).extend(r["missions"])
+    return dict(sorted(out.items()))
+
+
+def relative(m: dict) -> float:
+    return m["cost"] / m["optimum"] if m["achieved"] else 10.0
 
 
 # ---------------------------------------------------------------- the table
@@ -131,7 +158,7 @@ def test_one_row_per_design_and_family_with_the_documented_columns(reported):
 
 @pytest.mark.parametrize("design, family", [("antifragile", "grid-8x8"), ("plan-once", "case-study"),
                                             ("visible-only", "grid-8x8")])
-def test_success_rate_and_cost_agree_with_a_computation_by_hand(results_dir, reported, design, family):
+def test_the_rows_agree_with_a_computation_by_hand(results_dir, reported, design, family):
     _, records = results_dir
     _, rows, _ = reported
     row = _row(rows, design, family)
@@ -139,61 +166,65 @@ def test_success_rate_and_cost_agree_with_a_computation_by_hand(results_dir, rep
     ok = [r for r in mine if r["status"] == "ok"]
     assert int(row["episodes"]) == len(mine) and int(row["failed_episodes"]) == len(mine) - len(ok)
     assert int(row["missions"]) == sum(len(r["missions"]) for r in ok)
-    rates, costs = [], []
-    for seed in sorted({r["seed"] for r in ok}):
-        ms = [m for r in ok if r["seed"] == seed for m in r["missions"]]
-        rates.append(sum(m["achieved"] for m in ms) / len(ms))
-        achieved = [m["cost"] for m in ms if m["achieved"]]
-        if achieved:
-            costs.append(sum(achieved) / len(achieved))
-    mean, low, high = _t_interval(rates, top=1.0)
-    assert float(row["success_rate"]) == pytest.approx(mean, rel=1e-5)
-    assert float(row["success_rate_ci_low"]) == pytest.approx(low, rel=1e-5)
-    assert float(row["success_rate_ci_high"]) == pytest.approx(high, rel=1e-5)
-    mean, low, high = _t_interval(costs)
-    assert float(row["cost_achieved"]) == pytest.approx(mean, rel=1e-5)
-    assert float(row["cost_achieved_ci_low"]) == pytest.approx(low, rel=1e-5)
-    assert float(row["cost_achieved_ci_high"]) == pytest.approx(high, rel=1e-5)
-    assert row["interval"] == "t 95% over 5 seeds"
-    if _t_interval(rates)[1] == 0.0:  # a rate's interval is kept within [0, 1]
-        assert float(row["success_rate_ci_low"]) == 0.0
+    units = units_of(records, design, family)
+    rates = [statistics.mean(m["achieved"] for m in ms) for ms in units.values()]
+    costs = [statistics.mean(m["cost"] for m in ms if m["achieved"]) for ms in units.values()
+             if any(m["achieved"] for m in ms)]
+    rel = [statistics.mean(relative(m) for m in ms) for ms in units.values()]
+    for column, values in [("success_rate", rates), ("cost_achieved", costs), ("relative_cost", rel)]:
+        low, high = percentile(values)
+        assert float(row[column]) == pytest.approx(statistics.mean(values), rel=1e-5), column
+        assert float(row[f"{column}_ci_low"]) == pytest.approx(low, rel=1e-5), column
+        assert float(row[f"{column}_ci_high"]) == pytest.approx(high, rel=1e-5), column
+    over = "3 worlds" if family == "grid-8x8" else "5 seeds of one world"
+    assert row["interval"] == row["success_rate_interval"] == f"95% percentile bootstrap over {over}"
     all_ms = [m for r in ok for m in r["missions"]]
     for column, key in [("hazards_per_mission", "hazards"), ("replans_per_mission", "replans"),
                         ("empowering_per_mission", "empowering"), ("unlocked_per_mission", "unlocked")]:
         assert float(row[column]) == pytest.approx(sum(m[key] for m in all_ms) / len(all_ms), rel=1e-5)
-    support = [statistics.mean(m["support_cost"] for r in ok if r["seed"] == s for m in r["missions"])
-               for s in sorted({r["seed"] for r in ok})]
+    support = [statistics.mean(m["support_cost"] for m in ms) for ms in units.values()]
     assert float(row["support_cost_per_mission"]) == pytest.approx(statistics.mean(support), rel=1e-5)
-
-
-def test_the_interval_of_a_known_sample():
-    # 0.5, 0.75, 1.0, 0.75: mean 0.75, s = sqrt(1/24), t(0.975, 3) = 3.18244631
-    mean, low, high, n = rp.t_interval([0.5, 0.75, 1.0, 0.75])
-    half = 3.18244631 * math.sqrt(1 / 24) / 2
-    assert (n, mean) == (4, 0.75)
-    assert low == pytest.approx(0.75 - half, abs=1e-7) and high == pytest.approx(0.75 + half, abs=1e-7)
-    assert rp.t_interval([3.0, 3.0, 3.0])[:3] == (3.0, 3.0, 3.0)  # no spread: a point, not NaN
-    m, lo, hi, n = rp.t_interval([0.4, float("nan")])
-    assert (m, n) == (0.4, 1) and math.isnan(lo) and math.isnan(hi)
 
 
 def test_a_rate_interval_stays_within_0_and_1(reported):
     _, rows, _ = reported
-    lows = [float(r["success_rate_ci_low"]) for r in rows]
-    highs = [float(r["success_rate_ci_high"]) for r in rows]
-    assert min(lows) == 0.0 and max(highs) == 1.0  # these results have intervals that would cross both
-    assert all(0.0 <= lo <= float(r["success_rate"]) <= hi <= 1.0 for lo, hi, r in zip(lows, highs, rows))
+    for r in rows:
+        assert 0.0 <= float(r["success_rate_ci_low"]) <= float(r["success_rate"]) <= float(r["success_rate_ci_high"]) <= 1
+
+
+def test_a_row_at_100_percent_prints_its_exact_interval(tmp_path):
+    records = write_results(tmp_path, families=(("grid-8x8", 3),), designs=["plan-once", "antifragile"], seeds=[0, 1])
+    for r in records:
+        for m in r["missions"]:
+            m["achieved"] = r["design"] == "antifragile"
+    (tmp_path / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+    table = rp.summary(rp.read_results(tmp_path)).set_index("design")
+    # 3 worlds x 4 missions, each achieved in both seeds (or in none): 12 trials
+    for design, k in (("antifragile", 12), ("plan-once", 0)):
+        row = table.loc[design]
+        assert (row["success_rate_ci_low"], row["success_rate_ci_high"]) == pytest.approx(clopper_pearson(k, 12))
+        assert row["success_rate_interval"] == "95% exact binomial over 12 missions"
+        assert row["interval"] == "95% percentile bootstrap over 3 worlds"
+    text = rp.summary_text(table.reset_index())
+    assert "100% [74%, 100%]" in text and "0% [0%, 26%]" in text
+    assert "success at 0% or 100%: 95% exact binomial over 12 missions" in text
 
 
 def test_one_seed_gives_no_interval_and_says_so(tmp_path):
     write_results(tmp_path, seeds=[7], families=(("case-study", 1),), designs=["plan-once", "antifragile"])
     results = rp.read_results(tmp_path)
     table = rp.summary(results)
-    assert list(table["interval"]) == ["none: 1 seed"] * 2
-    assert table["success_rate"].notna().all() and table["success_rate_ci_low"].isna().all()
-    assert table["cost_achieved_ci_high"].isna().all()
+    assert list(table["interval"]) == ["none: one world, one seed"] * 2
+    assert table["cost_achieved_ci_high"].isna().all() and table["relative_cost_ci_low"].isna().all()
+    # a rate strictly between 0 and 1 has none either; at 0% or 100%, the exact interval over the missions
+    for row in table.to_dict("records"):
+        if 0 < row["success_rate"] < 1:
+            assert math.isnan(row["success_rate_ci_low"]) and row["success_rate_interval"] == "none: one world, one seed"
+        else:
+            k = int(row["success_rate"] * 4)
+            assert (row["success_rate_ci_low"], row["success_rate_ci_high"]) == pytest.approx(clopper_pearson(k, 4))
     assert rp.summary_text(table).startswith(
-        "case-study (1 world, 1 seed): means per mission; no confidence interval: one seed\n")
+        "case-study (1 world, 1 seed): per design, means per mission\n  no interval: one world, one seed\n")
     (tmp_path / "curve.png").write_bytes(rp.learning_curve(results))
     _assert_png(tmp_path / "curve.png")
 
@@ -214,20 +245,92 @@ def test_metrics_a_batch_did_not_record_are_unknown_not_zero(tmp_path):
     _assert_png(tmp_path / "planning.png")
 
 
-def test_the_table_on_stdout_and_the_notes_on_stderr(reported):
+def test_the_paired_table_then_the_per_design_table_on_stdout_and_the_notes_on_stderr(reported):
     out, _, done = reported
     blocks = done.stdout.rstrip("\n").split("\n\n")
-    assert len(blocks) == 2
-    for block, head in zip(blocks, ["case-study (1 world, 5 seeds)", "grid-8x8 (3 worlds, 5 seeds)"]):
+    assert len(blocks) == 4
+    heads = ["case-study (1 world, 5 seeds)", "grid-8x8 (3 worlds, 5 seeds)"]
+    for block, head, over in zip(blocks[:2], heads, ["5 seeds of one world", "3 worlds"]):
         lines = block.splitlines()
-        assert lines[0] == f"{head}: means per mission, [95% t-interval over seeds]"
-        assert lines[1].split()[:3] == ["design", "episodes", "success"]
-        assert [ln.split()[0] for ln in lines[2:]] == DESIGNS
+        assert lines[0] == (f"{head}: each design against antifragile, paired on the same world, seed and mission; "
+                            "Δ = design − antifragile")
+        assert lines[1] == f"  [95% percentile bootstrap over {over}]"
+        assert lines[2] == "  relative cost: executed cost / hazard-free optimum, a mission not achieved at 10x"
+        table = [ln for ln in lines if ln.startswith(("design", *DESIGNS))]
+        assert table[0].split()[:4] == ["design", "pairs", "success", "Δ"]
+        assert [ln.split()[0] for ln in table[1:]] == [d for d in DESIGNS if d != "antifragile"]
+    assert "p: no test: one world" in blocks[0] and "p: Wilcoxon signed-rank over worlds" in blocks[1]
+    for block, head, over in zip(blocks[2:], heads, ["5 seeds of one world", "3 worlds"]):
+        lines = block.splitlines()
+        assert lines[:2] == [f"{head}: per design, means per mission", f"  [95% percentile bootstrap over {over}]"]
+        table = [ln for ln in lines if ln.startswith(("design", *DESIGNS))]
+        assert table[0].split()[:5] == ["design", "episodes", "success", "relative", "cost"]
+        assert [ln.split()[0] for ln in table[1:]] == DESIGNS
     assert "(1 failed)" in done.stdout and "%" in done.stdout
     assert "ignored a torn last line" in done.stderr
     assert "1 of 100 episodes failed" in done.stderr
-    for name in ["summary.csv", *PLOTS]:
+    for name in FILES:
         assert f"wrote {out / name}" in done.stderr
+
+
+def test_the_paired_differences_by_hand(results_dir, reported):
+    out, _, _ = reported
+    _, records = results_dir
+    with open(out / "paired.csv", newline="") as f:
+        rows = {(r["family"], r["design"]): r for r in csv.DictReader(f)}
+    assert list(rows) == [(f, d) for f in ("case-study", "grid-8x8") for d in DESIGNS if d != "antifragile"]
+    ok = {(r["family"], r["world"], r["design"], r["seed"]): r["missions"] for r in records if r["status"] == "ok"}
+    for family, design in [("grid-8x8", "plan-once"), ("grid-8x8", "visible-only"), ("case-study", "all-visible")]:
+        row = rows[(family, design)]
+        assert row["reference"] == "antifragile"
+        pairs = [(w, m, n) for (f, w, d, s), ms in ok.items() if f == family and d == design
+                 and (f, w, "antifragile", s) in ok
+                 for m, n in zip(ms, ok[(f, w, "antifragile", s)])]
+        unit = [(w if family == "grid-8x8" else s) for (f, w, d, s), ms in ok.items() if f == family and d == design
+                and (f, w, "antifragile", s) in ok for _ in ms]
+        assert int(row["pairs"]) == len(pairs)
+        for column, value, lower in [("success", lambda m: float(m["achieved"]), False),
+                                     ("relative_cost", relative, True)]:
+            diffs = [value(m) - value(n) for _, m, n in pairs]
+            by_unit = [statistics.mean(d for d, u in zip(diffs, unit) if u == k) for k in sorted(set(unit))]
+            low, high = percentile(by_unit)
+            assert float(row[f"{column}_diff"]) == pytest.approx(statistics.mean(by_unit), rel=1e-5, abs=1e-9)
+            assert float(row[f"{column}_diff_low"]) == pytest.approx(low, rel=1e-5, abs=1e-9)
+            assert float(row[f"{column}_diff_high"]) == pytest.approx(high, rel=1e-5, abs=1e-9)
+            better = sum((d < 0) if lower else (d > 0) for d in diffs) / len(diffs)
+            assert float(row[f"{column}_better"]) == pytest.approx(better, rel=1e-5, abs=1e-9)
+            assert float(row[f"{column}_tied"]) == pytest.approx(diffs.count(0.0) / len(diffs), rel=1e-5, abs=1e-9)
+            if family == "grid-8x8":
+                assert float(row[f"{column}_p"]) == pytest.approx(stats.wilcoxon(by_unit).pvalue, rel=1e-5)
+            else:
+                assert row[f"{column}_p"] == ""  # one world: no test
+        both = [(m["cost"] - n["cost"], u) for (_, m, n), u in zip(pairs, unit) if m["achieved"] and n["achieved"]]
+        assert int(row["both_achieved"]) == len(both)
+        by_unit = [statistics.mean(d for d, u in both if u == k) for k in sorted({u for _, u in both})]
+        assert float(row["cost_both_diff"]) == pytest.approx(statistics.mean(by_unit), rel=1e-5)
+
+
+def test_another_reference_and_an_unknown_one(results_dir, tmp_path):
+    d, _ = results_dir
+    done = afplan("report", str(d), "-o", str(tmp_path / "out"), "--reference", "plan-once")
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "out" / "paired.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {r["reference"] for r in rows} == {"plan-once"} and "plan-once" not in {r["design"] for r in rows}
+    assert "each design against plan-once" in done.stdout
+    err = _fails(str(d), "-o", str(tmp_path / "other"), "--reference", "nope")
+    assert err.startswith(f"{d / 'episodes.jsonl'}: --reference: no design 'nope' in these results (they have "
+                          "plan-once, visible-only,")
+    assert not (tmp_path / "other").exists()
+
+
+def test_the_report_is_the_same_each_time(results_dir, reported, tmp_path):
+    d, _ = results_dir
+    out, _, first = reported
+    done = afplan("report", str(d), "-o", str(tmp_path / "again"))
+    assert done.stdout == first.stdout
+    for name in ("summary.csv", "paired.csv"):
+        assert (tmp_path / "again" / name).read_bytes() == (out / name).read_bytes()
 
 
 def test_an_episode_recorded_twice_counts_once_as_first_recorded(tmp_path):
@@ -251,7 +354,7 @@ def test_failed_episodes_only(tmp_path):
     assert (row["episodes"], row["failed_episodes"], row["missions"]) == (2, 2, 0)
     assert math.isnan(row["success_rate"]) and row["interval"] == "none: no mission recorded"
     [line] = [ln for ln in rp.summary_text(table).splitlines() if ln.startswith("plan-once")]
-    assert line.split() == ["plan-once", "2", "(2", "failed)", "-", "-", "-", "-", "-"]
+    assert line.split() == ["plan-once", "2", "(2", "failed)", "-", "-", "-", "-", "-", "-"]
 
 
 # ---------------------------------------------------------------- the plots
@@ -269,9 +372,17 @@ def _assert_png(path: Path, min_size=(600, 500), max_size=(3000, 2500)) -> tuple
 
 def test_the_plots_are_images_of_a_sensible_size(reported):
     out, _, _ = reported
-    assert sorted(p.name for p in out.iterdir()) == sorted(["summary.csv", *PLOTS])
-    for name in PLOTS:
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    for name in [*PLOTS, cp.PROFILE]:
         _assert_png(out / name)
+
+
+def test_one_design_has_no_paired_table(tmp_path):
+    write_results(tmp_path / "batch", families=(("grid-8x8", 2),), designs=["antifragile"], seeds=[0, 1])
+    done = afplan("report", str(tmp_path / "batch"), "-o", str(tmp_path / "out"))
+    assert done.returncode == 0, done.stderr
+    assert "one design: no paired table" in done.stderr and "paired on the same world" not in done.stdout
+    assert not (tmp_path / "out" / "paired.csv").exists() and (tmp_path / "out" / cp.PROFILE).exists()
 
 
 def test_a_design_has_one_colour_in_every_plot():

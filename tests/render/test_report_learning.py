@@ -33,12 +33,14 @@ def test_the_figure_is_written_for_learning_designs(tmp_path, designs, written):
 
 
 def test_its_numbers_are_the_tables(tmp_path):
-    """The surprise-free rate the figure draws for the learner: per seed, missions achieved
-    with no surprise -- 0/2, 0/2, 1/2 -- so a mean of 1/6, as the table says."""
+    """The surprise-free rate the figure draws for the learner: per seed of the one world,
+    missions achieved with no surprise -- 0/2, 0/2, 1/2 -- so a mean of 1/6, as the table says."""
     results = rp.read_results(_write(tmp_path / "batch", _records({"unseen": LEARNING})))
     row = rp.summary(results).set_index("design").loc["antifragile-learning"]
     assert row["surprise_free_rate"] == pytest.approx(1 / 6)
     assert row["success_rate"] == pytest.approx(4 / 6)
-    seeds = rp.per_seed(results.missions, ["design", "family"])
-    drawn = rp._interval_columns(seeds[seeds["family"] == "unseen"], ["design"], {"surprise_free": "value"})
-    assert drawn.set_index("design").loc["antifragile-learning", "value"] == pytest.approx(1 / 6)
+    ms = results.missions
+    drawn = rp.interval_columns(ms[ms["family"] == "unseen"], ["design"], {"surprise_free": "value"})
+    drawn = drawn.set_index("design").loc["antifragile-learning"]
+    assert (drawn["value"], drawn["value_low"], drawn["value_high"]) == pytest.approx(
+        (row["surprise_free_rate"], row["surprise_free_rate_ci_low"], row["surprise_free_rate_ci_high"]))

@@ -2,10 +2,9 @@
 
 The results here are written by hand (episodes as ``afplan batch`` records them, with the
 per-mission ``surprises``, ``recalled``, ``recalled_from_others``, ``episode`` and, for a
-fleet, ``agent``); the expected numbers are worked out in the comments beside them.  An
-older batch's records (none of the new keys) must report exactly as before: the table
-printed and the CSV's columns are compared with what the report printed before these
-designs existed.
+fleet, ``agent``); the expected numbers are worked out in the comments beside them (each
+world's value by hand, its interval scipy's bootstrap on those values).  An older batch's
+records (none of the new keys, no optimum) still report, their unknowns unknown.
 """
 
 from __future__ import annotations
@@ -23,11 +22,12 @@ from antifragile_pddl.errors import InputError
 from antifragile_pddl.render import batch_report as rp
 
 from conftest import afplan
+from test_report import clopper_pearson, percentile
 
 PNG = b"\x89PNG\r\n\x1a\n"
 PLOTS = ["learning-curve.png", "planning-time.png", "support-cost.png"]
+FILES = ["paired.csv", "performance-profile.png", "summary.csv", *PLOTS]
 FIGURE = "memory-and-fleet.png"
-T975 = {1: 12.7062047, 2: 4.30265273}  # Student's t(0.975, df), from a printed table
 
 # Per family, world, design and seed: the missions as "T1" (achieved, 1 surprise) or "F0"
 # (not achieved, none); a fleet's agents apart with "|" (agent-1 first).
@@ -77,11 +77,9 @@ def _write(d: Path, records: list[dict], name: str = "hand") -> Path:
     return d
 
 
-def _t(values: list[float], top: float = math.inf) -> tuple[float, float, float]:
-    """mean -/+ t(0.975, n - 1) s / sqrt(n), kept within [0, top]."""
-    mean = sum(values) / len(values)
-    half = T975[len(values) - 1] * statistics.stdev(values) / math.sqrt(len(values))
-    return mean, max(0.0, mean - half), min(top, mean + half)
+def _t(values: list[float]) -> tuple[float, float, float]:
+    """The mean and the report's interval (scipy's percentile bootstrap) of these values."""
+    return (statistics.mean(values), *percentile(values))
 
 
 def _assert_png(path: Path, min_size=(700, 600), max_size=(3000, 2600)) -> tuple[int, int]:
@@ -141,13 +139,13 @@ def test_surprises_and_the_surprise_free_rate_by_hand(reported):
     _, out, rows, _ = reported
     with open(out / "summary.csv", newline="") as f:
         assert next(csv.reader(f)) == rp.SUMMARY_COLUMNS
-    # Per seed, over both worlds (missions, or a fleet's agent-missions, of the seed):
-    #   antifragile  surprises 3/4, 3/4, 1/4       surprise-free (achieved, 0 surprises) 2/4, 1/4, 2/4
-    #   memory                 5/4, 2/4, 0                                                 0, 2/4, 4/4
-    #   fleet-2                3/8, 4/8, 1/8 (8 agent-missions a seed)                     4/8, 4/8, 7/8
-    expected = {"antifragile": ([0.75, 0.75, 0.25], [0.5, 0.25, 0.5], 1, 12),
-                "antifragile-memory": ([1.25, 0.5, 0.0], [0.0, 0.5, 1.0], 1, 12),
-                "fleet-2": ([3 / 8, 4 / 8, 1 / 8], [4 / 8, 4 / 8, 7 / 8], 2, 24)}
+    # Per world, over its three seeds (missions, or a fleet's agent-missions):
+    #   antifragile  surprises 2/6, 5/6       surprise-free (achieved, 0 surprises) 4/6, 1/6
+    #   memory                 3/6, 4/6                                             3/6, 3/6
+    #   fleet-2                3/12, 5/12 (12 agent-missions a world)               8/12, 7/12
+    expected = {"antifragile": ([2 / 6, 5 / 6], [4 / 6, 1 / 6], 1, 12),
+                "antifragile-memory": ([3 / 6, 4 / 6], [3 / 6, 3 / 6], 1, 12),
+                "fleet-2": ([3 / 12, 5 / 12], [8 / 12, 7 / 12], 2, 24)}
     for design, (surprises, free, agents, missions) in expected.items():
         row = rows[("grid", design)]
         assert (int(row["agents"]), int(row["missions"])) == (agents, missions), design
@@ -155,31 +153,34 @@ def test_surprises_and_the_surprise_free_rate_by_hand(reported):
         assert float(row["surprises_per_mission"]) == pytest.approx(mean, rel=1e-5)
         assert float(row["surprises_per_mission_ci_low"]) == pytest.approx(low, rel=1e-5, abs=1e-9)
         assert float(row["surprises_per_mission_ci_high"]) == pytest.approx(high, rel=1e-5)
-        mean, low, high = _t(free, top=1.0)
+        mean, low, high = _t(free)
         assert float(row["surprise_free_rate"]) == pytest.approx(mean, rel=1e-5)
         assert float(row["surprise_free_rate_ci_low"]) == pytest.approx(low, rel=1e-5, abs=1e-9)
         assert float(row["surprise_free_rate_ci_high"]) == pytest.approx(high, rel=1e-5)
-        assert row["interval"] == "t 95% over 3 seeds"
-    assert float(rows[("grid", "antifragile")]["surprises_per_mission"]) == pytest.approx(1.75 / 3, rel=1e-5)
+        assert row["interval"] == "95% percentile bootstrap over 2 worlds"
+    assert float(rows[("grid", "antifragile")]["surprises_per_mission"]) == pytest.approx(7 / 12, rel=1e-5)
     assert float(rows[("grid", "fleet-2")]["surprise_free_rate"]) == pytest.approx(0.625, rel=1e-5)
-    # a fleet's success rate is per agent-mission too: 7/8, 7/8, 8/8 of its seeds
-    assert float(rows[("grid", "fleet-2")]["success_rate"]) == pytest.approx((7 / 8 + 7 / 8 + 1) / 3, rel=1e-5)
+    # a fleet's success rate is per agent-mission too: 11/12 and 11/12 of its worlds
+    assert float(rows[("grid", "fleet-2")]["success_rate"]) == pytest.approx(11 / 12, rel=1e-5)
     # hazards (surprises + 1 here) keep their meaning: a plain mean over the missions
     assert float(rows[("grid", "fleet-2")]["hazards_per_mission"]) == pytest.approx(1 + 8 / 24, rel=1e-5)
     assert float(rows[("case-study", "fleet-2")]["surprises_per_mission"]) == pytest.approx(1 / 3, rel=1e-5)
+    assert rows[("case-study", "fleet-2")]["interval"] == "95% percentile bootstrap over 3 seeds of one world"
 
 
 def test_the_table_on_stdout_has_the_surprises(reported):
     _, _, _, done = reported
     blocks = done.stdout.rstrip("\n").split("\n\n")
-    assert [b.splitlines()[0] for b in blocks] == [
-        f"{f}: means per mission (per agent-mission for a fleet), [95% t-interval over seeds]"
+    assert len(blocks) == 4  # the paired table, then the per-design table
+    assert [b.splitlines()[0] for b in blocks[2:]] == [
+        f"{f}: per design, means per mission (per agent-mission for a fleet)"
         for f in ("case-study (1 world, 3 seeds)", "grid (2 worlds, 3 seeds)")]
-    head, *lines = blocks[1].splitlines()[1:]
+    lines = blocks[3].splitlines()
+    [head] = [ln for ln in lines if ln.startswith("design")]
     assert head.split() == ["design", "episodes", "success", "cost", "if", "achieved", "hazards", "surprises",
-                            "planning", "s", "support"]
+                            "planning", "s", "support"]  # no optimum recorded: no relative cost
     at = head.index("surprises")
-    assert [(ln.split()[0], ln[at:].split()[0]) for ln in lines] == [
+    assert [(ln.split()[0], ln[at:].split()[0]) for ln in lines[lines.index(head) + 1:]] == [
         ("antifragile", "0.58"), ("antifragile-memory", "0.58"), ("fleet-2", "0.33")]
 
 
@@ -196,8 +197,12 @@ def test_the_memory_curve_is_over_worlds_by_hand(tmp_path):
                                         (3, [0.0, 0.0], [1.0, 1.0])]:
         row = grid.loc[episode]
         assert (row["surprises"], row["surprises_low"], row["surprises_high"]) == pytest.approx(_t(surprises))
-        assert (row["success"], row["success_low"], row["success_high"]) == pytest.approx(_t(success, 1.0))
-        assert row["surprises_n"] == 2
+        if success == [1.0, 1.0]:  # 100%: the exact interval over 2 worlds x 2 missions
+            assert (row["success_low"], row["success_high"]) == pytest.approx(clopper_pearson(4, 4))
+            assert row["success_interval"] == "95% exact binomial over 4 missions"
+        else:
+            assert (row["success"], row["success_low"], row["success_high"]) == pytest.approx(_t(success))
+        assert row["surprises_n"] == 2 and row["surprises_interval"] == "95% percentile bootstrap over 2 worlds"
     # no memory: a world's value is the mean of its seeds' (1/2, 1/2, 0 and 1, 1, 1/2)
     [ref] = reference[reference["family"] == "grid"].to_dict("records")
     assert (ref["surprises"], ref["surprises_low"], ref["surprises_high"]) == pytest.approx(_t([1 / 3, 5 / 6]))
@@ -236,7 +241,7 @@ def test_the_fleet_curve_is_the_tables_numbers_against_agents(reported):
 
 def test_the_figure_is_written_with_those_designs(reported):
     _, out, _, done = reported
-    assert sorted(p.name for p in out.iterdir()) == sorted(["summary.csv", *PLOTS, FIGURE])
+    assert sorted(p.name for p in out.iterdir()) == sorted([*FILES, FIGURE])
     assert f"wrote {out / FIGURE}" in done.stderr
     width, height = _assert_png(out / FIGURE)
     assert width > height * 0.6  # two families: two columns of panels
@@ -275,47 +280,30 @@ def _old_records() -> list[dict]:
             for design in ("visible-only", "antifragile") for seed in (1, 2, 3)]
 
 
-# What `afplan report` printed for _old_records() before antifragile-memory and fleets.
-OLD_STDOUT = """\
-case-study (1 world, 3 seeds): means per mission, [95% t-interval over seeds]
-design       episodes success           cost if achieved hazards planning s support
-visible-only 3        100% [100%, 100%] 11.7 [9.1, 14.3] 0.50    0.003      16
-antifragile  3        100% [100%, 100%] 11.7 [9.1, 14.3] 0.50    0.002      14
-
-grid (2 worlds, 3 seeds): means per mission, [95% t-interval over seeds]
-design       episodes success           cost if achieved  hazards planning s support
-visible-only 6        75% [75%, 75%]    12.1 [9.6, 14.6]  0.50    0.002      15
-antifragile  6        100% [100%, 100%] 12.2 [11.2, 13.1] 0.50    0.003      14
-"""
-OLD_CSV = """\
-design,family,episodes,failed_episodes,seeds,worlds,missions,success_rate,success_rate_ci_low,success_rate_ci_high,\
-cost_achieved,cost_achieved_ci_low,cost_achieved_ci_high,hazards_per_mission,replans_per_mission,\
-planning_s_per_mission,planning_s_ci_low,planning_s_ci_high,empowering_per_mission,unlocked_per_mission,\
-support_cost_per_mission,support_cost_ci_low,support_cost_ci_high,interval
-visible-only,case-study,3,0,3,1,6,1,1,1,11.6667,9.08109,14.2522,0.5,0.5,0.0025,1.58623e-05,0.00498414,0,0,16.5,\
-16.5,16.5,t 95% over 3 seeds
-antifragile,case-study,3,0,3,1,6,1,1,1,11.6667,9.08109,14.2522,0.5,0.333333,0.00216667,0.000732449,0.00360088,\
-0.5,1,13.5,13.5,13.5,t 95% over 3 seeds
-visible-only,grid,6,0,3,2,12,0.75,0.75,0.75,12.1111,9.58139,14.6408,0.5,0.416667,0.00233333,0.000899116,\
-0.00376755,0,0,15,15,15,t 95% over 3 seeds
-antifragile,grid,6,0,3,2,12,1,1,1,12.1667,11.218,13.1153,0.5,0.583333,0.00266667,0.00123245,0.00410088,0.5,1,\
-14.25,14.25,14.25,t 95% over 3 seeds
-"""
-
-
-def test_older_records_report_as_before(tmp_path):
+def test_older_records_report_with_their_unknowns_unknown(tmp_path):
     results = rp.read_results(_write(tmp_path / "old", _old_records(), name="old"))
     table = rp.summary(results)
-    assert rp.summary_text(table) + "\n" == OLD_STDOUT  # what afplan report prints
+    text = rp.summary_text(table)
+    assert "relative cost" not in text and "surprises" not in text  # no optimum, no surprises recorded
     assert not rp.has_memory_or_fleet(results)  # no memory-and-fleet.png (the next test writes the files)
-    rows = list(csv.DictReader(rp.summary_csv(table).splitlines()))
-    before = list(csv.DictReader(OLD_CSV.splitlines()))
-    assert [{k: r[k] for k in before[0]} for r in rows] == before  # every earlier column, as it was
-    for r in rows:
-        assert r["agents"] == "1"
+    rows = {(r["family"], r["design"]): r for r in csv.DictReader(rp.summary_csv(table).splitlines())}
+    for r in rows.values():
+        assert r["agents"] == "1" and r["relative_cost"] == r["relative_cost_ci_low"] == ""
         assert all(r[c] == "" for c in ("surprises_per_mission", "surprises_per_mission_ci_low",
                                         "surprises_per_mission_ci_high", "surprise_free_rate",
                                         "surprise_free_rate_ci_low", "surprise_free_rate_ci_high"))
+    # visible-only on the grid, world by world (k % 3 == 0 fails): world 0 3/6 (mission 1 of each seed), world 1 6/6
+    worlds = [statistics.mean(_old_mission("grid", w, "visible-only", s, n)["achieved"] for s in (1, 2, 3)
+                              for n in (1, 2)) for w in (0, 1)]
+    assert worlds == [0.5, 1.0]
+    row = rows[("grid", "visible-only")]
+    assert [float(row[c]) for c in ("success_rate", "success_rate_ci_low", "success_rate_ci_high")] == \
+        pytest.approx(_t(worlds))
+    # antifragile achieves all: the exact interval over 2 worlds x 2 missions
+    row = rows[("grid", "antifragile")]
+    assert (float(row["success_rate_ci_low"]), float(row["success_rate_ci_high"])) == pytest.approx(
+        clopper_pearson(4, 4))
+    assert "100% [40%, 100%]" in text and "75% [" in text
 
 
 def test_older_results_write_no_figure_and_remove_an_earlier_reports(reported, tmp_path):
@@ -330,7 +318,10 @@ def test_older_results_write_no_figure_and_remove_an_earlier_reports(reported, t
     old = _write(tmp_path / "old", _old_records(), name="old")
     done = CliRunner().invoke(command, [str(old), "-o", str(out)])  # the real command, in this process
     assert done.exit_code == 0, done.output
-    assert done.stdout == OLD_STDOUT
-    assert sorted(p.name for p in out.iterdir()) == sorted(["notes.txt", "summary.csv", *PLOTS])
+    assert done.stdout.endswith(rp.summary_text(rp.summary(rp.read_results(old))) + "\n")
+    paired = done.stdout.split("\n\n")[0]  # no optimum: better/worse/tied on the success rate
+    assert "each design against antifragile" in paired and "relative cost" not in paired
+    assert "the design's success is higher/" in paired
+    assert sorted(p.name for p in out.iterdir()) == sorted(["notes.txt", *FILES])
     assert f"removed {out / FIGURE}: an earlier report's" in done.stderr
     assert f"wrote {out / FIGURE}" not in done.stderr and (out / "notes.txt").read_text() == "mine"
