@@ -42,7 +42,7 @@ from ..authoring.declarations import AuthoredDomain, read_authored
 from ..pddl import model as m
 from ..pddl.reader import Scope, read_problem
 from ..pddl.semantics import Semantics
-from ..pddl.sexpr import SList, Source, parse
+from ..pddl.sexpr import Source, parse
 from ..pddl.writer import write_problem
 from .results_dir import write_atomically
 from .spec import Objects, Placement, SampledWorld, Template
@@ -100,9 +100,9 @@ class Base:
 
     def atom(self, text: str) -> m.Atom:
         """A ground atom written as text (checked by the experiment reader)."""
-        (node,) = parse(Source("<sampler>", text))
-        return m.Atom(*_parts(Scope.of_problem(Source("<sampler>", text), self.authored.domain,
-                                               self.names).atom(node)))
+        src = Source("<sampler>", text)
+        (node,) = parse(src)
+        return Scope.of_problem(src, self.authored.domain, self.names).atom(node)
 
     def named(self, text: str) -> set[str]:
         return {t for t in re.findall(r"[^\s()]+", text) if t in self.names}
@@ -210,10 +210,6 @@ def substitute(text: str, obj: str) -> str:
 
 def _over(over: Objects) -> str:
     return f"type '{over}'" if isinstance(over, str) else "[" + ", ".join(over) + "]"
-
-
-def _parts(a: m.Atom) -> tuple[str, tuple[str, ...]]:
-    return a.predicate, a.args
 
 
 # ---------------------------------------------------------------- the files

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 from batch_support import env  # noqa: F401  (a fixture)
-from batch_support import DOMAIN, batch, records
+from batch_support import DOMAIN, batch
 from test_batch_replay import assert_replays
 
 from antifragile_pddl.experiments.experiment_file import read_experiment
