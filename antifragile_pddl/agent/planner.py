@@ -33,6 +33,7 @@ from ..planning.grounded import Avoid, AvoidSteps, GroundedTask, Query
 from ..planning.plans import Plan, Step
 from ..planning.solve import PlanRequest, Route, checked, plan as run_planner
 from ..planning.results import PlanResult, PlanStatus, search_config
+from .determinised import outcome_triggers, outcome_view
 from .knowledge import Knowledge
 from .routes import ResilientRoutes
 from ..authoring.policy import Mode
@@ -129,6 +130,7 @@ class GameMemo:
         self.validated: dict[tuple, tuple[Plan, int]] = {}  # (question's task, steps) -> plan with its cost, hidden steps
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
+        self.grounded_outcomes: GroundedTask | None = None  # FF-Replan's: the envelope of ``outcome_view``
         self.walks: dict[tuple, tuple] = {}  # (state, steps) -> the states visited, the total-cost
         self.consequences: dict[tuple, tuple] = {}  # (hazard name, state, next step) -> the states it leaves
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
@@ -198,7 +200,11 @@ class Planner:
         self.robust = robust  # plans around the known hazards (else: plans as if there were none)
         self.unit_cost = unit_cost  # the task has no metric: a plan costs its length
         self.fluents = fluents  # predicates actions or hazards change: the rest is static
-        self.after_a_step: frozenset[str] = frozenset()  # FF-Replan: unrestricted hazards' outcome actions
+        # FF-Replan (``determinise``): the unrestricted hazards' outcome actions; the domain whose
+        # envelope is the all-outcomes task grounded once (None: none is); outcome -> trigger
+        self.after_a_step: frozenset[str] = frozenset()
+        self.outcome_view: AuthoredDomain | None = None
+        self.outcome_triggers: dict[str, str] = {}
         self._exists_cache: dict[tuple, bool] = {}
         self._answers: dict[tuple, PlanResult] = {}  # query -> validated answer (route "cache")
         self._asked: dict[tuple, PlanResult] = {}  # the same question asked again: a lookup
@@ -206,6 +212,7 @@ class Planner:
         self._last_static: tuple[State, State] | None = None
         self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)
         self._grounded: GroundedTask | None | bool = None  # False: the translation failed
+        self._grounded_outcomes: GroundedTask | None | bool = None  # the all-outcomes task's, likewise
         self._lock = threading.Lock()
 
     @classmethod
@@ -231,6 +238,7 @@ class Planner:
         self.own = ActionSet.ALL_OUTCOMES
         self.semantics = Semantics(determinised_domain(authored), problem)
         self.after_a_step = frozenset(o.action.name for o in outcome_actions(authored) if o.trigger is None)
+        self.outcome_view, self.outcome_triggers = outcome_view(authored), outcome_triggers(authored)
 
     def with_every_action(self, authored: AuthoredDomain, problem: m.Problem, state: State,
                           goal: m.Formula) -> PlanResult:
@@ -272,7 +280,7 @@ class Planner:
             return self._fresh(task(), request)
         start = time.perf_counter()
         query = self._query(knowledge, q.state, q.goal, q.action_set, q.avoid)
-        grounded = self._grounding(knowledge) if query is not None else None
+        grounded = self._grounding(knowledge, q.action_set) if query is not None else None
         if grounded is None:
             return self._fresh(task(), request)
         key = (query, request.config)
@@ -318,9 +326,12 @@ class Planner:
     def _query(self, knowledge: Knowledge, state: State, goal: m.Formula, action_set: ActionSet,
                avoid: tuple[HazardSchema, ...]) -> Query | None:
         domain = knowledge.authored.domain
-        if action_set is ActionSet.ALL_OUTCOMES:  # the envelope holds no outcome actions
-            return None
-        if action_set is ActionSet.VISIBLE:
+        if action_set is ActionSet.ALL_OUTCOMES:  # the visible actions and their hazards' outcomes
+            if avoid or self.outcome_view is None:
+                return None
+            visible_actions = frozenset(knowledge.visible_actions())
+            schemas = visible_actions | {o for o, t in self.outcome_triggers.items() if t in visible_actions}
+        elif action_set is ActionSet.VISIBLE:
             schemas = frozenset(knowledge.visible_actions())
         else:  # every action: behind its visibility predicate (costs), or with all of them true
             schemas = frozenset(a.name for a in domain.actions)
@@ -402,8 +413,11 @@ class Planner:
                 [a for a in state if a.predicate in self.fluents]))
         return kept[1]
 
-    def _grounding(self, knowledge: Knowledge) -> GroundedTask | None:
-        """The game's task grounded once (None if the translator could not)."""
+    def _grounding(self, knowledge: Knowledge, action_set: ActionSet = ActionSet.VISIBLE) -> GroundedTask | None:
+        """The game's task grounded once (None if the translator could not); for the
+        all-outcomes task, the envelope of the domain's ``outcome_view``."""
+        if action_set is ActionSet.ALL_OUTCOMES:
+            return self._outcome_grounding(knowledge)
         with self._lock:
             if self._grounded is None:
                 try:
@@ -414,6 +428,18 @@ class Planner:
                 else:
                     self.memo.grounded = self._grounded
             return self._grounded or None
+
+    def _outcome_grounding(self, knowledge: Knowledge) -> GroundedTask | None:
+        with self._lock:
+            if self._grounded_outcomes is None:
+                try:
+                    self._grounded_outcomes = self.memo.grounded_outcomes or GroundedTask.translate(
+                        envelope(self.outcome_view, knowledge.problem), self.request.timeout)
+                except PlannerFailure:
+                    self._grounded_outcomes = False
+                else:
+                    self.memo.grounded_outcomes = self._grounded_outcomes
+            return self._grounded_outcomes or None
 
     def _planned(self, knowledge: Knowledge, state: State, result, guarantee: Guarantee | None) -> Planned:
         failure = None

@@ -159,6 +159,9 @@ def _gated(authored: AuthoredDomain, action_set: ActionSet, actions: list[m.Acti
     kept = {a.name for a in actions}
     gated = [r.visibility for r in authored.roles if r.visibility and r.action in kept]
     gated += [x.predicate for x in m.atoms_of(goal) if authored.is_visibility(x.predicate)]
+    if action_set is ActionSet.ALL_OUTCOMES:  # a hazard's source may read one
+        gated += [x.predicate for a in actions for x in m.atoms_of(a.precondition)
+                  if authored.is_visibility(x.predicate)]
     return list(dict.fromkeys(gated))
 
 
@@ -211,11 +214,26 @@ def outcome_actions(authored: AuthoredDomain) -> tuple[OutcomeAction, ...]:
         for trigger in h.triggers if h.triggers is not None else (None,):
             name = _fresh(f"{h.name}-instead-of-{trigger}" if trigger else f"{h.name}-after-a-step", taken)
             taken.add(name)
+            h = replace(h, effect=_world_effect(authored, h.effect))
             if trigger is None:
                 out.append(OutcomeAction(m.Action(name, h.parameters, h.source, h.effect), h.name))
             else:
                 out.append(_instead_of(h, authored.domain.action(trigger), name))
     return tuple(out)
+
+
+def _world_effect(authored: AuthoredDomain, effect: m.Effect) -> m.Effect:
+    """``effect`` without its visibility literals: what a hazard makes visible is the agent's
+    own, reported by the environment's strike (an opportunistic gain), not a fact of the world
+    a plan over the visible actions could use."""
+    parts = []
+    for e in m.effect_parts(effect):
+        if isinstance(e, (m.Add, m.Delete)) and authored.is_visibility(e.atom.predicate):
+            continue
+        if isinstance(e, (m.When, m.ForallEffect)):
+            e = replace(e, effect=_world_effect(authored, e.effect))
+        parts.append(e)
+    return m.combine_effects(*parts)
 
 
 def _instead_of(h: HazardSchema, trigger: m.Action, name: str) -> OutcomeAction:

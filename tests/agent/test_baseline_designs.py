@@ -12,7 +12,7 @@ import pytest
 
 from antifragile_pddl.agent import designs
 from antifragile_pddl.agent.game import load, options_for, run_game
-from antifragile_pddl.planning.solve import PlanRequest
+from antifragile_pddl.planning.solve import PlanRequest, Route
 
 from conftest import ROOT
 
@@ -100,7 +100,7 @@ def test_ff_replan_plans_through_a_helpful_hazard_and_replans_when_it_does_not_h
     for run in games.values():
         assert run.all_achieved
         first = _events(run, "plan")[0]
-        assert first["mode"] == "optimistic"
+        assert first["mode"] == "optimistic" and first["route"] == "grounded"  # the all-outcomes task grounded once
         assert first["actions"] == ["(step s b)", "(belt-ride-instead-of-step b g b c)"]  # 2, not 4 steps
         steps = _events(run, "step")
         assert [s["action"] for s in steps[:2]] == ["(step s b)", "(step b c)"]  # the trigger is executed
@@ -115,6 +115,18 @@ def test_ff_replan_plans_through_a_helpful_hazard_and_replans_when_it_does_not_h
     assert missed.summary.missions[0].steps == 5
 
 
+def test_the_grounded_all_outcomes_task_plans_as_a_fresh_call_does(belt):
+    fresh = run_game(belt, options_for(belt, designs.design("ff-replan")),
+                     PlanRequest(config="optimal", route=Route.DRIVER), seed=2)
+    assert {e["route"] for e in _events(fresh, "plan")} == {"driver"}
+
+    def game(r):
+        return [{k: v for k, v in e.items() if not k.endswith("_s") and k not in ("route", "engine")}
+                for e in r.trace.events[1:]]
+
+    assert game(fresh) == game(_play(belt, "ff-replan", 2))
+
+
 def test_without_the_determinisation_the_replanner_takes_the_direct_way(belt):
     run = _play(belt, "visible-only", 2)
     assert _events(run, "plan")[0]["actions"] == ["(step s a1)", "(step a1 a2)", "(step a2 a3)", "(step a3 g)"]
@@ -123,10 +135,12 @@ def test_without_the_determinisation_the_replanner_takes_the_direct_way(belt):
 
 def test_ff_replan_counts_on_an_unrestricted_hazard_only_after_a_step():
     """The lift comes after the step to b, or not: the plan never begins with it."""
-    lift = load(str(CONVEYOR / "domain.pddl"), str(CONVEYOR / "lift.toml"))
+    lift = load(str(CONVEYOR / "lift-domain.pddl"), str(CONVEYOR / "lift.toml"))
     games = _both_ways(lift, "lift-ride")
     for run in games.values():
-        assert _events(run, "plan")[0]["actions"] == ["(step s b)", "(lift-ride-after-a-step b g)"]
+        plan = _events(run, "plan")[0]
+        assert plan["actions"] == ["(step s b)", "(lift-ride-after-a-step b g)"]
+        assert plan["route"] in ("up", "driver")  # no grounded task holds an outcome that must follow a step
         assert _events(run, "step")[0]["outcomes"] == ["lift-ride"]
     assert games[True].summary.missions[0].steps == 1  # the lift is not a step of the agent's
     missed = games[False]

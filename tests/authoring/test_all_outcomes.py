@@ -16,8 +16,8 @@ CONVEYOR = ROOT / "tests/domains/conveyor"
 CAFE = ROOT / "tests/domains/zoo/cafe_bump"
 
 
-def _task(folder, problem: str):
-    authored = read_authored(str(folder / "domain.pddl"))
+def _task(folder, problem: str, domain: str = "domain.pddl"):
+    authored = read_authored(str(folder / domain))
     return authored, compile_task(authored, read_problem(str(folder / problem), authored.domain),
                                   ActionSet.ALL_OUTCOMES)
 
@@ -47,10 +47,20 @@ def test_an_unbound_trigger_keeps_its_own_parameters():
 
 
 def test_an_unrestricted_hazards_outcome_follows_a_step_of_the_agents():
-    _, task = _task(CONVEYOR, "lift.pddl")
+    _, task = _task(CONVEYOR, "lift.pddl", "lift-domain.pddl")
     assert AFTER_STEP not in task.problem.init
     assert validate(task.domain, task.problem, _plan("step s b", "lift-ride-after-a-step b g")).valid
     for plan in (_plan("lift-ride-after-a-step b g"),  # nothing before it
                  _plan("step s b", "lift-ride-after-a-step b g", "lift-ride-after-a-step b g")):
         assert not validate(task.domain, task.problem, plan).valid
     assert validate(task.domain, task.problem, _plan("step s a1", "step a1 a2", "step a2 a3", "step a3 g")).valid
+
+
+def test_what_a_hazard_makes_visible_is_no_part_of_its_outcome():
+    """The jolt makes crawling visible (an opportunistic gain): the environment reports that to
+    the agent; the outcome action changes the world only, and the task declares nothing more."""
+    authored, task = _task(ROOT / "tests/domains/jolt", "p01.pddl")
+    (jolt,) = outcome_actions(authored)
+    assert [str(x.atom) for x in m.literals(jolt.action.effect)] == ["(chassis-low)"]
+    compiled = {a.name: a for a in task.domain.actions}[jolt.action.name]
+    assert not any(authored.is_visibility(x.predicate) for x in m.atoms_of(compiled.effect))

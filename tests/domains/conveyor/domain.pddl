@@ -1,8 +1,7 @@
-; A courier in a depot of one-way corridors, where hazards can help: a conveyor belt
+; A courier in a depot of one-way corridors, where a hazard can help: a conveyor belt
 ; may catch it as it steps off the belt's start and carry it to the belt's end instead
-; (belt-ride, instead of a step); a lift may take it up after any step that leaves it
-; on the lift (lift-ride, after a step).  Each happens half the time.  FF-Replan's
-; all-outcomes determinisation counts on them; when they do not happen, it replans.
+; (belt-ride, instead of the step), half the time.  FF-Replan's all-outcomes
+; determinisation counts on it; when it does not happen, it replans.
 ;@ (:visible step)
 ;@ (:hazard belt-ride
 ;@   :parameters (?p ?q - place)
@@ -11,18 +10,11 @@
 ;@   :effect (and (not (at ?p)) (at ?q))
 ;@   :class carried
 ;@   :probability 0.5)
-;@ (:hazard lift-ride
-;@   :parameters (?p ?q - place)
-;@   :source (and (at ?p) (lift ?p ?q))
-;@   :effect (and (not (at ?p)) (at ?q))
-;@   :class carried
-;@   :probability 0.5)
 
 (define (domain conveyor)
   (:requirements :strips :typing)
   (:types place)
-  (:predicates (at ?p - place) (corridor ?from ?to - place) (belt ?from ?to - place)
-               (lift ?from ?to - place))
+  (:predicates (at ?p - place) (corridor ?from ?to - place) (belt ?from ?to - place))
   (:action step
     :parameters (?from ?to - place)
     :precondition (and (at ?from) (corridor ?from ?to))
