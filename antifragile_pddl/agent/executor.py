@@ -9,6 +9,10 @@ also given the step's executed cost (the environment's) beside the cost the agen
 model expects of it: a cost violation is a hazard like any other.  What an empowering
 step makes visible, and what a hazard sets or clears, is traced here as visibility
 events.  It also executes *reset*.
+
+On FF-Replan's all-outcomes plans (``outcomes``) a step may be a hazard's outcome: the
+Executor takes its trigger's step and expects the hazard's outcome instead, and expects an
+unrestricted hazard's outcome after the step before it.
 """
 
 from __future__ import annotations
@@ -103,7 +107,7 @@ class Executor:
                 return Execution(knowledge, j, False, seen)
             knowledge = knowledge.with_belief(seen.actual)
             if self.on_quiet is not None:
-                knowledge = self.on_quiet(knowledge, before, step)
+                knowledge = self.on_quiet(knowledge, before, taken)
         done = goal is None or self.semantics.holds(goal, knowledge.belief, {})
         return Execution(knowledge, len(plan.steps), done)
 
