@@ -21,8 +21,8 @@ missions may not be: the number of missions is stated beside it.
 
 A paired comparison (``paired``) sets a design against a reference on the same family,
 world, seed, mission number and agent: the mean of the differences (design minus
-reference) over the pairs, its interval the same cluster bootstrap over worlds of each
-world's mean difference; the shares of pairs where the design is better, worse, tied; the
+reference, paired within one mission order and sweep point) over the pairs, its interval
+the same cluster bootstrap over worlds of each world's mean difference; the shares of pairs where the design is better, worse, tied; the
 matched-pairs rank-biserial correlation of the worlds' mean differences (Kerby 2014: +1
 when the design is higher on every world, -1 lower) as the effect size; and
 ``scipy.stats.wilcoxon`` of those differences over worlds as a test (none with one world:
@@ -50,7 +50,8 @@ METHOD = "percentile"  # BCa's bias correction counts resamples below the estima
 # many resamples equal it but for rounding, and the interval moved with the order of a sum
 SEED = 20260522  # the bootstrap's: a report is the same report each time it is made
 PENALTY = 10.0  # a mission not achieved counts at this many times its hazard-free optimum
-KEYS = ("family", "world", "seed", "number", "agent")  # what makes two missions a pair
+KEYS = ("family", "world", "seed", "variant", "number", "agent")  # what makes two missions a pair (variant:
+# the mission order and sweep point of an episode, when its frame has one)
 
 
 @dataclass(frozen=True)
@@ -263,7 +264,7 @@ def paired(frame, design: str, reference: str, metric: str, lower_is_better: boo
     left out)."""
     import numpy as np
 
-    keys = list(KEYS)
+    keys = [k for k in KEYS if k in frame.columns]
     mine = frame.loc[frame["design"] == design, [*keys, metric]]
     theirs = frame.loc[frame["design"] == reference, [*keys, metric]]
     pairs = mine.merge(theirs, on=keys, suffixes=("", "_reference")).dropna(subset=[metric, f"{metric}_reference"])

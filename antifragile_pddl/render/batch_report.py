@@ -89,7 +89,7 @@ RATES = ("success", "surprise_free")  # proportions: exact intervals at 0% and 1
 SUMMARY_COLUMNS = [
     "design", "family", "episodes", "failed_episodes", "seeds", "worlds", "agents", "missions",
     "success_rate", "success_rate_ci_low", "success_rate_ci_high", "success_rate_interval",
-    "relative_cost", "relative_cost_ci_low", "relative_cost_ci_high",
+    "relative_cost", "relative_cost_ci_low", "relative_cost_ci_high", "above_penalty",
     "cost_achieved", "cost_achieved_ci_low", "cost_achieved_ci_high",
     "hazards_per_mission", "replans_per_mission",
     "planning_s_per_mission", "planning_s_ci_low", "planning_s_ci_high",
@@ -152,8 +152,10 @@ def read_results(directory: str | Path) -> ResultTables:
                                                  "status", "error", "elapsed_s")}
                              | {"missions": len(r["missions"])} for r in by_id.values()])
     rows = [{"id": r["id"], "family": r["family"], "world": r["world"], "design": r["design"],
-             "seed": r["seed"], **m} for r in by_id.values() if r["status"] == "ok" for m in r["missions"]]
-    columns = ["id", "family", "world", "design", "seed", "agent", "number", "name", "achieved", *MISSION_NUMBERS]
+             "seed": r["seed"], "variant": r["variant"], **m}
+            for r in by_id.values() if r["status"] == "ok" for m in r["missions"]]
+    columns = ["id", "family", "world", "design", "seed", "variant", "agent", "number", "name", "achieved",
+               *MISSION_NUMBERS]
     missions = pd.DataFrame(rows, columns=columns)
     missions["achieved"] = missions["achieved"].astype(bool)
     for c in ("number", *MISSION_NUMBERS):
@@ -260,7 +262,17 @@ def _episode(obj: Any, text: str, loc: Loc) -> dict:
                         "agent": agent or AGENT, **{k: m.get(k) for k in MISSION_NUMBERS}})
     return {"id": obj["id"], "family": family, "world": world, "design": obj["design"],
             "scenario": obj.get("scenario"), "seed": obj["seed"], "status": obj["status"],
-            "error": obj.get("error"), "elapsed_s": obj.get("elapsed_s"), "missions": checked}
+            "error": obj.get("error"), "elapsed_s": obj.get("elapsed_s"), "missions": checked,
+            "variant": _variant(obj)}
+
+
+def _variant(obj: dict) -> str:
+    """What sets an episode apart from the others of its world, design and seed: its mission
+    order and sweep point ("" for neither, as an older record); two designs' missions pair
+    only within one variant."""
+    order = obj.get("order") or "as-written"
+    sweep = obj.get("sweep") if isinstance(obj.get("sweep"), dict) else {}
+    return ",".join([str(order), *(f"{k}={json.dumps(sweep[k])}" for k in sorted(sweep))])
 
 
 def _is_int(v: Any) -> bool:
@@ -289,12 +301,21 @@ def mission_values(missions):
                            relative_cost=relative_cost(missions), surprise_free=surprise_free(missions))
 
 
-def interval_columns(missions, by: list[str], metrics: dict[str, str], unit: str | None = None):
+def interval_columns(missions, by: list[str], metrics: dict[str, str], unit: str | None = None,
+                     exact_on_one_world: bool = True):
     """For each group of ``by`` of ``missions``: each metric's mean, ``_low``, ``_high``,
     ``_n`` and ``_interval`` (its words), over the family's worlds (``statistics.summarise``;
-    ``unit`` forces one)."""
+    ``unit`` forces one).  Without ``exact_on_one_world`` a rate of a one-world family keeps
+    the bootstrap's interval at 0% and 100% too (a curve's point: its one mission)."""
+    import pandas as pd
+
     frame = mission_values(missions)
-    return summarise(frame, by, metrics, tuple(m for m in metrics if m in RATES), unit)
+    rates = tuple(m for m in metrics if m in RATES)
+    if exact_on_one_world or not rates:
+        return summarise(frame, by, metrics, rates, unit)
+    worlds = frame.groupby("family")["world"].transform("nunique")
+    parts = [summarise(frame[worlds >= 2], by, metrics, rates, unit), summarise(frame[worlds < 2], by, metrics, (), unit)]
+    return pd.concat([p for p in parts if not p.empty], ignore_index=True) if any(not p.empty for p in parts) else parts[0]
 
 
 def summary(results: ResultTables):
@@ -307,12 +328,15 @@ def summary(results: ResultTables):
         "success": "success_rate", "relative_cost": "relative_cost", "cost_achieved": "cost_achieved",
         "planning_s": "planning_s", "support_cost": "support_cost", "surprises": "surprises_per_mission",
         "surprise_free": "surprise_free_rate"})
-    means = results.missions.groupby(keys).agg(
-        missions=("achieved", "size"), hazards_per_mission=("hazards", "mean"),
+    valued = mission_values(results.missions)
+    valued = valued.assign(above_penalty=valued["achieved"] & (valued["relative_cost"] > PENALTY))
+    means = valued.groupby(keys).agg(
+        missions=("achieved", "size"), above_penalty=("above_penalty", "sum"), hazards_per_mission=("hazards", "mean"),
         replans_per_mission=("replans", "mean"), empowering_per_mission=("empowering", "mean"),
         unlocked_per_mission=("unlocked", "mean")).reset_index()
     table = eps.merge(means, on=keys, how="left").merge(stats, on=keys, how="left")
     table["missions"] = table["missions"].fillna(0).astype(int)
+    table["above_penalty"] = table["above_penalty"].fillna(0).astype(int)
     renamed = {"planning_s": "planning_s_per_mission", "support_cost": "support_cost_per_mission"}
     for name in ("success_rate", "relative_cost", "cost_achieved", "planning_s", "support_cost",
                  "surprises_per_mission", "surprise_free_rate"):
@@ -413,7 +437,9 @@ def _summary_head(family: str, t, fleets: bool, relative: bool) -> str:
     if exact:
         lines.append(f"  success at 0% or 100%: {' / '.join(exact)} (world x mission, seeds pooled)")
     if relative:
-        lines.append(f"  relative cost: executed cost / hazard-free optimum, a mission not achieved at {PENALTY:g}x")
+        above = [f"{d} {n}" for d, n in zip(t["design"], t["above_penalty"]) if n]
+        lines.append(f"  relative cost: executed cost / hazard-free optimum, a mission not achieved at {PENALTY:g}x"
+                     + (f" (achieved, costing more: {', '.join(above)})" if above else ""))
     return "\n".join(lines)
 
 
@@ -456,8 +482,10 @@ def png(fig) -> bytes:
 
 
 def _curve(results: ResultTables, metric: str):
-    """Per design, family and mission index: mean, low, high over the family's worlds."""
-    return interval_columns(results.missions, ["design", "family", "number"], {metric: "value"})
+    """Per design, family and mission index: mean, low, high over the family's worlds (a
+    one-world family's over its seeds, with no exact interval for its one mission a point)."""
+    return interval_columns(results.missions, ["design", "family", "number"], {metric: "value"},
+                            exact_on_one_world=False)
 
 
 def units_note(results: ResultTables, what: str = "bands") -> str:
@@ -467,13 +495,13 @@ def units_note(results: ResultTables, what: str = "bands") -> str:
         return "no mission recorded"
     worlds = ms.groupby("family")["world"].nunique()
     seeds = ms.groupby("family")["seed"].nunique()
-    over = sorted({f"{n} worlds" for n in worlds if n >= 2}, key=lambda w: int(w.split()[0]))
-    one = [f for f in worlds.index if worlds[f] < 2]
-    if one and any(seeds[f] >= 2 for f in one):
-        over.append("the seeds of a one-world family")
-    if not over:
+    counts = sorted({int(n) for n in worlds if n >= 2})
+    one = any(seeds[f] >= 2 for f in worlds.index if worlds[f] < 2)
+    if not counts and not one:
         return "one world, one seed: no interval"
-    return f"{what}: {CONFIDENCE:.0%} {METHOD} bootstrap over {', '.join(over)}"
+    over = [f"each family's worlds ({', '.join(map(str, counts))})"] if counts else []
+    over += ["a one-world family's seeds"] if one else []
+    return f"{what}: {CONFIDENCE:.0%} {METHOD} bootstrap over {' and '.join(over)}"
 
 
 def _grid(results: ResultTables, rows: int, height: float, col_width: float = 4.6):

@@ -123,14 +123,14 @@ def _paired_head(family: str, t, main: str) -> str:
     reference, worlds, seeds = t["reference"].iloc[0], int(t["worlds"].iloc[0]), int(t["seeds"].iloc[0])
     over = t["interval"].iloc[0]
     what = "relative cost" if main == "relative_cost" else "success"
-    side = "lower" if main == "relative_cost" else "higher"
+    side = "lower/higher" if main == "relative_cost" else "higher/lower"
     test = "Wilcoxon signed-rank over worlds" if worlds >= 2 else "no test: one world"
     lines = [f"{family} ({worlds} world{'s' if worlds != 1 else ''}, {seeds} seed{'s' if seeds != 1 else ''}): "
              f"each design against {reference}, paired on the same world, seed and mission; Δ = design − {reference}",
              f"  [{over}]" if not over.startswith("none") else f"  no interval: {over.removeprefix('none: ')}"]
     if main == "relative_cost":
         lines.append(f"  relative cost: executed cost / hazard-free optimum, a mission not achieved at {PENALTY:g}x")
-    lines.append(f"  better/worse/tied: pairs where the design's {what} is {side}/the other way/equal; "
+    lines.append(f"  better/worse/tied: pairs where the design's {what} is {side}/the same; "
                  f"r: rank-biserial of the {'worlds' if worlds >= 2 else 'seeds'}' mean Δ {what}; p: {test}")
     return "\n".join(lines)
 

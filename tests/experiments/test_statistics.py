@@ -193,3 +193,13 @@ def test_the_optimum_is_a_fresh_optimal_plans_cost():
     off_centre = [s.replace("(fine-pos mid)", "(fine-pos n)") for s in start]
     assert optima.of(scenario, ("case",), off_centre, goal) > 11.0  # small steps first, at their cost
     assert mission_optimum(scenario, start, "(at nowhere)") is None
+
+
+def test_missions_pair_within_one_mission_order():
+    # two orders of one world and seed: a mission pairs with the same order's, never across
+    frame = pd.concat([_missions({("g", 0, 1): [1.0, 2.0]}, design="a").assign(variant="as-written"),
+                       _missions({("g", 0, 1): [5.0, 7.0]}, design="a").assign(variant="reversed"),
+                       _missions({("g", 0, 1): [0.0, 1.0]}, design="b").assign(variant="as-written"),
+                       _missions({("g", 0, 1): [4.0, 4.0]}, design="b").assign(variant="reversed")])
+    p = st.paired(frame, "a", "b", "value")
+    assert p.pairs == 4 and p.difference.value == pytest.approx((1 + 1 + 1 + 3) / 4)

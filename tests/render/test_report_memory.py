@@ -321,7 +321,7 @@ def test_older_results_write_no_figure_and_remove_an_earlier_reports(reported, t
     assert done.stdout.endswith(rp.summary_text(rp.summary(rp.read_results(old))) + "\n")
     paired = done.stdout.split("\n\n")[0]  # no optimum: better/worse/tied on the success rate
     assert "each design against antifragile" in paired and "relative cost" not in paired
-    assert "the design's success is higher/" in paired
+    assert "the design's success is higher/lower/the same" in paired
     assert sorted(p.name for p in out.iterdir()) == sorted(["notes.txt", *FILES])
     assert f"removed {out / FIGURE}: an earlier report's" in done.stderr
     assert f"wrote {out / FIGURE}" not in done.stderr and (out / "notes.txt").read_text() == "mine"
