@@ -8,6 +8,7 @@ are found as the server's children instead (``forked``).
 
 from __future__ import annotations
 
+import multiprocessing.util
 import os
 import tempfile
 import time
@@ -89,12 +90,30 @@ def assert_nothing_left(mark: str, root: Path, grace: float = 1.0, ours: bool = 
     assert temporary_files(root, ours) == [], "temporary files left"
 
 
+def short_root(tmp_path: Path) -> Path:
+    """An empty directory for planners' temporary files, at a path short enough for
+    multiprocessing's forkserver socket below it (pytest-xdist's ``tmp_path`` is not; the
+    planner would take its slow way): a symbolic link from /tmp into ``tmp_path``, removed
+    when the test process ends."""
+    root = tmp_path / "tmp"
+    root.mkdir()
+    link = Path(tempfile.mkdtemp(prefix="af-", dir="/tmp")) / "t"
+    link.symlink_to(root)
+    # after multiprocessing has removed its own directory below it (its priority -100)
+    multiprocessing.util.Finalize(None, _remove_link, args=(link,), exitpriority=-200)
+    return link
+
+
+def _remove_link(link: Path) -> None:
+    link.unlink(missing_ok=True)
+    link.parent.rmdir()
+
+
 @pytest.fixture
 def isolated(tmp_path, monkeypatch):
     """A fresh marker and temporary root for this test's planner processes."""
     mark = uuid.uuid4().hex
-    root = tmp_path / "tmp"
-    root.mkdir()
+    root = short_root(tmp_path)
     monkeypatch.setenv(MARK, mark)
     monkeypatch.setattr(tempfile, "tempdir", str(root))
     return mark, root

@@ -157,9 +157,10 @@ def run_forked(target: str, cwd: Path, deadline: float | None, preload: tuple[st
     which waits for those imports, as much of its deadline as a fresh
     interpreter's imports took).  A daemonic process (a multiprocessing Pool's
     worker) may start no multiprocessing child: there, a fresh interpreter runs
-    ``target`` through ``run``, the slow way.
+    ``target`` through ``run``, the slow way; so it does where the temporary
+    directory's path is too long for the server's Unix socket.
     """
-    if multiprocessing.current_process().daemon:
+    if multiprocessing.current_process().daemon or not _socket_fits():
         module, function = target.split(":")
         return run([sys.executable, "-c", f"import {module}; {module}.{function}()"], cwd, deadline)
     _context(preload)
@@ -198,6 +199,18 @@ def _context(preload: tuple[str, ...]) -> Any:
             first.close()
             _CONTEXT = context
         return _CONTEXT
+
+
+# A Unix socket's path holds at most 107 bytes on Linux (103 on macOS and BSD);
+# the server's listens at <tmp>/pymp-XXXXXXXX/listener-XXXXXXXX.
+SOCKET_PATH_MAX, LISTENER_SUFFIX = 103, len("/pymp-12345678/listener-12345678")
+
+
+def _socket_fits() -> bool:
+    """Whether multiprocessing's forkserver can bind its socket in this process's temporary directory."""
+    if _CONTEXT is not None:
+        return True
+    return len(os.fsencode(tempfile.gettempdir())) + LISTENER_SUFFIX <= SOCKET_PATH_MAX
 
 
 def _nothing() -> None:

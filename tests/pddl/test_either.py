@@ -147,8 +147,8 @@ def test_the_compiled_task_has_no_either_and_runs_on_stock_fast_downward(tmp_pat
     assert r.exit_code == 0, r.stdout + r.stderr
     text = (out / "domain.pddl").read_text()
     assert "either " not in text.replace("(either-", "")
-    if action_set is ActionSet.VISIBLE:
-        return  # lift-heavy is hidden: no plan moves the heavy pallet, nothing to run
+    if action_set in (ActionSet.VISIBLE, ActionSet.ALL_OUTCOMES):
+        return  # lift-heavy is hidden (and the yard has no hazard outcomes): no plan moves the heavy pallet
     steps = stock_fd(out / "domain.pddl", out / "problem.pddl")
     assert {s[1:].split()[0] for s in steps} <= {"drive", "lift", "lift-heavy", "rig", "inspect-all", "drop"}
     from pddl import parse_domain as pddl_domain, parse_problem as pddl_problem

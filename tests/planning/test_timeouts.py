@@ -36,7 +36,7 @@ from antifragile_pddl.planning.results import PlanStatus
 from antifragile_pddl.planning.solve import PlanRequest, Route, plan
 from antifragile_pddl.authoring.robot_grid import SURFACES, GridMap, cell, problem
 from conftest import ROOT
-from leftovers import MARK, assert_nothing_left, children, cmdline, forked, marked, parent_of, pids, servers
+from leftovers import MARK, assert_nothing_left, short_root, children, cmdline, forked, marked, parent_of, pids, servers
 
 BOUND_S = 10.0  # not a performance test: only "bounded"
 ROUTES = [Route.UP, Route.DRIVER]
@@ -139,8 +139,7 @@ PROMPT_S = 3.0  # well under a second on an idle machine; the suite runs on ever
 
 @pytest.mark.parametrize("route", ROUTES, ids=lambda r: r.value)
 def test_ctrl_c_stops_the_call_promptly(tmp_path, route):
-    mark, root = uuid.uuid4().hex, tmp_path / "tmp"
-    root.mkdir()
+    mark, root = uuid.uuid4().hex, short_root(tmp_path)
     env = {**os.environ, MARK: mark, "TMPDIR": str(root),
            "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), str(ROOT / "tests"),
                                           os.environ.get("PYTHONPATH", "")])}
@@ -164,8 +163,7 @@ def test_ctrl_c_stops_the_call_promptly(tmp_path, route):
 
 def _fresh_interpreter(tmp_path: Path) -> tuple[str, Path, dict[str, str]]:
     """A marker, a temporary root and an environment for a Python process of a test's own."""
-    mark, root = uuid.uuid4().hex, tmp_path / "tmp"
-    root.mkdir()
+    mark, root = uuid.uuid4().hex, short_root(tmp_path)
     env = {**os.environ, MARK: mark, "TMPDIR": str(root),
            "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), str(ROOT / "tests"),
                                           os.environ.get("PYTHONPATH", "")])}
@@ -303,3 +301,18 @@ def test_a_script_without_a_main_guard_plans_once_per_call(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["solved", "solved"], done.stderr
     assert_nothing_left(mark, root, ours=False)
+
+
+def test_a_temporary_directory_too_deep_for_a_socket_plans_the_slow_way(tmp_path):
+    """multiprocessing's forkserver cannot bind its Unix socket below a long TMPDIR (it failed
+    with 'AF_UNIX path too long'); the call plans through a fresh interpreter instead."""
+    mark, _, env = _fresh_interpreter(tmp_path)
+    deep = tmp_path / ("d" * 60) / ("e" * 60)
+    deep.mkdir(parents=True)
+    script = tmp_path / "deep.py"
+    script.write_text(UNGUARDED)
+    done = subprocess.run([sys.executable, str(script)], env={**env, "TMPDIR": str(deep)},
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["solved", "solved"], done.stderr
+    assert_nothing_left(mark, deep, ours=False)
