@@ -27,7 +27,7 @@ from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.planning import grounded
 from antifragile_pddl.planning.solve import PlanRequest
 from conftest import ROOT
-from leftovers import MARK, assert_nothing_left, children
+from leftovers import MARK, assert_nothing_left, children, short_root
 
 DOMAIN = str(ROOT / "domains/robot/domain.pddl")
 
@@ -166,8 +166,7 @@ while True:
 
 
 def test_ctrl_c_mid_episode_leaves_nothing_behind(tmp_path):
-    mark, root = "ctrl-c-" + str(os.getpid()), tmp_path / "tmp"
-    root.mkdir()
+    mark, root = "ctrl-c-" + str(os.getpid()), short_root(tmp_path)
     env = {**os.environ, MARK: mark, "TMPDIR": str(root)}
     proc = subprocess.Popen([sys.executable, "-c", EPISODE, DOMAIN], env=env, cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
