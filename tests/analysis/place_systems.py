@@ -4,7 +4,7 @@ places, its start a place (or none: where the previous mission ended)."""
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from antifragile_pddl.analysis.system import MissionSpec, System, from_problem
 from antifragile_pddl.authoring.declarations import parse_authored
@@ -31,3 +31,54 @@ def system_of(name: str, domain_text: str, problem_text: str,
                               override(base, (m.Atom("at", (f"s{start}",)),)), active)
                   for k, (start, g, active) in enumerate(missions))
     return replace(system, missions=specs)
+
+
+GAIN, LOSS, KEEP = "gain", "loss", "keep"  # what a hazard does to visible-act-b
+
+
+@dataclass(frozen=True)
+class Schema:
+    name: str
+    triggers: frozenset[str] | None
+    visibility: str  # GAIN, LOSS or KEEP
+    pairs: tuple[tuple[int, int], ...]  # (source place, consequence place)
+
+
+@dataclass(frozen=True)
+class Case:
+    places: int
+    edges: tuple[tuple[int, str, int], ...]  # (place, action letter, place)
+    schemas: tuple[Schema, ...]
+    missions: tuple[tuple[int | None, frozenset[int], frozenset[str]], ...]  # start place, goal places, active
+
+
+def state(p: int, visible: int) -> int:
+    """The explicit state of place ``p`` with visible-act-b holding (1) or not (0)."""
+    return 2 * p + visible
+
+
+def to_pddl(c: Case, name: str, actions: dict[str, str], declarations: list[str]) -> tuple[str, str]:
+    """The domain and problem texts of ``c``: each action letter's ``(e-<letter> ?x ?y)`` edges
+    moving the robot, each schema a hazard moving it along its pairs, after ``declarations``."""
+    decl = list(declarations)
+    for h in c.schemas:
+        trig = f" :triggers ({' '.join(sorted(h.triggers))})" if h.triggers else ""
+        vis = {GAIN: " (visible-act-b)", LOSS: " (not (visible-act-b))", KEEP: ""}[h.visibility]
+        decl.append(f";@ (:hazard {h.name} :parameters (?x ?y - st){trig}\n"
+                    f";@   :source (and (at ?x) (h-{h.name} ?x ?y)) :effect (and (not (at ?x)) (at ?y){vis}))")
+    preds = " ".join([f"(e-{a} ?x ?y - st)" for a in actions] + [f"(h-{h.name} ?x ?y - st)" for h in c.schemas])
+    acts = "".join(f"""
+  (:action {op} :parameters (?x ?y - st)
+    :precondition (and (at ?x) (e-{a} ?x ?y)) :effect (and (not (at ?x)) (at ?y)))""" for a, op in actions.items())
+    domain = "\n".join(decl) + f"""
+(define (domain {name})
+  (:requirements :strips :typing)
+  (:types st)
+  (:predicates (at ?s - st) {preds}){acts})
+"""
+    facts = [f"(e-{a} s{s} s{t})" for s, a, t in c.edges]
+    facts += [f"(h-{h.name} s{s} s{t})" for h in c.schemas for s, t in h.pairs]
+    objects = " ".join(f"s{i}" for i in range(c.places))
+    problem = f"""(define (problem p) (:domain {name}) (:objects {objects} - st)
+  (:init (at s{c.missions[0][0]}) {' '.join(facts)}) (:goal (at s0)))"""
+    return domain, problem

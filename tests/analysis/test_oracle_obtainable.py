@@ -12,36 +12,19 @@ that end on a one-way edge, or on an empowering step, are where obtaining strand
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 import oracle
-from place_systems import system_of
+from place_systems import GAIN, KEEP, LOSS, Case, Schema, state, system_of, to_pddl
 from antifragile_pddl.analysis import unlock as ul
 from antifragile_pddl.analysis.evaluate import Evaluations
 from antifragile_pddl.analysis.system import System
 from antifragile_pddl.analysis.verdicts import Verdict
 
-GAIN, LOSS, KEEP = "gain", "loss", "keep"
 ACTION = {"a": "act-a", "b": "act-b", "e": "emp"}
 
-
-@dataclass(frozen=True)
-class Schema:
-    name: str
-    triggers: frozenset[str] | None
-    visibility: str  # GAIN, LOSS or KEEP
-    pairs: tuple[tuple[int, int], ...]  # (source place, consequence place)
-
-
-@dataclass(frozen=True)
-class Case:
-    places: int
-    edges: tuple[tuple[int, str, int], ...]  # (place, "a", "b" or "e", place)
-    schemas: tuple[Schema, ...]
-    missions: tuple[tuple[int | None, frozenset[int], frozenset[str]], ...]  # start place, goal places, active
+DECLARATIONS = [";@ (:visible act-a)", ";@ (:hidden act-b)", ";@ (:empowering (emp :makes-visible (act-b)))"]
 
 
 @st.composite
@@ -63,10 +46,6 @@ def cases(draw) -> Case:
     return Case(n, edges, tuple(schemas), tuple(missions))
 
 
-def state(p: int, visible: int) -> int:
-    return 2 * p + visible
-
-
 def explicit(c: Case, empowering: bool) -> oracle.ExplicitSystem:
     """The visible-only system, or (``empowering``) the agent's own actions with ``emp`` added."""
     edges = []
@@ -85,33 +64,8 @@ def explicit(c: Case, empowering: bool) -> oracle.ExplicitSystem:
     return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))
 
 
-def to_pddl(c: Case) -> tuple[str, str]:
-    decl = [";@ (:visible act-a)", ";@ (:hidden act-b)", ";@ (:empowering (emp :makes-visible (act-b)))"]
-    for h in c.schemas:
-        trig = f" :triggers ({' '.join(sorted(h.triggers))})" if h.triggers else ""
-        vis = {GAIN: " (visible-act-b)", LOSS: " (not (visible-act-b))", KEEP: ""}[h.visibility]
-        decl.append(f";@ (:hazard {h.name} :parameters (?x ?y - st){trig}\n"
-                    f";@   :source (and (at ?x) (h-{h.name} ?x ?y)) :effect (and (not (at ?x)) (at ?y){vis}))")
-    preds = " ".join([f"(e-{a} ?x ?y - st)" for a in "abe"] + [f"(h-{h.name} ?x ?y - st)" for h in c.schemas])
-    actions = "".join(f"""
-  (:action {ACTION[a]} :parameters (?x ?y - st)
-    :precondition (and (at ?x) (e-{a} ?x ?y)) :effect (and (not (at ?x)) (at ?y)))""" for a in "abe")
-    domain = "\n".join(decl) + f"""
-(define (domain obtain)
-  (:requirements :strips :typing)
-  (:types st)
-  (:predicates (at ?s - st) {preds}){actions})
-"""
-    facts = [f"(e-{a} s{s} s{t})" for s, a, t in c.edges]
-    facts += [f"(h-{h.name} s{s} s{t})" for h in c.schemas for s, t in h.pairs]
-    objects = " ".join(f"s{i}" for i in range(c.places))
-    problem = f"""(define (problem p) (:domain obtain) (:objects {objects} - st)
-  (:init (at s{c.missions[0][0]}) {' '.join(facts)}) (:goal (at s0)))"""
-    return domain, problem
-
-
 def build(c: Case) -> System:
-    return system_of("obtain", *to_pddl(c), list(c.missions))
+    return system_of("obtain", *to_pddl(c, "obtain", ACTION, DECLARATIONS), list(c.missions))
 
 
 def starts(c: Case, ex: oracle.ExplicitSystem) -> list[tuple[frozenset[int], frozenset[int]]]:

@@ -11,34 +11,15 @@ visible, as the agent's Act_v does.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import oracle
-from place_systems import system_of
+from place_systems import GAIN, KEEP, LOSS, Case, Schema, state, system_of, to_pddl
 from antifragile_pddl.analysis.verdicts import Properties
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.system import System
-
-GAIN, LOSS, KEEP = "gain", "loss", "keep"
-
-
-@dataclass(frozen=True)
-class Schema:
-    name: str
-    triggers: frozenset[str] | None
-    visibility: str  # GAIN, LOSS or KEEP
-    pairs: tuple[tuple[int, int], ...]  # (source place, consequence place)
-
-
-@dataclass(frozen=True)
-class Case:
-    places: int
-    edges: tuple[tuple[int, str, int], ...]  # (place, "a" or "b", place)
-    schemas: tuple[Schema, ...]
-    missions: tuple[tuple[int | None, frozenset[int], frozenset[str]], ...]  # start place, goal places, active
+DECLARATIONS = [";@ (:visible act-a)", ";@ (:hidden act-b)"]
 
 
 @st.composite
@@ -60,10 +41,6 @@ def cases(draw) -> Case:
     return Case(n, edges, tuple(schemas), tuple(missions))
 
 
-def state(p: int, visible: int) -> int:
-    return 2 * p + visible
-
-
 def explicit(c: Case) -> oracle.ExplicitSystem:
     edges = []
     for s, a, t in c.edges:
@@ -79,33 +56,8 @@ def explicit(c: Case) -> oracle.ExplicitSystem:
     return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))
 
 
-def to_pddl(c: Case) -> tuple[str, str]:
-    decl = [";@ (:visible act-a)", ";@ (:hidden act-b)"]
-    for h in c.schemas:
-        trig = f" :triggers ({' '.join(sorted(h.triggers))})" if h.triggers else ""
-        vis = {GAIN: " (visible-act-b)", LOSS: " (not (visible-act-b))", KEEP: ""}[h.visibility]
-        decl.append(f";@ (:hazard {h.name} :parameters (?x ?y - st){trig}\n"
-                    f";@   :source (and (at ?x) (h-{h.name} ?x ?y)) :effect (and (not (at ?x)) (at ?y){vis}))")
-    preds = " ".join(["(e-a ?x ?y - st) (e-b ?x ?y - st)"] + [f"(h-{h.name} ?x ?y - st)" for h in c.schemas])
-    actions = "".join(f"""
-  (:action act-{a} :parameters (?x ?y - st)
-    :precondition (and (at ?x) (e-{a} ?x ?y)) :effect (and (not (at ?x)) (at ?y)))""" for a in "ab")
-    domain = "\n".join(decl) + f"""
-(define (domain vis)
-  (:requirements :strips :typing)
-  (:types st)
-  (:predicates (at ?s - st) {preds}){actions})
-"""
-    facts = [f"(e-{a} s{s} s{t})" for s, a, t in c.edges]
-    facts += [f"(h-{h.name} s{s} s{t})" for h in c.schemas for s, t in h.pairs]
-    objects = " ".join(f"s{i}" for i in range(c.places))
-    problem = f"""(define (problem p) (:domain vis) (:objects {objects} - st)
-  (:init (at s{c.missions[0][0]}) {' '.join(facts)}) (:goal (at s0)))"""
-    return domain, problem
-
-
 def build(c: Case) -> System:
-    return system_of("vis", *to_pddl(c), list(c.missions))
+    return system_of("vis", *to_pddl(c, "vis", {"a": "act-a", "b": "act-b"}, DECLARATIONS), list(c.missions))
 
 
 def explicit_id(system: System, s: int) -> int:
