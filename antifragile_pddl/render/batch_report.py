@@ -569,22 +569,28 @@ def family_title(results: ResultTables, family: str) -> str:
 
 
 def learning_curve(results: ResultTables) -> bytes:
-    """Success rate, executed cost of achieved missions and hazards met, against the mission
-    index: one line per design with its 95% band, one column per scenario family."""
+    """Success rate, cost relative to each mission's own hazard-free optimum (a mission not
+    achieved at the penalty; an older batch without optima: the executed cost of achieved
+    missions) and hazards met, against the mission index in the order of play (averaged over
+    the experiment's mission orders): one line per design with its 95% band, one column per
+    scenario family."""
     styles = design_styles(results.designs)
     fig, axes = _grid(results, 3, 9.0)
-    rows = [("success", "success rate (%)", 100.0),
-            ("cost_achieved", "executed cost of\nachieved missions (cost units)", 1.0),
-            ("hazards", "hazards met (per mission)", 1.0)]
+    relative = "optimum" in results.missions and results.missions["optimum"].notna().any()
+    cost = (("relative_cost", f"relative cost: executed / optimum\n(a mission not achieved at {PENALTY:g}x, log)", 1.0)
+            if relative else ("cost_achieved", "executed cost of\nachieved missions (cost units)", 1.0))
+    rows = [("success", "success rate (%)", 100.0), cost, ("hazards", "hazards met (per mission)", 1.0)]
     for r, (metric, label, scale) in enumerate(rows):
         curve = _curve(results, metric)
         for c, family in enumerate(results.families):
             ax = axes[r][c]
-            _lines(ax, curve, family, results, styles, scale)
+            _lines(ax, curve, family, results, styles, scale, floor=0.5 if metric == "relative_cost" else 0.0)
             if metric == "success":
                 ax.set_ylim(-3, 103)
             elif metric == "hazards":
                 ax.set_ylim(bottom=0)
+            elif metric == "relative_cost":
+                log_ratio_axis(ax)
             if c == 0:
                 ax.set_ylabel(label)
             if r == 0:
@@ -595,6 +601,18 @@ def learning_curve(results: ResultTables) -> bytes:
                  f"{results.name} — {units_note(results)}; a mission's points set slightly apart", fontsize=11)
     legend(fig, results, styles)
     return png(fig)
+
+
+def log_ratio_axis(ax) -> None:
+    """A log axis for cost ratios, ticks at the ratios one reads (1, 1.5, 2, 3, 5, 10)."""
+    from matplotlib.ticker import FixedLocator, NullLocator, ScalarFormatter
+
+    ax.set_yscale("log")
+    low, high = ax.get_ylim()
+    ax.set_ylim(max(low, 0.7), max(high, 1.2))
+    ax.yaxis.set_major_locator(FixedLocator([0.75, 1, 1.5, 2, 3, 5, 10, 20]))
+    ax.yaxis.set_major_formatter(ScalarFormatter())
+    ax.yaxis.set_minor_locator(NullLocator())
 
 
 def planning_time(results: ResultTables) -> bytes:
