@@ -171,16 +171,20 @@ def summarise(frame, by: list[str], metrics: dict[str, str], rates: tuple[str, .
 
 def relative_cost(missions):
     """Per mission: executed cost over the hazard-free optimum; ``PENALTY`` when not
-    achieved; NaN when the optimum is unknown (or 0 with a cost paid: no ratio says it)."""
+    achieved -- also where no plan reaches the goal from the mission's true start (what the
+    design did before stranded it there: the optimum recorded as None); NaN when an achieved
+    mission's optimum is unknown (or 0 with a cost paid: no ratio says it), and for every
+    mission of records with no optimum at all (a batch from before optima were recorded)."""
     import numpy as np
     import pandas as pd
 
     optimum = missions["optimum"].astype(float)
     cost = missions["cost"].astype(float)
+    achieved = missions["achieved"].astype(bool)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(optimum > 0, cost / optimum, np.where(cost == 0, 1.0, np.nan))
-    out = pd.Series(np.where(missions["achieved"].astype(bool), ratio, PENALTY), index=missions.index)
-    return out.where(optimum.notna())
+    out = pd.Series(np.where(achieved, ratio, PENALTY), index=missions.index)
+    return out.where(optimum.notna() | (~achieved & optimum.notna().any()))
 
 
 def performance_profile(missions, taus, per: str = "run"):

@@ -102,7 +102,10 @@ def test_relative_cost_counts_a_failure_at_the_penalty():
                        "optimum": [10.0, 8.0, 0.0, 0.0, None, None]})
     got = st.relative_cost(ms).tolist()
     assert got[:3] == [3.0, st.PENALTY, 1.0] and st.PENALTY == 10.0
-    assert all(math.isnan(x) for x in got[3:])  # a cost with a 0 optimum; no optimum known
+    assert all(math.isnan(x) for x in got[3:5])  # a cost with a 0 optimum; achieved, no optimum known
+    assert got[5] == st.PENALTY  # not achieved where no plan reaches the goal: a failure all the same
+    older = ms.assign(optimum=[None] * 6)  # records from before optima: no relative cost at all
+    assert st.relative_cost(older).isna().all()
 
 
 def test_the_performance_profile_by_hand():
