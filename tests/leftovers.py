@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing.util
 import os
+import signal
 import tempfile
 import time
 import uuid
@@ -20,6 +21,20 @@ import pytest
 MARK = "AFPLAN_TEST_MARK"
 
 SERVERS = (b"multiprocessing.forkserver", b"multiprocessing.resource_tracker")
+
+
+def interruptible() -> None:
+    """A child's ``preexec_fn``: SIGINT at its default, whatever this process inherited (a
+    shell's background job ignores it), so that the child's Python raises KeyboardInterrupt."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def zombie(pid: int) -> bool:
+    """Whether ``pid`` has exited and waits to be reaped (or is gone)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except (OSError, IndexError):
+        return True
 
 
 def parent_of(pid: int) -> int | None:

@@ -293,9 +293,11 @@ class Planner:
         if result.status.is_failure and result.status is not PlanStatus.UNSUPPORTED:
             # the fast path failed (an unsupported configuration is the caller's to change):
             # a fresh call, which may answer
+            fresh = self._fresh(task(), request)
             self.faults.append(f"{result.engine}: {result.status.value}"
-                               + (f" ({result.reason})" if result.reason else "") + "; fell back to a fresh call")
-            return self._fresh(task(), request)
+                               + (f" ({result.reason})" if result.reason else "")
+                               + f"; fell back to a fresh call, route {fresh.route}: {fresh.status.value}")
+            return fresh
         if result.status is PlanStatus.SOLVED:
             result = self._validated(q, task, result)
         if not result.status.is_failure or result.status is PlanStatus.UNSUPPORTED:  # answers, kept

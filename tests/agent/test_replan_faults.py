@@ -11,6 +11,7 @@ temporary file is left (``leftovers``), and a Ctrl-C mid-episode leaves nothing 
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -27,50 +28,56 @@ from antifragile_pddl.agent.game import load, options_for, run_game
 from antifragile_pddl.planning import grounded
 from antifragile_pddl.planning.solve import PlanRequest
 from conftest import ROOT
-from leftovers import MARK, assert_nothing_left, children, short_root
+from leftovers import MARK, assert_nothing_left, children, cmdline, interruptible, short_root, zombie
 
 DOMAIN = str(ROOT / "domains/robot/domain.pddl")
 
 
 class Faults:
     """A fault for every search from the first hazard until the agent has a plan again
-    (``once``: the replan the fault hits is answered by a fresh call, which the first plan
-    event after the fault shows), or for every search while ``on``."""
+    (``once``: until a fault has landed and the agent has planned since; the query the fault
+    hits is answered by a fresh call, which its ``planner_fault`` event names), or for every
+    search while ``on``."""
 
     def __init__(self, kind: str, mark: str, once: bool = True):
         self.kind, self.mark, self.once = kind, mark, once
-        self.on, self.injected, self.killed, self.hazards = False, 0, 0, 0
+        self.on, self.injected, self.landed, self.killed, self.hazards = False, 0, 0, 0, 0
 
     def listener(self, event: dict) -> None:
         if event["type"] == "hazard":
             self.hazards += 1
             self.on = self.on or self.hazards == 1
-        if event["type"] == "plan" and self.once and self.injected and (self.kind != "killed" or self.killed):
-            self.on = False  # (a kill is tried until one has landed)
+        if event["type"] == "plan" and self.once and self.landed:
+            self.on = False  # (a fault is tried until one has landed: a quick search can beat it)
 
     def search_binary(self, real):
         def faulty(task, config, timeout=None, memory_mb=None):
             if not self.on:
                 return real(task, config, timeout, memory_mb)
             self.injected += 1
-            if self.kind == "timeout":
-                return real(task, config, 0.001, memory_mb)
-            if self.kind == "memory":
-                return real(task, config, timeout, 1)
-            done = threading.Event()
-            killer = threading.Thread(target=self._kill, args=(done,))
-            killer.start()
-            try:
-                return real(task, config, timeout, memory_mb)
-            finally:
-                done.set()
-                killer.join()
+            result = self._faulty(real, task, config, timeout, memory_mb)
+            self.landed += result.status.is_failure
+            return result
         return faulty
 
+    def _faulty(self, real, task, config, timeout, memory_mb):
+        if self.kind == "timeout":
+            return real(task, config, 0.001, memory_mb)
+        if self.kind == "memory":
+            return real(task, config, timeout, 1)
+        done = threading.Event()
+        killer = threading.Thread(target=self._kill, args=(done,))
+        killer.start()
+        try:
+            return real(task, config, timeout, memory_mb)
+        finally:
+            done.set()
+            killer.join()
+
     def _kill(self, done: threading.Event) -> None:
-        """SIGKILL the search process (this process's only child) as soon as it is seen."""
+        """SIGKILL the search process (this process's running downward child) as soon as it is seen."""
         while not done.is_set():
-            ours = children()
+            ours = [p for p in children() if b"downward" in cmdline(p) and not zombie(p)]
             if ours:
                 os.kill(ours[0], signal.SIGKILL)
                 self.killed += 1
@@ -97,8 +104,11 @@ def test_a_failed_replan_is_traced_and_a_fresh_call_stands_in(monkeypatch, isola
     traced = [e for e in events if e["type"] == "planner_fault"]
     assert traced and all("search, " in e["fault"] and "fell back to a fresh call" in e["fault"] for e in traced)
     assert any(f": {fault}" in e["fault"] for e in traced), traced[0]
-    after = [e for e in events[events.index(traced[0]):] if e["type"] == "plan"]
-    assert after[0]["route"] in ("up", "driver")  # the fresh call answered
+    # the fresh call answered the query the fault hit (the plan executed next may be another
+    # query's: a decision asks several, and a kill can miss a quick search on a busy machine)
+    # (a verdict, not a fault: the query hit may be one no plan answers, a constrained one)
+    assert all(re.search(r"fresh call, route (up|driver): (solved|unsolvable|unsupported)$", e["fault"])
+               for e in traced), traced
     assert result.stopped is None and result.summary.all_achieved
     assert_nothing_left(mark, root)
 
@@ -168,7 +178,7 @@ while True:
 def test_ctrl_c_mid_episode_leaves_nothing_behind(tmp_path):
     mark, root = "ctrl-c-" + str(os.getpid()), short_root(tmp_path)
     env = {**os.environ, MARK: mark, "TMPDIR": str(root)}
-    proc = subprocess.Popen([sys.executable, "-c", EPISODE, DOMAIN], env=env, cwd=ROOT,
+    proc = subprocess.Popen([sys.executable, "-c", EPISODE, DOMAIN], env=env, cwd=ROOT, preexec_fn=interruptible,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "hazard"

@@ -36,7 +36,8 @@ from antifragile_pddl.planning.results import PlanStatus
 from antifragile_pddl.planning.solve import PlanRequest, Route, plan
 from antifragile_pddl.authoring.robot_grid import SURFACES, GridMap, cell, problem
 from conftest import ROOT
-from leftovers import MARK, assert_nothing_left, short_root, children, cmdline, forked, marked, parent_of, pids, servers
+from leftovers import (MARK, assert_nothing_left, children, cmdline, forked, interruptible,
+                       marked, parent_of, pids, servers, short_root)
 
 BOUND_S = 10.0  # not a performance test: only "bounded"
 ROUTES = [Route.UP, Route.DRIVER]
@@ -144,7 +145,7 @@ def test_ctrl_c_stops_the_call_promptly(tmp_path, route):
            "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), str(ROOT / "tests"),
                                           os.environ.get("PYTHONPATH", "")])}
     proc = subprocess.Popen([sys.executable, "-c", CTRL_C, route.value, str(BIG)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            preexec_fn=interruptible, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "planning"
         time.sleep(INTERRUPT_AFTER[route])
