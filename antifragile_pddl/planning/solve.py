@@ -27,6 +27,8 @@ from .task import PlanningTask
 from .validate import validate
 
 UP_GROUNDINGS_LIMIT = 50_000
+# How unified.solve words a refusal of unified-planning's own (see _refused_by_unified_planning).
+UP_REFUSALS = ("unified-planning cannot read the task", "unified-planning's engine refused the task")
 FAST_DOWNWARD = "fast-downward"
 
 
@@ -82,22 +84,33 @@ def plan(task: PlanningTask, request: PlanRequest = PlanRequest()) -> PlanResult
         verdict = None
     else:
         result, verdict = _through_unified(task, request, config, texts, deadline)
-        if _unreadable(result) and request.route is Route.AUTO and request.planner == FAST_DOWNWARD:
+        if _refused_by_unified_planning(result) and request.route is Route.AUTO \
+                and request.planner == FAST_DOWNWARD:
             # the route auto never fails where the driver succeeds: it reads PDDL itself
-            why = f"{result.reason}: Fast Downward's driver planned it"
-            result, verdict, route = fast_downward.run(*texts, config, _left(deadline), request.memory_mb), None, \
-                Route.DRIVER
-            result = replace(result, fallback=why)
+            result, verdict, route = _on_the_driver(result, texts, config, deadline, request), None, Route.DRIVER
     result = replace(result, route=route.value)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
         return result
     return checked(task, result, verdict)
 
 
-def _unreadable(result: PlanResult) -> bool:
-    """Did unified-planning refuse to read the task (a name it cannot take, a type declared
-    twice) rather than the engine refuse its features?"""
-    return result.status is PlanStatus.UNSUPPORTED and result.reason.startswith("unified-planning cannot read")
+def _refused_by_unified_planning(result: PlanResult) -> bool:
+    """Did unified-planning itself refuse the task: its reader (a name it cannot take, a type
+    declared twice), or its engine (a problem kind it does not declare, its writer failing)?
+    Fast Downward refusing the task under it answers on the driver as it did there."""
+    return result.status is PlanStatus.UNSUPPORTED and result.reason.startswith(UP_REFUSALS)
+
+
+def _on_the_driver(refused: PlanResult, texts: tuple[str, str], config: SearchConfig | None,
+                   deadline: float | None, request: PlanRequest) -> PlanResult:
+    """The driver's answer on the task unified-planning refused; its ``fallback`` says why."""
+    result = fast_downward.run(*texts, config, _left(deadline), request.memory_mb)
+    if result.status is PlanStatus.SOLVED:
+        why = f"{refused.reason}: Fast Downward's driver planned it"
+    else:
+        why = f"{refused.reason}: Fast Downward's driver answered {result.status.value}" \
+              + (f" ({result.reason})" if result.reason else "")
+    return replace(result, fallback=why)
 
 
 def _left(deadline: float | None) -> float | None:
@@ -117,8 +130,9 @@ def _through_unified(task: PlanningTask, request: PlanRequest, config: SearchCon
         solve_texts = _without_costs(task)
     engine_config = config if request.planner == FAST_DOWNWARD else None
     check = texts if _quantifiers_affordable(task) else None
+    fallback = request.route is Route.AUTO and request.planner == FAST_DOWNWARD
     return unified.run(unified.UnifiedCall(*solve_texts, request.planner, engine_config, deadline,
-                                           request.memory_mb, check))
+                                           request.memory_mb, check, within_kind=fallback))
 
 
 def checked(task: PlanningTask, result: PlanResult,

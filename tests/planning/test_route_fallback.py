@@ -1,7 +1,13 @@
 """The route auto never fails where another route succeeds: a task unified-planning cannot
-read goes to Fast Downward's driver, which says so (the real planner, both routes)."""
+read, or its engine refuses, goes to Fast Downward's driver, which says so (the real
+planner, both routes)."""
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 from antifragile_pddl.authoring.compiler import ActionSet, compile_task
 from antifragile_pddl.authoring.declarations import parse_authored
@@ -9,6 +15,8 @@ from antifragile_pddl.pddl.reader import parse_problem
 from antifragile_pddl.pddl.sexpr import Source
 from antifragile_pddl.planning.results import PlanStatus
 from antifragile_pddl.planning.solve import PlanRequest, Route, plan
+
+AFPLAN = (sys.executable, "-m", "antifragile_pddl.cli.main")
 
 # An object named like a predicate (the tile `sink` and the predicate `(sink ?t)`): valid
 # PDDL that Fast Downward reads, and unified-planning 1.3.0's reader refuses.
@@ -39,3 +47,64 @@ def test_a_task_unified_planning_cannot_read_is_planned_by_the_driver_and_says_s
     assert "unified-planning cannot read the task" in auto.fallback and "driver planned it" in auto.fallback
     driver = plan(_task(), PlanRequest(route=Route.DRIVER))
     assert driver.plan.steps == auto.plan.steps and not driver.fallback
+
+
+SURVEY = Path(__file__).parents[1] / "domains" / "survey"
+
+
+def _read(domain: str, problem: str):
+    authored = parse_authored(Source("domain.pddl", domain))
+    return compile_task(authored, parse_problem(Source("p.pddl", problem), authored.domain), ActionSet.ALL)
+
+
+def test_a_type_declared_twice_is_planned_by_the_driver_on_the_cli_plan_and_run():
+    """The IPC shape unified-planning refuses ("Type area is declared more than once") plans on
+    the route auto, with `afplan plan` (exit 0, the route said) and `afplan run`."""
+    task = _read((SURVEY / "domain.pddl").read_text(), (SURVEY / "problem.pddl").read_text())
+    auto = plan(task, PlanRequest())
+    assert auto.status is PlanStatus.SOLVED and auto.route == "driver"
+    assert "Type area is declared more than once" in auto.fallback
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    done = subprocess.run([*AFPLAN, "plan", str(SURVEY / "domain.pddl"), str(SURVEY / "problem.pddl")],
+                          capture_output=True, text=True, env=env, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[:2] == ["(move hall lab)", "(survey lab yard)"]
+    assert "(driver, lama-first)" in done.stderr
+    ran = subprocess.run([*AFPLAN, "run", str(SURVEY / "domain.pddl"), "--scenario", str(SURVEY / "scenario.toml")],
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert ran.returncode == 0, ran.stderr
+    assert "1/1 missions achieved" in ran.stdout
+
+
+# A function initialised for some objects only: unified-planning's Fast Downward engine does
+# not declare that kind (UNDEFINED_INITIAL_NUMERIC); Fast Downward's driver plans it.
+PARTLY_DOMAIN = """(define (domain depot)
+  (:requirements :strips :typing :action-costs)
+  (:types room)
+  (:predicates (at ?r - room) (link ?a ?b - room))
+  (:functions (total-cost) - number (capacity ?r - room) - number)
+  (:action move :parameters (?a ?b - room) :precondition (and (at ?a) (link ?a ?b))
+    :effect (and (not (at ?a)) (at ?b) (increase (total-cost) 2))))"""
+PARTLY_PROBLEM = """(define (problem p) (:domain depot) (:objects a b - room)
+  (:init (at a) (link a b) (= (capacity a) 4) (= (total-cost) 0))
+  (:goal (at b)) (:metric minimize (total-cost)))"""
+
+
+def test_a_task_beyond_the_kind_the_engine_declares_goes_to_the_driver_on_the_route_auto():
+    task = _read(PARTLY_DOMAIN, PARTLY_PROBLEM)
+    auto = plan(task, PlanRequest())
+    assert auto.status is PlanStatus.SOLVED and auto.route == "driver"
+    assert auto.fallback.startswith("unified-planning's engine refused the task")
+    assert "UNDEFINED_INITIAL_NUMERIC" in auto.fallback and "driver planned it" in auto.fallback
+    assert [str(s) for s in auto.plan.steps] == ["(move a b)"]
+    up = plan(task, PlanRequest(route=Route.UP))  # forced, the engine is let try, and does
+    assert up.status is PlanStatus.SOLVED and up.route == "up" and not up.fallback
+
+
+def test_when_the_driver_refuses_too_its_answer_is_the_one_reported():
+    task = _read(PARTLY_DOMAIN.replace("(increase (total-cost) 2)", "(increase (total-cost) 1.5)"),
+                 PARTLY_PROBLEM)
+    auto = plan(task, PlanRequest())
+    assert auto.status is PlanStatus.UNSUPPORTED and auto.route == "driver"
+    assert "Fractional numbers are not supported" in auto.reason
+    assert "REAL_NUMBERS_IN_ACTIONS_COST" in auto.fallback and "driver answered unsupported" in auto.fallback

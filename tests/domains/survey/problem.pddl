@@ -1,0 +1,5 @@
+(define (problem lab-survey)
+  (:domain survey)
+  (:objects hall lab - room yard - area)
+  (:init (at hall) (link hall lab) (link lab hall))
+  (:goal (and (at lab) (surveyed yard))))
