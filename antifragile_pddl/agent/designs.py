@@ -6,7 +6,8 @@ the mechanisms (``Mechanisms``), never a design's name; ``afplan run --design``,
 ``afplan batch --help``, the experiment-file reader and the docs list the designs from
 ``REGISTRY``.  Adding a design is one ``REGISTRY.register`` call and its test.
 
-Two families are parametric: ``fleet-<N>`` (N agents sharing one knowledge store) and
+Three families are parametric: ``fleet-<N>`` (N agents sharing one knowledge store),
+``q-learning-<N>`` (the learner baseline with a training budget of N games per world) and
 ``antifragile-<when>-<duration>-<mode>[-<strategy>]`` (the paper's agent with <W, D, M>
 set for every hazard, and optionally the recovery strategy).
 """
@@ -42,6 +43,9 @@ class Mechanisms:
     # acts by a policy solved when a mission starts, not by plans (agent/policy_play.py):
     # "strong-cyclic" (the deep analysis's, else k-resilient) or "mdp" (value iteration); None: plans
     acts_by: str | None = None
+    # acts_by "q-learning" (antifragile_pddl/gym/qlearning.py): training games on the world
+    # before the recorded one, played through the Gymnasium environment
+    q_games: int = 0
 
     @property
     def learns(self) -> bool:
@@ -162,6 +166,13 @@ MDP_OPTIMAL = _add(Design("mdp-optimal", "knows the model, the true world and th
                                          "action visible: acts greedily by value iteration's expected-cost "
                                          "optimum on the explicit state space (past its state limit: does not fit)",
                           replace(_BARE, partition=False, acts_by="mdp"), strategy=Strategy.DIRECT))
+Q_GAMES = 200  # the q-learning design's training budget: games per world
+Q_MAX = 100_000
+Q_LEARNING = _add(Design("q-learning", f"tabular Q-learning, knowing no PDDL: trains for {Q_GAMES} games on the "
+                                       "world through the Gymnasium environment (epsilon-greedy among the "
+                                       "usable actions, empowering ones included), then plays the recorded "
+                                       "game with learning frozen (needs the gym extra)",
+                         replace(_BARE, acts_by="q-learning", q_games=Q_GAMES), strategy=Strategy.DIRECT))
 _add(Design("antifragile-memory", "the antifragile agent remembering: each episode starts from what the "
                                   "episodes of the earlier seeds learned on its world", Mechanisms(memory=True)))
 _add(Design("antifragile-learning", "the antifragile agent told no hazard: it learns hazard schemas from the "
@@ -190,6 +201,17 @@ def _fleet(name: str) -> Design | None:
 
 REGISTRY.family("fleet-<N>", f"N antifragile agents (1 to {FLEET_MAX}) sharing one knowledge store, each "
                              "beginning with another mission (fleet-2, fleet-8, ...)", _fleet)
+
+def _q_learning(name: str) -> Design | None:
+    head, _, n = str(name).rpartition("-")
+    if head != "q-learning" or not n.isdigit() or n != str(int(n)) or not 1 <= int(n) <= Q_MAX:
+        return None
+    return Design(name, f"q-learning trained for {n} games per world, then frozen",
+                  replace(Q_LEARNING.mechanisms, q_games=int(n)), strategy=Strategy.DIRECT)
+
+
+REGISTRY.family("q-learning-<N>", f"q-learning with a training budget of N games per world (1 to {Q_MAX}): "
+                                  "q-learning-20, q-learning-1000, ...", _q_learning)
 
 _WHEN = {Timing.NOW: "improves at once", Timing.LATER: "resets and improves between missions"}
 _DURATION = {Duration.CURRENT: "keeps what it unlocked for the current goal only",

@@ -181,7 +181,8 @@ def _play(job: Job, path: Path, out: Path, lines: Lines | None,
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     if not job.design.memory:
-        result = run_game(scenario, options, request, seed=job.seed, listener=_tracer(lines), memos=caches.memos)
+        play = _q_game() if job.design.mechanisms.acts_by == "q-learning" else run_game
+        result = play(scenario, options, request, seed=job.seed, listener=_tracer(lines), memos=caches.memos)
         missions = mission_metrics(result.trace.events, scenario)
         return missions, None if result.stopped is None else f"the game stopped: {result.stopped}"
     with private_store(job.knowledge, out) as store:
@@ -196,6 +197,13 @@ def _play(job: Job, path: Path, out: Path, lines: Lines | None,
     for m in missions:
         m["episode"] = len(job.chain) + 1
     return missions, None
+
+
+def _q_game():
+    """The learner baseline's game (it needs the gym extra: the one design that imports Gymnasium)."""
+    from ..gym.qlearning import run_q_game
+
+    return run_q_game
 
 
 def plan_request():

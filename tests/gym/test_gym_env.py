@@ -118,6 +118,7 @@ def test_the_product_runs_without_gymnasium():
     code = ("import sys; sys.modules['gymnasium'] = None\n"
             "import antifragile_pddl.cli.main, antifragile_pddl.experiments.episode\n"
             "from antifragile_pddl.agent.designs import design\n"
+            "assert design('q-learning').mechanisms.acts_by == 'q-learning'\n"
             "try:\n    import antifragile_pddl.gym\nexcept ImportError as e:\n    print(e)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert r.returncode == 0, r.stderr
