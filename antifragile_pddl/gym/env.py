@@ -156,7 +156,8 @@ class AfplanEnv(gymnasium.Env):
 
     def visible_actions(self) -> tuple[str, ...]:
         roles = self.scenario.authored.roles
-        return tuple(r.action for r in roles if r.visibility in self.visible and r.partition is not Partition.EMPOWERING)
+        return tuple(r.action for r in roles
+                     if r.visibility in self.visible and r.partition is not Partition.EMPOWERING)
 
     def _observed(self):
         return self.ground.observed(self.world.state, self.visible_actions())
