@@ -74,6 +74,8 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     antifragile agent starts each mission from what it holds and writes back what it learns.
     ``trace_path``: a file, or the lock of a caller holding one (``trace.hold``).  ``memos``:
     those of the games the caller plays (``GameMemos``; None: this game's own)."""
+    if options.mechanisms.acts_by == "q-learning":  # it plays through antifragile_pddl.gym, a layer above
+        raise ValueError("the q-learning designs play through antifragile_pddl.gym.qlearning.run_q_game")
     start = time.perf_counter()
     env = Environment(scenario, seed, schedule)  # the world: the hazards as declared (and injected)
     learning, mechanisms = options.learning, options.mechanisms

@@ -96,7 +96,12 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
     request = PlanRequest(planner, config, Route(route), timeout)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     with knowledge_session(store, sc, opts, agent_name, world_name) as memory:
-        result = run_game(sc, opts, request, seed, trace, listener, memory)
+        if opts.mechanisms.acts_by == "q-learning":  # the learner baseline plays through antifragile_pddl.gym
+            from ..gym.qlearning import run_q_game
+
+            result = run_q_game(sc, opts, request, seed, trace, listener)
+        else:
+            result = run_game(sc, opts, request, seed, trace, listener, memory)
     if figures_dir:
         _figures(sc, opts, request, seed, result, figures_dir)
     code = _exit_code(result)

@@ -134,7 +134,8 @@ def run_q_game(scenario: Scenario, options: RunOptions, request=None, seed: int 
     src = scenario.authored.source
     trace.emit("run", scenario=scenario.path, domain=src.name if src is not None else None,
                problem=scenario.problem.loc.file if scenario.problem.loc else None, seed=seed,
-               design=options.design.name, training={"games": settings.games, "states": len(table.values),
+               design=options.design.name, strategy=options.strategy.value,
+               recommendation=str(options.recommendation), training={"games": settings.games, "states": len(table.values),
                                                      "learning": "frozen"}, training_s=round(trained_s, 3))
     try:
         outcomes = play(env, table, seed)

@@ -61,6 +61,8 @@ def _hazard(e) -> list[str]:
     what = e["hazard"] or "an unexplained change"
     if e.get("class_known"):
         what += f" -- of the known class '{e['hazard_class']}'"
+    if "expected" not in e:  # a learner of no model (design q-learning) predicts nothing
+        return [f"  HAZARD at step {e['step']}, {e['action']}: {what}", f"    actual   {_state(e['actual'])}"]
     out = [f"  HAZARD at step {e['step']} of the plan, {e['action']}: {what}",
            f"    expected {_state(e['expected'])}",
            f"    actual   {_state(e['actual'])}   (observed: {_state(e['observed'])})"]

@@ -77,3 +77,26 @@ def test_a_small_batch_with_the_learner_goes_through_the_report(tmp_path):
                        text=True, timeout=300, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert "q-learning-30" in r.stdout and (tmp_path / "report" / "summary.csv").is_file()
+
+
+def test_afplan_run_plays_the_learner_and_says_so(tmp_path):
+    """`afplan run --design q-learning-N` (and so a batch record's replay command) plays the
+    Q-learning game: no plan is made, and a hazard is told without a prediction."""
+    from click.testing import CliRunner
+
+    from antifragile_pddl.cli.main import main
+
+    trace = tmp_path / "t.jsonl"
+    r = CliRunner().invoke(main, ["run", str(CHAIN / "domain.pddl"), "--scenario", str(CHAIN / "scenario.toml"),
+                                  "--design", "q-learning-20", "--seed", "1", "--trace", str(trace)])
+    assert r.exit_code in (0, 1), r.output
+    assert "q-learning-20 agent" in r.output and "plan (" not in r.output
+    events = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert events[0]["training"] == {"games": 20, "states": events[0]["training"]["states"], "learning": "frozen"}
+    assert not [e for e in events if e["type"] == "plan"]
+    with pytest.raises(ValueError, match="gym"):  # the agent layer's game refuses it
+        from antifragile_pddl.agent.game import run_game
+        from antifragile_pddl.planning.solve import PlanRequest
+
+        sc = load(str(CHAIN / "domain.pddl"), str(CHAIN / "scenario.toml"))
+        run_game(sc, options_for(sc, design("q-learning-20")), PlanRequest(), seed=1)
