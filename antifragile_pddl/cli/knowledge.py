@@ -47,8 +47,10 @@ def command() -> None:
 @command.command("show")
 @click.argument("store", metavar="STORE")
 @_select_options
+@click.option("--quarantined", is_flag=True,
+              help="List the quarantined facts instead: rows that are not well-formed facts (described below).")
 @json_option("One JSON object on stdout (described below).")
-def show(store, domain, world, as_json) -> None:
+def show(store, domain, world, quarantined, as_json) -> None:
     """Counts per domain, world and kind, then the facts (kind, key, who learned each,
     in which run and mission, and when).
 
@@ -58,10 +60,18 @@ def show(store, domain, world, as_json) -> None:
     "counts": [{"domain", "world", "kind", "facts"}, ...],
     "facts": [{"id", "domain", "world", "kind", "key", "body", "mission", "agent", "run",
     "learned_at"}, ...]} (facts as afplan knowledge export writes them).
+
+    A row of STORE that is not a well-formed fact (written by another program, or by a
+    fleet mate that bypassed afplan) is quarantined: kept, never recalled, reported once.
+    --quarantined lists those (--json: {"store", "quarantined": [{"id", "domain", "world",
+    "kind", "key", "learned_at", "reason"}, ...]}); forget --quarantined removes them.
     """
     from ..store import open_store
     from ..store.exchange import fact_json
 
+    if quarantined:
+        _show_quarantined(store, domain, world, as_json)
+        return
     with open_store(store, create=False) as s:
         summary = s.summary(domain, world)
         facts = s.facts(domain, world)
@@ -83,6 +93,21 @@ def show(store, domain, world, as_json) -> None:
             when = r.learned_at[:19].replace("T", " ") + " UTC"
             click.echo(f"  #{r.id:<{id_w}}  {f.kind:<{kind_w}}  {_short(f.key):<{key_w}}  "
                        f"(agent {r.agent}, run {r.run}, mission {f.mission}, {when})")
+
+
+def _show_quarantined(store, domain, world, as_json) -> None:
+    from ..store import open_store
+
+    with open_store(store, create=False) as s:
+        bad = s.quarantined(domain, world)
+        where = s.where
+    if as_json:
+        emit_json({"store": where, "quarantined": [q.to_json() for q in bad]})
+        return
+    click.echo(f"{where}: {_n(len(bad), 'quarantined fact')}")
+    for q in bad:
+        click.echo(f"  #{q.id}  {q.domain}, {'domain-wide' if q.world == '' else 'world ' + q.world}  "
+                   f"{q.kind}  {_short(q.key, 40)}  ({q.learned_at}): {q.reason}")
 
 
 def _heading(summary, domain, world) -> str:
@@ -140,12 +165,17 @@ def export(store, output, domain, world, hazards) -> None:
         afplan knowledge export out/robot/learned.sqlite --hazards -o out/robot/learned.pddl
     """
     from ..store import open_store
-    from ..store.exchange import export_text, hazards_text
+    from ..store.exchange import export_text, hazards_text, well_formed
 
     check_output_file(output, "-o")
     with open_store(store, create=False) as s:
         facts = s.facts(domain, world)
         where = s.where
+    kept = [r for r in facts if well_formed(r)]
+    if len(kept) < len(facts):  # written by an older afplan or a program that bypassed it
+        note(f"{where}: {_n(len(facts) - len(kept), 'fact')} not well formed left out of the export "
+             f"(#{', #'.join(str(r.id) for r in facts if r not in kept)[:200]})")
+    facts = kept
     text = hazards_text(facts, where) if hazards else export_text(facts)
     if output is None:
         click.echo(text, nl=False)
@@ -183,11 +213,20 @@ def import_(store, file) -> None:
 @click.option("--before", metavar="YYYY-MM-DD|ISO", callback=_before,
               help="Only facts learned before then (a date: its midnight UTC; a time without zone: UTC).")
 @click.option("--all", "everything", is_flag=True, help="Every fact of STORE.")
-def forget(store, domain, world, before, everything) -> None:
+@click.option("--quarantined", is_flag=True,
+              help="The quarantined facts (afplan knowledge show --quarantined), of --domain and --world if given.")
+def forget(store, domain, world, before, everything, quarantined) -> None:
     """Delete facts from STORE: those of a domain, a world, learned before a time (the
-    selectors combine: all must hold), or --all of them."""
+    selectors combine: all must hold), the --quarantined ones, or --all of them."""
     from ..store import open_store
 
+    if quarantined:
+        if everything or before is not None:
+            raise click.UsageError("--quarantined goes with --domain and --world only")
+        with open_store(store, create=False) as s:
+            n = s.forget_ids(q.id for q in s.quarantined(domain, world))
+            click.echo(f"forgot {_n(n, 'quarantined fact')} in {s.where}")
+        return
     selected = domain is not None or world is not None or before is not None
     if not selected and not everything:
         raise click.UsageError("say which facts to forget: --domain, --world, --before, or --all for every fact")

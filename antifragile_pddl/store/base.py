@@ -20,12 +20,14 @@ left as it was: it is checked read-only before anything is written.
 from __future__ import annotations
 
 import abc
-import json
+import sys
 from dataclasses import dataclass
 from datetime import date, datetime, timezone
 from typing import Any, Iterable, NamedTuple
 
 from ..agent.memory import DOMAIN_WIDE, Fact, Recalled
+from ..errors import InputError, Loc
+from .facts import MAX_BODY, FactError, check_fact, load_body
 
 FORMAT = "afplan-knowledge"  # the name every store (and every export) carries
 SCHEMA_VERSION = 1  # the schema this afplan writes and reads; older ones are migrated
@@ -92,14 +94,101 @@ class Summary:
                 "counts": [c._asdict() for c in self.counts]}
 
 
+@dataclass(frozen=True)
+class Quarantined:
+    """A row that is not a well-formed fact (``store.facts``): kept in the store, never used."""
+
+    id: int
+    domain: str  # as stored, made printable
+    world: str
+    kind: str
+    key: str
+    learned_at: str
+    reason: str  # the field at fault and what is wrong with it
+
+    def to_json(self) -> dict[str, Any]:
+        return {"id": self.id, "domain": self.domain, "world": self.world, "kind": self.kind, "key": self.key,
+                "learned_at": self.learned_at, "reason": self.reason}
+
+
+def printable(x: Any, width: int = 80) -> str:
+    """A stored value as a message may show it, whatever it holds (lone surrogates, controls)."""
+    text = x if isinstance(x, str) else repr(x)
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    text = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" for c in text)
+    return text if len(text) <= width else text[:width - 3] + "..."
+
+
+def read_row(row: tuple) -> Recalled | Quarantined:
+    """A row in ``COLUMNS`` order, judged: the fact, or why it is quarantined."""
+    id_, domain, world, kind, key, body, mission, agent, run, learned_at = row
+    try:
+        b = load_body(body)
+        check_fact(domain, world, kind, key, b, mission, agent, run, learned_at)
+    except FactError as e:
+        return Quarantined(int(id_), printable(domain), printable(world), printable(kind), printable(key),
+                           printable(learned_at, 40), str(e))
+    return Recalled(int(id_), domain, Fact(kind, key, b, world, int(mission)), agent, run, learned_at)
+
+
+def checked_values(domain: str, agent: str, run: str, fact: Fact, learned_at: str, where: str) -> tuple:
+    """The row of a fact to be written; InputError (naming the field) for a malformed one."""
+    try:
+        when = check_fact(domain, fact.world, fact.kind, fact.key, fact.body, fact.mission, agent, run, learned_at)
+        values = row_values(domain, agent, run, fact, when)
+    except (FactError, ValueError, TypeError) as e:  # TypeError, ValueError: a body json cannot write
+        raise InputError(f"refused a malformed {printable(fact.kind, 20)} fact {printable(fact.key, 60)}: {e}",
+                         Loc(where)) from None
+    if len(values[4]) > MAX_BODY:
+        raise InputError(f"refused a {fact.kind} fact of {len(values[4])} characters, at most {MAX_BODY}", Loc(where))
+    return values
+
+
 class KnowledgeStore(abc.ABC):
     """A store of facts (implements ``agent.memory.Memory``).
 
     A store object is one connection; it may be used from several threads (calls are
-    serialised) but not across a fork: each process opens its own."""
+    serialised) but not across a fork: each process opens its own.  What it reads is judged
+    (``read_row``): a quarantined row is left out of ``recall`` and ``facts`` and reported
+    once (``report``) per store object."""
 
     backend: str
     where: str  # the path, or the URL with its password masked: what messages name
+    _verdicts: dict[int, Recalled | Quarantined]  # by id: a row is never updated, an id never reused
+
+    def _read(self, rows: Iterable[tuple]) -> list[Recalled]:
+        """The well-formed facts of ``rows``; the others reported (once) and left out."""
+        verdicts = self.__dict__.setdefault("_verdicts", {})
+        reported = self.__dict__.setdefault("_reported", set())
+        out = []
+        for row in rows:
+            v = verdicts.get(row[0])
+            if v is None:
+                v = verdicts[row[0]] = read_row(row)
+            if isinstance(v, Recalled):
+                out.append(v)
+            elif v.id not in reported:
+                reported.add(v.id)
+                self.report(v)
+        return out
+
+    def report(self, q: Quarantined) -> None:
+        """Say once that fact ``q`` is quarantined (on stderr; a test or a caller may replace it)."""
+        sys.stderr.write(f"afplan: {self.where}: fact #{q.id} ({q.kind} {q.key}) quarantined, not used: "
+                         f"{q.reason} (afplan knowledge show --quarantined lists such facts, "
+                         f"forget --quarantined removes them)\n")
+
+    def quarantined(self, domain: str | None = None, world: str | None = None) -> list[Quarantined]:
+        """The rows ``facts(domain, world)`` leaves out, by id, with why."""
+        return [v for v in (read_row(r) for r in self._rows(domain, world)) if isinstance(v, Quarantined)]
+
+    @abc.abstractmethod
+    def _rows(self, domain: str | None, world: str | None) -> list[tuple]:
+        """Every row (``COLUMNS``) of the selection, by id, unjudged."""
+
+    @abc.abstractmethod
+    def forget_ids(self, ids: Iterable[int]) -> int:
+        """Delete the facts of these ids, in one transaction; how many were deleted."""
 
     @abc.abstractmethod
     def recall(self, domain: str, world: str, after: int = 0) -> list[Recalled]:
@@ -171,15 +260,8 @@ def row_values(domain: str, agent: str, run: str, fact: Fact, learned_at: str) -
     return (domain, fact.world, fact.kind, fact.key, fact.body_json(), int(fact.mission), agent, run, learned_at)
 
 
-def recalled_values(r: Recalled) -> tuple:
-    return row_values(r.domain, r.agent, r.run, r.fact, utc_iso(r.learned_at))
-
-
-def recalled_of(row: tuple) -> Recalled:
-    """A row in ``COLUMNS`` order."""
-    id_, domain, world, kind, key, body, mission, agent, run, learned_at = row
-    return Recalled(int(id_), domain, Fact(kind, key, json.loads(body), world, int(mission)), agent, run,
-                    learned_at)
+def recalled_values(r: Recalled, where: str) -> tuple:
+    return checked_values(r.domain, r.agent, r.run, r.fact, r.learned_at, where)
 
 
 def counts_of(rows: Iterable[tuple]) -> tuple[Count, ...]:
@@ -190,5 +272,5 @@ def is_url(spec: str) -> bool:
     return spec.startswith(("postgresql://", "postgres://"))
 
 
-__all__ = ["COLUMNS", "DOMAIN_WIDE", "FORMAT", "SCHEMA_VERSION", "Count", "KnowledgeStore", "Summary",
+__all__ = ["COLUMNS", "DOMAIN_WIDE", "FORMAT", "SCHEMA_VERSION", "Count", "KnowledgeStore", "Quarantined", "Summary",
            "is_url", "parse_before", "utc_iso", "utc_now"]

@@ -21,12 +21,18 @@ hazard schemas (``learned`` facts), the latest of each name, as a block of ``;@ 
 from __future__ import annotations
 
 import json
+import json.decoder
+import json.scanner
 from pathlib import Path
 from typing import Any
 
-from ..agent.memory import KINDS, Fact, Recalled
+from ..agent.memory import Fact, Recalled
 from ..errors import InputError, Loc, read_input_bytes
-from .base import FORMAT, SCHEMA_VERSION, utc_iso
+from .base import FORMAT, SCHEMA_VERSION
+from .facts import MAX_ID, FactError, check_fact, check_int, depth_of, kind_of, parse_int
+
+MAX_FILE = 64 << 20  # bytes of an export file, checked before it is read
+MAX_FILE_DEPTH = 12  # nesting of its JSON (a fact's body nests from 3 deep), checked before it is parsed
 
 _TEXT = ("domain", "world", "kind", "key", "agent", "run", "learned_at")
 
@@ -90,70 +96,141 @@ def _name(r: Recalled) -> str:
 
 
 def read_export(path: str | Path) -> list[Recalled]:
-    """The facts of an export file; InputError (``FILE:line:col: message`` for bad JSON,
-    ``FILE: facts[i]: message`` for a bad fact) for anything but a whole good file."""
+    """The facts of an export file; InputError (``FILE:line:col: message``, the line and column
+    of the fact at fault) for anything but a whole good file.  The limits hold before the file
+    costs memory: its size before it is read, its nesting before it is parsed."""
     where = str(path)
+    try:
+        size = Path(path).stat().st_size
+    except OSError:
+        size = 0  # read_input_bytes says why it cannot be read
+    if size > MAX_FILE:
+        raise InputError(f"a knowledge export of {size} bytes: at most {MAX_FILE} read", Loc(where))
     raw = read_input_bytes(path, "", "a knowledge export (JSON)")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise InputError(f"not UTF-8 text (byte {e.start})", Loc(where)) from None
+    if depth_of(text, MAX_FILE_DEPTH) > MAX_FILE_DEPTH:
+        raise InputError(f"not a knowledge export: its JSON nests deeper than {MAX_FILE_DEPTH}", Loc(where))
     try:
-        doc = json.loads(text)
+        doc = json.loads(text, object_pairs_hook=_pairs, parse_constant=_constant, parse_int=parse_int)
     except json.JSONDecodeError as e:
         raise InputError(f"not JSON: {e.msg}", Loc(where, e.lineno, e.colno)) from None
-    return facts_of_export(doc, where)
+    except (ValueError, RecursionError) as e:
+        raise InputError(f"not a knowledge export: {e}", Loc(where)) from None
+    try:
+        return _facts_of(doc, where)
+    except _BadFact as e:
+        raise InputError(e.message, _fact_loc(text, where, e.index)) from None
+
+
+def _pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen: set[str] = set()
+        twice = next(k for k, _ in pairs if k in seen or seen.add(k))
+        raise ValueError(f"the field {json.dumps(twice)} is given twice in one object")
+    return out
+
+
+def _constant(name: str):
+    raise ValueError(f"{name} is not a number a knowledge export holds")
+
+
+def _fact_loc(text: str, where: str, index: int) -> Loc:
+    """Where fact ``index`` of the export begins, read again by the pure-Python parser (the
+    C one says nowhere where an object began); on a bad file only, so the cost is the error's."""
+    starts: dict[int, int] = {}
+
+    def parse_object(s_and_end, *args):
+        obj, end = json.decoder.JSONObject(s_and_end, *args)
+        starts[id(obj)] = s_and_end[1] - 1
+        return obj, end
+
+    decoder = json.JSONDecoder()
+    decoder.parse_object = parse_object
+    decoder.scan_once = json.scanner.py_make_scanner(decoder)
+    try:
+        doc = decoder.decode(text)
+        offset = starts[id(doc["facts"][index])]
+    except (ValueError, KeyError, IndexError, TypeError, RecursionError):
+        return Loc(where)
+    return Loc(where, text.count("\n", 0, offset) + 1, offset - text.rfind("\n", 0, offset))
+
+
+class _BadFact(InputError):
+    def __init__(self, message: str, index: int):
+        super().__init__(message)
+        self.index = index
 
 
 def facts_of_export(doc: Any, where: str) -> list[Recalled]:
+    """The facts of a parsed export; InputError for a bad one (``facts[i] (kind): field ...``)."""
+    try:
+        return _facts_of(doc, where)
+    except _BadFact as e:
+        raise InputError(e.message, Loc(where)) from None
+
+
+def well_formed(r: Recalled) -> bool:
+    """Whether ``afplan knowledge import`` would take ``r`` (what an export may hold)."""
+    try:
+        _fact(0, fact_json(r))
+    except InputError:
+        return False
+    return True
+
+
+def _facts_of(doc: Any, where: str) -> list[Recalled]:
     loc = Loc(where)
     if not isinstance(doc, dict):
-        raise InputError(f"not a knowledge export: a JSON {_kind(doc)}, expected an object with "
+        raise InputError(f"not a knowledge export: a JSON {kind_of(doc)}, expected an object with "
                          f'"format": "{FORMAT}"', loc)
     if doc.get("format") != FORMAT:
-        raise InputError(f'not a knowledge export: "format" is {doc.get("format")!r}, expected "{FORMAT}"', loc)
+        raise InputError(f'not a knowledge export: "format" is {_shown(doc.get("format"))}, expected "{FORMAT}"', loc)
     version = doc.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
-        raise InputError(f'bad knowledge export: "version" is {version!r}, expected a number from 1', loc)
+        raise InputError(f'bad knowledge export: "version" is {_shown(version)}, expected a number from 1', loc)
     if version > SCHEMA_VERSION:
         raise InputError(f"knowledge export version {version} is newer than this afplan reads "
                          f"({SCHEMA_VERSION}): upgrade afplan", loc)
     facts = doc.get("facts")
     if not isinstance(facts, list):
-        raise InputError(f'bad knowledge export: "facts" is {_kind(facts)}, expected a list', loc)
-    return [_fact(i, x, loc) for i, x in enumerate(facts)]
+        raise InputError(f'bad knowledge export: "facts" is {kind_of(facts)}, expected a list', loc)
+    return [_fact(i, x) for i, x in enumerate(facts)]
 
 
-def _kind(x: Any) -> str:
-    return {dict: "an object", list: "a list", str: "a string", bool: "true or false", type(None): "missing or null",
-            int: "a number", float: "a number"}.get(type(x), type(x).__name__)
+def _shown(x: Any) -> str:
+    from .facts import shown
+
+    return shown(x).encode("utf-8", "backslashreplace").decode()
 
 
-def _fact(i: int, x: Any, loc: Loc) -> Recalled:
-    def bad(message: str) -> InputError:
-        return InputError(f"facts[{i}]: {message}", loc)
-
+def _fact(i: int, x: Any) -> Recalled:
     if not isinstance(x, dict):
-        raise bad(f"{_kind(x)}, expected an object")
-    for name in _TEXT:
-        if not isinstance(x.get(name), str):
-            raise bad(f'"{name}" is {_kind(x.get(name))}, expected a string')
-    if x["kind"] not in KINDS:
-        raise bad(f'"kind" is {x["kind"]!r}, expected one of {", ".join(KINDS)}')
-    if not isinstance(x.get("body"), dict):
-        raise bad(f'"body" is {_kind(x.get("body"))}, expected an object')
-    mission = x.get("mission", 0)
-    if not isinstance(mission, int) or isinstance(mission, bool) or mission < 0:
-        raise bad(f'"mission" is {mission!r}, expected a number from 0')
-    id_ = x.get("id", 0)
-    if not isinstance(id_, int) or isinstance(id_, bool):
-        raise bad(f'"id" is {id_!r}, expected a number')
+        raise _BadFact(f"facts[{i}]: {kind_of(x)}, expected an object", i)
+    what = f"facts[{i}]" + (f" ({x['kind']})" if x.get("kind") in BODIES_KINDS else "")
     try:
-        learned_at = utc_iso(x["learned_at"])
-    except ValueError:
-        raise bad(f'"learned_at" is {x["learned_at"]!r}, expected an ISO 8601 time') from None
-    unknown = sorted(set(x) - {"id", "body", "mission", *_TEXT})
-    if unknown:
-        raise bad(f"unknown field{'s' * (len(unknown) > 1)} {', '.join(unknown)}")
-    return Recalled(id_, x["domain"], Fact(x["kind"], x["key"], x["body"], x["world"], mission), x["agent"], x["run"],
-                    learned_at)
+        unknown = sorted(set(x) - {"id", *FIELDS})
+        if unknown:
+            raise FactError(unknown[0], "is not a field of a fact")
+        missing = [name for name in FIELDS if name not in x and name != "mission"]
+        if missing:
+            raise FactError(missing[0], "is missing")
+        check_int(x.get("id", 0), "id", 0, MAX_ID)
+        mission = x.get("mission", 0)
+        learned_at = check_fact(x["domain"], x["world"], x["kind"], x["key"], x["body"], mission, x["agent"],
+                                x["run"], x["learned_at"], strict=True)
+    except FactError as e:
+        raise _BadFact(f"{what}: {_shown_field(e.field)} {e.message}", i) from None
+    return Recalled(x.get("id", 0), x["domain"], Fact(x["kind"], x["key"], x["body"], x["world"], mission),
+                    x["agent"], x["run"], learned_at)
+
+
+def _shown_field(field: str) -> str:
+    return json.dumps(field) if "." not in field and "[" not in field and " " not in field else field
+
+
+FIELDS = ("domain", "world", "kind", "key", "body", "mission", "agent", "run", "learned_at")
+BODIES_KINDS = ("source", "hazard", "avoid", "class", "escalation", "unlocked", "learned")

@@ -18,16 +18,17 @@ The URL is never shown with its password: messages name it masked (``mask``).
 
 from __future__ import annotations
 
+import re
 import threading
 from contextlib import contextmanager
 from datetime import datetime
 from typing import Iterable, Iterator
-from urllib.parse import urlsplit, urlunsplit
+from urllib.parse import unquote
 
 from ..agent.memory import DOMAIN_WIDE, Fact, Recalled
 from ..errors import InputError, Loc
 from .base import (FORMAT, INSERT, SCHEMA_VERSION, SELECT, KnowledgeStore, Summary, afplan_version,
-                   counts_of, recalled_of, recalled_values, row_values, selection, utc_now)
+                   checked_values, counts_of, recalled_values, selection, utc_now)
 
 CONNECT_TIMEOUT_S = 5
 LOCK = 0x61667061_6C616E  # pg_advisory_lock key: creating or migrating the afplan tables
@@ -50,20 +51,36 @@ MIGRATIONS: list[tuple[str, ...]] = [
 assert len(MIGRATIONS) == SCHEMA_VERSION
 
 
+# a URL's user part as RFC 3986 has it (and raw non-ASCII, which libpq takes): what may stand
+# before the '@'; anything else (an '@', '/', '?', '#', '%' not of %XX, a space) is to be percent-encoded
+_USERINFO = re.compile(r"(?:[A-Za-z0-9\-._~!$&'()*+,;=:]|%[0-9A-Fa-f]{2}|[^\x00-\x7f\s])*")
+
+
+def _userinfo(url: str) -> tuple[str, str, str] | None:
+    """(``scheme://``, user part, what follows its '@') of a URL with a user part.  The last
+    '@' ends it: a password's unescaped '@', '/' or '?' is then inside it, never shown."""
+    scheme, sep, rest = url.partition("://")
+    if not sep or "@" not in rest:
+        return None
+    userinfo, _, after = rest.rpartition("@")
+    return scheme + sep, userinfo, after
+
+
 def mask(url: str) -> str:
-    """``url`` with its password (in the user part or a ``password=`` parameter) as ***."""
-    try:
-        parts = urlsplit(url)
-    except ValueError:
-        return url.split("://", 1)[0] + "://***"
-    netloc = parts.netloc
-    if "@" in netloc:
-        user, host = netloc.rsplit("@", 1)
-        if ":" in user:
-            netloc = f"{user.split(':', 1)[0]}:***@{host}"
-    query = "&".join(f"{q.split('=', 1)[0]}=***" if q.split("=", 1)[0].lower() == "password" else q
-                     for q in parts.query.split("&")) if parts.query else ""
-    return urlunsplit((parts.scheme, netloc, parts.path, query, parts.fragment))
+    """``url`` with its password (in the user part or a ``password=`` parameter) as ***; a user
+    part that is not a well-formed one (``_USERINFO``) is *** whole."""
+    parts = _userinfo(url)
+    if parts is not None:
+        scheme, userinfo, after = parts
+        if not _USERINFO.fullmatch(userinfo):  # an '@' of the query's may have ended it: show no query
+            return f"{scheme}***" if "?" in userinfo else f"{scheme}***@{after.partition('?')[0]}"
+        elif ":" in userinfo:
+            url = f"{scheme}{userinfo.split(':', 1)[0]}:***@{after}"
+    base, q, query = url.partition("?")
+    if not q:
+        return base
+    return base + "?" + "&".join(f"{x.split('=', 1)[0]}=***" if x.split("=", 1)[0].lower() == "password" else x
+                                 for x in query.split("&"))
 
 
 def _password(url: str) -> str | None:
@@ -76,11 +93,28 @@ def _password(url: str) -> str | None:
 
 
 def _scrub(message: str, url: str) -> str:
-    secret = _password(url)
+    """``message`` without any part of ``url``'s user part or password."""
+    secrets = [_password(url) or ""]
+    parts = _userinfo(url)
+    if parts is not None:
+        secrets += [parts[1], unquote(parts[1]), *parts[1].split(":", 1)[1:], *unquote(parts[1]).split(":", 1)[1:]]
+    for x in url.partition("?")[2].split("&"):
+        if x.split("=", 1)[0].lower() == "password":
+            secrets += [x.split("=", 1)[-1], unquote(x.split("=", 1)[-1])]
     message = message.replace(url, mask(url))
-    if secret and len(secret) >= 3:
+    for secret in sorted({x for x in secrets if len(x) >= 3}, key=len, reverse=True):
         message = message.replace(secret, "***")
     return " ".join(message.split())  # libpq's messages run over several lines
+
+
+def check_url(url: str, loc: Loc) -> None:
+    """InputError, naming nothing of the user part, for a URL whose user part is not well formed
+    (libpq would read a password's unescaped '@' as the host's beginning, and say so)."""
+    parts = _userinfo(url)
+    if parts is not None and not _USERINFO.fullmatch(parts[1]):
+        raise InputError("not a PostgreSQL URL: its user part (before the last '@') holds a character "
+                         "to be percent-encoded (in a password: '@' as %40, ':' as %3A, '/' as %2F, "
+                         "'%' as %25, a space as %20)", loc)
 
 
 def open_postgres(url: str, create: bool = True) -> PostgresStore:
@@ -91,10 +125,12 @@ def open_postgres(url: str, create: bool = True) -> PostgresStore:
     except ImportError:
         raise InputError("a PostgreSQL knowledge store needs psycopg: pip install 'antifragile-pddl[postgres]'",
                          loc) from None
+    check_url(url, loc)
     try:
         params = conninfo_to_dict(url)
     except psycopg.Error as e:
-        raise InputError(f"not a PostgreSQL URL: {_scrub(str(e), url)}", loc) from None
+        quoted = re.sub(r'"[^"]*"', '"***"', str(e))  # libpq quotes the token it cannot read: a password's
+        raise InputError(f"not a PostgreSQL URL: {_scrub(quoted, url)}", loc) from None
     params.setdefault("connect_timeout", CONNECT_TIMEOUT_S)
     params.setdefault("application_name", "afplan")
     try:
@@ -197,10 +233,10 @@ class PostgresStore(KnowledgeStore):
                 SELECT.format(table="afplan_facts") +
                 " WHERE domain = %s AND world IN (%s, %s) AND id > %s ORDER BY id",
                 (domain, world, DOMAIN_WIDE, after)).fetchall()
-        return [recalled_of(r) for r in rows]
+        return self._read(rows)
 
     def learn(self, domain: str, agent: str, run: str, fact: Fact) -> bool:
-        values = row_values(domain, agent, run, fact, utc_now())
+        values = checked_values(domain, agent, run, fact, utc_now(), self.where)
         sql = INSERT.format(verb="", table="afplan_facts", marks=", ".join(["%s"] * 9), tail="ON CONFLICT DO NOTHING")
         with self._lock, self._errors():
             cur = self._conn.execute(sql, values)  # autocommit: a transaction of its own
@@ -210,11 +246,20 @@ class PostgresStore(KnowledgeStore):
 
     def facts(self, domain: str | None = None, world: str | None = None,
               before: datetime | None = None) -> list[Recalled]:
+        return self._read(self._rows(domain, world, before))
+
+    def _rows(self, domain: str | None, world: str | None, before: datetime | None = None) -> list[tuple]:
         where, params = selection(domain, world, before, "%s")
         with self._lock, self._errors():
-            rows = self._conn.execute(SELECT.format(table="afplan_facts") + where + " ORDER BY id",
+            return self._conn.execute(SELECT.format(table="afplan_facts") + where + " ORDER BY id",
                                       params).fetchall()
-        return [recalled_of(r) for r in rows]
+
+    def forget_ids(self, ids: Iterable[int]) -> int:
+        ids = [int(i) for i in ids]
+        if not ids:
+            return 0
+        with self._lock, self._errors():
+            return self._conn.execute("DELETE FROM afplan_facts WHERE id = ANY(%s)", (ids,)).rowcount
 
     def forget(self, domain: str | None = None, world: str | None = None,
                before: datetime | None = None) -> int:
@@ -223,7 +268,7 @@ class PostgresStore(KnowledgeStore):
             return self._conn.execute("DELETE FROM afplan_facts" + where, params).rowcount
 
     def add(self, recalled: Iterable[Recalled]) -> int:
-        rows = [recalled_values(r) for r in recalled]
+        rows = [recalled_values(r, self.where) for r in recalled]
         if not rows:
             return 0
         sql = INSERT.format(verb="", table="afplan_facts", marks=", ".join(["%s"] * 9), tail="ON CONFLICT DO NOTHING")

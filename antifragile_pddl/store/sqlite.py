@@ -32,7 +32,7 @@ from urllib.parse import quote
 from ..agent.memory import DOMAIN_WIDE, Fact, Recalled
 from ..errors import InputError, Loc
 from .base import (FORMAT, INSERT, SCHEMA_VERSION, SELECT, KnowledgeStore, Summary, afplan_version,
-                   counts_of, recalled_of, recalled_values, row_values, selection, utc_now)
+                   checked_values, counts_of, recalled_values, selection, utc_now)
 
 HEADER = b"SQLite format 3\x00"  # the first 16 bytes of every SQLite 3 database
 BUSY_S = 120.0  # how long a writer waits for the write lock before it gives up
@@ -223,10 +223,10 @@ class SqliteStore(KnowledgeStore):
             rows = self._conn.execute(
                 SELECT.format(table="facts") + " WHERE domain = ? AND world IN (?, ?) AND id > ? ORDER BY id",
                 (domain, world, DOMAIN_WIDE, after)).fetchall()
-        return [recalled_of(r) for r in rows]
+        return self._read(rows)
 
     def learn(self, domain: str, agent: str, run: str, fact: Fact) -> bool:
-        values = row_values(domain, agent, run, fact, utc_now())
+        values = checked_values(domain, agent, run, fact, utc_now(), self.where)
         with self._lock, self._errors():
             c = self._conn
             c.execute("BEGIN IMMEDIATE")
@@ -244,10 +244,16 @@ class SqliteStore(KnowledgeStore):
 
     def facts(self, domain: str | None = None, world: str | None = None,
               before: datetime | None = None) -> list[Recalled]:
+        return self._read(self._rows(domain, world, before))
+
+    def _rows(self, domain: str | None, world: str | None, before: datetime | None = None) -> list[tuple]:
         where, params = selection(domain, world, before, "?")
         with self._lock, self._errors():
-            rows = self._conn.execute(SELECT.format(table="facts") + where + " ORDER BY id", params).fetchall()
-        return [recalled_of(r) for r in rows]
+            return self._conn.execute(SELECT.format(table="facts") + where + " ORDER BY id", params).fetchall()
+
+    def forget_ids(self, ids: Iterable[int]) -> int:
+        ids = [(int(i),) for i in ids]
+        return self._write(lambda c: c.executemany("DELETE FROM facts WHERE id = ?", ids).rowcount if ids else 0)
 
     def forget(self, domain: str | None = None, world: str | None = None,
                before: datetime | None = None) -> int:
@@ -255,7 +261,7 @@ class SqliteStore(KnowledgeStore):
         return self._write(lambda c: c.execute("DELETE FROM facts" + where, params).rowcount)
 
     def add(self, recalled: Iterable[Recalled]) -> int:
-        rows = [recalled_values(r) for r in recalled]
+        rows = [recalled_values(r, self.where) for r in recalled]
         sql = INSERT.format(verb="OR IGNORE", table="facts", marks=", ".join("?" * 9), tail="")
         return self._write(lambda c: c.executemany(sql, rows).rowcount if rows else 0)
 

@@ -4,6 +4,7 @@ click's runner for the many small ones."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -27,10 +28,14 @@ def knowledge(*args: str):
     return CliRunner().invoke(main, ["knowledge", *args], catch_exceptions=False)
 
 
+HAZARD = {"hazard": "slip", "step": 3, "expected": ["(at c2_1)"], "actual": ["(at c1_1)"], "action": None,
+          "mission": 1, "hazard_class": "slippery", "source_facts": ["(oil c1_1)"]}
+
+
 def _fill(spec: str) -> str:
     with open_store(spec) as s:
         s.learn("robot", "agent-1", "run-a", Fact("source", "(oil c1_1)", {"atom": "(oil c1_1)"}, "seed-1", 1))
-        s.learn("robot", "agent-1", "run-a", Fact("hazard", "1:3:0", {"hazard": "slip"}, "seed-1", 1))
+        s.learn("robot", "agent-1", "run-a", Fact("hazard", "1:3:0", HAZARD, "seed-1", 1))
         s.learn("robot", "agent-2", "run-b", Fact("avoid", "slip", {"schema": "slip"}, DOMAIN_WIDE, 2))
         s.learn("rovers", "agent-3", "run-c", Fact("unlocked", "seen", {"predicate": "seen"}, "p01", 0))
     return spec
@@ -121,19 +126,20 @@ def test_one_bad_fact_imports_nothing(tmp_path):
     for bad, message in [({"mission": -1}, '"mission" is -1'), ({"kind": "rumour"}, '"kind" is \'rumour\''),
                          ({"learned_at": "yesterday"}, '"learned_at" is \'yesterday\''),
                          ({"body": "text"}, '"body" is a string, expected an object'),
-                         ({"colour": "red"}, "unknown field colour")]:
+                         ({"colour": "red"}, '"colour" is not a field of a fact')]:
         facts = [dict(f) for f in doc["facts"]]
         facts[2].update(bad)
         f = tmp_path / "bad.json"
         f.write_text(json.dumps({**doc, "facts": facts}))
         r = knowledge("import", store, str(f))
-        assert r.exit_code == 2 and r.stderr.startswith(f"{f}: facts[2]: ") and message in r.stderr, r.stderr
+        assert r.exit_code == 2 and re.match(rf"{re.escape(str(f))}:1:\d+: facts\[2\]( \(\w+\))?: ", r.stderr)
+        assert message in r.stderr, r.stderr
         assert json.loads(knowledge("show", store, "--json").stdout)["total"] == 4
 
 
 def test_import_is_one_transaction_on_postgresql(tmp_path, pg_url):
-    """A fact the server refuses half-way (a NUL in a key: PostgreSQL text cannot hold one)
-    rolls back the facts before it."""
+    """A fact the server would refuse half-way (a NUL in a key: PostgreSQL text cannot hold one)
+    is refused before the store is touched, naming the fact: nothing is imported."""
     _fill(pg_url)
     doc = json.loads(knowledge("export", pg_url).stdout)
     doc["facts"] = [dict(f, domain="elsewhere") for f in doc["facts"]]
@@ -141,7 +147,8 @@ def test_import_is_one_transaction_on_postgresql(tmp_path, pg_url):
     f = tmp_path / "nul.json"
     f.write_text(json.dumps(doc))
     r = knowledge("import", pg_url, str(f))
-    assert r.exit_code == 2 and r.stderr.startswith(f"{pg_url}: knowledge store: ")
+    assert r.exit_code == 2 and re.match(rf"{re.escape(str(f))}:\d+:\d+: facts\[2\] \(\w+\): \"key\" holds the control "
+                                         r"character \\x00", r.stderr), r.stderr
     assert json.loads(knowledge("show", pg_url, "--json").stdout)["total"] == 4
 
 

@@ -18,13 +18,15 @@ from antifragile_pddl.store.exchange import export_text, facts_of_export
 
 
 def _facts() -> list[Fact]:
-    cls = {"name": "slippery", "schemas": ["slip"], "visibility": ["oil"],
-           "recommendation": {"kind": "avoid", "unicode": "ölfleck ✓"}}
+    cls = {"name": "slippery", "schemas": ["slip"], "visibility": ["oil", "ölfleck-✓"],
+           "recommendation": {"when": "now", "duration": "all", "mode": "robust"}}
     return [Fact("source", "(oil c1_1)", {"atom": "(oil c1_1)"}, "seed-1", 1),
-            Fact("hazard", "1:3:0", {"hazard": "slip", "step": 3, "nested": {"a": [1, 2.5, None, True]}}, "seed-1", 1),
+            Fact("hazard", "1:3:0", {"hazard": "slip", "step": 3, "expected": ["(at c2_1)"], "actual": ["(at c1_1)"],
+                                     "action": "(move c1_1 c2_1 east)", "mission": 1, "hazard_class": None,
+                                     "source_facts": ["(oil c1_1)"], "cost": [1, 2.5]}, "seed-1", 1),
             Fact("avoid", "slip", {"schema": "slip"}, DOMAIN_WIDE, 2),
             Fact("class", json.dumps(cls, sort_keys=True), cls, DOMAIN_WIDE, 2),
-            Fact("escalation", "slippery:avoid", {"class": "slippery", "response": "avoid"}, "seed-2", 3),
+            Fact("escalation", "slippery:robust", {"class": "slippery", "response": "robust"}, "seed-2", 3),
             Fact("unlocked", "oil-visible", {"predicate": "oil-visible"}, "seed-2", 3)]
 
 
@@ -68,7 +70,7 @@ def test_learning_twice_is_learning_once(spec):
         assert s.learn("robot", "a1", "r1", f) is True
         assert s.learn("robot", "a1", "r1", f) is False
         # another agent, another run, another body, another mission: the same fact (insert-only)
-        assert s.learn("robot", "a2", "r2", Fact("source", "(oil c1_1)", {"atom": "other"}, "seed-1", 5)) is False
+        assert s.learn("robot", "a2", "r2", Fact("source", "(oil c1_1)", {"atom": "(other)"}, "seed-1", 5)) is False
         (r,) = s.facts()
         assert (r.agent, r.run, r.fact.body, r.fact.mission) == ("a1", "r1", {"atom": "(oil c1_1)"}, 0)
         # the identity is (domain, world, kind, key): any of them differing is another fact
@@ -85,7 +87,7 @@ def test_select_and_forget(spec):
     with open_store(spec) as s:
         for f in _facts():
             s.learn("robot", "a", "r", f)
-        s.learn("rovers", "a", "r", Fact("source", "(at r1 w1)", {}, "p01"))
+        s.learn("rovers", "a", "r", Fact("source", "(at r1 w1)", {"atom": "(at r1 w1)"}, "p01"))
         assert [r.fact.kind for r in s.facts(domain="robot", world="seed-1")] == ["source", "hazard"]
         assert [r.fact.kind for r in s.facts(world=DOMAIN_WIDE)] == ["avoid", "class"]  # exactly '' here
         assert [r.domain for r in s.facts(domain="rovers")] == ["rovers"]
@@ -131,7 +133,7 @@ def test_export_then_import_gives_the_same_facts(spec, tmp_path):
     with open_store(spec) as s:
         for i, f in enumerate(_facts()):
             s.learn("robot", f"agent-{i % 2}", f"run-{i % 3}", f)
-        s.learn("rovers", "x", "y", Fact("source", "(at r1 w1)", {}, "p01"))
+        s.learn("rovers", "x", "y", Fact("source", "(at r1 w1)", {"atom": "(at r1 w1)"}, "p01"))
         original = s.facts()
         text = export_text(original)
     doc = json.loads(text)
