@@ -36,12 +36,15 @@ class Child(Protocol):
     conn: multiprocessing.connection.Connection
 
 
-def spawn(code: str, *args: str) -> tuple[subprocess.Popen, multiprocessing.connection.Connection]:
+def spawn(code: str, *args: str, environ: dict[str, str] | None = None
+          ) -> tuple[subprocess.Popen, multiprocessing.connection.Connection]:
     """A fresh interpreter running ``code`` with ``sys.argv`` = its end of a pipe's fd, ``args``,
-    this process's pid; the afplan this process runs first on its path."""
+    this process's pid; the afplan this process runs first on its path; ``environ`` added to
+    its environment."""
     parent, child = multiprocessing.connection.Pipe()
     root = str(Path(__file__).resolve().parents[2])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    env.update(environ or {})
     try:
         process = subprocess.Popen([sys.executable, "-c", code, str(child.fileno()), *args, str(os.getpid())],
                                    pass_fds=[child.fileno()], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,

@@ -24,10 +24,13 @@ import contextlib
 import multiprocessing.connection
 import subprocess
 import sys
+import tempfile
+import uuid
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable
 
+from ..planning import processes
 from .children import become_child, exit_reason, reap, receive, spawn, wait_or_kill
 
 AGENT_SEED_STRIDE = 7919
@@ -152,12 +155,15 @@ class _Agent:
     seed: int
     process: subprocess.Popen
     conn: multiprocessing.connection.Connection
+    planners: Path  # where its planners' directories are, swept once it is gone
 
 
 def _start(spec: FleetSpec, i: int, seed: int) -> _Agent:
-    process, conn = spawn("from antifragile_pddl.experiments.fleet import agent_main; agent_main()")
+    planners = Path(tempfile.gettempdir()) / f"{processes.TEMP_PREFIX}agent-{uuid.uuid4().hex[:12]}"
+    process, conn = spawn("from antifragile_pddl.experiments.fleet import agent_main; agent_main()",
+                          environ={processes.PLANNER_ROOT: str(planners)})
     conn.send((asdict(spec), i, seed))
-    return _Agent(i, seed, process, conn)
+    return _Agent(i, seed, process, conn, planners)
 
 
 def agent_main() -> None:
@@ -217,3 +223,5 @@ def _stop(agents: list[_Agent]) -> None:
             with contextlib.suppress(OSError):
                 a.process.terminate()
     wait_or_kill(agents)
+    for a in agents:  # what the planners of an agent killed (SIGKILL) could not remove
+        processes.sweep(a.planners)

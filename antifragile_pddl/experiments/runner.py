@@ -10,8 +10,12 @@ worker): an episode's agent holds threads, and forking a process that holds thre
 unsafe.  Each worker plays one job at a time, sent to it over its end of a socket pair, so
 the runner always knows which episode a worker that dies was playing (a process pool
 would only say that the pool broke): that episode is tried once more on a fresh worker,
-then recorded as failed with the reason.  A worker dies with the batch (its parent death
-signal, SIGTERM, on which it unwinds and stops its planner processes: ``children.py``).  A
+then recorded as failed with the reason.  A worker's planners make their directories below
+one of its own (``processes.PLANNER_ROOT``): once it is found dead (a SIGKILL gives it no
+time to stop them) the runner kills what still works there and removes it
+(``processes.sweep``), and so for every worker at the batch's end.  A worker dies with the
+batch (its parent death signal, SIGTERM, on which it unwinds and stops its planner
+processes: ``children.py``).  A
 worker keeps an ``EpisodeCaches`` between its episodes (the scenarios it read, the game
 memos); on Dask a worker plugin holds it (``on_dask.py``).
 
@@ -44,6 +48,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 import uuid
@@ -52,6 +57,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from ..errors import AfplanError, InputError
+from ..planning import processes
 from .children import become_child, exit_reason, reap, receive, spawn, wait_or_kill
 from .episode import FAILED, EpisodeCaches, error_text, record_of, run_episode
 from .spec import Job
@@ -153,6 +159,7 @@ def _stop_on_signals() -> Iterator[threading.Event]:
 class _Worker:
     process: subprocess.Popen
     conn: multiprocessing.connection.Connection
+    planners: Path  # where its planners' directories are, swept once the worker is gone
     job: Job | None = None
 
     @property
@@ -172,7 +179,7 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
         if w.job is not None or not queue:
             return
         if w.process.poll() is not None:  # died idle (killed from outside): replace it
-            reap(w)
+            _bury(w)
             workers[i] = w = _start(str(out_dir))
         w.job = queue.popleft()
         try:
@@ -199,7 +206,7 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
                         give(i)  # its next job first: it plays while the record is written (fsync)
                     record(result)
                     continue
-                job, code = w.job, reap(w)  # its end of the pipe closed: it died
+                job, code = w.job, _bury(w)  # its end of the pipe closed: it died
                 w.job = None
                 deaths[job.id] += 1
                 why = f"its worker process died ({exit_reason(code)})"
@@ -225,8 +232,20 @@ def _run_local(jobs: list[Job], out_dir: str | Path, n: int, record: OnRecord, s
 
 
 def _start(out_dir: str) -> _Worker:
-    """A worker: a fresh interpreter running ``worker()`` on its end of a pipe."""
-    return _Worker(*spawn("from antifragile_pddl.experiments.runner import worker; worker()", out_dir))
+    """A worker: a fresh interpreter running ``worker()`` on its end of a pipe, its planners'
+    directories below one of its own (``afplan-worker-*``, there while a planner runs)."""
+    root = Path(tempfile.gettempdir()) / f"{processes.TEMP_PREFIX}worker-{uuid.uuid4().hex[:12]}"
+    process, conn = spawn("from antifragile_pddl.experiments.runner import worker; worker()", out_dir,
+                          environ={processes.PLANNER_ROOT: str(root)})
+    return _Worker(process, conn, root)
+
+
+def _bury(w: _Worker) -> int | None:
+    """A dead worker's exit code, once what it left is swept: the planner processes still
+    working in its directory (a SIGKILL gave it no time to stop them), and the directory."""
+    code = reap(w)
+    processes.sweep(w.planners)
+    return code
 
 
 def _stop_workers(workers: list[_Worker]) -> None:
@@ -242,6 +261,8 @@ def _stop_workers(workers: list[_Worker]) -> None:
             with contextlib.suppress(OSError):
                 w.process.terminate()
     wait_or_kill(workers)
+    for w in workers:  # a worker's planners remove their directories; a killed worker's could not
+        processes.sweep(w.planners)
 
 
 def worker() -> None:

@@ -14,6 +14,14 @@ kill cannot reach a stranger, and it reaches every grandchild (Fast
 Downward's translator and search) even when the child itself was killed from
 outside.  The directory is removed last.
 
+A caller SIGKILLed runs none of that.  The child of ``run`` gets SIGKILL when
+its caller dies (Linux's parent death signal), but no signal reaches what it
+started (the driver's translator and search); the forked children below are
+tied to their server likewise.  Whoever survives the caller sweeps what it
+left (``sweep``): a batch's runner or a fleet gives each worker a directory of
+its own for its planners' directories (``PLANNER_ROOT``), and when the worker
+dies kills every process working below it and removes it.
+
 ``run`` executes a program (Fast Downward's driver).  ``run_forked`` runs a
 Python function instead, in a child *forked* from a warm server rather than
 started afresh: a new interpreter importing unified-planning costs about 1.5 s
@@ -43,6 +51,7 @@ wrapped around in between, which the kill follows by milliseconds.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import importlib
@@ -85,14 +94,36 @@ def remaining(deadline: float | None) -> float | None:
     return None if deadline is None else max(0.0, deadline - time.monotonic())
 
 
+# Where this process's planner calls make their directories, when not in the temporary
+# directory: a batch worker's (its batch sweeps it when the worker dies, ``sweep``).  It
+# exists while a call runs: a kill of the batch and its workers together leaves no more.
+PLANNER_ROOT = "AFPLAN_PLANNER_ROOT"
+
+
 @contextmanager
 def workdir(kind: str) -> Iterator[Path]:
     """A fresh ``afplan-<kind>-*`` directory, removed however the block ends."""
-    path = Path(tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{kind}-"))
+    root = os.environ.get(PLANNER_ROOT) or None
+    path = _fresh(kind, root)
     try:
         yield path
     finally:
         shutil.rmtree(path, ignore_errors=True)
+        if root is not None:
+            with contextlib.suppress(OSError):
+                os.rmdir(root)  # no other call is running in it
+
+
+def _fresh(kind: str, root: str | None) -> Path:
+    while True:
+        if root is not None:
+            os.makedirs(root, exist_ok=True)
+        try:
+            return Path(tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{kind}-", dir=root))
+        except FileNotFoundError:
+            if root is None:
+                raise
+            # another call's end removed the root in between: made again
 
 
 def run(cmd: list[str], cwd: Path, deadline: float | None, stdin: Path | None = None,
@@ -101,9 +132,9 @@ def run(cmd: list[str], cwd: Path, deadline: float | None, stdin: Path | None = 
     ``stdin`` is a file to read from, ``memory_bytes`` the child's address-space limit."""
     env = {**os.environ, "TMPDIR": str(cwd)}
     start = time.perf_counter()
-    limit = None if memory_bytes is None else functools.partial(_limit_memory, memory_bytes)
+    setup = functools.partial(_in_child, memory_bytes)
     with open(cwd / LOG, "wb") as log, open(stdin or os.devnull, "rb") as source:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdin=source, stdout=log, preexec_fn=limit,
+        proc = subprocess.Popen(cmd, cwd=cwd, stdin=source, stdout=log, preexec_fn=setup,
                                 stderr=subprocess.STDOUT, env=env, start_new_session=True)
     try:
         code = _wait(proc.pid, deadline)
@@ -113,10 +144,50 @@ def run(cmd: list[str], cwd: Path, deadline: float | None, stdin: Path | None = 
     return Finished(code, seconds, (cwd / LOG).read_text(errors="replace"))
 
 
-def _limit_memory(limit: int) -> None:
-    import resource
+def _in_child(memory_bytes: int | None) -> None:
+    """The child of ``run``, before it executes the program: SIGKILLed when its caller dies
+    (a SIGKILLed afplan or batch worker: its programs' own children are swept by whoever
+    survives, ``sweep``), its address space limited."""
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if memory_bytes is not None:
+        import resource
 
-    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        resource.setrlimit(resource.RLIMIT_AS, (memory_bytes, memory_bytes))
+
+
+def sweep(root: Path) -> None:
+    """Kill every process working in ``root`` (its working directory or its TMPDIR below it),
+    then remove ``root``: what a SIGKILLed caller whose temporary directory ``root`` was left.
+
+    Every planner process works in its call's ``afplan-*`` directory with its TMPDIR there
+    (Fast Downward's translator and search too, which no death signal reaches once the
+    driver or the forked child above them died); the forkserver has the caller's TMPDIR."""
+    inside = os.path.realpath(root) + os.sep
+    for pid in _working_in(inside):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+    shutil.rmtree(root, ignore_errors=True)
+
+
+def _working_in(inside: str) -> list[int]:
+    """The live processes whose working directory or TMPDIR is below ``inside`` (Linux's /proc;
+    none elsewhere), but this one."""
+    found = []
+    for entry in Path("/proc").iterdir() if Path("/proc/self").exists() else ():
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            cwd = os.readlink(entry / "cwd")
+            environ = (entry / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue  # gone, or not ours to see
+        tmp = [os.fsdecode(v[len(b"TMPDIR="):]) for v in environ if v.startswith(b"TMPDIR=")]
+        if any((os.path.realpath(d) + os.sep).startswith(inside) for d in (cwd, *tmp)):
+            found.append(int(entry.name))
+    return sorted(found)
 
 
 def _wait(pid: int, deadline: float | None) -> int | None:
