@@ -22,7 +22,8 @@ from typing import Callable
 
 from ..authoring.compiler import ActionSet, OutcomeAction, compile_task
 from ..authoring.scenario import override
-from ..environment import Environment, Strike
+from ..environment import Strike
+from ..environment.world import World
 from ..errors import InternalError
 from ..pddl import model as m
 from ..pddl.semantics import Semantics
@@ -48,7 +49,7 @@ class InvalidPlan(InternalError):
 
 
 class Executor:
-    def __init__(self, environment: Environment, monitor: Monitor, semantics: Semantics, trace: Trace,
+    def __init__(self, environment: World, monitor: Monitor, semantics: Semantics, trace: Trace,
                  fluents: set[str], memo: GameMemo | None = None, outcomes: tuple[OutcomeAction, ...] = ()):
         self.env = environment
         self.monitor = monitor

@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..environment import Environment
+from ..environment.world import World
 from ..errors import InputError, Loc, PlannerFailure
 from ..planning.solve import PlanRequest
 from ..authoring.declarations import read_authored
@@ -65,7 +66,8 @@ def options_for(scenario: Scenario, design: Design, strategy=None, when=None, du
 
 def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed: int | None = None,
              trace_path: str | Path | TraceLock | None = None, listener=None, memory: Session | None = None,
-             schedule: Schedule | None = None, memos: GameMemos | None = None) -> RunResult:
+             schedule: Schedule | None = None, memos: GameMemos | None = None,
+             environment: World | None = None) -> RunResult:
     """Play every mission of ``scenario``; the trace always ends with an ``end`` or ``stopped`` event.
 
     A scenario refused on input (a waypoint nothing reaches) raises before the trace is
@@ -73,11 +75,14 @@ def run_game(scenario: Scenario, options: RunOptions, request: PlanRequest, seed
     checking it is a run that stopped, and is traced as one.  With a ``memory`` the
     antifragile agent starts each mission from what it holds and writes back what it learns.
     ``trace_path``: a file, or the lock of a caller holding one (``trace.hold``).  ``memos``:
-    those of the games the caller plays (``GameMemos``; None: this game's own)."""
+    those of the games the caller plays (``GameMemos``; None: this game's own).
+    ``environment``: the world to play in (an ``ExternalEnvironment``, started and closed by
+    the caller); None: afplan's own simulator, seeded with ``seed``."""
     if options.mechanisms.acts_by == "q-learning":  # it plays through antifragile_pddl.gym, a layer above
         raise ValueError("the q-learning designs play through antifragile_pddl.gym.qlearning.run_q_game")
     start = time.perf_counter()
-    env = Environment(scenario, seed, schedule)  # the world: the hazards as declared (and injected)
+    # the world: the hazards as declared (and injected), or one the agent did not build
+    env = Environment(scenario, seed, schedule) if environment is None else environment
     learning, mechanisms = options.learning, options.mechanisms
     view = agent_view(scenario.authored, options)  # the agent's: none, when it learns them
     planner = Planner.for_scenario(view, scenario.problem, request, every_action=not mechanisms.partition,

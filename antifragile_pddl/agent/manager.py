@@ -16,7 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 from ..authoring.compiler import determinised_domain, outcome_actions
 from ..authoring.scenario import Mission, Scenario
-from ..environment import Environment
+from ..environment.world import World
 from ..pddl.semantics import Semantics, State
 from .acting import remember, reset, run_empowering
 from .attempt import Attempt, attempt
@@ -32,7 +32,7 @@ from .trace import Trace, atoms, formula_text
 
 
 class Manager:
-    def __init__(self, scenario: Scenario, environment: Environment, options: RunOptions,
+    def __init__(self, scenario: Scenario, environment: World, options: RunOptions,
                  trace: Trace, planner: Planner, memory: Session | None = None):
         self.scenario, self.env, self.options, self.trace = scenario, environment, options, trace
         self.planner, self.memory = planner, memory

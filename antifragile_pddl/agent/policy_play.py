@@ -23,7 +23,7 @@ record ``failed``): nothing is guessed.  No reset, no unlocking, no learning.
 from __future__ import annotations
 
 from ..authoring.scenario import Mission, Scenario
-from ..environment import Environment
+from ..environment.world import World
 from ..pddl.semantics import Semantics, State
 from ..planning.plans import Plan
 from .executor import Executor
@@ -40,7 +40,7 @@ STEP_LIMIT = 1_000  # steps of one mission: a strong-cyclic policy may go round 
 class PolicyGame:
     """One game of a design that acts by a policy: the components, and the missions in turn."""
 
-    def __init__(self, scenario: Scenario, env: Environment, options: RunOptions, trace: Trace, planner: Planner):
+    def __init__(self, scenario: Scenario, env: World, options: RunOptions, trace: Trace, planner: Planner):
         self.scenario, self.env, self.options, self.trace, self.planner = scenario, env, options, trace, planner
         self.mdp = options.mechanisms.acts_by == "mdp"
         # the MDP knows the model and the true world; the policy agent is told what any agent is
@@ -163,7 +163,7 @@ class PolicyGame:
         return k, struck
 
 
-def play_by_policy(scenario: Scenario, env: Environment, options: RunOptions, trace: Trace,
+def play_by_policy(scenario: Scenario, env: World, options: RunOptions, trace: Trace,
                    planner: Planner) -> RunSummary:
     """Play every mission of ``scenario`` by the design's policy (see the module docstring)."""
     return PolicyGame(scenario, env, options, trace, planner).run()

@@ -34,7 +34,7 @@ from ..analysis.outcome_graph import OutcomeBuilder
 from ..analysis.system import System, from_problem
 from ..authoring.declarations import AuthoredDomain, Partition
 from ..authoring.scenario import Scenario
-from ..environment import Environment
+from ..environment.world import World
 from ..pddl import model as m
 from ..pddl.semantics import State
 from ..planning.plans import Step
@@ -154,7 +154,7 @@ class PolicySolver:
                        "planner_s": time.perf_counter() - clock})
 
     def after(self, solved: Solved, s: int, a: int, k: Knowledge, seen: Observation | None,
-              env: Environment) -> tuple[State, int | None]:
+              env: World) -> tuple[State, int | None]:
         """The belief after step ``a`` from ``s`` and the ground hazard it takes to have struck
         (-1: none; None: nothing it knows explains what it sees, it is off the policy)."""
         if seen is None:
@@ -178,7 +178,7 @@ class MdpSolver:
         self.hazard_probability = scenario.environment.hazard_probability
         self.last: tuple[mdp_.MDP, mdp_.Values] | None = None  # the last mission's, for measurements
 
-    def solve(self, k: Knowledge, goal: m.Formula, name: str, where: str, env: Environment) -> Solved | Stop:
+    def solve(self, k: Knowledge, goal: m.Formula, name: str, where: str, env: World) -> Solved | Stop:
         clock = time.perf_counter()
         active = frozenset(h.name for h in env.active_hazards())
         system = _system(self.authored, self.scenario.problem, env.state, goal, k.visible, active)
@@ -221,7 +221,7 @@ class MdpSolver:
                       model.project or (lambda s: s))
 
     @staticmethod
-    def after(solved: Solved, s: int, a: int, k: Knowledge, env: Environment) -> tuple[State, int]:
+    def after(solved: Solved, s: int, a: int, k: Knowledge, env: World) -> tuple[State, int]:
         """The whole state after the step, and the ground hazard of the outcome it is (-1: the
         action's own effect)."""
         u = solved.encode(env.state, k.visible)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from ..authoring.declarations import AuthoredDomain
 from ..authoring.policy import Recommendation, Strategy
 from ..authoring.scenario import Scenario
-from ..environment import Environment
+from ..environment.world import World
 from ..pddl.semantics import Semantics
 from .analyzer import Analyzer
 from .designs import ANTIFRAGILE, Design, Mechanisms
@@ -133,7 +133,7 @@ class Room:
 
     scenario: Scenario
     options: RunOptions
-    env: Environment
+    env: World
     trace: Trace
     planner: Planner
     monitor: Monitor

@@ -23,13 +23,13 @@ import random
 from dataclasses import dataclass
 from itertools import product
 
-from .authoring.declarations import AuthoredDomain
-from .authoring.hazards import HazardSchema, Strikes
-from .pddl import model as m
-from .pddl.semantics import Semantics, State
-from .planning.plans import Step
-from .authoring.scenario import Scenario, Waypoint, override
-from .authoring.schedule import Schedule
+from ..authoring.declarations import AuthoredDomain
+from ..authoring.hazards import HazardSchema, Strikes
+from ..pddl import model as m
+from ..pddl.semantics import Semantics, State
+from ..planning.plans import Step
+from ..authoring.scenario import Scenario, Waypoint, override
+from ..authoring.schedule import Schedule
 
 
 @dataclass(frozen=True)
