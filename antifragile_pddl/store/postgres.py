@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import re
 import threading
+import time
 from contextlib import contextmanager
 from datetime import datetime
 from typing import Iterable, Iterator
@@ -31,6 +32,7 @@ from .base import (FORMAT, INSERT, SCHEMA_VERSION, SELECT, KnowledgeStore, Summa
                    checked_values, counts_of, recalled_values, selection, utc_now)
 
 CONNECT_TIMEOUT_S = 5
+RECONNECT_S = 30.0  # how long a dropped connection is retried (each attempt CONNECT_TIMEOUT_S at most)
 LOCK = 0x61667061_6C616E  # pg_advisory_lock key: creating or migrating the afplan tables
 
 MIGRATIONS: list[tuple[str, ...]] = [
@@ -138,7 +140,7 @@ def open_postgres(url: str, create: bool = True) -> PostgresStore:
     except psycopg.Error as e:
         raise InputError(f"cannot connect to the knowledge store: {_scrub(str(e), url)}", loc) from None
     try:
-        return PostgresStore(conn, url, loc, create)
+        return PostgresStore(conn, url, loc, create, params)
     except BaseException:
         conn.close()
         raise
@@ -147,11 +149,13 @@ def open_postgres(url: str, create: bool = True) -> PostgresStore:
 class PostgresStore(KnowledgeStore):
     backend = "postgresql"
 
-    def __init__(self, conn, url: str, loc: Loc, create: bool):
+    def __init__(self, conn, url: str, loc: Loc, create: bool, params: dict | None = None):
         import psycopg
 
         self._psycopg = psycopg
         self._conn = conn
+        self._params = params  # to connect again after the connection dropped
+        self._closed = False
         self._url = url
         self._loc = loc
         self.where = str(loc)
@@ -170,6 +174,34 @@ class PostgresStore(KnowledgeStore):
             yield
         except self._psycopg.Error as e:
             raise InputError(f"knowledge store: {_scrub(str(e), self._url)}", self._loc) from None
+
+    def _do(self, work):
+        """``work(connection)``'s answer.  A connection that drops (the server restarted, the
+        backend terminated, the network gone) is opened again, with backoff, for at most
+        ``RECONNECT_S`` from the first failure (each attempt ``CONNECT_TIMEOUT_S`` at most), and
+        the work done again: each piece of work is one transaction, so none is done half; then
+        InputError, naming the URL masked.  Any other error is an InputError at once."""
+        with self._lock:
+            deadline, delay = None, 0.05
+            while True:
+                try:
+                    return work(self._conn)
+                except self._psycopg.Error as e:
+                    if self._params is None or self._closed or not (self._conn.broken or self._conn.closed):
+                        raise InputError(f"knowledge store: {_scrub(str(e), self._url)}", self._loc) from None
+                    last = e
+                deadline = deadline if deadline is not None else time.monotonic() + RECONNECT_S
+                while True:
+                    if time.monotonic() + delay > deadline:
+                        raise InputError(f"lost the connection to the knowledge store and could not connect again "
+                                         f"within {RECONNECT_S:g} s: {_scrub(str(last), self._url)}", self._loc)
+                    time.sleep(delay)
+                    delay = min(2 * delay, 2.0)
+                    try:
+                        self._conn = self._psycopg.connect(**self._params, autocommit=True)
+                        break
+                    except self._psycopg.Error as e:
+                        last = e
 
     def _version(self) -> int | None:
         """The schema version (None: no afplan tables), or InputError for what this afplan cannot read."""
@@ -228,19 +260,16 @@ class PostgresStore(KnowledgeStore):
 
     def recall(self, domain: str, world: str, after: int = 0) -> list[Recalled]:
         """As ``Memory.recall``; ``after`` is safe only between barriers (see the module)."""
-        with self._lock, self._errors():
-            rows = self._conn.execute(
-                SELECT.format(table="afplan_facts") +
-                " WHERE domain = %s AND world IN (%s, %s) AND id > %s ORDER BY id",
-                (domain, world, DOMAIN_WIDE, after)).fetchall()
+        rows = self._do(lambda c: c.execute(
+            SELECT.format(table="afplan_facts") + " WHERE domain = %s AND world IN (%s, %s) AND id > %s ORDER BY id",
+            (domain, world, DOMAIN_WIDE, after)).fetchall())
         return self._read(rows)
 
     def learn(self, domain: str, agent: str, run: str, fact: Fact) -> bool:
         values = checked_values(domain, agent, run, fact, utc_now(), self.where)
         sql = INSERT.format(verb="", table="afplan_facts", marks=", ".join(["%s"] * 9), tail="ON CONFLICT DO NOTHING")
-        with self._lock, self._errors():
-            cur = self._conn.execute(sql, values)  # autocommit: a transaction of its own
-        return cur.rowcount == 1
+        # autocommit: a transaction of its own; done again after a drop, a fact kept already is known
+        return self._do(lambda c: c.execute(sql, values).rowcount) == 1
 
     # -- managing
 
@@ -250,44 +279,45 @@ class PostgresStore(KnowledgeStore):
 
     def _rows(self, domain: str | None, world: str | None, before: datetime | None = None) -> list[tuple]:
         where, params = selection(domain, world, before, "%s")
-        with self._lock, self._errors():
-            return self._conn.execute(SELECT.format(table="afplan_facts") + where + " ORDER BY id",
-                                      params).fetchall()
+        return self._do(lambda c: c.execute(SELECT.format(table="afplan_facts") + where + " ORDER BY id",
+                                            params).fetchall())
 
     def forget_ids(self, ids: Iterable[int]) -> int:
         ids = [int(i) for i in ids]
         if not ids:
             return 0
-        with self._lock, self._errors():
-            return self._conn.execute("DELETE FROM afplan_facts WHERE id = ANY(%s)", (ids,)).rowcount
+        return self._do(lambda c: c.execute("DELETE FROM afplan_facts WHERE id = ANY(%s)", (ids,)).rowcount)
 
     def forget(self, domain: str | None = None, world: str | None = None,
                before: datetime | None = None) -> int:
         where, params = selection(domain, world, before, "%s")
-        with self._lock, self._errors():
-            return self._conn.execute("DELETE FROM afplan_facts" + where, params).rowcount
+        return self._do(lambda c: c.execute("DELETE FROM afplan_facts" + where, params).rowcount)
 
     def add(self, recalled: Iterable[Recalled]) -> int:
         rows = [recalled_values(r, self.where) for r in recalled]
         if not rows:
             return 0
         sql = INSERT.format(verb="", table="afplan_facts", marks=", ".join(["%s"] * 9), tail="ON CONFLICT DO NOTHING")
-        with self._lock, self._errors():
-            with self._conn.transaction(), self._conn.cursor() as cur:
+        def work(c) -> int:
+            with c.transaction(), c.cursor() as cur:
                 cur.executemany(sql, rows)
                 return cur.rowcount
 
+        return self._do(work)
+
     def summary(self, domain: str | None = None, world: str | None = None) -> Summary:
         where, params = selection(domain, world, None, "%s")
-        with self._lock, self._errors():
-            c = self._conn
+        def work(c):
             with c.transaction():
-                rows = c.execute("SELECT domain, world, kind, COUNT(*) FROM afplan_facts" + where +
-                                 " GROUP BY domain, world, kind ORDER BY domain, world, kind", params).fetchall()
-                meta = dict(c.execute("SELECT key, value FROM afplan_meta").fetchall())
+                return (c.execute("SELECT domain, world, kind, COUNT(*) FROM afplan_facts" + where +
+                                  " GROUP BY domain, world, kind ORDER BY domain, world, kind", params).fetchall(),
+                        dict(c.execute("SELECT key, value FROM afplan_meta").fetchall()))
+
+        rows, meta = self._do(work)
         return Summary(self.where, self.backend, int(meta.get("schema_version", SCHEMA_VERSION)),
                        meta.get("created_by", "?"), counts_of(rows))
 
     def close(self) -> None:
         with self._lock:
+            self._closed = True  # closed by its owner: not to be opened again
             self._conn.close()
