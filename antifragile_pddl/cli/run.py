@@ -50,9 +50,16 @@ def _enum(cls):
                "SQLite file (created if missing) or a postgresql:// URL. With --hazards learn the "
                "learned hazard schemas are kept too, and a later run starts with them. "
                "See 'afplan knowledge'.")
+@click.option("--environment", "environment", metavar="'CMD ARGS'",
+              help="Play in this program's world instead of afplan's own simulator: it is started and spoken "
+                   "to in JSON Lines over its stdin/stdout (docs/environments.md). A reply outside the protocol "
+                   "exits 2, an environment that dies or stays silent exits 3; the trace is kept.")
+@click.option("--environment-timeout", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True,
+              help="Seconds the environment has to answer each message.")
 @allow_domain_mismatch_option
 def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, hazards, strategy,
-            when, duration, mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch) -> None:
+            when, duration, mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch,
+            environment, environment_timeout) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
     With no option, runs the paper's robot case study: the oil spill met on the
@@ -79,6 +86,9 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
     check_output_dir(figures_dir, "--figures")
     if problem and scenario:
         raise click.UsageError("give --scenario or --problem, not both")
+    if environment is not None and design.mechanisms.acts_by == "q-learning":
+        raise click.UsageError("--environment: the q-learning designs play afplan's own simulator, through the "
+                               "Gymnasium environment")
     sc = load(domain, scenario, allow_domain_mismatch, problem, parse_intended(intended))
     given = Path(domain).resolve()
     used = Path(sc.authored.source.name).resolve() if sc.authored.source else given
@@ -100,6 +110,11 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
             from ..gym.qlearning import run_q_game
 
             result = run_q_game(sc, opts, request, seed, trace, listener)
+        elif environment is not None:
+            from ..environment.external import ExternalEnvironment
+
+            with ExternalEnvironment(sc, environment, seed, environment_timeout) as world:
+                result = run_game(sc, opts, request, seed, trace, listener, memory, environment=world)
         else:
             result = run_game(sc, opts, request, seed, trace, listener, memory)
     if figures_dir:
