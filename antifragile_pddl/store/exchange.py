@@ -29,7 +29,7 @@ from typing import Any
 from ..agent.memory import Fact, Recalled
 from ..errors import InputError, Loc, read_input_bytes
 from .base import FORMAT, SCHEMA_VERSION
-from .facts import MAX_ID, FactError, check_fact, check_int, depth_of, kind_of, parse_int
+from .facts import KINDS, MAX_ID, FactError, check_fact, check_int, depth_of, kind_of, parse_int, shown
 
 MAX_FILE = 64 << 20  # bytes of an export file, checked before it is read
 MAX_FILE_DEPTH = 12  # nesting of its JSON (a fact's body nests from 3 deep), checked before it is parsed
@@ -202,15 +202,13 @@ def _facts_of(doc: Any, where: str) -> list[Recalled]:
 
 
 def _shown(x: Any) -> str:
-    from .facts import shown
-
     return shown(x).encode("utf-8", "backslashreplace").decode()
 
 
 def _fact(i: int, x: Any) -> Recalled:
     if not isinstance(x, dict):
         raise _BadFact(f"facts[{i}]: {kind_of(x)}, expected an object", i)
-    what = f"facts[{i}]" + (f" ({x['kind']})" if x.get("kind") in BODIES_KINDS else "")
+    what = f"facts[{i}]" + (f" ({x['kind']})" if x.get("kind") in KINDS else "")
     try:
         unknown = sorted(set(x) - {"id", *FIELDS})
         if unknown:
@@ -233,4 +231,3 @@ def _shown_field(field: str) -> str:
 
 
 FIELDS = ("domain", "world", "kind", "key", "body", "mission", "agent", "run", "learned_at")
-BODIES_KINDS = ("source", "hazard", "avoid", "class", "escalation", "unlocked", "learned")
