@@ -3,9 +3,10 @@
 ; The world is warehouse.py beside this file: plain Python, its own map, its own oil,
 ; its own parked cart and its own loose gripper.  This file is only the agent's model of
 ; it: what the robot can do, and the hazards it has been told of.  A move off an oily
-; cell skids the robot back where it came from; a move into the parked cart bumps it and
-; that way is closed (blocked); the gripper may drop the box where it was picked up as the robot
-; moves off.  Creeping (slow, behind the empowering slow-down) does not skid.
+; cell skids the robot back where it came from (spill); a move into the parked cart's
+; cell bumps it and it stays where it was (bump: that way is blocked); a move with the box
+; may drop it where the robot was (drop: a loose grip).  Creeping (slow, behind the
+; empowering slow-down) does not skid.
 ;
 ; The ";@" lines are afplan declarations; every other PDDL tool ignores them.
 

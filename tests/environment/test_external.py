@@ -72,3 +72,8 @@ def test_a_bad_environment_stops_the_agent_cleanly(tmp_path, monkeypatch, how, c
         events = read_trace(trace)
         assert events[0]["type"] == "run" and events[-1]["type"] == "stopped"
         assert "environment stdout:" in events[-1]["reason"]
+
+
+def test_the_learner_cannot_be_given_an_environment():
+    r = afplan("run", WAREHOUSE[0], "--problem", WAREHOUSE[1], "--design", "q-learning", "--environment", "true")
+    assert r.returncode == 2 and "--environment: the q-learning designs" in r.stderr
