@@ -28,7 +28,8 @@ from .validate import validate
 
 UP_GROUNDINGS_LIMIT = 50_000
 # How unified.solve words a refusal of unified-planning's own (see _refused_by_unified_planning).
-UP_REFUSALS = ("unified-planning cannot read the task", "unified-planning's engine refused the task")
+UP_REFUSALS = ("unified-planning cannot read the task", "unified-planning's engine refused the task",
+               "Fast Downward's translator refused the task as unified-planning wrote it")
 FAST_DOWNWARD = "fast-downward"
 
 
@@ -95,9 +96,11 @@ def plan(task: PlanningTask, request: PlanRequest = PlanRequest()) -> PlanResult
 
 
 def _refused_by_unified_planning(result: PlanResult) -> bool:
-    """Did unified-planning itself refuse the task: its reader (a name it cannot take, a type
-    declared twice), or its engine (a problem kind it does not declare, its writer failing)?
-    Fast Downward refusing the task under it answers on the driver as it did there."""
+    """Did unified-planning refuse the task, or Fast Downward's translator what unified-planning
+    made of it: its reader (a name it cannot take, a type declared twice), its engine or writer
+    raising, or the translator refusing its rewrite (an action with an empty effect is written
+    with none)?  Fast Downward's search refusing a configuration's features (LM-cut and axioms)
+    answers on the driver as it did there: no second call."""
     return result.status is PlanStatus.UNSUPPORTED and result.reason.startswith(UP_REFUSALS)
 
 
@@ -130,9 +133,8 @@ def _through_unified(task: PlanningTask, request: PlanRequest, config: SearchCon
         solve_texts = _without_costs(task)
     engine_config = config if request.planner == FAST_DOWNWARD else None
     check = texts if _quantifiers_affordable(task) else None
-    fallback = request.route is Route.AUTO and request.planner == FAST_DOWNWARD
     return unified.run(unified.UnifiedCall(*solve_texts, request.planner, engine_config, deadline,
-                                           request.memory_mb, check, within_kind=fallback))
+                                           request.memory_mb, check))
 
 
 def checked(task: PlanningTask, result: PlanResult,

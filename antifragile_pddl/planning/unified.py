@@ -74,9 +74,6 @@ class UnifiedCall:
     deadline: float | None  # time.time(), which the child shares with the parent
     memory_mb: int | None
     check: tuple[str, str] | None  # (domain, problem) texts for unified-planning's validator
-    # Refuse a task beyond the kind the engine declares rather than let it try: the caller
-    # has the driver try instead (the route auto).
-    within_kind: bool = False
 
 
 Verdict = tuple[bool, str]  # unified-planning's validator: valid, and why not
@@ -183,7 +180,7 @@ def _status(up_status: Any) -> PlanStatus:
 
 
 def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig | None,
-          timeout: float | None = None, within_kind: bool = False) -> PlanResult:
+          timeout: float | None = None) -> PlanResult:
     """Read the task with unified-planning's PDDL reader and solve it with ``engine``, here.
 
     Unbounded while the model is built: callers that need a deadline or Ctrl-C
@@ -205,10 +202,6 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
         name, params = _engine_choice(engine, config)
         try:
             with env.factory.OneshotPlanner(name=name, params=params) as planner:
-                refused = _refused_kind(planner, problem) if within_kind else ""
-                if refused:
-                    return PlanResult(PlanStatus.UNSUPPORTED, None, label, time.perf_counter() - start,
-                                      refused, reason=f"{REFUSED}: {refused}")
                 result = planner.solve(problem, timeout=timeout, output_stream=io.StringIO())
         except MemoryError:
             raise
@@ -223,24 +216,19 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
                               for ai in result.plan.actions))
     log = "\n".join(m.message for m in result.log_messages or [])
     refused = re.search(r"translate exit code: (\d+)", log) if status is PlanStatus.ERROR else None
-    if refused and exit_status(int(refused.group(1))) is PlanStatus.UNSUPPORTED:
+    translator = bool(refused) and exit_status(int(refused.group(1))) is PlanStatus.UNSUPPORTED
+    if translator:
         status = PlanStatus.UNSUPPORTED  # the translator refused the task, as on the driver route
     reason = failure_reason(log) if status.is_failure and status is not PlanStatus.TIMEOUT else ""
+    if translator:
+        # what it read is unified-planning's rewrite (an empty effect left out, say), not afplan's PDDL
+        reason = f"{REWRITE_REFUSED}: {reason}"
     return PlanResult(status, plan, label, seconds, log, reason=reason)
 
 
 REFUSED = "unified-planning's engine refused the task"
 UNREADABLE = "unified-planning cannot read the task"
-
-
-def _refused_kind(planner: Any, problem: Any) -> str:
-    """Why the engine does not declare the task's kind, if it does not (a partly initialised
-    function, fractional costs): the route auto has the driver, which reads the PDDL itself,
-    try instead of letting the engine try."""
-    if planner.supports(problem.kind):
-        return ""
-    beyond = sorted(problem.kind.features - planner.supported_kind().features)
-    return f"its problem kind is beyond the engine's ({', '.join(beyond) or 'unknown features'})"
+REWRITE_REFUSED = "Fast Downward's translator refused the task as unified-planning wrote it"
 
 
 def engine_label(engine: str, config: SearchConfig | None) -> str:

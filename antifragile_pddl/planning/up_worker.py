@@ -56,7 +56,7 @@ def main() -> None:
 
 def _work(job: UnifiedCall):
     timeout = None if job.deadline is None else max(0.01, job.deadline - time.time())
-    result = solve(job.domain_text, job.problem_text, job.engine, job.config, timeout, job.within_kind)
+    result = solve(job.domain_text, job.problem_text, job.engine, job.config, timeout)
     if job.check is None or result.status is not PlanStatus.SOLVED or result.plan is None:
         return result, None
     return result, up_verdict(*job.check, result.plan)

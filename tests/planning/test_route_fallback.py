@@ -76,35 +76,44 @@ def test_a_type_declared_twice_is_planned_by_the_driver_on_the_cli_plan_and_run(
     assert "1/1 missions achieved" in ran.stdout
 
 
-# A function initialised for some objects only: unified-planning's Fast Downward engine does
-# not declare that kind (UNDEFINED_INITIAL_NUMERIC); Fast Downward's driver plans it.
-PARTLY_DOMAIN = """(define (domain depot)
+# A "wait" action whose effect is empty: unified-planning writes it with no :effect at all,
+# which Fast Downward's translator refuses (exit code 31); the driver, on afplan's PDDL,
+# plans the task.
+WAIT_DOMAIN = """(define (domain depot)
   (:requirements :strips :typing :action-costs)
   (:types room)
   (:predicates (at ?r - room) (link ?a ?b - room))
-  (:functions (total-cost) - number (capacity ?r - room) - number)
+  (:functions (total-cost) - number)
   (:action move :parameters (?a ?b - room) :precondition (and (at ?a) (link ?a ?b))
-    :effect (and (not (at ?a)) (at ?b) (increase (total-cost) 2))))"""
-PARTLY_PROBLEM = """(define (problem p) (:domain depot) (:objects a b - room)
-  (:init (at a) (link a b) (= (capacity a) 4) (= (total-cost) 0))
+    :effect (and (not (at ?a)) (at ?b) (increase (total-cost) 2)))
+  (:action wait :parameters (?r - room) :precondition (at ?r) :effect (and)))"""
+WAIT_PROBLEM = """(define (problem p) (:domain depot) (:objects a b - room)
+  (:init (at a) (link a b) (= (total-cost) 0))
   (:goal (at b)) (:metric minimize (total-cost)))"""
 
 
-def test_a_task_beyond_the_kind_the_engine_declares_goes_to_the_driver_on_the_route_auto():
-    task = _read(PARTLY_DOMAIN, PARTLY_PROBLEM)
+def test_a_task_the_engine_refuses_as_unified_planning_wrote_it_goes_to_the_driver():
+    task = _read(WAIT_DOMAIN, WAIT_PROBLEM)
+    up = plan(task, PlanRequest(route=Route.UP))
+    assert up.status is PlanStatus.UNSUPPORTED and "as unified-planning wrote it" in up.reason
     auto = plan(task, PlanRequest())
     assert auto.status is PlanStatus.SOLVED and auto.route == "driver"
-    assert auto.fallback.startswith("unified-planning's engine refused the task")
-    assert "UNDEFINED_INITIAL_NUMERIC" in auto.fallback and "driver planned it" in auto.fallback
+    assert auto.fallback.startswith("Fast Downward's translator refused the task as unified-planning wrote it")
+    assert "driver planned it" in auto.fallback
     assert [str(s) for s in auto.plan.steps] == ["(move a b)"]
-    up = plan(task, PlanRequest(route=Route.UP))  # forced, the engine is let try, and does
-    assert up.status is PlanStatus.SOLVED and up.route == "up" and not up.fallback
 
 
 def test_when_the_driver_refuses_too_its_answer_is_the_one_reported():
-    task = _read(PARTLY_DOMAIN.replace("(increase (total-cost) 2)", "(increase (total-cost) 1.5)"),
-                 PARTLY_PROBLEM)
+    task = _read(WAIT_DOMAIN.replace("(increase (total-cost) 2)", "(increase (total-cost) 1.5)"), WAIT_PROBLEM)
     auto = plan(task, PlanRequest())
     assert auto.status is PlanStatus.UNSUPPORTED and auto.route == "driver"
     assert "Fractional numbers are not supported" in auto.reason
-    assert "REAL_NUMBERS_IN_ACTIONS_COST" in auto.fallback and "driver answered unsupported" in auto.fallback
+    assert "as unified-planning wrote it" in auto.fallback and "driver answered unsupported" in auto.fallback
+
+
+def test_a_configuration_the_search_refuses_is_no_reason_for_a_second_call():
+    """LM-cut refuses conditional effects in Fast Downward's search, on either route alike."""
+    lamp = Path(__file__).parents[1] / "cli" / "conditional"
+    task = _read((lamp / "domain.pddl").read_text(), (lamp / "problem.pddl").read_text())
+    auto = plan(task, PlanRequest(config="optimal"))
+    assert auto.status is PlanStatus.UNSUPPORTED and auto.route == "up" and not auto.fallback
