@@ -205,6 +205,10 @@ def check_output_file(path: str | Path | None, option: str) -> None:
     p = Path(path)
     if p.is_dir():
         raise InputError(f"{option}: cannot write the file: it is a directory", Loc(str(path)))
+    if p.exists() and not p.is_file():  # a device or a pipe: opening it could block or consume
+        if not os.access(p, os.W_OK):
+            raise InputError(f"{option}: cannot write the file: Permission denied", Loc(str(path)))
+        return
     if p.exists():
         try:
             open(p, "a").close()  # opened for appending: nothing in it changes
@@ -281,8 +285,16 @@ def hold_trace(path: str | Path | None, option: str = "--trace") -> TraceLock | 
 
 def atomic_write(path: str | Path, text: str, option: str = "output") -> None:
     """Write ``text`` to ``path`` whole or not at all (a temporary file, then a rename);
-    missing parent directories are created."""
+    missing parent directories are created.  A path that exists and is no regular file (a
+    device such as /dev/null, a pipe) is written to as it is: a rename would replace it."""
     path = Path(path)
+    if path.exists() and not path.is_file() and not path.is_dir():
+        try:
+            with open(path, "w") as f:
+                f.write(text)
+        except OSError as e:
+            raise InputError(f"{option}: cannot write to it: {e.strerror}", Loc(str(path))) from None
+        return
     created = _make_parents(path, option)
     parent = path.absolute().parent
     try:

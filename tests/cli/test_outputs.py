@@ -213,3 +213,22 @@ def test_outputs_on_a_file_system_that_takes_no_files_are_refused_before_any_wor
     r = afplan(*args)
     assert r.returncode == 2 and "cannot write" in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert r.stdout == ""  # nothing ran
+
+
+def test_an_output_that_is_a_pipe_is_written_to_not_replaced(tmp_path):
+    """`-o /dev/null` once turned /dev/null into a regular file (the rename of a whole-or-
+    nothing write); a pipe shows the same without touching the machine's devices."""
+    import threading
+
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    got: list[str] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()))
+    reader.start()
+    r = afplan("plan", *WAREHOUSE, "--hidden", "allow", "--plan-file", str(fifo))
+    if not got:
+        with open(fifo, "w"):  # nothing opened the pipe: let the reader go
+            pass
+    reader.join(timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert fifo.is_fifo() and got and got[0].startswith("(")
