@@ -66,6 +66,8 @@ def command(domain, problem, planner, config, hidden, mode, plan_file, timeout, 
     result = guaranteed.result
     if guaranteed.note:
         note(guaranteed.note)
+    if result.fallback:
+        note(f"route auto: {result.fallback}")
     solved = result.status is PlanStatus.SOLVED and result.plan is not None
     if as_json:
         emit_json(_as_json(guaranteed, hidden, solved))
@@ -143,6 +145,7 @@ def _as_json(guaranteed, hidden: str, solved: bool) -> dict:
         "mode": guaranteed.mode.value if solved and guaranteed.mode else None,
         "valid": solved, "planner_s": round(result.planner_s, 4),
         "reason": result.reason or None,
+        "route": result.route or None, "fallback": result.fallback or None,
     }
 
 

@@ -4,6 +4,7 @@ planner, both routes)."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -70,6 +71,11 @@ def test_a_type_declared_twice_is_planned_by_the_driver_on_the_cli_plan_and_run(
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines()[:2] == ["(move hall lab)", "(survey lab yard)"]
     assert "(driver, lama-first)" in done.stderr
+    assert "route auto: unified-planning cannot read the task" in done.stderr  # why, said
+    as_json = subprocess.run([*AFPLAN, "plan", str(SURVEY / "domain.pddl"), str(SURVEY / "problem.pddl"),
+                              "--json"], capture_output=True, text=True, env=env, timeout=60)
+    got = json.loads(as_json.stdout)
+    assert got["route"] == "driver" and "declared more than once" in got["fallback"]
     ran = subprocess.run([*AFPLAN, "run", str(SURVEY / "domain.pddl"), "--scenario", str(SURVEY / "scenario.toml")],
                          capture_output=True, text=True, env=env, timeout=120)
     assert ran.returncode == 0, ran.stderr
