@@ -100,7 +100,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> N
                 tally = runner.run_jobs(todo, out_dir, results.append, workers=workers, scheduler=client,
                                         progress=progress, traces=traces)
             except BaseException as e:
-                results.finish(interrupted=True, **_counts(results, selected))
+                _finish_anyway(results, interrupted=True, **_counts(results, selected))
                 if not isinstance(e, KeyboardInterrupt):
                     raise
                 note(f"interrupted after {time.perf_counter() - start:.1f} s: {_summary(results, selected)}; "
@@ -115,6 +115,17 @@ def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> N
     finally:
         if client is not None:
             client.close()
+
+
+def _finish_anyway(results, **run) -> None:
+    """The end of an interrupted or failed run into meta.json if it can be: a results
+    directory that cannot take it (removed, full) must not hide why the run ended."""
+    from ..errors import AfplanError
+
+    try:
+        results.finish(**run)
+    except (AfplanError, OSError):
+        pass  # meta.json keeps this run unended, as after a kill
 
 
 def _counts(results, selected) -> dict:

@@ -17,6 +17,10 @@
     in between leaves the temporary file; the next batch into ``DIR`` renames it if its
     record was written, else removes it (the episode is played again).
 
+A fault of the file system during the run (a full disk, ``DIR`` made read-only or removed,
+``episodes.jsonl`` replaced) is an InputError naming the file, the episode and the cause:
+the lines written before it stay whole, so that ``--resume`` goes on once it is fixed.
+
 ``open_results`` checks everything it refuses before it writes anything, and holds a lock
 on ``episodes.jsonl`` while the batch runs (a second batch into the same ``DIR`` is
 refused rather than appending the same episodes twice).
@@ -24,7 +28,9 @@ refused rather than appending the same episodes twice).
 
 from __future__ import annotations
 
+import contextlib
 import datetime
+import errno
 import fcntl
 import importlib.metadata
 import json
@@ -139,26 +145,73 @@ class Results:
 
     def append(self, record: dict[str, Any]) -> None:
         """One line, on disk before this returns (flushed and fsynced); the record's traces
-        (``TRACE_TEXTS``, taken out of it) written first and named once the line is."""
+        (``TRACE_TEXTS``, taken out of it) written first and named once the line is.
+
+        A fault of the file system (a full disk, a directory made read-only, the directory
+        removed during the run) is an InputError naming the file and the episode: the lines
+        on disk before it stay whole, the episode is not recorded (``--resume`` plays it)."""
         texts = record.pop(TRACE_TEXTS, None) or {}
-        held = [_write_temporary(self.directory / name, text) for name, text in sorted(texts.items())]
+        job = record["id"]
+        self._check_in_place(f"cannot record episode {job}")  # before anything is written (or made again)
         line = (json.dumps(record, sort_keys=False, separators=(",", ":")) + "\n").encode()
-        view = memoryview(line)
-        while view:
-            view = view[os.write(self._fd, view):]
-        os.fsync(self._fd)
-        self.records.setdefault(record["id"], record)
-        for tmp, path in held:
-            os.replace(tmp, path)
-        if held:
-            _fsync_dir(self.directory / TRACES)
+        held: list[tuple[Path, Path]] = []
+        writing = self.directory / EPISODES
+        try:
+            for name, text in sorted(texts.items()):
+                writing = self.directory / name
+                held.append(_write_temporary(writing, text))
+            writing = self.directory / EPISODES
+            _append_line(self._fd, line)
+        except OSError as e:
+            for tmp, _ in held:
+                with contextlib.suppress(OSError):
+                    tmp.unlink()
+            self._check_in_place(f"cannot record episode {job}")  # the directory removed: say that
+            raise _fault(writing, f"cannot record episode {job}", e) from None
+        self._check_in_place(f"cannot record episode {job}")  # removed while it was written: lost
+        self.records.setdefault(job, record)
+        try:
+            for tmp, path in held:
+                writing = path
+                os.replace(tmp, path)
+            if held:
+                _fsync_dir(self.directory / TRACES)
+        except OSError as e:  # the record is on disk: the next batch into DIR names the trace
+            self._check_in_place(f"cannot name the trace of episode {job}")
+            raise _fault(writing, f"cannot name the trace of episode {job}", e) from None
 
     def finish(self, **run: Any) -> None:
-        """The end of this run (and its counts) into meta.json."""
+        """The end of this run (and its counts) into meta.json (an InputError if it cannot be)."""
+        path = self.directory / META
+        self._check_in_place("cannot record the end of the run")
         now = _now()
         self.meta["end"] = now
         self.meta["runs"][-1].update(end=now, **run)
-        _write_json(self.directory / META, self.meta)
+        try:
+            _write_json(path, self.meta)
+        except OSError as e:
+            raise _fault(path, "cannot record the end of the run", e) from None
+
+    def _check_in_place(self, what: str) -> None:
+        """An InputError unless ``episodes.jsonl`` is still the file this batch appends to: an
+        ``rm -rf DIR`` during the run leaves it appending to a file no name leads to."""
+        path = self.directory / EPISODES
+        if self._fd < 0:
+            return
+        held = os.fstat(self._fd)
+        try:
+            named = os.stat(path)
+        except OSError:
+            named = None
+        if held.st_nlink and named is not None and (named.st_dev, named.st_ino) == (held.st_dev, held.st_ino):
+            return
+        if not held.st_nlink:
+            gone = ("the results directory was removed during the run" if not self.directory.is_dir()
+                    else "it was removed during the run")
+            raise InputError(f"{what}: {gone}, and the {len(self.records)} episodes recorded in it with it; "
+                             "run the batch again", Loc(str(path)))
+        raise InputError(f"{what}: it was moved or replaced during the run (the records are in the file it "
+                         "was); put that file back and run the same command again with --resume", Loc(str(path)))
 
     def close(self) -> None:
         if self._fd >= 0:
@@ -226,14 +279,51 @@ def trace_name(job_id: str, suffix: str = "") -> str:
 
 
 def _write_temporary(path: Path, text: str) -> tuple[Path, Path]:
-    """``text`` into ``.<name>.tmp`` beside ``path``, fsynced; (that file, ``path``)."""
+    """``text`` into ``.<name>.tmp`` beside ``path``, fsynced; (that file, ``path``).  On an
+    error the temporary file is removed."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}{TMP}")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
+    try:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
     return tmp, path
+
+
+def _append_line(fd: int, line: bytes) -> None:
+    """``line`` at the end of ``fd``, fsynced; on an error (a full disk mid-line, a failed
+    fsync) the file is cut back to what it was, its lines whole."""
+    size = os.fstat(fd).st_size
+    try:
+        view = memoryview(line)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fsync(fd)
+    except OSError:
+        with contextlib.suppress(OSError):
+            os.ftruncate(fd, size)
+        raise
+
+
+_NO_SPACE = (errno.ENOSPC, errno.EDQUOT)
+_NOT_WRITABLE = (errno.EACCES, errno.EPERM, errno.EROFS)
+
+
+def _fault(path: Path, what: str, e: OSError) -> InputError:
+    """``PATH: what: cause; what to do``, for a file-system fault during the run."""
+    if e.errno in _NO_SPACE:
+        fix = "free space on its disk"
+    elif e.errno in _NOT_WRITABLE:
+        fix = f"make '{path.parent}' writable"
+    else:
+        fix = "fix that"
+    cause = e.strerror or str(e)
+    return InputError(f"{what}: {cause}; {fix} and run the same command again with --resume", Loc(str(path)))
 
 
 def settle_traces(directory: Path, records: list[dict[str, Any]]) -> None:
