@@ -7,7 +7,7 @@ state space: the states reachable from the mission's start (``explore_mdp``), ea
 least expected total cost to the goal (value iteration) and the greedy step of each
 state; acting by it is the expected-cost optimum such an agent could reach.
 
-**Outcomes and their probabilities** are the environment's (``environment.py``), on the
+**Outcomes and their probabilities** are the environment's (``environment/__init__.py``), on the
 successors of the outcome graph (``outcome_graph.OutcomeBuilder``, the same hazard-trigger
 convention): instead of the step, the triggered ground hazards striking on it whose
 source holds are drawn -- in the environment's order (schema, then binding), those with

@@ -5,7 +5,7 @@ The graph (``explore_outcomes``) holds the states reachable
 from a mission's starts.  For each state s that is not a goal state and each ground
 action a of the action set applicable in s (Act_v following the visibility of s, as
 everywhere in the analysis), the *outcome set* of the step (s, a) follows the
-environment (``environment.py``) and the hazard-trigger convention:
+environment (``environment/__init__.py``) and the hazard-trigger convention:
 
 - a's own successor a(s), always first;
 - the consequence h(s) of every ground hazard h that strikes when a is executed in s
