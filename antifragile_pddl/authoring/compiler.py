@@ -105,11 +105,28 @@ def compile_task(
     out_problem = replace(problem, domain=domain.name, init=tuple(init_atoms), numeric_init=numeric,
                           goal=goal, metric=metric, requirements=())
     out_domain = replace(out_domain, requirements=requirements(out_domain, domain.requirements))
+    out_domain, out_problem = _declared_constants(out_domain, out_problem)
     roles = {r.action: r for r in authored.roles}
     kept = {a.name for a in actions}
     hidden = frozenset(a for a in kept if a in roles and roles[a].partition is Partition.HIDDEN)
     return CompiledTask(out_domain, out_problem, action_set, frozenset(v for v in gated if v in visible),
                         hidden, penalty if action_set is ActionSet.COSTS else 0, not own_costs)
+
+
+def _declared_constants(domain: m.Domain, problem: m.Problem) -> tuple[m.Domain, m.Problem]:
+    """The objects the actions name that the domain does not declare (a domain naming its
+    problem's objects; first-responders' ``hurt``, which nobody declares) written as the
+    domain's constants: Fast Downward's translator and unified-planning refuse a domain's
+    action naming anything else ("Undefined object")."""
+    declared = {c.name for c in domain.constants}
+    used = {arg for a in domain.actions for atom in (*m.atoms_of(a.precondition), *m.atoms_of(a.effect))
+            for arg in atom.args if not arg.startswith("?")}
+    moved = tuple(o for o in problem.objects if o.name in used and o.name not in declared)
+    if not moved:
+        return domain, problem
+    names = {o.name for o in moved}
+    return (replace(domain, constants=domain.constants + moved),
+            replace(problem, objects=tuple(o for o in problem.objects if o.name not in names)))
 
 
 def _initial_state(authored: AuthoredDomain, problem: m.Problem, init, visible):

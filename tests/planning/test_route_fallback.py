@@ -123,3 +123,24 @@ def test_a_configuration_the_search_refuses_is_no_reason_for_a_second_call():
     task = _read((lamp / "domain.pddl").read_text(), (lamp / "problem.pddl").read_text())
     auto = plan(task, PlanRequest(config="optimal"))
     assert auto.status is PlanStatus.UNSUPPORTED and auto.route == "up" and not auto.fallback
+
+
+# An action naming an object the domain does not declare (`hall`): the problem names it, or
+# nobody does (FOND first-responders' `hurt`).  Both planners refuse such a domain as it is
+# ("Undefined object"); afplan writes the name as the domain's constant, and both plan it.
+HALL_DOMAIN = """(define (domain dc) (:requirements :strips :typing) (:types room)
+  (:predicates (at ?r - room) (link ?a ?b - room))
+  (:action move :parameters (?b - room) :precondition (and (at hall) (link hall ?b))
+    :effect (and (not (at hall)) (at ?b))))"""
+
+
+def test_an_object_an_action_names_and_the_domain_does_not_declare_is_written_as_a_constant():
+    for objects in ("b - room", "b hall - room"):  # nobody declares it; the problem does
+        task = _read(HALL_DOMAIN, f"""(define (problem p) (:domain dc) (:objects {objects})
+          (:init (at hall) (link hall b)) (:goal (at b)))""")
+        assert [c.name for c in task.domain.constants] == ["hall"]
+        assert [o.name for o in task.problem.objects] == ["b"]
+        for route in (Route.UP, Route.DRIVER):
+            got = plan(task, PlanRequest(route=route))
+            assert got.status is PlanStatus.SOLVED and not got.fallback, (route, got.reason)
+            assert [str(s) for s in got.plan.steps] == ["(move b)"]
