@@ -82,3 +82,14 @@ def to_pddl(c: Case, name: str, actions: dict[str, str], declarations: list[str]
     problem = f"""(define (problem p) (:domain {name}) (:objects {objects} - st)
   (:init (at s{c.missions[0][0]}) {' '.join(facts)}) (:goal (at s0)))"""
     return domain, problem
+
+
+def explicit_system(c: Case, edges: list):
+    """The oracle's explicit system of ``c``: ``edges`` (the actions, at both visibilities of
+    act-b as the test wants them) and every hazard pair at both visibilities, what the hazard
+    does to visible-act-b applied."""
+    import oracle
+
+    hazards = [oracle.Hazard(h.name, state(s, v), state(t, {GAIN: 1, LOSS: 0, KEEP: v}[h.visibility]), h.triggers)
+               for h in c.schemas for s, t in h.pairs for v in (0, 1)]
+    return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))

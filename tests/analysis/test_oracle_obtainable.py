@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 import oracle
-from place_systems import GAIN, KEEP, LOSS, Case, Schema, state, system_of, to_pddl
+from place_systems import GAIN, KEEP, LOSS, Case, Schema, explicit_system, state, system_of, to_pddl
 from antifragile_pddl.analysis import unlock as ul
 from antifragile_pddl.analysis.evaluate import Evaluations
 from antifragile_pddl.analysis.system import System
@@ -55,13 +55,7 @@ def explicit(c: Case, empowering: bool) -> oracle.ExplicitSystem:
                 edges.append(oracle.Edge(state(s, v), ACTION[a], state(t, v)))
             elif a == "e" and empowering:
                 edges.append(oracle.Edge(state(s, v), "emp", state(t, 1)))
-    hazards = []
-    for h in c.schemas:
-        for s, t in h.pairs:
-            for v in (0, 1):
-                after = {GAIN: 1, LOSS: 0, KEEP: v}[h.visibility]
-                hazards.append(oracle.Hazard(h.name, state(s, v), state(t, after), h.triggers))
-    return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))
+    return explicit_system(c, edges)
 
 
 def build(c: Case) -> System:

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import oracle
-from place_systems import GAIN, KEEP, LOSS, Case, Schema, state, system_of, to_pddl
+from place_systems import GAIN, KEEP, LOSS, Case, Schema, explicit_system, state, system_of, to_pddl
 from antifragile_pddl.analysis.verdicts import Properties
 from antifragile_pddl.analysis.evaluate import evaluate
 from antifragile_pddl.analysis.system import System
@@ -47,13 +47,7 @@ def explicit(c: Case) -> oracle.ExplicitSystem:
         for v in (0, 1):
             if a == "a" or v == 1:  # act-b applies only where it is visible
                 edges.append(oracle.Edge(state(s, v), f"act-{a}", state(t, v)))
-    hazards = []
-    for h in c.schemas:
-        for s, t in h.pairs:
-            for v in (0, 1):
-                after = {GAIN: 1, LOSS: 0, KEEP: v}[h.visibility]
-                hazards.append(oracle.Hazard(h.name, state(s, v), state(t, after), h.triggers))
-    return oracle.ExplicitSystem(2 * c.places, tuple(dict.fromkeys(edges)), tuple(hazards))
+    return explicit_system(c, edges)
 
 
 def build(c: Case) -> System:
