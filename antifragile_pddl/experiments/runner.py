@@ -34,6 +34,10 @@ tasks than threads).  afplan's policy -- the episode a dead worker was playing i
 more -- is a scheduler with ``allowed-failures: 1`` and ``worker-saturation: 1.0`` (Dask's
 defaults are 3 and 1.1); ``cluster_notes`` says so when the scheduler has other settings.
 A result that a worker died holding before it was fetched is computed again.
+The scheduler lost (killed, its machine gone), its client cancels every task of the batch at
+once and tries to reconnect; the batch then ends with an InputError (exit 2) saying how many of
+its episodes it recorded (each a whole line, kept for ``--resume``), the client closed without
+the traceback its cut-short reconnecting would log.  Dask's workers stop without their scheduler.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import dataclasses
+import logging
 import multiprocessing
 import multiprocessing.connection
 import os
@@ -52,6 +57,7 @@ import tempfile
 import threading
 import time
 import uuid
+from concurrent.futures import CancelledError
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator
@@ -379,43 +385,108 @@ def _absolute(job: Job, cwd: Path) -> Job:
 
 def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRecord,
               stop: threading.Event, progress: Progress | None, traces: bool) -> None:
-    from distributed import as_completed
-
-    from .on_dask import CachesPlugin, play
-
+    """The jobs as tasks on the cluster, each record handed on as its task finishes; the
+    scheduler lost (its client cancels every future at once, ``_Lost``): an InputError."""
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     owned = isinstance(scheduler, str)
+    address = scheduler if owned else getattr(client.scheduler, "address", "?")
+    recorded = 0
+
+    def counted(r: dict) -> None:
+        nonlocal recorded
+        record(r)
+        recorded += 1
+
+    futures: list = []
+    lost = False
+    try:
+        try:
+            futures, by_key = _submit(client, jobs, out_dir, traces)
+            _collect(client, futures, by_key, str(Path(out_dir).absolute()), counted, stop, progress)
+        except (OSError, CancelledError, TimeoutError):  # a call to the scheduler cut short
+            if client.status == "running":
+                raise
+            lost = True
+        except _Lost:
+            lost = True
+        if lost:
+            _close_quietly(client)
+            raise InputError(f"--scheduler: the Dask scheduler at {address} stopped answering ({recorded} of "
+                             f"this run's {len(jobs)} episodes recorded in {out_dir}); start it and its "
+                             "workers again and run the same command with --resume") from None
+    finally:
+        unfinished = [f for f in futures if f.status == "pending"]
+        if unfinished and client.status == "running":
+            with contextlib.suppress(Exception):
+                client.cancel(unfinished, force=True)
+        if owned:
+            client.close()
+
+
+class _Lost(Exception):
+    """The client lost its scheduler, and with it every task of the batch."""
+
+
+def _submit(client, jobs: list[Job], out_dir: str | Path, traces: bool) -> tuple[list, dict[tuple, Job]]:
+    from .on_dask import CachesPlugin, play
+
     cwd = Path.cwd()
     out = str(Path(out_dir).absolute())
     token = uuid.uuid4().hex[:12]
     by_key: dict[tuple, Job] = {}
     futures = []
+    client.register_plugin(CachesPlugin())  # each worker's caches, kept between its episodes
+    for i, job in enumerate(jobs):
+        key = (TASK, job.id, token)  # one task group ("afplan-episode"), a key per job and run
+        by_key[key] = job
+        futures.append(client.submit(play, _absolute(job, cwd), out, traces, key=key, pure=False,
+                                     retries=0, priority=-i))
+    return futures, by_key
+
+
+def _collect(client, futures: list, by_key: dict[tuple, Job], out: str, record: OnRecord,
+             stop: threading.Event, progress: Progress | None) -> None:
+    from distributed import as_completed
+
+    pending = as_completed(futures, loop=client.loop)
+    while not stop.is_set() and not pending.is_empty():
+        if client.status != "running":  # reconnecting (its futures cancelled) or closed
+            raise _Lost
+        for future in pending.next_batch(block=False):
+            if future.status in ("lost", "pending"):  # finished, then its worker died with the result:
+                pending.add(future)  # the scheduler runs it again
+                continue
+            if future.status == "cancelled" and _cancelled_because(future) == "scheduler-connection-lost":
+                raise _Lost
+            record(_dask_record(future, by_key[future.key], out))
+            future.release()
+        if progress is not None:
+            progress.tick()
+        if not pending.has_ready():
+            time.sleep(POLL_S / 5)
+
+
+def _cancelled_because(future) -> str:
+    """Why Dask cancelled ``future`` (``FutureCancelledError.reason``)."""
     try:
-        client.register_plugin(CachesPlugin())  # each worker's caches, kept between its episodes
-        for i, job in enumerate(jobs):
-            key = (TASK, job.id, token)  # one task group ("afplan-episode"), a key per job and run
-            by_key[key] = job
-            futures.append(client.submit(play, _absolute(job, cwd), out, traces, key=key, pure=False,
-                                         retries=0, priority=-i))
-        pending = as_completed(futures, loop=client.loop)
-        while not stop.is_set() and not pending.is_empty():
-            for future in pending.next_batch(block=False):
-                if future.status in ("lost", "pending"):  # finished, then its worker died with the result:
-                    pending.add(future)  # the scheduler runs it again
-                    continue
-                record(_dask_record(future, by_key[future.key], out))
-                future.release()
-            if progress is not None:
-                progress.tick()
-            if not pending.has_ready():
-                time.sleep(POLL_S / 5)
+        future.result(timeout=POLL_S)
+    except CancelledError as e:
+        return getattr(e, "reason", "unknown")
+    except Exception:
+        pass
+    return "unknown"
+
+
+def _close_quietly(client) -> None:
+    """Close a client that lost its scheduler: its reconnecting, cut short, would log a traceback."""
+    log = logging.getLogger("distributed.client")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)
+    try:
+        with contextlib.suppress(Exception):
+            client.close(timeout=POLL_S * 20)
     finally:
-        unfinished = [f for f in futures if f.status == "pending"]
-        if unfinished:
-            with contextlib.suppress(Exception):
-                client.cancel(unfinished, force=True)
-        if owned:
-            client.close()
+        log.setLevel(level)
 
 
 def _dask_record(future, job: Job, out_dir: str) -> dict:
