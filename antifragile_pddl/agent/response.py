@@ -150,7 +150,9 @@ def pred_v(room: Room, k: Knowledge, s: Situation) -> tuple[Knowledge, Outcome]:
     if isinstance(found, Stop):
         return k, found
     if not found.found:
-        return k, Stop("external support needed: no plan even with every hidden action")
+        # with every hidden action no plan: no unlock set helps, the analysis's "pathological"
+        return k, Stop("external support needed: no plan even with every hidden action: the agent cannot "
+                       "obtain any unlock set that helps from here")
     needed, scope = for_all_missions(room, k, hidden_visibility(k, found), rec)
     if isinstance(needed, Stop):
         return k, needed

@@ -131,8 +131,11 @@ def test_the_agent_keeps_the_analysis_promise(case):
     if v["pathological"] and all(m.start is not None for m in sc.missions):
         # (a mission without a start starts, for the analysis, wherever any plan of the one
         # before can end -- a dropped cup included -- not only where the agent's plans end)
-        assert any("external support" in f["reason"] for run in runs for f, _, _ in _failures(run, sc)), \
+        said = [f["reason"] for run in runs for f, _, _ in _failures(run, sc)]
+        assert any("external support" in why for why in said), \
             f"{case}: the analysis says pathological, and the agent never asked for external support"
+        # with the analysis's reason (classify: "the agent cannot obtain any unlock set that helps")
+        assert any("cannot obtain any unlock set that helps" in why for why in said), said
         return
     robust = v["visible"]["robust"] or (v["unlock"]["robust"] or {}).get("obtainable")
     told = not sc.world_facts and sc.environment.hazard_probability == 1
