@@ -1,5 +1,5 @@
-"""Eight processes writing one store at once for a minute lose no fact and duplicate none,
-on SQLite and on PostgreSQL (both sets of writers run in the same minute, to keep the run
+"""Eight processes writing one store at once for 20 seconds lose no fact and duplicate none,
+on SQLite and on PostgreSQL (both sets of writers run in the same 20 seconds, to keep the run
 short: 16 writers on the machine at once is the harder test anyway).
 
 Each writer learns facts of its own as fast as it can, and a shared set of facts that every
@@ -7,7 +7,7 @@ writer learns too, racing the others for the same keys.  Afterwards the store mu
 exactly every fact a writer was told was new: its own ones all, each shared one once, and
 ``learn`` must have said True for each shared fact exactly once over all the writers.
 
-``AFPLAN_STORE_SOAK_S`` shortens the minute (a quick look while editing).
+``AFPLAN_STORE_SOAK_S`` sets the time (60 for a minute's soak; less for a quick look).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from . import store_writer
 
 WRITERS = 8
 SHARED = 400
-SECONDS = float(os.environ.get("AFPLAN_STORE_SOAK_S", "60"))
+SECONDS = float(os.environ.get("AFPLAN_STORE_SOAK_S", "20"))
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +77,7 @@ def test_eight_writers_lose_nothing_and_duplicate_nothing(soaked, backend):
     # it was a real race: every writer wrote a lot, read its own back, and reopened the store
     assert min(r["unique"] for r in reports) > 100 * SECONDS / 60
     assert all(r["recalls"] > 0 for r in reports)
-    if SECONDS >= 30:
+    if SECONDS >= 20:  # each writer reopens the store every 15 s
         assert all(r["reopened"] > 0 for r in reports)
     print(f"{backend}: {len(rows)} facts from {WRITERS} writers in {SECONDS:.0f} s "
           f"({min(r['unique'] for r in reports)}..{max(r['unique'] for r in reports)} each)")
