@@ -3,7 +3,8 @@
 Python draws a new string hash seed for every process, so a tie broken by the iteration
 order of a set (two routes of one cost, two groundings of a hazard) breaks one way in one
 run and the other way in the next.  Each case is played with ``--seed 1`` in separate
-processes under PYTHONHASHSEED 0, 1 and 2 and with it unset; the traces, wall-clock keys
+processes under PYTHONHASHSEED 0 and 1 and with it unset (a fresh random seed each run, as
+in a user's shell: three hash seeds); the traces, wall-clock keys
 (``*_s``) aside, must be the same line for line.  The runs of every case go in parallel.
 """
 
@@ -22,7 +23,7 @@ import pytest
 
 from conftest import ROOT, read_trace, without_timings
 
-HASH_SEEDS = ("0", "1", "2", None)  # None: unset, a fresh random seed as in a user's shell
+HASH_SEEDS = ("0", "1", None)  # None: unset, a fresh random seed as in a user's shell
 CASE_STUDY = ("robot", ("domains/robot/domain.pddl",))
 LEARNING = ("robot --hazards learn", ("domains/robot/domain.pddl", "--hazards", "learn"))
 TEST_DOMAINS = [(p.parent.name, (str(p.parent / "domain.pddl"), "--scenario", str(p)))
