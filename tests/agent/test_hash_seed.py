@@ -26,8 +26,9 @@ from conftest import ROOT, read_trace, without_timings
 HASH_SEEDS = ("0", "1", None)  # None: unset, a fresh random seed as in a user's shell
 CASE_STUDY = ("robot", ("domains/robot/domain.pddl",))
 LEARNING = ("robot --hazards learn", ("domains/robot/domain.pddl", "--hazards", "learn"))
+# (drone left out: its game takes 15 s a run, and it has the gusty drone's shape)
 TEST_DOMAINS = [(p.parent.name, (str(p.parent / "domain.pddl"), "--scenario", str(p)))
-                for p in sorted((ROOT / "tests/domains").glob("*/scenario.toml"))]
+                for p in sorted((ROOT / "tests/domains").glob("*/scenario.toml")) if p.parent.name != "drone"]
 ZOO = [(f"zoo/{p.parent.name}/{p.stem}", (str(p.parent / "domain.pddl"), "--scenario", str(p)))
        for p in sorted((ROOT / "tests/domains/zoo").glob("*/scenario*.toml"))]  # the user-written domains
 CASES = dict([CASE_STUDY, LEARNING, *TEST_DOMAINS, *ZOO])

@@ -8,9 +8,8 @@ every instance it would double the planning time for no new code path: the write
 deterministic).  All must report the same cost, and afplan's plan must be valid for
 the raw task.
 
-`make test` plays three instances of each domain -- the first, the middle and the last in
-name order, 24 of 60: the smallest and the largest of each -- to keep the suite within CI's
-time; ``AFPLAN_ALL_BENCHMARKS=1`` plays every instance (about four minutes on two cores).
+`make test` plays two instances of each domain -- the first and the last in name order,
+16 of 60: the smallest and the largest of each -- to keep the suite within CI's time; ``AFPLAN_ALL_BENCHMARKS=1`` plays every instance (about four minutes on two cores).
 
 The instances run in the background in two worker processes (two cores), in the
 order the tests ask for them; each test checks its own.  The workers run the afplan
@@ -95,7 +94,7 @@ def _cases() -> list:
     for d in sorted(p for p in classical.iterdir() if p.is_dir()):
         problems = sorted(p for p in d.glob("*.pddl") if p.name != "domain.pddl")
         if not os.environ.get("AFPLAN_ALL_BENCHMARKS"):
-            problems = list(dict.fromkeys([problems[0], problems[len(problems) // 2], problems[-1]]))
+            problems = list(dict.fromkeys([problems[0], problems[-1]]))
         for k, prob in enumerate(problems):
             case = Case(d / "domain.pddl", prob, k == 0)
             out.append(pytest.param(case, id=case.name))

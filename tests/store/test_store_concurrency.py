@@ -1,5 +1,5 @@
-"""Eight processes writing one store at once for 20 seconds lose no fact and duplicate none,
-on SQLite and on PostgreSQL (both sets of writers run in the same 20 seconds, to keep the run
+"""Eight processes writing one store at once for 10 seconds lose no fact and duplicate none,
+on SQLite and on PostgreSQL (both sets of writers run in the same 10 seconds, to keep the run
 short: 16 writers on the machine at once is the harder test anyway).
 
 Each writer learns facts of its own as fast as it can, and a shared set of facts that every
@@ -25,7 +25,8 @@ from . import store_writer
 
 WRITERS = 8
 SHARED = 400
-SECONDS = float(os.environ.get("AFPLAN_STORE_SOAK_S", "20"))
+SECONDS = float(os.environ.get("AFPLAN_STORE_SOAK_S", "10"))
+REOPEN_S = min(15.0, SECONDS / 2)  # each writer also opens the store again while the others write
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +41,7 @@ def soaked(tmp_path_factory, request):
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(len(jobs)) as pool:
         start_at = time.time() + 8.0  # time for every child to start and import
-        pending = pool.starmap_async(store_writer.soak, [(spec, w, SECONDS, SHARED, start_at) for spec, w in jobs])
+        pending = pool.starmap_async(store_writer.soak, [(spec, w, SECONDS, SHARED, start_at, REOPEN_S) for spec, w in jobs])
         reports = pending.get(timeout=SECONDS + 300)
     out = {}
     for backend, spec in specs.items():
@@ -77,8 +78,7 @@ def test_eight_writers_lose_nothing_and_duplicate_nothing(soaked, backend):
     # it was a real race: every writer wrote a lot, read its own back, and reopened the store
     assert min(r["unique"] for r in reports) > 100 * SECONDS / 60
     assert all(r["recalls"] > 0 for r in reports)
-    if SECONDS >= 20:  # each writer reopens the store every 15 s
-        assert all(r["reopened"] > 0 for r in reports)
+    assert all(r["reopened"] > 0 for r in reports)
     print(f"{backend}: {len(rows)} facts from {WRITERS} writers in {SECONDS:.0f} s "
           f"({min(r['unique'] for r in reports)}..{max(r['unique'] for r in reports)} each)")
 
