@@ -67,6 +67,12 @@ class PlanResult:
     fallback: str = ""  # why another route than the one chosen answered (route auto), if one did
 
 
+# How a failure reason begins when unified-planning refused the task, or Fast Downward's
+# translator what unified-planning made of it (the route auto then asks the driver: solve.py).
+UNREADABLE = "unified-planning cannot read the task"
+REFUSED = "unified-planning's engine refused the task"
+REWRITE_REFUSED = "Fast Downward's translator refused the task as unified-planning wrote it"
+
 # How a process out of memory says so: Python, the dynamic loader mapping a
 # library, C++ and the kernel's allocator.
 _OUT_OF_MEMORY = ("MemoryError", "failed to map segment", "bad_alloc", "Cannot allocate memory")

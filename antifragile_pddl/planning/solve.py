@@ -22,14 +22,12 @@ from ..pddl import model as m
 from ..pddl.writer import write_domain, write_problem
 from . import fast_downward
 from .plans import Plan
-from .results import DEFAULT_CONFIG, PlanResult, PlanStatus, SearchConfig, search_config
+from .results import (DEFAULT_CONFIG, REFUSED, REWRITE_REFUSED, UNREADABLE, PlanResult, PlanStatus,
+                      SearchConfig, search_config)
 from .task import PlanningTask
 from .validate import validate
 
 UP_GROUNDINGS_LIMIT = 50_000
-# How unified.solve words a refusal of unified-planning's own (see _refused_by_unified_planning).
-UP_REFUSALS = ("unified-planning cannot read the task", "unified-planning's engine refused the task",
-               "Fast Downward's translator refused the task as unified-planning wrote it")
 FAST_DOWNWARD = "fast-downward"
 
 
@@ -101,7 +99,7 @@ def _refused_by_unified_planning(result: PlanResult) -> bool:
     raising, or the translator refusing its rewrite (an action with an empty effect is written
     with none)?  Fast Downward's search refusing a configuration's features (LM-cut and axioms)
     answers on the driver as it did there: no second call."""
-    return result.status is PlanStatus.UNSUPPORTED and result.reason.startswith(UP_REFUSALS)
+    return result.status is PlanStatus.UNSUPPORTED and result.reason.startswith((UNREADABLE, REFUSED, REWRITE_REFUSED))
 
 
 def _on_the_driver(refused: PlanResult, texts: tuple[str, str], config: SearchConfig | None,

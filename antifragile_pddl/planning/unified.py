@@ -46,7 +46,8 @@ from ..errors import InputError
 from . import processes
 from .fast_downward import exit_status
 from .plans import Plan, Step
-from .results import PlanResult, PlanStatus, SearchConfig, failure_reason, out_of_memory
+from .results import (REFUSED, REWRITE_REFUSED, UNREADABLE, PlanResult, PlanStatus, SearchConfig,
+                      failure_reason, out_of_memory)
 
 ISOLATED = {
     "fast-downward": "IsolatedFastDownward",
@@ -224,11 +225,6 @@ def solve(domain_text: str, problem_text: str, engine: str, config: SearchConfig
         # what it read is unified-planning's rewrite (an empty effect left out, say), not afplan's PDDL
         reason = f"{REWRITE_REFUSED}: {reason}"
     return PlanResult(status, plan, label, seconds, log, reason=reason)
-
-
-REFUSED = "unified-planning's engine refused the task"
-UNREADABLE = "unified-planning cannot read the task"
-REWRITE_REFUSED = "Fast Downward's translator refused the task as unified-planning wrote it"
 
 
 def engine_label(engine: str, config: SearchConfig | None) -> str:
