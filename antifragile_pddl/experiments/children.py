@@ -15,7 +15,6 @@ The batch's local workers (``runner.py``) and a fleet's agents (``fleet.py``) ar
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import multiprocessing.connection
 import os
 import signal
@@ -25,8 +24,9 @@ import time
 from pathlib import Path
 from typing import Any, Iterable, Protocol
 
+from ..planning.processes import set_death_signal
+
 GRACE_S = 5.0  # for a terminated child to unwind before it is killed
-PR_SET_PDEATHSIG = 1
 
 
 class Child(Protocol):
@@ -104,9 +104,8 @@ def become_child(parent: int) -> None:
     already has."""
     signal.signal(signal.SIGTERM, _unwind)
     signal.signal(signal.SIGINT, _ignore)  # a handler, not SIG_IGN: what it starts gets the default back
-    if sys.platform.startswith("linux"):
-        with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    with contextlib.suppress(OSError, AttributeError):
+        set_death_signal(signal.SIGTERM)
     if os.getppid() != parent:
         raise SystemExit(1)
 

@@ -148,8 +148,7 @@ def _in_child(memory_bytes: int | None) -> None:
     """The child of ``run``, before it executes the program: SIGKILLed when its caller dies
     (a SIGKILLed afplan or batch worker: its programs' own children are swept by whoever
     survives, ``sweep``), its address space limited."""
-    if sys.platform.startswith("linux"):
-        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    set_death_signal(signal.SIGKILL)
     if memory_bytes is not None:
         import resource
 
@@ -358,10 +357,16 @@ def _child(target: str, cwd: str, env: dict[str, str]) -> None:
     getattr(importlib.import_module(module), function)()
 
 
-def _die_with_parent() -> None:
+def set_death_signal(sig: int) -> None:
+    """On Linux, ``sig`` comes to this process when its parent dies (``PR_SET_PDEATHSIG``);
+    elsewhere nothing."""
     if sys.platform.startswith("linux"):
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, sig)
+
+
+def _die_with_parent() -> None:
+    set_death_signal(signal.SIGKILL)
+    if sys.platform.startswith("linux"):
         if _IMPORTED_IN != os.getpid() and os.getppid() != _IMPORTED_IN:
             os._exit(1)  # the server died before the prctl: no death signal will come
     # A write end of the pipe whose closing tells the server that afplan is gone: kept
