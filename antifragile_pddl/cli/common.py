@@ -205,7 +205,7 @@ def check_output_file(path: str | Path | None, option: str) -> None:
     p = Path(path)
     if p.is_dir():
         raise InputError(f"{option}: cannot write the file: it is a directory", Loc(str(path)))
-    if p.exists() and not p.is_file():  # a device or a pipe: opening it could block or consume
+    if _special(p):  # a device or a pipe: opening it could block or consume
         if not os.access(p, os.W_OK):
             raise InputError(f"{option}: cannot write the file: Permission denied", Loc(str(path)))
         return
@@ -283,12 +283,17 @@ def hold_trace(path: str | Path | None, option: str = "--trace") -> TraceLock | 
     return click.get_current_context().with_resource(trace_output(path, option))
 
 
+def _special(path: Path) -> bool:
+    """Is ``path`` there and neither a regular file nor a directory (a device, a pipe)?"""
+    return path.exists() and not path.is_file() and not path.is_dir()
+
+
 def atomic_write(path: str | Path, text: str, option: str = "output") -> None:
     """Write ``text`` to ``path`` whole or not at all (a temporary file, then a rename);
     missing parent directories are created.  A path that exists and is no regular file (a
     device such as /dev/null, a pipe) is written to as it is: a rename would replace it."""
     path = Path(path)
-    if path.exists() and not path.is_file() and not path.is_dir():
+    if _special(path):
         try:
             with open(path, "w") as f:
                 f.write(text)

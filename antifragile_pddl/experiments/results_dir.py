@@ -152,7 +152,8 @@ class Results:
         on disk before it stay whole, the episode is not recorded (``--resume`` plays it)."""
         texts = record.pop(TRACE_TEXTS, None) or {}
         job = record["id"]
-        self._check_in_place(f"cannot record episode {job}")  # before anything is written (or made again)
+        what = f"cannot record episode {job}"
+        self._check_in_place(what)  # before anything is written (or made again)
         line = (json.dumps(record, sort_keys=False, separators=(",", ":")) + "\n").encode()
         held: list[tuple[Path, Path]] = []
         writing = self.directory / EPISODES
@@ -166,9 +167,9 @@ class Results:
             for tmp, _ in held:
                 with contextlib.suppress(OSError):
                     tmp.unlink()
-            self._check_in_place(f"cannot record episode {job}")  # the directory removed: say that
-            raise _fault(writing, f"cannot record episode {job}", e) from None
-        self._check_in_place(f"cannot record episode {job}")  # removed while it was written: lost
+            self._check_in_place(what)  # the directory removed: say that
+            raise _fault(writing, what, e) from None
+        self._check_in_place(what)  # removed while it was written: lost
         self.records.setdefault(job, record)
         try:
             for tmp, path in held:
@@ -195,9 +196,9 @@ class Results:
     def _check_in_place(self, what: str) -> None:
         """An InputError unless ``episodes.jsonl`` is still the file this batch appends to: an
         ``rm -rf DIR`` during the run leaves it appending to a file no name leads to."""
-        path = self.directory / EPISODES
         if self._fd < 0:
             return
+        path = self.directory / EPISODES
         held = os.fstat(self._fd)
         try:
             named = os.stat(path)

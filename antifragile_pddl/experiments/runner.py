@@ -398,7 +398,6 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
         recorded += 1
 
     futures: list = []
-    lost = False
     try:
         try:
             futures, by_key = _submit(client, jobs, out_dir, traces)
@@ -406,14 +405,12 @@ def _run_dask(jobs: list[Job], out_dir: str | Path, scheduler: Any, record: OnRe
         except (OSError, CancelledError, TimeoutError):  # a call to the scheduler cut short
             if client.status == "running":
                 raise
-            lost = True
-        except _Lost:
-            lost = True
-        if lost:
-            _close_quietly(client)
-            raise InputError(f"--scheduler: the Dask scheduler at {address} stopped answering ({recorded} of "
-                             f"this run's {len(jobs)} episodes recorded in {out_dir}); start it and its "
-                             "workers again and run the same command with --resume") from None
+            raise _Lost from None
+    except _Lost:
+        _close_quietly(client)
+        raise InputError(f"--scheduler: the Dask scheduler at {address} stopped answering ({recorded} of "
+                         f"this run's {len(jobs)} episodes recorded in {out_dir}); start it and its "
+                         "workers again and run the same command with --resume") from None
     finally:
         unfinished = [f for f in futures if f.status == "pending"]
         if unfinished and client.status == "running":
