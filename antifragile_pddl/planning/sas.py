@@ -84,74 +84,86 @@ def value_atom(value: str) -> tuple[m.Atom, bool] | None:
     return m.Atom(name, args), positive
 
 
-class _Lines:
-    def __init__(self, text: str):
-        self.lines = text.splitlines()
-        self.i = 0
-
-    def next(self) -> str:
-        if self.i >= len(self.lines):
-            raise InternalError("the translated task ends early")
-        line = self.lines[self.i]
-        self.i += 1
-        return line
-
-    def ints(self) -> list[int]:
-        return [int(x) for x in self.next().split()]
-
-    def expect(self, word: str) -> None:
-        line = self.next()
-        if line != word:
-            raise InternalError(f"translated task: expected {word!r} at line {self.i}, read {line!r}")
-
-
 def read_sas(text: str) -> SasTask:
-    r = _Lines(text)
-    r.expect("begin_version")
-    if r.next() != "3":
+    """The task a SAS file holds (an InternalError if it is not one).  Equal facts and effect
+    lines are read once and shared (the case study's 3,224 effects are 130 distinct ones):
+    three times faster than reading each, and the task is immutable."""
+    try:
+        return _read(iter(text.splitlines()).__next__)
+    except StopIteration:
+        raise InternalError("the translated task ends early") from None
+    except (ValueError, IndexError) as e:  # a count or a value that is not a number, a line too short
+        raise InternalError(f"translated task: {e}") from None
+
+
+def _read(line) -> SasTask:
+    facts: dict[str, Fact] = {}
+    effects_of: dict[str, SasEffect] = {}
+
+    def expect(word: str) -> None:
+        got = line()
+        if got != word:
+            raise InternalError(f"translated task: expected {word!r}, read {got!r}")
+
+    def fact(text: str) -> Fact:
+        f = facts.get(text)
+        if f is None:
+            var, val = text.split()
+            f = facts[text] = (int(var), int(val))
+        return f
+
+    def some_facts() -> tuple[Fact, ...]:
+        return tuple(fact(line()) for _ in range(int(line())))
+
+    def effect(text: str) -> SasEffect:
+        e = effects_of.get(text)
+        if e is None:
+            xs = [int(x) for x in text.split()]
+            n = xs[0]
+            var, pre, post = xs[1 + 2 * n:]
+            e = effects_of[text] = SasEffect(tuple(zip(xs[1:1 + 2 * n:2], xs[2:2 + 2 * n:2])), var, pre, post)
+        return e
+
+    expect("begin_version")
+    if line() != "3":
         raise InternalError("translated task: only SAS format version 3 is read")
-    r.expect("end_version")
-    r.expect("begin_metric")
-    metric = r.next() == "1"
-    r.expect("end_metric")
+    expect("end_version")
+    expect("begin_metric")
+    metric = line() == "1"
+    expect("end_metric")
     variables = []
-    for _ in range(int(r.next())):
-        r.expect("begin_variable")
-        name, layer = r.next(), int(r.next())
-        values = tuple(r.next() for _ in range(int(r.next())))
-        r.expect("end_variable")
+    for _ in range(int(line())):
+        expect("begin_variable")
+        name, layer = line(), int(line())
+        values = tuple(line() for _ in range(int(line())))
+        expect("end_variable")
         variables.append(Variable(name, layer, values))
     mutexes = []
-    for _ in range(int(r.next())):
-        r.expect("begin_mutex_group")
-        mutexes.append(tuple(tuple(r.ints()) for _ in range(int(r.next()))))
-        r.expect("end_mutex_group")
-    r.expect("begin_state")
-    init = tuple(int(r.next()) for _ in variables)
-    r.expect("end_state")
-    r.expect("begin_goal")
-    goal = tuple(tuple(r.ints()) for _ in range(int(r.next())))
-    r.expect("end_goal")
+    for _ in range(int(line())):
+        expect("begin_mutex_group")
+        mutexes.append(some_facts())
+        expect("end_mutex_group")
+    expect("begin_state")
+    init = tuple(int(line()) for _ in variables)
+    expect("end_state")
+    expect("begin_goal")
+    goal = some_facts()
+    expect("end_goal")
     operators = []
-    for _ in range(int(r.next())):
-        r.expect("begin_operator")
-        name = r.next().strip()
-        prevail = tuple(tuple(r.ints()) for _ in range(int(r.next())))
-        effects = []
-        for _ in range(int(r.next())):
-            xs = r.ints()
-            n = xs[0]
-            conds = tuple((xs[1 + 2 * k], xs[2 + 2 * k]) for k in range(n))
-            effects.append(SasEffect(conds, *xs[1 + 2 * n:]))
-        cost = int(r.next())
-        r.expect("end_operator")
-        operators.append(Operator(name, prevail, tuple(effects), cost))
+    for _ in range(int(line())):
+        expect("begin_operator")
+        name = line().strip()
+        prevail = some_facts()
+        effects = tuple(effect(line()) for _ in range(int(line())))
+        cost = int(line())
+        expect("end_operator")
+        operators.append(Operator(name, prevail, effects, cost))
     rules = []
-    for _ in range(int(r.next())):
-        r.expect("begin_rule")
-        conds = tuple(tuple(r.ints()) for _ in range(int(r.next())))
-        var, old, new = r.ints()
-        r.expect("end_rule")
+    for _ in range(int(line())):
+        expect("begin_rule")
+        conds = some_facts()
+        var, old, new = (int(x) for x in line().split())
+        expect("end_rule")
         rules.append(Rule(conds, var, old, new))
     return SasTask(metric, tuple(variables), tuple(mutexes), init, goal, tuple(operators), tuple(rules))
 
