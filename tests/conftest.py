@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -13,6 +16,15 @@ import pytest
 from leftovers import isolated  # noqa: F401  (a fixture: a marker and temporary root for planner processes)
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# Fast Downward's translations are not cached on disk in the suite (every test translates
+# afresh, as before the cache: a warm cache would spare the translators some tests stop and
+# kill), and never in the user's ~/.cache: the tests of the cache give it a folder of their
+# own (tests/planning/test_translation_cache.py).  Set here, at import, so that every afplan
+# process a test starts inherits it.
+os.environ["AFPLAN_NO_CACHE"] = "1"
+os.environ["AFPLAN_CACHE"] = str(Path(tempfile.gettempdir()) / f"af-test-cache-{os.getpid()}")
+atexit.register(shutil.rmtree, os.environ["AFPLAN_CACHE"], ignore_errors=True)
 SHARED = Path(os.environ.get("AFPLAN_SHARED", ROOT.parent / "shared"))
 BENCHMARKS = SHARED / "benchmarks"
 

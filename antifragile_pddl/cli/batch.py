@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .common import check_output_dir, note
+from .common import cache_option, check_output_dir, note, use_translation_cache
 
 
 class _Command(click.Command):
@@ -36,7 +36,11 @@ class _Command(click.Command):
 @click.option("--traces", is_flag=True,
               help="Also write each episode's trace (what afplan run --trace writes) into DIR/traces/, "
                    "named by its record's 'traces'.")
-def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> None:
+@cache_option("Translate afresh in every worker of this machine: no Fast Downward translation read "
+              "from or written to the translation cache ($AFPLAN_CACHE/translations, by default "
+              "~/.cache/afplan/translations; a Dask cluster's workers use their own). The cache only saves time: "
+              "an episode plays the same with or without it.")
+def command(experiment, out_dir, workers, scheduler, resume, limit, traces, no_cache) -> None:
     """Run the episodes of EXPERIMENT (a TOML file) into DIR; exit 0 when every one is ok,
     1 when some failed (each failure is recorded with its error).
 
@@ -66,6 +70,7 @@ def command(experiment, out_dir, workers, scheduler, resume, limit, traces) -> N
     selected = jobs_of(exp)[:limit] if limit else jobs_of(exp)
     check_output_dir(out_dir, "-o")
     check_results_dir(out_dir, exp.text, resume)  # refused: exit 2, nothing written
+    use_translation_cache(no_cache)  # before any worker starts: they inherit it
     client = runner.connect(scheduler) if scheduler else None
     try:
         where = {"scheduler": scheduler} if scheduler else {"workers": workers or runner.cores()}

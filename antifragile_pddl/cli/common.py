@@ -61,6 +61,29 @@ def design_option(help: str):
     return click.option("--design", type=DesignName(), default="antifragile", show_default=True, help=help)
 
 
+CACHE_HELP = ("Translate afresh: no Fast Downward translation read from or written to the translation "
+              "cache ($AFPLAN_CACHE/translations, by default ~/.cache/afplan/translations; AFPLAN_NO_CACHE=1 "
+              "does the same). The cache only saves time: a game plays the same with or without it.")
+
+
+def cache_option(help: str = CACHE_HELP):
+    """``--no-cache`` (the parameter ``no_cache``), for ``use_translation_cache``."""
+    return click.option("--no-cache", "no_cache", is_flag=True, help=help)
+
+
+def use_translation_cache(no_cache: bool) -> None:
+    """Whether the command's translations use the cache (``planning/translations.py``): not
+    with --no-cache, nor when its folder cannot be written (noted once, here, rather than
+    by each worker).  Either way ``AFPLAN_NO_CACHE`` says so to this process and to the
+    workers it starts, which inherit its environment (a Dask cluster's own do not)."""
+    from ..planning import translations
+
+    cache = translations.user_cache()
+    if cache is None or (not no_cache and cache.usable()):
+        return
+    os.environ[translations.NO_CACHE_ENV] = "1"
+
+
 def json_option(help: str):
     """``--json`` (the parameter ``as_json``): the command's data as JSON on stdout."""
     return click.option("--json", "as_json", is_flag=True, help=help)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import click
 
 from ..errors import ExitCode
-from .common import (check_output_dir, design_option, emit_json, json_option, knowledge_option, note, problem_option,
-                     scenario_option, seed_option, store_parents, world_option)
+from .common import (cache_option, check_output_dir, design_option, emit_json, json_option, knowledge_option, note,
+                     problem_option, scenario_option, seed_option, store_parents, use_translation_cache, world_option)
 
 
 @click.command("fleet")
@@ -26,8 +26,9 @@ from .common import (check_output_dir, design_option, emit_json, json_option, kn
                                                  "(default: agent i begins with mission i).")
 @click.option("--trace-dir", type=click.Path(file_okay=False), help="Write each agent's trace here (agent-<i>.jsonl).")
 @json_option("A JSON summary on stdout instead of the table.")
+@cache_option()
 def command(domain, n, store, scenario, problem, seed, design, run_name, world_name, no_rotate, trace_dir,
-            as_json) -> None:
+            as_json, no_cache) -> None:
     """Run a fleet of antifragile agents on DOMAIN's scenario, sharing STORE; exit 0 when
     every agent achieves every mission, 1 when some mission failed, 3 when an agent stopped.
 
@@ -54,6 +55,7 @@ def command(domain, n, store, scenario, problem, seed, design, run_name, world_n
                                  param_hint="--design")
     check_output_dir(trace_dir, "--trace-dir")
     store_parents(store)
+    use_translation_cache(no_cache)  # before the agents start: they inherit it
     spec = FleetSpec(domain, n, store, run_name or f"fleet-{uuid.uuid4().hex[:12]}", scenario, problem, seed,
                      design.name, trace_dir, world=world_name, rotate=not no_rotate)
 

@@ -8,10 +8,10 @@ import click
 
 from ..authoring.policy import Duration, Mode, Strategy, Timing
 from ..errors import ExitCode, InputError, Loc
-from .common import (allow_domain_mismatch_option, check_output_dir, check_output_file, config_option, design_option,
-                     emit_json, hazards_option, hold_trace, intended_option, json_option, knowledge_session, note,
-                     planner_option, problem_option, route_option, scenario_option, seed_option, store_options,
-                     timeout_option)
+from .common import (allow_domain_mismatch_option, cache_option, check_output_dir, check_output_file, config_option,
+                     design_option, emit_json, hazards_option, hold_trace, intended_option, json_option,
+                     knowledge_session, note, planner_option, problem_option, route_option, scenario_option,
+                     seed_option, store_options, timeout_option, use_translation_cache)
 
 
 def _enum(cls):
@@ -46,6 +46,7 @@ def _enum(cls):
 @route_option("auto: replan on the task grounded once (a fresh call where that cannot serve); "
               "up: a fresh unified-planning call per replan; driver: a fresh Fast Downward driver call.")
 @timeout_option()
+@cache_option()
 @store_options("Start from what this knowledge store holds and write back what the agent learns: an "
                "SQLite file (created if missing) or a postgresql:// URL. With --hazards learn the "
                "learned hazard schemas are kept too, and a later run starts with them. "
@@ -58,8 +59,8 @@ def _enum(cls):
               help="Seconds the environment has to answer each message.")
 @allow_domain_mismatch_option
 def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, as_json, design, hazards, strategy,
-            when, duration, mode, planner, config, route, timeout, store, agent_name, world_name, allow_domain_mismatch,
-            environment, environment_timeout) -> None:
+            when, duration, mode, planner, config, route, timeout, no_cache, store, agent_name, world_name,
+            allow_domain_mismatch, environment, environment_timeout) -> None:
     """Run the antifragile agent on a scenario; exit 0 when every mission is achieved.
 
     With no option, runs the paper's robot case study: the oil spill met on the
@@ -69,6 +70,12 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
 
     With --knowledge, the antifragile agent remembers: a second run meets the
     oil spills the first one found as known hazards, and plans around them.
+
+    The route auto translates each game's task with Fast Downward once and keeps
+    the translation in a cache on disk (~/.cache/afplan/translations, or
+    $XDG_CACHE_HOME/afplan; AFPLAN_CACHE=DIR moves it to DIR/translations): a
+    second run of the same files starts warm, and plays exactly as the first.
+    --no-cache skips it; delete the folder at any time.
 
     Examples:
 
@@ -104,6 +111,7 @@ def command(domain, scenario, problem, intended, seed, trace_path, figures_dir, 
                        Timing(when) if when else None, Duration(duration) if duration else None,
                        Mode(mode) if mode else None, hazards)
     request = PlanRequest(planner, config, Route(route), timeout)
+    use_translation_cache(no_cache)
     listener = None if as_json else (lambda event: [click.echo(line) for line in lines(event)])
     with knowledge_session(store, sc, opts, agent_name, world_name) as memory:
         if opts.mechanisms.acts_by == "q-learning":  # the learner baseline plays through antifragile_pddl.gym

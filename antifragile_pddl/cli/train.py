@@ -7,9 +7,9 @@ from pathlib import Path
 import click
 
 from ..errors import ExitCode, InputError, Loc
-from .common import (allow_domain_mismatch_option, check_output_file, config_option, emit_json, hazards_option,
-                     json_option, knowledge_session, note, problem_option, scenario_option, seed_option,
-                     store_options, timeout_option)
+from .common import (allow_domain_mismatch_option, cache_option, check_output_file, config_option, emit_json,
+                     hazards_option, json_option, knowledge_session, note, problem_option, scenario_option,
+                     seed_option, store_options, timeout_option, use_translation_cache)
 
 DEFAULT_JOURNAL = "out/train/journal.jsonl"
 
@@ -34,10 +34,11 @@ DEFAULT_JOURNAL = "out/train/journal.jsonl"
                    "schedule, domain, scenario, seed and --hazards).")
 @config_option()
 @timeout_option()
+@cache_option()
 @json_option("A JSON summary on stdout.")
 @allow_domain_mismatch_option
 def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, store, agent_name, world_name,
-            journal_path, resume, config, timeout, as_json, allow_domain_mismatch) -> None:
+            journal_path, resume, config, timeout, no_cache, as_json, allow_domain_mismatch) -> None:
     """Train the antifragile agent with deliberate hazards; exit 0 when the steady state held.
 
     Each episode plays the scenario twice with the same seed: a control game without
@@ -78,6 +79,7 @@ def command(domain, schedule_path, scenario, problem, episodes, seed, hazards, s
     schedule = read_scenario_schedule(schedule_path, sc)
     opts = options_for(sc, ANTIFRAGILE, hazards=hazards)
     request = PlanRequest("fast-downward", config, Route.AUTO, timeout)
+    use_translation_cache(no_cache)
 
     def progress(r: dict) -> None:
         note(f"episode {r['episode']}/{episodes} (seed {r['seed']}): {_line(r)}")

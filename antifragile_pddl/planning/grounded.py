@@ -2,7 +2,8 @@
 
 ``GroundedTask.translate`` runs Fast Downward's translator once on an
 envelope task (``authoring/envelope.py``: every operator and fact any replan
-of a game may need).  A ``Query`` then changes only what a replan changes --
+of a game may need), or reads its output back from the translation cache
+(``translations.py``: a second run of the same files starts warm).  A ``Query`` then changes only what a replan changes --
 the initial state, the goal, the enabled action schemas, whether hidden steps
 pay their penalty, the hazard sources to avoid -- and is searched in process
 (``search.py``) while the task is small, or by Fast Downward's search binary on
@@ -25,12 +26,13 @@ from dataclasses import dataclass, replace
 
 from ..pddl import model as m
 from ..pddl.writer import write_domain, write_problem
-from . import fast_downward, processes
+from . import fast_downward, processes, translations
 from .plans import Plan, Step
 from .results import PlanResult, PlanStatus, SearchConfig, search_config
 from .sas import Operator, Rule, SasTask, Variable, operators_text, read_sas, value_atom, write_sas
 from .search import Guard, Literal, StepGuard, Successors, uniform_cost
 from .task import PlanningTask
+from .translations import TranslationCache
 
 BLIND = search_config("astar(blind())")
 IN_PROCESS_BUDGET = 20_000  # states expanded in process before the search binary takes over
@@ -65,8 +67,9 @@ class Query:
 
 
 class GroundedTask:
-    def __init__(self, envelope: PlanningTask, sas: SasTask, seconds: float):
+    def __init__(self, envelope: PlanningTask, sas: SasTask, seconds: float, cached: bool = False):
         self.envelope, self.sas, self.seconds = envelope, sas, seconds
+        self.cached = cached  # read from a translation cache, not translated now
         self.positive: dict[m.Atom, tuple[int, int]] = {}
         self.negative: dict[m.Atom, tuple[int, int]] = {}
         self.default: list[int | None] = []
@@ -102,26 +105,27 @@ class GroundedTask:
     # ------------------------------------------------------------ translate once
 
     @classmethod
-    def translate(cls, envelope: PlanningTask, timeout: float | None = None) -> "GroundedTask":
+    def translate(cls, envelope: PlanningTask, timeout: float | None = None,
+                  cache: TranslationCache | translations.User | None = translations.USER) -> "GroundedTask":
         """Translate ``envelope`` with Fast Downward's translator (a PlannerFailure if it fails).
 
-        Every call translates: the games that share a translation share the memo that keeps
-        it (the agent's ``GameMemo``)."""
-        from ..errors import PlannerFailure
-
+        ``cache``: where translations are kept on disk (``translations.py``): the user's
+        cache by default (``AFPLAN_CACHE``; none with ``AFPLAN_NO_CACHE``), None for none.  A
+        translation found there is the translator's own output, read back: the same task.
+        Within a process, the games that share a translation share the memo that keeps it
+        (the agent's ``GameMemo``)."""
         start = time.perf_counter()
+        kept = translations.user_cache() if isinstance(cache, translations.User) else cache
         texts = write_domain(envelope.domain), write_problem(envelope.problem, envelope.domain)
-        with processes.workdir("ground") as work:
-            (work / "domain.pddl").write_text(texts[0])
-            (work / "problem.pddl").write_text(texts[1])
-            cmd = [sys.executable, str(fast_downward.driver_path()), "--translate", "domain.pddl", "problem.pddl",
-                   "--translate-options", "--keep-unimportant-variables"]
-            done = processes.run(cmd, work, processes.deadline_after(timeout))
-            if done.returncode != 0 or not (work / "output.sas").exists():
-                what = "timeout" if done.returncode is None else f"exit code {done.returncode}"
-                raise PlannerFailure(f"Fast Downward's translator failed on the envelope task ({what})")
-            sas = read_sas((work / "output.sas").read_text())
-        return cls(envelope, sas, time.perf_counter() - start)
+        key = "" if kept is None else kept.key(*texts, TRANSLATE_OPTIONS)
+        sas = None if kept is None else kept.load(key)
+        cached = sas is not None
+        if sas is None:
+            text = _translator(*texts, timeout)
+            sas = read_sas(text)
+            if kept is not None:
+                kept.store(key, text)
+        return cls(envelope, sas, time.perf_counter() - start, cached)
 
     # ------------------------------------------------------------ one query
 
@@ -335,6 +339,25 @@ def _expand(partial: tuple[Literal, ...], variables: tuple[Variable, ...]):
         options = [val] if holds else [x for x in range(len(variables[var].values)) if x != val]
         bodies = [b + ((var, x),) for b in bodies for x in options]
     return bodies
+
+
+TRANSLATE_OPTIONS = ("--keep-unimportant-variables",)  # the translator's options (part of a cache key)
+
+
+def _translator(domain_text: str, problem_text: str, timeout: float | None) -> str:
+    """Fast Downward's translator on the task's text: the SAS file it wrote."""
+    from ..errors import PlannerFailure
+
+    with processes.workdir("ground") as work:
+        (work / "domain.pddl").write_text(domain_text)
+        (work / "problem.pddl").write_text(problem_text)
+        cmd = [sys.executable, str(fast_downward.driver_path()), "--translate", "domain.pddl", "problem.pddl",
+               "--translate-options", *TRANSLATE_OPTIONS]
+        done = processes.run(cmd, work, processes.deadline_after(timeout))
+        if done.returncode != 0 or not (work / "output.sas").exists():
+            what = "timeout" if done.returncode is None else f"exit code {done.returncode}"
+            raise PlannerFailure(f"Fast Downward's translator failed on the envelope task ({what})")
+        return (work / "output.sas").read_text()
 
 
 # ---------------------------------------------------------------- Fast Downward's search component
