@@ -1,24 +1,35 @@
 #!/usr/bin/env python3
-"""Case-study episodes (``run_game``): the default route against ``--route up``, and episodes
-per second in one process against a pool of two.
+"""Case-study episodes (``run_game``): the default route, its translation cache cold and warm,
+against ``--route up``, and episodes per second in one process against a pool of two.
 
-Not a timed test.  Each rep starts fresh processes (toolkit/workers.py): one plays
-``--auto-episodes`` episodes with the default route (auto: ground once, search many
-times), one ``--up-episodes`` with every plan a fresh unified-planning call; the first
-episode of a process pays the imports and the translation, the later ones what a process
-keeps between games.  Then, in one more process warmed by an episode, ``--episodes``
-episodes a rep in a loop and on a multiprocessing Pool of 2, interleaved.  Wall and CPU
-seconds of the process tree; reports the ratios up / auto (first and later episodes; the
-target >= 100x) and pool / loop, and the aim of under 0.25 s of CPU an episode.
+Not a timed test.  Each rep starts fresh processes (toolkit/workers.py), interleaved: one
+plays ``--auto-episodes`` episodes with the default route (auto: ground once, search many
+times) and an empty translation cache (``cold``: the first episode runs Fast Downward's
+translator and keeps its output, planning/translations.py); one the same with the cache the
+cold process left (``warm``: what a second ``afplan run`` of the same files does); one
+``--up-episodes`` with every plan a fresh unified-planning call.  The first episode of a
+process pays the imports (those the scenario's loading does not) and the translation, or
+its reading back; the later ones what a process keeps between the games it plays (one
+``GameMemos``, as a batch worker's).  Each process reports whether its first episode
+translated (its cache entry written) or read the entry back.  Then, in one more process
+warmed by an episode, ``--episodes`` episodes a rep in a loop and on a multiprocessing Pool
+of 2, interleaved.  Wall and CPU seconds of the process tree; reports the ratios up / auto
+(first episode cold and warm, later episodes; the target: warm >= 100x) and pool / loop,
+and the aim of under 0.25 s of CPU an episode.  ``--profile``: the warm first episode once
+more, under cProfile, its top functions.
 
-    .venv/bin/python bench/episodes.py [--reps 5] [--episodes 20]
+    .venv/bin/python bench/episodes.py [--reps 5] [--episodes 20] [--profile]
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import shutil
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 from toolkit.cli import Benchmark, run
 from toolkit.machine import described
@@ -28,7 +39,11 @@ from toolkit.report import markdown
 from toolkit.stats import summary
 from toolkit.workers import run_worker
 
-ROUTES = ("auto", "up")
+MODES = ("cold", "warm", "up")  # the default route with an empty and a filled translation cache; --route up
+ROUTE = {"cold": "auto", "warm": "auto", "up": "up"}
+NAMES = {"cold": "default route (auto), cold cache", "warm": "default route (auto), warm cache",
+         "up": "--route up"}
+CACHE_ENV, NO_CACHE_ENV = "AFPLAN_CACHE", "AFPLAN_NO_CACHE"  # planning/translations.py
 
 
 def options(parser) -> None:
@@ -36,6 +51,7 @@ def options(parser) -> None:
     parser.add_argument("--auto-episodes", type=int, default=4, help="episodes of a process, default route")
     parser.add_argument("--up-episodes", type=int, default=2, help="episodes of a process, --route up (0: none)")
     parser.add_argument("--episodes", type=int, default=20, help="episodes per rep for the episodes/s row")
+    parser.add_argument("--profile", action="store_true", help="profile a warm first episode (cProfile)")
 
 
 def scenario():
@@ -44,45 +60,92 @@ def scenario():
     return load(str(ROBOT_DOMAIN), None)
 
 
-def episode(sc, route: str, seed=None):
+def episode(sc, route: str, seed=None, memos=None):
     from antifragile_pddl.agent import designs
     from antifragile_pddl.agent.game import options_for, run_game
     from antifragile_pddl.planning.solve import PlanRequest, Route
 
     return run_game(sc, options_for(sc, designs.ANTIFRAGILE), PlanRequest(config="optimal", route=Route(route)),
-                    seed=seed)
+                    seed=seed, memos=memos)
 
 
-def episodes(route: str, n: str) -> dict:
-    """Worker: ``n`` episodes in this fresh process; the first pays the one-time costs."""
+def _entries(folder: Path) -> set:
+    """The cache's entries as (name, inode, mtime): a translation kept replaces one."""
+    found = set()
+    for p in folder.rglob("*.sas"):
+        st = p.stat()
+        found.add((p.name, st.st_ino, st.st_mtime_ns))
+    return found
+
+
+def _use_cache(folder: str) -> Path | None:
+    """This process's translation cache: ``folder`` (``-``: none)."""
+    if folder == "-":
+        os.environ[NO_CACHE_ENV] = "1"
+        return None
+    os.environ.pop(NO_CACHE_ENV, None)
+    os.environ[CACHE_ENV] = folder
+    return Path(folder)
+
+
+def episodes(route: str, n: str, cache: str = "-") -> dict:
+    """Worker: ``n`` episodes in this fresh process (one GameMemos); the first pays the
+    one-time costs.  ``cache``: the translation cache's folder (``-``: none)."""
+    from antifragile_pddl.agent.planner import GameMemos
+
+    folder = _use_cache(cache)
     t0 = time.perf_counter()
     sc = scenario()
     load_s = time.perf_counter() - t0
+    memos = GameMemos()
     runs = []
     for _ in range(int(n)):
-        wall, cpu, r = measure(lambda: episode(sc, route))
+        before = set() if folder is None else _entries(folder)
+        wall, cpu, r = measure(lambda: episode(sc, route, memos=memos))
         routes: dict[str, int] = {}
         for e in r.trace.events:
             if e.get("type") == "plan":
                 routes[e.get("route", "")] = routes.get(e.get("route", ""), 0) + 1
         runs.append({"wall": wall, "cpu": cpu, "achieved": r.all_achieved, "stopped": r.stopped,
-                     "plan_routes": routes, "elapsed_s": r.elapsed_s})
+                     "plan_routes": routes, "elapsed_s": r.elapsed_s,
+                     "cache_written": None if folder is None else _entries(folder) != before})
     return {"load_s": load_s, "runs": runs, "vmhwm_kib": status_kib("self", "VmHWM")}
 
 
+def profile(cache: str, top: str) -> dict:
+    """Worker: a warm first episode under cProfile (the cache at ``cache`` filled): the
+    ``top`` functions by their own time and by cumulative time."""
+    import cProfile
+    import pstats
+
+    _use_cache(cache)
+    sc = scenario()
+    prof = cProfile.Profile()
+    wall, cpu, r = measure(lambda: prof.runcall(episode, sc, "auto"))
+    stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
+    rows = [{"function": f"{Path(f).name}:{line}({name})", "calls": nc, "own_s": tt, "cumulative_s": ct}
+            for (f, line, name), (cc, nc, tt, ct, _) in stats.items()]
+    pick = lambda key: sorted(rows, key=lambda x: -x[key])[:int(top)]  # noqa: E731
+    return {"wall": wall, "cpu": cpu, "achieved": r.all_achieved, "own": pick("own_s"),
+            "cumulative": pick("cumulative_s")}
+
+
 class Warm:
-    """A process's case study, warmed by one episode (its grounding paid)."""
+    """A process's case study, warmed by one episode (its grounding paid, kept in its memos)."""
 
     scenario = None
+    memos = None
 
     @classmethod
     def init(cls) -> None:
-        cls.scenario = scenario()
-        episode(cls.scenario, "auto", 0)
+        from antifragile_pddl.agent.planner import GameMemos
+
+        cls.scenario, cls.memos = scenario(), GameMemos()
+        episode(cls.scenario, "auto", 0, cls.memos)
 
     @classmethod
     def achieved(cls, seed: int) -> bool:
-        return episode(cls.scenario, "auto", seed).all_achieved
+        return episode(cls.scenario, "auto", seed, cls.memos).all_achieved
 
 
 def rate(n: str, reps: str) -> dict:
@@ -109,25 +172,35 @@ def rate(n: str, reps: str) -> dict:
 
 def measure_all(run) -> None:
     args, out = run.args, run.result
-    counts = {"auto": args.auto_episodes, "up": args.up_episodes}
-    workers = {route: [] for route in ROUTES}
-    for rep in range(args.reps):
-        for route in (r for r in ROUTES if counts[r]):
-            r = run_worker(__file__, ["episodes", route, str(counts[route])])
-            workers[route].append(r)
-            print(f"   episode {route} rep {rep + 1}/{args.reps}: " + (r["error"][:300] if "error" in r else " ".join(
-                f"{x['wall']:.3f}s/{x['cpu']:.3f}cpu" for x in r["runs"])), flush=True)
-    out.update(reps=args.reps, auto_episodes_per_process=counts["auto"], up_episodes_per_process=counts["up"],
+    counts = {"cold": args.auto_episodes, "warm": args.auto_episodes, "up": args.up_episodes}
+    workers: dict[str, list] = {mode: [] for mode in MODES}
+    with tempfile.TemporaryDirectory(prefix="afplan-bench-episodes-") as tmp:
+        for rep in range(args.reps):
+            cache = Path(tmp) / f"cache-{rep}"  # empty for the cold process, what it kept for the warm one
+            for mode in (m for m in MODES if counts[m]):
+                where = "-" if mode == "up" else str(cache)
+                r = run_worker(__file__, ["episodes", ROUTE[mode], str(counts[mode]), where])
+                workers[mode].append(r)
+                print(f"   episode {mode} rep {rep + 1}/{args.reps}: " + (r["error"][:300] if "error" in r else " ".join(
+                    f"{x['wall']:.3f}s/{x['cpu']:.3f}cpu" for x in r["runs"])), flush=True)
+            if args.profile and rep == args.reps - 1:
+                out["profile"] = run_worker(__file__, ["profile", str(cache), "15"])
+            shutil.rmtree(cache, ignore_errors=True)
+    out.update(reps=args.reps, auto_episodes_per_process=counts["cold"], up_episodes_per_process=counts["up"],
                workers=workers)
-    ok = {route: [w for w in ws if "error" not in w] for route, ws in workers.items()}
-    for route, ws in ok.items():
+    ok = {mode: [w for w in ws if "error" not in w] for mode, ws in workers.items()}
+    for mode, ws in ok.items():
         for which, runs in (("first", [w["runs"][:1] for w in ws]), ("later", [w["runs"][1:] for w in ws])):
             for kind in ("wall", "cpu"):
                 xs = [x[kind] for rs in runs for x in rs]
                 if xs:
-                    out[f"{route}_{which}_{kind}"] = summary(xs)
+                    out[f"{mode}_{which}_{kind}"] = summary(xs)
+    # the cold first episodes translated and kept it, the warm ones read it back, the later ones neither
+    out["cache_as_expected"] = all(
+        [x["cache_written"] for x in w["runs"]] == [mode == "cold"] + [False] * (len(w["runs"]) - 1)
+        for mode in ("cold", "warm") for w in ok[mode])
     out["all_achieved"] = all(x["achieved"] for ws in ok.values() for w in ws for x in w["runs"])
-    out["plan_routes"] = {route: [w["runs"][-1]["plan_routes"] for w in ws][:1] for route, ws in ok.items()}
+    out["plan_routes"] = {mode: [w["runs"][-1]["plan_routes"] for w in ws][:1] for mode, ws in ok.items()}
     run.checkpoint()
     out["rate"] = run_worker(__file__, ["rate", str(args.episodes), str(args.reps)])
     if "error" not in out["rate"]:
@@ -138,25 +211,26 @@ def measure_all(run) -> None:
 
 def verdicts(ep: dict) -> list[dict]:
     out = []
-    for which in ("first", "later"):
-        a, u = ep.get(f"auto_{which}_wall"), ep.get(f"up_{which}_wall")
-        ac, uc = ep.get(f"auto_{which}_cpu"), ep.get(f"up_{which}_cpu")
+    for mode, which in (("warm", "first"), ("cold", "first"), ("warm", "later")):
+        a, u = ep.get(f"{mode}_{which}_wall"), ep.get(f"up_{which}_wall")
+        ac, uc = ep.get(f"{mode}_{which}_cpu"), ep.get(f"up_{which}_cpu")
+        what = f"{which} episode of a process" + (f", {mode} cache" if which == "first" else "")
         if a and u:
             r, rc = u["median"] / a["median"], uc["median"] / ac["median"]
-            out.append({"target": f"episode >= 100x faster than --route up ({which} episode of a process)",
+            out.append({"target": f"episode >= 100x faster than --route up ({what})",
                         "wall": f"{r:.0f}x ({a['median']:.3f} s vs {u['median']:.2f} s)", "met_wall": r >= 100,
                         "cpu": f"{rc:.0f}x ({ac['median']:.3f} s vs {uc['median']:.2f} s)", "met_cpu": rc >= 100})
         if ac:
-            out.append({"target": f"episode < 0.25 s CPU, aim ({which} episode of a process)", "wall": "",
+            out.append({"target": f"episode < 0.25 s CPU, aim ({what})", "wall": "",
                         "met_wall": None, "cpu": f"{ac['median']:.3f} s", "met_cpu": ac["median"] < 0.25})
     return out
 
 
 def report(r: dict) -> None:
     print(f"\nafplan episode benchmark -- {described(r['machine'])}; each episode measured in a fresh process\n")
-    rows = [[f"{'default route (auto)' if route == 'auto' else '--route up'}, {which} in its process",
-             f"{r[f'{route}_{which}_wall']['median']:.3f}", f"{r[f'{route}_{which}_cpu']['median']:.3f}"]
-            for route in ROUTES for which in ("first", "later") if f"{route}_{which}_wall" in r]
+    rows = [[f"{NAMES[mode]}, {which} in its process", f"{r[f'{mode}_{which}_wall']['median']:.3f}",
+             f"{r[f'{mode}_{which}_cpu']['median']:.3f}"]
+            for mode in MODES for which in ("first", "later") if f"{mode}_{which}_wall" in r]
     if "single_eps" in r:
         rows += [["episodes/s, one process", f"{r['single_eps']['median']:.2f}", ""],
                  ["episodes/s, Pool of 2", f"{r['pool2_eps']['median']:.2f} (x{r['pool2_over_single']:.2f})", ""]]
@@ -168,12 +242,22 @@ def report(r: dict) -> None:
     print(markdown(["target", "wall", "", "CPU of the process tree", ""],
                    [[v["target"], v["wall"] or "-", yes(v["met_wall"]), v["cpu"], yes(v["met_cpu"])]
                     for v in r["verdicts"]]))
-    print(f"\nall achieved: {r['all_achieved']}")
+    print(f"\nall achieved: {r['all_achieved']}; the cold processes translated, the warm ones read the "
+          f"translation back: {r.get('cache_as_expected')}")
+    prof = r.get("profile")
+    if prof and "error" not in prof:
+        print(f"\nA warm first episode under cProfile ({prof['wall']:.3f} s wall, {prof['cpu']:.3f} s CPU "
+              "with the profiler's overhead)\n")
+        for key, title in (("own", "own time"), ("cumulative", "cumulative time")):
+            print(markdown([f"function (by {title})", "calls", "own (s)", "cumulative (s)"],
+                           [[x["function"], x["calls"], f"{x['own_s']:.3f}", f"{x['cumulative_s']:.3f}"]
+                            for x in prof[key]]))
+            print()
 
 
 BENCHMARK = Benchmark("episodes", __doc__, measure_all, report, options,
                       quick={"reps": 1, "auto_episodes": 2, "up_episodes": 0, "episodes": 2},
-                      workers={"episodes": episodes, "rate": rate})
+                      workers={"episodes": episodes, "rate": rate, "profile": profile})
 
 if __name__ == "__main__":
     sys.exit(run(BENCHMARK, __file__))

@@ -82,7 +82,7 @@ def up_ground(name: str, seed: str) -> dict:
 def translated(env):
     from antifragile_pddl.planning.grounded import GroundedTask
 
-    return GroundedTask.translate(env)
+    return GroundedTask.translate(env, cache=None)  # the translator itself, never a cache's copy
 
 
 def bench_grounding(case: dict, reps: int, do_up: bool, seed: int, up_timeout: float) -> dict:

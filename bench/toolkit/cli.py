@@ -7,6 +7,7 @@ so that a smoke run never replaces a measurement), ``--results-dir DIR`` (where
 ``--snapshot [COMMIT]`` (measure a commit's product, HEAD's by default, on a copy of it,
 for a tree others are editing meanwhile).  ``--worker NAME ARGS`` runs one of the
 benchmark's ``workers`` in this (fresh) process and prints its result for ``run_worker``.
+A benchmark runs without the user's translation cache (``AFPLAN_NO_CACHE``).
 """
 
 from __future__ import annotations
@@ -86,6 +87,10 @@ def parse(bench: Benchmark, script: str, argv: list[str]) -> argparse.Namespace:
 def run(bench: Benchmark, script: str, argv: list[str] | None = None) -> int:
     """``script`` (the benchmark's file) run with ``argv``: measure, save, report."""
     argv = sys.argv[1:] if argv is None else argv
+    # No benchmark reads or fills the user's translation cache (planning/translations.py): what
+    # it measures does not depend on what an earlier run left there.  One that measures the
+    # cache (episodes.py) gives its processes a cache of their own.
+    os.environ.setdefault("AFPLAN_NO_CACHE", "1")
     args = parse(bench, script, argv)
     if args.worker:
         name, *rest = args.worker
