@@ -79,18 +79,27 @@ def reached(root: tuple, state: tuple[int, ...]):
 
 def _node(items: list) -> tuple:
     """(variable, child per value, child for operators that do not care, operators here)."""
-    here = [e for pre, pos, e in items if pos == len(pre)]
-    rest = [(pre, pos, e) for pre, pos, e in items if pos < len(pre)]
+    here, rest = [], []
+    for item in items:  # one pass (a large grid's first build took 2 s)
+        if item[1] == len(item[0]):
+            here.append(item[2])
+        else:
+            rest.append(item)
     if not rest:
         return (-1, None, None, here)
     var = min(pre[pos][0] for pre, pos, _ in rest)
     by_value: dict[int, list] = {}
     skip = []
-    for pre, pos, e in rest:
-        if pre[pos][0] == var:
-            by_value.setdefault(pre[pos][1], []).append((pre, pos + 1, e))
+    for item in rest:
+        pre, pos, e = item
+        v, x = pre[pos]
+        if v == var:
+            same = by_value.get(x)
+            if same is None:
+                same = by_value[x] = []
+            same.append((pre, pos + 1, e))
         else:
-            skip.append((pre, pos, e))
+            skip.append(item)
     return (var, {x: _node(lst) for x, lst in by_value.items()}, _node(skip) if skip else None, here)
 
 
