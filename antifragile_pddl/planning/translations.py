@@ -64,8 +64,13 @@ def user_directory() -> Path:
 
 
 def user_cache() -> "TranslationCache | None":
-    """The user's cache, or None when ``AFPLAN_NO_CACHE`` is set."""
-    return None if os.environ.get(NO_CACHE_ENV) else TranslationCache(user_directory())
+    """The user's cache, or None when ``AFPLAN_NO_CACHE`` is set (or no home is known)."""
+    if os.environ.get(NO_CACHE_ENV):
+        return None
+    try:
+        return TranslationCache(user_directory())
+    except (RuntimeError, KeyError):  # Path.home() without HOME or a password entry
+        return None
 
 
 def translator_identity() -> tuple[str, ...]:
