@@ -12,6 +12,11 @@ The graph is kept as integer arrays (states numbered in the order found, edges
 in compressed rows); ``digraph()`` and ``hazard_digraph()`` give it as networkx
 DiGraphs.  Past ``limit`` states the exploration stops and the graph says it is
 incomplete: nothing may then be concluded from it.
+
+While few states wait to be expanded (the first levels) they are expanded one at a
+time; once many do, a block of them at once with numpy (``packed.py``: states as
+64-bit words, every operator a row of masks), which numbers the states and fills
+the rows exactly as one at a time would (tests/analysis/test_packed.py).
 """
 
 from __future__ import annotations
@@ -63,33 +68,29 @@ class StateGraph:
 
     @cached_property
     def edge_source(self) -> array:
-        src = array("i", bytes(4 * len(self.edge_target)))
-        off = self.edge_offsets
-        for i in range(len(off) - 1):
-            for k in range(off[i], off[i + 1]):
-                src[k] = i
-        return src
+        """The source state of every edge."""
+        import numpy as np
+
+        rows = np.diff(np.frombuffer(self.edge_offsets, dtype=np.int32))
+        return _ints(np.repeat(np.arange(len(rows), dtype=np.int32), rows))
 
     @cached_property
     def reverse(self) -> tuple[array, array]:
-        """Incoming edges in compressed rows: ``(offsets, forward edge indices)``."""
-        n = len(self.states)
-        count = array("i", bytes(4 * (n + 1)))
-        for t in self.edge_target:
-            count[t + 1] += 1
-        for i in range(n):
-            count[i + 1] += count[i]
-        fill = array("i", count)
-        into = array("i", bytes(4 * len(self.edge_target)))
-        for k, t in enumerate(self.edge_target):
-            into[fill[t]] = k
-            fill[t] += 1
-        return count, into
+        """Incoming edges in compressed rows: ``(offsets, forward edge indices)``, each row's
+        edges in increasing order."""
+        import numpy as np
+
+        target = np.frombuffer(self.edge_target, dtype=np.int32)
+        count = np.zeros(len(self.states) + 1, dtype=np.int64)
+        count[1:] = np.cumsum(np.bincount(target, minlength=len(self.states)))
+        return _ints(count), _ints(np.argsort(target, kind="stable"))
 
     @cached_property
     def edge_schema(self) -> list[str]:
-        acts = self.task.actions
-        return [acts[a].schema for a in self.edge_action]
+        import numpy as np
+
+        names = np.array([a.schema for a in self.task.actions] or [""], dtype=object)
+        return names[np.frombuffer(self.edge_action, dtype=np.int32)].tolist()
 
     # ------------------------------------------------------------ networkx views
 
@@ -131,15 +132,34 @@ class StateGraph:
         return g
 
 
-class _Builder:
-    """The arrays of a state graph while it is explored: states by id, edges and hazards in rows."""
+def _ints(a) -> array:
+    """A numpy array of ints as an ``array('i')``."""
+    out = array("i")
+    out.frombytes(a.astype("i").tobytes())
+    return out
 
-    def __init__(self, starts: Iterable[int]):
+
+class _Builder:
+    """The arrays of a state graph while it is explored: states by id, edges and hazards in rows.
+
+    States are expanded in id order, one at a time (``expand``) or a block of consecutive
+    ids at once (``blocks().expand``); both number new states in the order they are found:
+    by source, a source's action successors in the generator's order, then its hazard
+    consequences."""
+
+    def __init__(self, task: GroundTask, actions: frozenset[str], hazard_schemas: frozenset[str],
+                 starts: Iterable[int]):
+        self.task = task
+        self.succ = action_generator(task, actions)
+        self.hazard_gen = hazard_generator(task, hazard_schemas)
+        self.act_schema = [a.schema for a in task.actions]
+        self.bound = task.bound_actions
         self.states: list[int] = []
         self.ids: dict[int, int] = {}
         self.start_ids = tuple(self.id(s) for s in starts)
         self.e_off, self.e_act, self.e_tgt = array("i", [0]), array("i"), array("i")
         self.h_off, self.h_idx, self.h_tgt = array("i", [0]), array("i"), array("i")
+        self._blocks = None
 
     def id(self, state: int) -> int:
         """The id of ``state``, numbering it when it is new."""
@@ -149,16 +169,15 @@ class _Builder:
             self.states.append(state)
         return j
 
-    def expand(self, s: int, true: list[int], succ, hazard_gen, act_schema: list[str],
-               hazards: tuple, bound: dict[int, frozenset[int]]) -> None:
+    def expand(self, s: int) -> None:
         """The row of action edges and the row of hazard transitions of state ``s``.
 
-        ``bound``: for a ground hazard bound to its triggers' arguments, the ground
-        actions it strikes on."""
+        A ground hazard bound to its triggers' arguments (``task.bound_actions``) is
+        recorded only where one of the ground actions it strikes on is applicable."""
         names = set()
         start = len(self.e_act)
-        ids, states, e_act, e_tgt = self.ids, self.states, self.e_act, self.e_tgt
-        for a, t in succ(s, true):
+        ids, states, e_act, e_tgt, act_schema = self.ids, self.states, self.e_act, self.e_tgt, self.act_schema
+        for a, t in self.succ(s):
             j = ids.get(t)  # self.id(t), inlined: this is the hot loop
             if j is None:
                 j = ids[t] = len(states)
@@ -167,9 +186,10 @@ class _Builder:
             e_tgt.append(j)
             names.add(act_schema[a])
         self.e_off.append(len(e_tgt))
-        found = hazard_gen(s, true)
+        found = self.hazard_gen(s)
         if found:
             seen = set()
+            hazards, bound = self.task.hazards, self.bound
             for h, t in found:
                 hz = hazards[h]
                 # a triggered hazard is recorded only where one of its triggers is applicable
@@ -182,6 +202,14 @@ class _Builder:
                 self.h_tgt.append(self.id(t))
         self.h_off.append(len(self.h_tgt))
 
+    def blocks(self):
+        """The block expander (``packed.BlockExpander``), made when first needed."""
+        if self._blocks is None:
+            from .packed import BlockExpander  # numpy, only for graphs that need it
+
+            self._blocks = BlockExpander(self)
+        return self._blocks
+
     def pad(self, expanded: int) -> None:
         """States past the limit keep no edges: every id gets an (empty) row."""
         for _ in range(expanded, len(self.states)):
@@ -189,26 +217,35 @@ class _Builder:
             self.h_off.append(len(self.h_tgt))
 
 
+BLOCK_FROM = 32  # fewer known states to expand than this: one at a time (a block costs more)
+
+
 def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
             hazard_schemas: frozenset[str], limit: int | None = None,
-            progress: Progress | None = None, every: int = 20_000) -> StateGraph:
+            progress: Progress | None = None, every: int = 20_000, block_from: int = BLOCK_FROM) -> StateGraph:
     """The states reachable from ``starts`` by the actions and hazards, with their edges.
 
     Stops once more than ``limit`` states are known (the graph is then incomplete).
-    ``progress`` is called every ``every`` expanded states.
+    ``progress`` is called every ``every`` expanded states.  Where at least
+    ``block_from`` known states wait to be expanded they are expanded as a block
+    (``packed.BlockExpander``), with the same result as one at a time.
     """
-    succ = action_generator(task, actions)
-    hazard_gen = hazard_generator(task, hazard_schemas)
-    true_atoms = task.encoding.true_atoms
-    act_schema = [a.schema for a in task.actions]
-    b = _Builder(starts)
-    bound = task.bound_actions
+    b = _Builder(task, frozenset(actions), frozenset(hazard_schemas), starts)
     i = 0
     while i < len(b.states):
         if limit is not None and len(b.states) > limit:
             break
-        s = b.states[i]
-        b.expand(s, true_atoms(s), succ, hazard_gen, act_schema, task.hazards, bound)
+        if len(b.states) - i >= block_from:
+            before = len(b.states)
+            k, finder = b.blocks().expand(i, limit)
+            if progress is not None:
+                # the calls made state by state: at every multiple of ``every`` expanded,
+                # the states known then (those found by the block's sources before it)
+                for m in range((i // every + 1) * every, i + k + 1, every):
+                    progress(m, before + int(finder.searchsorted(m - i)))
+            i += k
+            continue
+        b.expand(b.states[i])
         i += 1
         if progress is not None and i % every == 0:
             progress(i, len(b.states))

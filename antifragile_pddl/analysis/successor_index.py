@@ -34,6 +34,9 @@ class IndexedSuccessors:
             g, v = place[a]
             return g if g >= 0 else n_groups + v
 
+        self.encoding = enc
+        # every operator with the atom it is filed under (None: unkeyed), in the order given
+        self.operators: list[tuple[int | None, tuple]] = []
         self._groups = [(g.shift, (1 << g.width) - 1, g.atoms) for g in enc.groups]
         self._base = enc.base
         self._plain = enc.plain
@@ -54,12 +57,16 @@ class IndexedSuccessors:
             entry = (cond.mask, cond.value, cond.neg, cond.rest, eff.add, keep, eff, idx, order)
             packed = [a for a in cond.atoms if place[a][0] >= 0]
             if packed:
-                self._by_atom.setdefault(min(packed, key=rank), []).append(entry)
+                filed = min(packed, key=rank)
+                self._by_atom.setdefault(filed, []).append(entry)
             elif keys:
-                self._by_atom.setdefault(keys[0], []).append(entry)
-                filed_bits |= 1 << (place[keys[0]][1] - enc.base)
+                filed = keys[0]
+                self._by_atom.setdefault(filed, []).append(entry)
+                filed_bits |= 1 << (place[filed][1] - enc.base)
             else:
+                filed = None
                 self._unkeyed.append(entry)
+            self.operators.append((filed, entry))
         self._filed_bits = filed_bits  # the single-bit atoms operators are filed under (bits above ``base``)
 
     def __call__(self, s: int, true: list[int] | None = None) -> list[tuple[int, int]]:
