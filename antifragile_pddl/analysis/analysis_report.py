@@ -8,13 +8,19 @@ from .analyze import Analysis, PlanReport
 from .deep import DeepResult, MissionDepth, depth_label
 from .verdicts import Properties, Witness
 from .ground import GroundTask
+from .system import System
 from .unlock import Unlock
 
 
-def to_json(a: Analysis, deep: DeepResult | None = None, policy: dict[str, Any] | None = None) -> dict[str, Any]:
+def to_json(a: Analysis | None, deep: DeepResult | None = None, policy: dict[str, Any] | None = None,
+            system: System | None = None) -> dict[str, Any]:
     """The analysis as JSON; with ``deep`` (``--depth``) the deep verdicts too, and the size
-    and kind of ``policy`` (the policy document of the chosen mission, None: none)."""
-    out = _one_step_json(a)
+    and kind of ``policy`` (the chosen mission's: its ``kind`` and ``size``, None: none).
+    Without ``a`` (the one-step analysis not asked) only the deep verdicts of ``system``."""
+    if a is None:
+        out = {"source": system.source, "hazards_known": system.knowledge.value, "asked": sorted(deep.asked)}
+    else:
+        out = _one_step_json(a)
     if deep is not None:
         out.update(_deep_json(deep, policy))
     return out
@@ -40,7 +46,8 @@ def _deep_mission(m: MissionDepth) -> dict[str, Any]:
             "complete": g.complete if g else False, "levels": list(m.levels), "levels_stable": m.stable,
             "k_resilient": m.k_resilient, "strong_cyclic": m.strong_cyclic, "strong": m.strong,
             "policy_kind": m.policy.kind if m.policy else None, "policy_size": m.policy.size if m.policy else None,
-            "searched_policy_size": len(m.searched.policy) if m.searched else None}
+            "searched_policy_size": len(m.searched.policy) if m.searched else None,
+            "searched_states": m.touched, "decided_by": "state graph" if g else "policy search" if m.touched else None}
 
 
 def _one_step_json(a: Analysis) -> dict[str, Any]:

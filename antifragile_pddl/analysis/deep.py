@@ -45,14 +45,12 @@ from __future__ import annotations
 from array import array
 from collections import deque
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Callable, Iterable, Sequence
+from typing import Callable, Iterable, Sequence
 
 from .graph import Progress
-from .outcome_graph import OutcomeBuilder, OutcomeGraph, explore_outcomes
+from .outcome_graph import OutcomeBuilder, OutcomeGraph, explore_outcomes, initial_of
+from .policy_search import ASKED, SearchedPolicy, SearchedVerdicts, searched_verdicts
 from .system import ActionChoice, System
-
-if TYPE_CHECKING:
-    from .policy_search import SearchedPolicy
 
 Say = Callable[[str], None]
 
@@ -251,8 +249,7 @@ def initial_states(g: OutcomeGraph) -> list[int]:
     if not g.merged:
         return [g.states[i] for i in g.initial]
     rel = g.relevance
-    b = OutcomeBuilder(g.task, rel.actions, rel.hazards, rel.goal)
-    return list(dict.fromkeys((*g.origins, *(t for s in g.origins for _, t in b.after(s)))))
+    return initial_of(g.task, rel.actions, rel.hazards, rel.goal, g.origins)
 
 
 LISTED = 20_000  # a policy reaching more states than this is not listed state by state
@@ -410,8 +407,10 @@ class MissionDepth:
     strong_cyclic: bool | None
     strong: bool | None
     policy: Policy | None  # the strong policy if one exists, else the strong-cyclic one
-    searched: "SearchedPolicy | None" = None  # past the limit: the policy a search from the start found
+    searched: SearchedPolicy | None = None  # the policy a search from the start found (the graph's aside)
     merged_policy: Policy | None = None  # on a merged graph: the policy of its states (relevant parts)
+    starts_known: bool = True  # False: the mission starts where the previous one ends, not known
+    touched: int = 0  # states the policy searches generated
 
 
 @dataclass(frozen=True)
@@ -419,6 +418,13 @@ class DeepResult:
     depth: int | None  # None: inf
     choice: ActionChoice
     missions: tuple[MissionDepth, ...]
+    asked: frozenset[str] = ASKED  # the deep questions asked ("k-resilient", "strong-cyclic", "strong")
+
+    @property
+    def undecided(self) -> list[str]:
+        """The questions asked that some mission leaves open."""
+        return [q for q in ("k-resilient", "strong-cyclic", "strong")
+                if q in self.asked and getattr(self, q.replace("-", "_")) is None]
 
     @property
     def k_resilient(self) -> bool | None:
@@ -434,7 +440,9 @@ class DeepResult:
 
     @property
     def complete(self) -> bool:
-        return all(m.graph is not None and m.graph.complete for m in self.missions)
+        """Every mission's graph explored whole, or its questions decided by policy search."""
+        return all(m.graph.complete if m.graph is not None else m.starts_known and m.touched > 0
+                   for m in self.missions)
 
 
 def all3(values: Iterable[bool | None]) -> bool | None:
@@ -496,36 +504,66 @@ def analyze_mission(name: str, g: OutcomeGraph, depth: int | None) -> MissionDep
 
 def analyze_depth(system: System, depth: int | None, starts: Sequence[Sequence[int] | None],
                   choice: ActionChoice | None = None, limit: int | None = None,
-                  progress: Progress | None = None, say: Say | None = None, merge: bool = True) -> DeepResult:
-    """The deep verdicts of every mission under ``choice`` (default: the visible actions).
+                  progress: Progress | None = None, say: Say | None = None, merge: bool = True,
+                  asked: frozenset[str] = ASKED, search: bool = True) -> DeepResult:
+    """The deep verdicts ``asked`` of every mission under ``choice`` (default: the visible actions).
 
     ``starts`` gives each mission's start states (encoded); None for a mission whose
     starts are unknown (it starts where the previous one ends, and the one-step
-    analysis could not tell where: its verdicts are None).  ``merge``: explore the graph
-    of relevant parts (``relevance.py``; the same verdicts, fewer states).
+    analysis could not tell where: its verdicts are None).  With ``search`` the policy
+    searches from the start decide first (``policy_search.searched_verdicts``), and the
+    state graph is explored only for what they leave open; without it the graph is
+    explored first and searched from the start only past the state limit (the enumerating
+    analysis, the oracle).  ``merge``: states merged by their relevant parts
+    (``relevance.py``; the same verdicts, fewer states).
     """
     choice = choice or system.visible_only()
     task = system.ground
+    budget = limit or 300_000
     out = []
     for ms, ss in zip(system.missions, starts):
         if ss is None:
-            out.append(MissionDepth(ms.name, None, (), False, None, None, None, None))
+            out.append(MissionDepth(ms.name, None, (), False, None, None, None, None, starts_known=False))
             continue
+        goal = task.condition(ms.goal)
+        initial = tuple(initial_of(task, choice.actions, ms.hazards, goal, ss))
+        sv = None
+        if search:
+            if say is not None:
+                say(f"searching for a policy of mission '{ms.name}' from its start")
+            sv = searched_verdicts(task, choice.actions, initial, ms.hazards, goal, depth, asked, budget, merge)
+            if not sv.open(asked):
+                out.append(_from_search(ms.name, sv))
+                continue
         if say is not None:
             say(f"exploring the nondeterministic state graph of mission '{ms.name}' ({choice.label})")
-        goal = task.condition(ms.goal)
         g = explore_outcomes(task, choice.actions, ss, ms.hazards, goal, limit, progress, merge=merge)
         found = analyze_mission(ms.name, g, depth)
-        if found.strong_cyclic is None:  # the limit cut the graph: search for a policy from the start
-            from .policy_search import search_policy
-
+        if sv is None and found.strong_cyclic is None:  # the limit cut the graph: search from the start
             if say is not None:
                 say(f"searching for a strong-cyclic policy of mission '{ms.name}' from its start")
-            searched = search_policy(task, choice.actions, initial_states(g), ms.hazards, goal, limit or 300_000)
-            found = replace(found, strong_cyclic=searched.strong_cyclic,
-                            searched=searched if searched.policy else None)
-        out.append(found)
-    return DeepResult(depth, choice, tuple(out))
+            sv = searched_verdicts(task, choice.actions, initial, ms.hazards, goal, depth,
+                                   frozenset({"strong-cyclic"}), budget, merge)
+        out.append(_combined(found, sv) if sv is not None else found)
+    return DeepResult(depth, choice, tuple(out), asked)
+
+
+def _from_search(name: str, sv: SearchedVerdicts) -> MissionDepth:
+    """A mission every question asked of which the policy searches decided."""
+    levels = (True,) if sv.k_resilient else ()
+    return MissionDepth(name, None, levels, bool(sv.k_resilient), sv.k_resilient, sv.strong_cyclic, sv.strong,
+                        None, sv.policy, touched=sv.touched)
+
+
+def _combined(found: MissionDepth, sv: SearchedVerdicts) -> MissionDepth:
+    """The graph's verdicts, the searches' where the state limit left the graph's open."""
+    def either(mine: bool | None, theirs: bool | None) -> bool | None:
+        return theirs if mine is None else mine
+
+    return replace(found, k_resilient=either(found.k_resilient, sv.k_resilient),
+                   strong_cyclic=either(found.strong_cyclic, sv.strong_cyclic),
+                   strong=either(found.strong, sv.strong),
+                   searched=sv.policy if found.policy is None else None, touched=sv.touched)
 
 
 # ---------------------------------------------------------------- words
@@ -538,10 +576,16 @@ def depth_label(depth: int | None) -> str:
 def describe(r: DeepResult) -> list[str]:
     """The deep verdicts in plain words, one line each."""
     k = depth_label(r.depth)
-    lines = [f"deep resilience ({r.choice.label}, depth {k}): {_k_words(r.k_resilient, r.depth)}; "
-             f"strong-cyclic policy: {_yes(r.strong_cyclic)}; strong policy: {_yes(r.strong)}"]
+    parts = []
+    if "k-resilient" in r.asked:
+        parts.append(_k_words(r.k_resilient, r.depth))
+    if "strong-cyclic" in r.asked:
+        parts.append(f"strong-cyclic policy: {_yes(r.strong_cyclic)}")
+    if "strong" in r.asked:
+        parts.append(f"strong policy: {_yes(r.strong)}")
+    lines = [f"deep resilience ({r.choice.label}, depth {k}): {'; '.join(parts)}"]
     for m in r.missions:
-        lines.append("  " + _mission_words(m, r.depth))
+        lines.append("  " + _mission_words(m, r.asked))
     return lines
 
 
@@ -560,27 +604,38 @@ def _k_words(v: bool | None, depth: int | None) -> str:
     return f"{what}: {_yes(v)}"
 
 
-def _mission_words(m: MissionDepth, depth: int | None) -> str:
-    if m.graph is None:
+def _policy_words(m: MissionDepth) -> str:
+    if m.policy:
+        return f"{m.policy.kind} policy over {m.policy.size} state{'s' * (m.policy.size != 1)}"
+    if m.merged_policy:
+        return (f"{m.merged_policy.kind} policy over {m.merged_policy.size} merged states (more than "
+                f"{LISTED} states once unmerged: not listed)")
+    if m.searched:
+        n = len(m.searched.policy)
+        merged = " (merged by the atoms a step can still read)" if m.searched.project is not None else ""
+        return f"{m.searched.kind} policy over {n} state{'s' * (n != 1)}{merged}, found by a search from the start"
+    if m.strong_cyclic is None:
+        return "no policy proven within the state limit"
+    return "no strong or strong-cyclic policy"
+
+
+def _mission_words(m: MissionDepth, asked: frozenset[str]) -> str:
+    if not m.starts_known:
         return f"mission '{m.name}': its start states are unknown (the one-step analysis stopped at the state limit)"
+    if m.graph is None:
+        size = f"decided by policy search from the start, {m.touched} states generated"
+        if m.k_resilient is None or "k-resilient" not in asked:
+            return f"mission '{m.name}' ({size}): {_policy_words(m)}"
+        how = "resilient to any number of successive hazards" if m.k_resilient else \
+            "not resilient to any number of successive hazards"
+        return f"mission '{m.name}' ({size}): {how}; {_policy_words(m)}"
     g = m.graph
     size = f"{len(g)} states, {g.n_steps} steps"
     if not g.complete:
         size += f", state limit reached after {g.expanded} expanded"
     if g.merged:
         size += ", states merged by the atoms a step can still read"
-    if m.policy:
-        pol = f"{m.policy.kind} policy over {m.policy.size} state{'s' * (m.policy.size != 1)}"
-    elif m.merged_policy:
-        pol = (f"{m.merged_policy.kind} policy over {m.merged_policy.size} merged states (more than "
-               f"{LISTED} states once unmerged: not listed)")
-    elif m.searched:
-        pol = f"strong-cyclic policy over {len(m.searched.policy)} states, found by a search from the start"
-    elif m.strong_cyclic is None:
-        pol = "no policy proven within the state limit"
-    else:
-        pol = "no strong or strong-cyclic policy"
-    return f"mission '{m.name}' ({size}): {_levels_words(m)}; {pol}"
+    return f"mission '{m.name}' ({size}): {_levels_words(m)}; {_policy_words(m)}"
 
 
 def _levels_words(m: MissionDepth) -> str:

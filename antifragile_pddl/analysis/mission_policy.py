@@ -56,8 +56,7 @@ class MissionPolicy:
         if self.goal.holds(state):
             return None
         if self.searched is not None:
-            found = self.searched.policy.get(state)
-            return None if found is None else found[0]
+            return self.searched.action(state)
         g = self.graph
         u = g.ids.get(g.relevance.project(state) if g.relevance is not None else state)
         if u is None:

@@ -275,3 +275,12 @@ def explore_outcomes(task: GroundTask, actions: frozenset[str], starts: Iterable
     if progress is not None:
         progress(i, len(b.states))
     return b.graph(start_ids, arrivals, i, complete, starts)
+
+
+def initial_of(task: GroundTask, actions: frozenset[str], hazards: frozenset[str], goal: Condition,
+               starts: Iterable[int]) -> list[int]:
+    """A mission's initial states: its starts (encoded) and the consequences of the
+    unrestricted hazards whose source holds there (the states themselves, in the order found)."""
+    b = OutcomeBuilder(task, actions, hazards, goal)
+    starts = tuple(starts)
+    return list(dict.fromkeys((*starts, *(t for s in starts for _, t in b.after(s)))))

@@ -50,7 +50,10 @@ def policy_document(system: System, mission: MissionSpec, choice: ActionChoice, 
 
 def searched_document(system: System, mission: MissionSpec, choice: ActionChoice,
                       searched: SearchedPolicy) -> dict[str, Any]:
-    """A policy ``policy_search`` found, as the same JSON object (its states encoded, not ids)."""
+    """A policy ``policy_search`` found, as the same JSON object.  A merged policy is a
+    *partial-state* policy (``"partial": true``): each entry is a relevant part, the atoms
+    no later step can read left out, and a state takes the action of the entry with the
+    most atoms among those whose atoms all hold in it (its relevant part)."""
     task = system.ground
     goal = task.condition(mission.goal)
     order = searched.states()
@@ -63,8 +66,11 @@ def searched_document(system: System, mission: MissionSpec, choice: ActionChoice
                        "action": str(task.actions[a]) if a is not None else None,
                        "outcomes": [new[t] for t in outs],
                        "causes": [None if h < 0 else str(task.hazards[h]) for h in causes]})
-    return _document(system, mission, choice, "strong-cyclic", len(searched.policy),
-                     [new[i] for i in searched.initial], states)
+    doc = _document(system, mission, choice, searched.kind, len(searched.policy),
+                    [new[i] for i in searched.initial], states)
+    if searched.project is not None:
+        doc["partial"] = True
+    return doc
 
 
 def _document(system: System, mission: MissionSpec, choice: ActionChoice, kind: str, size: int,

@@ -13,6 +13,9 @@ from .common import (allow_domain_mismatch_option, atomic_write, check_output_fi
                      json_option, note, problem_option, scenario_option, timeout_option)
 
 
+QUESTIONS = ("system", "k-resilient", "strong-cyclic", "strong")  # what --ask can ask
+
+
 class Depth(click.ParamType):
     """``--depth``: an integer K >= 0, or ``inf`` (None)."""
 
@@ -60,10 +63,19 @@ class Depth(click.ParamType):
                    "strong-cyclic and strong policies.")
 @click.option("--policy", "policy_file", type=click.Path(dir_okay=False),
               help="With --depth: write the policy (strong if one exists, else strong-cyclic) as JSON.")
+@click.option("--ask", "ask", multiple=True, type=click.Choice(QUESTIONS),
+              help="Answer only this question (repeatable): 'system' is the one-step classification "
+                   "(fragile, robust, resilient, unlock sets, antifragile); 'k-resilient', 'strong-cyclic' "
+                   "and 'strong' are deep verdicts (--depth, inf unless given), decided by policy search "
+                   "from the start, the state graph explored only for what it leaves open.  "
+                   "[default: system; with --depth every deep question too]")
+@click.option("--no-search", is_flag=True,
+              help="Deep verdicts from the whole state graph first (the enumerating analysis), "
+                   "policy search only past the state limit.")
 @intended_option
 @allow_domain_mismatch_option
 def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission, hazards, state_limit, unlock,
-            timeout, as_json, graph_file, depth, policy_file, intended, allow_domain_mismatch) -> None:
+            timeout, as_json, graph_file, depth, policy_file, ask, no_search, intended, allow_domain_mismatch) -> None:
     """Classify the system (and a plan) as fragile, robust or resilient; find minimal unlock sets.
 
     Exit 0 when decided and not pathological, 1 when the visible-only system is
@@ -80,11 +92,16 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     policy exist; --policy and --graph write the policy.  A FOND domain (oneof) is
     read determinised: its other outcomes are hazards (--intended ACTION=K).
 
+    --ask limits the work to the questions asked: '--ask strong-cyclic' is what
+    a FOND planner answers (is there a strong-cyclic policy), by a policy search
+    from the start that explores only what a candidate policy reaches.
+
     Example:
 
     \b
         afplan classify domains/warehouse/domain.pddl --problem problems/warehouse/p01.pddl
         afplan classify domains/warehouse/domain.pddl problems/warehouse/p01.pddl --no-plan --depth inf
+        afplan classify FOND-DOMAIN FOND-PROBLEM --ask strong-cyclic --policy policy.json
     """
     from ..analysis import analyze as an
     from ..analysis.analysis_report import to_json, to_text
@@ -92,18 +109,21 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     problem = _one_problem(problem_file, problem, scenario)
     if plan_file and no_plan:
         raise InputError("--plan and --no-plan exclude each other")
+    system_asked, deep_asked, depth = _questions(ask, depth, plan_file)
     _check_deep_outputs(depth, policy_file, graph_file)
     system = _system(domain, problem, scenario, hazards, intended, allow_domain_mismatch)
     plan = _read_plan(plan_file)
     limit = state_limit or an.DEFAULT_STATE_LIMIT
     result = _analyze(system, plan, plan_file or "", mission - 1, not no_plan, limit, an.UnlockChoice(unlock),
-                      timeout)
-    deep = _deep(system, result, depth, limit, mission) if depth is not None else None
+                      timeout) if system_asked else None
+    deep = _deep(system, result, depth, limit, mission, deep_asked, not no_search,
+                 bool(policy_file or graph_file)) if depth is not None else None
     failed = _write_outputs(result, deep, graph_file, policy_file)
     if as_json:
-        emit_json(to_json(result, deep.result if deep else None, deep.document if deep else None))
+        emit_json(to_json(result, deep.result if deep else None, deep.summary if deep else None, system))
     else:
-        click.echo(to_text(result))
+        if result is not None:
+            click.echo(to_text(result))
         if deep is not None:
             from ..analysis.deep import describe
 
@@ -111,6 +131,20 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     if failed is not None:
         raise failed
     _exit(result, deep.result if deep else None)
+
+
+def _questions(ask: tuple[str, ...], depth, plan_file: str | None) -> tuple[bool, frozenset[str], Any]:
+    """Whether the one-step classification is asked, the deep questions asked, and the depth
+    (inf when a deep question is asked without --depth)."""
+    deep = frozenset(q for q in ask if q != "system")
+    if not ask:
+        deep = frozenset(QUESTIONS[1:]) if depth is not None else frozenset()
+    if deep and depth is None:
+        depth = "inf"
+    system_asked = not ask or "system" in ask
+    if plan_file and not system_asked:
+        raise InputError("--plan classifies a plan with the one-step analysis: add --ask system")
+    return system_asked, deep, depth
 
 
 def _analyze(system, plan, plan_source: str, mission: int, fresh: bool, limit: int, unlock, timeout):
@@ -150,14 +184,17 @@ def _check_deep_outputs(depth, policy_file: str | None, graph_file: str | None) 
 
 @dataclass(frozen=True)
 class _Deep:
-    """The deep analysis of a run and the policy document of the chosen mission (None: no policy)."""
+    """The deep analysis of a run, the kind and size of the chosen mission's policy (None: no
+    policy) and its document (None: not asked for, or no policy, or too many states to list)."""
 
     result: Any  # analysis.deep.DeepResult (imported only when --depth is given)
+    summary: dict | None
     document: dict | None
     mission_name: str
 
 
-def _deep(system, result, depth, limit: int, mission: int) -> _Deep:
+def _deep(system, result, depth, limit: int, mission: int, asked: frozenset[str], search: bool,
+          want_document: bool) -> _Deep:
     from ..analysis.deep import analyze_depth
     from ..analysis.policy_document import policy_document, searched_document
 
@@ -166,17 +203,23 @@ def _deep(system, result, depth, limit: int, mission: int) -> _Deep:
                          Loc(system.source))
     choice = system.visible_only()
     r = analyze_depth(system, None if depth == "inf" else depth, _deep_starts(system, result, choice),
-                      choice, limit, _progress(), _say())
+                      choice, limit, _progress(), _say(), asked=asked, search=search)
     m = r.missions[mission - 1]
-    doc = policy_document(system, system.missions[mission - 1], choice, m.policy) if m.policy else \
-        searched_document(system, system.missions[mission - 1], choice, m.searched) if m.searched else None
-    return _Deep(r, doc, m.name)
+    ms = system.missions[mission - 1]
+    summary = {"kind": m.policy.kind, "size": m.policy.size} if m.policy else \
+        {"kind": m.searched.kind, "size": len(m.searched.policy)} if m.searched else None
+    doc = None
+    if want_document and m.policy:
+        doc = policy_document(system, ms, choice, m.policy)
+    elif want_document and m.searched:
+        doc = searched_document(system, ms, choice, m.searched)
+    return _Deep(r, summary, doc, m.name)
 
 
 def _deep_starts(system, result, choice) -> list:
     """Each mission's start states: its own, or where the previous one ends as the one-step
-    analysis found (None when it stopped at the state limit)."""
-    graph, found = result.visible.graph, result.visible.result
+    analysis found (None when it stopped at the state limit or was not asked)."""
+    graph, found = (result.visible.graph, result.visible.result) if result is not None else (None, None)
     out = []
     for i, ms in enumerate(system.missions):
         if ms.start is not None:
@@ -242,7 +285,13 @@ def _read_plan(plan_file: str | None):
 
 def _exit(result, deep=None) -> None:
     """The exit code of an analysis, from the system's verdicts only (never the plan's):
-    1 pathological, 3 undecided (0 otherwise)."""
+    1 pathological, 3 undecided (0 otherwise); without the one-step analysis (not asked),
+    3 when a deep question asked is left open."""
+    if result is None:
+        if deep.undecided:
+            note(f"undecided within the state limit: {', '.join(deep.undecided)} (try a larger --state-limit)")
+            raise SystemExit(int(ExitCode.PLANNER_FAILURE))
+        return
     if not result.visible.complete:
         note(result.notes[0] + "; the planner answered what the notes say")
     if result.pathological:
@@ -250,8 +299,8 @@ def _exit(result, deep=None) -> None:
     if result.properties.fragile is None or (result.properties.fragile and result.antifragile is None):
         note("undecided within the state limit (see the notes)")
         raise SystemExit(int(ExitCode.PLANNER_FAILURE))
-    if deep is not None and None in (deep.k_resilient, deep.strong_cyclic, deep.strong):
-        note("deep resilience undecided within the state limit")
+    if deep is not None and deep.undecided:
+        note(f"deep resilience undecided within the state limit: {', '.join(deep.undecided)}")
         raise SystemExit(int(ExitCode.PLANNER_FAILURE))
 
 

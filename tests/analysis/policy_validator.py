@@ -68,6 +68,9 @@ def validate(doc: dict[str, Any], authored: AuthoredDomain, problem: m.Problem, 
     full = {i: world.full(s["atoms"]) for i, s in states.items()}
     _check(len(set(full.values())) == len(full), "two ids name one state")
     want = {world.start} | set(world.after_step(world.start))
+    if doc.get("partial"):
+        _check(doc["size"] == sum(1 for s in states.values() if s["action"] is not None), "wrong size")
+        return _validate_partial(doc, world, states, full, want)
     _check({full[i] for i in doc["initial"]} == want, "the initial states are not the start and the consequences "
                                                       "of the hazards at it")
     for i, s in states.items():
@@ -77,6 +80,66 @@ def validate(doc: dict[str, Any], authored: AuthoredDomain, problem: m.Problem, 
     else:
         _check_acyclic(states)
     _check(doc["size"] == sum(1 for s in states.values() if s["action"] is not None), "wrong size")
+
+
+PARTIAL_REPLAY = 20_000  # states of the full outcome graph a partial-state policy is replayed on
+
+
+def _validate_partial(doc: dict[str, Any], world: "_World", states: dict[int, dict[str, Any]],
+                      full: dict[int, State], want: set[State]) -> None:
+    """A partial-state policy: each entry's atoms (and the static ones) a part of a state; a
+    state takes the action of the entry with the most atoms among those it contains.  Replayed
+    on the states themselves from the initial ones (up to PARTIAL_REPLAY states): every state
+    reached is a goal state or matched by an entry whose action applies, every outcome matched
+    by one of the entry's listed outcomes (or a goal state), and the policy of its kind on
+    the states themselves (a goal reachable from each; no cycle for a strong one)."""
+    def match(state: State) -> int | None:
+        found = [i for i, part in full.items() if part <= state]
+        if not found:
+            return None
+        best = max(len(full[i]) for i in found)
+        top = [i for i in found if len(full[i]) == best]
+        _check(len(top) == 1, f"entries {top} both match a state: the policy is ambiguous")
+        return top[0]
+
+    ids: dict[State, int] = {}
+    graph: dict[int, dict[str, Any]] = {}
+    queue = deque()
+    for s in sorted(want, key=lambda st: sorted(map(str, st))):
+        e = match(s)
+        _check(e is not None and e in doc["initial"], "an initial state matches no initial entry")
+        ids[s] = len(ids)
+        queue.append(s)
+    while queue and len(ids) <= PARTIAL_REPLAY:
+        s = queue.popleft()
+        is_goal = world.sem.holds(world.goal, s, {})
+        graph[ids[s]] = {"goal": is_goal, "outcomes": []}
+        if is_goal:
+            continue
+        e = match(s)
+        _check(e is not None, "a state the policy reaches matches no entry (the policy is not closed)")
+        entry = states[e]
+        _check(not entry["goal"] and entry["action"] is not None, f"entry {e}: a goal entry matches a non-goal state")
+        name, *args = entry["action"].strip("()").split()
+        _check(world.applicable(name, tuple(args), s), f"entry {e}: {entry['action']} is not applicable in a state it matches")
+        if doc["actions"] == "visible actions":
+            _check(world.roles[name].partition is not Partition.EMPOWERING, f"entry {e}: {entry['action']} is empowering")
+        for t in sorted(world.outcomes(name, tuple(args), s), key=lambda st: sorted(map(str, st))):
+            if not world.sem.holds(world.goal, t, {}):
+                _check(match(t) in entry["outcomes"], f"entry {e}: an outcome of {entry['action']} matches "
+                                                      f"no listed outcome")
+            if t not in ids:
+                ids[t] = len(ids)
+                queue.append(t)
+            graph[ids[s]]["outcomes"].append(ids[t])
+    if queue:  # past the replay limit: the entries' own graph only
+        graph = {i: {"goal": s["goal"], "outcomes": s["outcomes"]} for i, s in states.items()}
+    for i in list(graph):
+        graph[i]["outcomes"] = [t for t in graph[i]["outcomes"] if t in graph]
+    if doc["kind"] == "strong-cyclic":
+        _check_goal_reachable(graph)
+    else:
+        _check_acyclic(graph)
 
 
 def _check(ok: bool, message: str) -> None:

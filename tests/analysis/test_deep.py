@@ -151,7 +151,7 @@ def encoded(system: System, place: int) -> int:
 
 def one_start(system: System, i: int, place: int, depth: int | None) -> deep.MissionDepth:
     starts = [[encoded(system, place)] if j == i else None for j in range(len(system.missions))]
-    return deep.analyze_depth(system, depth, starts).missions[i]
+    return deep.analyze_depth(system, depth, starts, search=False).missions[i]
 
 
 @settings(max_examples=220, **SETTINGS)
@@ -223,7 +223,7 @@ def loop_system(init: str) -> System:
 def deep_of(system: System, depth: int | None = None, limit: int | None = None) -> deep.DeepResult:
     e = evaluate(system, system.visible_only())
     starts = [[e.graph.states[i] for i in ms.starts] for ms in e.result.missions]
-    return deep.analyze_depth(system, depth, starts, limit=limit)
+    return deep.analyze_depth(system, depth, starts, limit=limit, search=False)
 
 
 def test_a_hazard_that_helps_is_strong_cyclic_but_not_a_plan():
@@ -350,7 +350,7 @@ def deep_from_start(system: System, depth: int | None = None, limit: int | None 
                     merge: bool = True) -> deep.DeepResult:
     choice = system.visible_only()
     return deep.analyze_depth(system, depth, [[system.start_state(ms, choice)] for ms in system.missions],
-                              limit=limit, merge=merge)
+                              limit=limit, merge=merge, search=False)
 
 
 def validated(system: System, r: deep.DeepResult) -> dict:

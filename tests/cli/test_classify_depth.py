@@ -34,28 +34,33 @@ def test_the_json_gains_the_deep_verdicts_only_with_depth():
     assert DEEP_KEYS <= set(out)
     assert (out["depth"], out["k_resilient"], out["strong_cyclic"], out["strong"]) == ("inf", False, False, False)
     assert out["policy_kind"] is None and out["policy_size"] is None
+    assert out["deep"]["missions"][0]["decided_by"] == "policy search"
+    proc, out = classify_json(*WAREHOUSE, "--depth", "inf", "--no-search")  # the state graph's levels
     assert out["deep"]["missions"][0]["levels"][0] is False  # no visible plan at all
+    assert out["deep"]["missions"][0]["decided_by"] == "state graph"
     proc, out = classify_json(*WAREHOUSE)
     assert proc.returncode == 0 and not DEEP_KEYS & set(out)
 
 
 def test_a_fond_instance_end_to_end(benchmarks, tmp_path):
-    """triangle-tireworld p01: a strong policy; the file passes the independent validator and the
-    GraphML and the PNG are written."""
+    """triangle-tireworld p01: a strong policy, found by policy search on merged states (a
+    partial-state policy); the file passes the independent validator and the GraphML and the
+    PNG are written."""
     policy, graph, png = tmp_path / "policy.json", tmp_path / "policy.graphml", tmp_path / "policy.png"
     args = triangle(benchmarks)
     proc, out = classify_json(*args, "--depth", "2", "--policy", str(policy), "--graph", str(graph))
     assert proc.returncode in (0, 1), proc.stderr  # 1: the one-step analysis finds it pathological
     assert (out["depth"], out["k_resilient"], out["strong_cyclic"], out["strong"]) == (2, True, True, True)
     doc = validate_files(policy, args[0], args[1])
-    assert (out["policy_kind"], out["policy_size"]) == ("strong", doc["size"]) == ("strong", 22)
+    assert (out["policy_kind"], out["policy_size"]) == ("strong", doc["size"]) == ("strong", 10)
+    assert doc["partial"] is True
     g = nx.read_graphml(graph, force_multigraph=True)
     assert len(g) == len(doc["states"]) and g.number_of_edges() == sum(len(s["outcomes"]) for s in doc["states"])
     assert sum(1 for _, d in g.nodes(data=True) if d["initial"]) == len(doc["initial"])
     proc = afplan("classify", *args, "--depth", "inf", "--graph", str(png))
     assert proc.returncode in (0, 1), proc.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "strong policy: yes" in proc.stdout and "strong policy over 22 states" in proc.stdout
+    assert "strong policy: yes" in proc.stdout and "strong policy over 10 states" in proc.stdout
 
 
 def test_a_corrupted_policy_file_is_rejected(benchmarks, tmp_path):
@@ -92,9 +97,11 @@ def test_the_state_limit_leaves_deep_verdicts_null(benchmarks):
 
 def test_a_policy_too_large_for_a_png_is_refused_after_the_report(benchmarks, tmp_path):
     png = tmp_path / "big.png"
-    proc = afplan("classify", *triangle(benchmarks, "p02.pddl"), "--depth", "inf", "--graph", str(png))
+    d = benchmarks / "fond" / "beam-walk"
+    proc = afplan("classify", str(d / "domain.pddl"), str(d / "p06.pddl"), "--no-plan", "--depth", "inf",
+                  "--graph", str(png))
     assert proc.returncode == 2 and "too many for a PNG" in proc.stderr and "Traceback" not in proc.stderr
-    assert "strong policy over 382 states" in proc.stdout and not png.exists()
+    assert "strong-cyclic policy over 255 states" in proc.stdout and not png.exists()
 
 
 @pytest.mark.parametrize("args, message", [
