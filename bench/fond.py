@@ -386,7 +386,9 @@ def run_mode(mode: str, domain: Path, problem: Path, args, ask: bool) -> dict:
         return _cli_run(domain, problem, ("--ask", "strong-cyclic"), args, "afplan classify --ask strong-cyclic")
     if mode == "command":
         return _cli_run(domain, problem, ("--depth", "inf", "--no-plan"), args, "afplan classify --depth inf")
-    return _worker_run(mode, domain, problem, args.timeout, args.memory_mb)
+    rec = _worker_run(mode, domain, problem, args.timeout, args.memory_mb)
+    rec.setdefault("via", _via(mode, ask))  # a run cut short says how it was run too
+    return rec
 
 
 def decided(rec: dict | None) -> bool:
@@ -583,10 +585,12 @@ def family_table(r: dict) -> str:
         name = {"search": "search", "enumerate": "enum.", "command": "command"}[m]
         head += [f"{name}", f"{name} s (CPU s)", f"{name} MiB", f"{name} states"]
     head += ["PRP s", "PAL s"]
-    rows = []
+    rows, idle = [], []
     for x in r["instances"]:
-        line = [f"{x['family']} {x['series']}", f"{x['size']} {fam.SIZE_WORD.get(x['family'], '')}",
-                _yn(x["truth"]), _count(x.get("lower_bound"))]
+        if all("skipped" in (x.get(m) or {"skipped": ""}) for m in modes):
+            idle.append(x)
+            continue
+        line = [f"{x['family']} {x['series']}", _size_label(x), _yn(x["truth"]), _count(x.get("lower_bound"))]
         for m in modes:
             rec = x.get(m) or {}
             skipped = not rec or "skipped" in rec
@@ -595,7 +599,24 @@ def family_table(r: dict) -> str:
                      "–" if skipped else str(rec.get("peak_mib", "–")), "–" if skipped else _count(n)]
         line += [_record(x, "prp"), _record(x, "pal")]
         rows.append(line)
-    return markdown(head, rows)
+    table = markdown(head, rows)
+    if idle:
+        table += ("\n\nNot run, every mode having failed at a smaller size of the series: "
+                  + "; ".join(f"{x['family']} {x['series']} {_size_label(x)}" for x in idle) + ".")
+    return table
+
+
+def _size_label(x: dict) -> str:
+    facts, n, family = x.get("facts") or {}, x["size"], x["family"]
+    if family == "triangle-tireworld":
+        label = f"n = {n}, {facts.get('places', '?')} places"
+    elif family == "beam-walk":
+        label = f"{facts.get('positions', 2 ** (n + 1)):,} positions"
+    elif family == "doors":
+        label = f"{facts.get('rooms', n + 2)} rooms"
+    else:
+        label = f"{n} {fam.SIZE_WORD.get(family, '')}".strip()
+    return label + (f" (p{x['record']})" if x.get("record") else "")
 
 
 def family_report(r: dict) -> None:
