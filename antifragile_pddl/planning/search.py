@@ -9,13 +9,23 @@ when ``at_goal``, no goal state may match it.  A hazard bound to its trigger's
 arguments (a learned one, or a FOND action's other outcome) is a ``StepGuard``: ground
 operators, each with the partial states in which taking it may strike.  ``budget`` caps the states
 expanded: past it, the caller uses Fast Downward's search on the same task.
+
+A game's searches walk the same states again and again (each replan, each resilience check,
+each fewest-hidden plan, the next episode on the same translation), so ``Successors`` numbers
+the states it is asked about and keeps each one's successors (``StateTable``): a search
+generates a state's successors once, and one that comes back reads them.  What is kept is the
+operators' own successors, in the order the decision tree yields them: a search finds the
+same plan, expands the same states, with the table full or empty.
 """
 
 from __future__ import annotations
 
+import contextlib
 import heapq
+import threading
 import time
 from dataclasses import dataclass
+from operator import itemgetter
 
 from .sas import Fact, Operator
 
@@ -47,7 +57,10 @@ class Found:
 
 class Successors:
     """The applicable operators of a state: a decision tree over the preconditions'
-    variables (Fast Downward's successor generator), so no inapplicable operator is tried."""
+    variables (Fast Downward's successor generator), so no inapplicable operator is tried;
+    and the table of the states searched so far with their successors (``table``)."""
+
+    KEPT = 100_000  # states numbered in a table before a search starts it afresh (~35 MB)
 
     def __init__(self, operators: list[tuple[int, Operator]], n_vars: int):
         items = []
@@ -55,10 +68,76 @@ class Successors:
             pre = tuple(sorted(dict(o.precondition).items()))
             items.append((pre, 0, (i, tuple((e.conditions, e.var, e.post) for e in o.effects))))
         self.root = _node(items)
+        self._kept = StateTable(self.root)
+        self._lock = threading.Lock()  # one search at a time reads and fills the table
 
     def of(self, state: tuple[int, ...]):
         for here in reached(self.root, state):
             yield from here
+
+    @contextlib.contextmanager
+    def table(self):
+        """The kept table for one search; a table of its own for a search that starts while
+        another holds it (the Manager's concurrent task plans too)."""
+        if not self._lock.acquire(blocking=False):
+            yield StateTable(self.root)
+            return
+        try:
+            if len(self._kept.states) > self.KEPT:
+                self._kept = StateTable(self.root)
+            yield self._kept
+        finally:
+            self._lock.release()
+
+
+class StateTable:
+    """States numbered as a search meets them, and each expanded state's successors: a flat
+    tuple (operator, successor's number, ...) in the order the decision tree yields them."""
+
+    def __init__(self, root: tuple):
+        self.root = root
+        self.ids: dict[tuple[int, ...], int] = {}
+        self.states: list[tuple[int, ...]] = []
+        self.out: list[tuple[int, ...] | None] = []  # None: not generated yet
+
+    def number(self, state: tuple[int, ...]) -> int:
+        u = self.ids.get(state)
+        if u is None:
+            u = self.ids[state] = len(self.states)
+            self.states.append(state)
+            self.out.append(None)
+        return u
+
+    def successors(self, u: int) -> tuple[int, ...]:
+        """(operator, successor's number, ...) of state ``u``, generated the first time asked."""
+        out = self.out[u]
+        if out is not None:
+            return out
+        s = self.states[u]
+        ids, states, outs, found = self.ids, self.states, self.out, []
+        stack = [self.root]
+        while stack:  # ``reached``, inline: its entries in the same order
+            var, children, skip, here = stack.pop()
+            if var >= 0:
+                child = children.get(s[var])
+                if child is not None:
+                    stack.append(child)
+                if skip is not None:
+                    stack.append(skip)
+            for i, effects in here:
+                t = list(s)
+                for conds, v, post in effects:
+                    if not conds or all(s[w] == x for w, x in conds):
+                        t[v] = post
+                t = tuple(t)
+                n = ids.get(t)
+                if n is None:
+                    n = ids[t] = len(states)
+                    states.append(t)
+                    outs.append(None)
+                found += (i, n)
+        out = outs[u] = tuple(found)
+        return out
 
 
 def reached(root: tuple, state: tuple[int, ...]):
@@ -130,42 +209,57 @@ def uniform_cost(init: tuple[int, ...], goal: tuple[Literal, ...], successors: S
                  schema_of: dict[int, str], guards: tuple[Guard, ...], budget: int,
                  deadline: float | None = None, step_guards: tuple[StepGuard, ...] = ()) -> Found:
     """The cheapest operator sequence from ``init`` to a state where ``goal`` holds."""
-    def is_goal(s):
-        return all((s[v] == x) is holds for v, x, holds in goal) and not any(g.at_goal and g.matches(s) for g in guards)
-
-    best = {init: 0}
-    parent: dict[tuple, tuple[tuple, int] | None] = {init: None}
-    frontier = [(0, 0, init)]
-    tie, expanded = 0, 0
-    while frontier:
-        g, _, s = heapq.heappop(frontier)
-        if g > best[s]:
-            continue
-        if is_goal(s):
-            return Found(_path(parent, s), g, expanded)
-        expanded += 1
-        if expanded > budget or (deadline is not None and expanded % 256 == 0 and time.monotonic() > deadline):
-            return Found(None, 0, expanded, exhausted_budget=True)
-        blocked = set().union(*(x.schemas for x in guards if x.matches(s))) if guards else ()
-        banned = set().union(*(x.blocked(s) for x in step_guards)) if step_guards else ()
-        for i, effects in successors.of(s):
-            if blocked and schema_of[i] in blocked or i in banned:
+    is_goal = _goal_test(goal, guards)
+    with successors.table() as table:
+        states, after = table.states, table.successors
+        start = table.number(init)
+        best = {start: 0}
+        parent: dict[int, tuple[int, int] | None] = {start: None}
+        frontier = [(0, 0, start)]
+        tie, expanded = 0, 0
+        pop, push = heapq.heappop, heapq.heappush
+        while frontier:
+            g, _, u = pop(frontier)
+            if g > best[u]:
                 continue
-            t = list(s)
-            for conds, var, post in effects:
-                if not conds or all(s[v] == x for v, x in conds):
-                    t[var] = post
-            t = tuple(t)
-            cost = g + costs[i]
-            if cost < best.get(t, cost + 1):
-                best[t] = cost
-                parent[t] = (s, i)
-                tie += 1
-                heapq.heappush(frontier, (cost, tie, t))
-    return Found(None, 0, expanded)
+            s = states[u]
+            if is_goal(s):
+                return Found(_path(parent, u), g, expanded)
+            expanded += 1
+            if expanded > budget or (deadline is not None and expanded % 256 == 0 and time.monotonic() > deadline):
+                return Found(None, 0, expanded, exhausted_budget=True)
+            blocked = set().union(*(x.schemas for x in guards if x.matches(s))) if guards else ()
+            banned = set().union(*(x.blocked(s) for x in step_guards)) if step_guards else ()
+            pairs = iter(after(u))
+            for i, t in zip(pairs, pairs):
+                if blocked and schema_of[i] in blocked or i in banned:
+                    continue
+                cost = g + costs[i]
+                if cost < best.get(t, cost + 1):
+                    best[t] = cost
+                    parent[t] = (u, i)
+                    tie += 1
+                    push(frontier, (cost, tie, t))
+        return Found(None, 0, expanded)
 
 
-def _path(parent: dict, s: tuple) -> tuple[int, ...]:
+def _goal_test(goal: tuple[Literal, ...], guards: tuple[Guard, ...]):
+    """Does a state satisfy ``goal`` and match no guard that holds at the goal?"""
+    held = [(v, x) for v, x, holds in goal if holds]
+    other = tuple((v, x) for v, x, holds in goal if not holds)
+    at_goal = tuple(g for g in guards if g.at_goal)
+    if held:
+        get, want = itemgetter(*(v for v, _ in held)), tuple(x for _, x in held)
+        if len(held) == 1:
+            want = want[0]
+    else:
+        get, want = (lambda s: ()), ()
+    if not other and not at_goal:
+        return lambda s: get(s) == want
+    return lambda s: get(s) == want and all(s[v] != x for v, x in other) and not any(g.matches(s) for g in at_goal)
+
+
+def _path(parent: dict, s: int) -> tuple[int, ...]:
     out = []
     while parent[s] is not None:
         s, i = parent[s]
