@@ -1,8 +1,8 @@
 """A benchmark as it is now, on a copy of a commit's product (``--snapshot [COMMIT]``).
 
 Several people edit the working tree at once; a measurement that takes half an hour
-should measure one commit.  The copy holds the commit's antifragile_pddl, domains and problems
-and the working tree's bench/ (the benchmark being run); PYTHONPATH puts the copy's
+should measure one commit.  The copy holds the commit's antifragile_pddl, domains, problems and
+tests/domains (the zoo) and the working tree's bench/ (the benchmark being run); PYTHONPATH puts the copy's
 product before the editable install.
 """
 
@@ -41,7 +41,7 @@ def on_snapshot(script: Path, commit: str, argv: list[str], out: Path) -> int:
     commit = subprocess.run(["git", "rev-parse", "--short", commit], cwd=ROOT, capture_output=True, text=True,
                             check=True).stdout.strip()
     tar = subprocess.run(["git", "archive", "--format=tar", commit, "--", "antifragile_pddl", "domains",
-                          "problems"], cwd=ROOT, capture_output=True, check=True).stdout
+                          "problems", "tests/domains"], cwd=ROOT, capture_output=True, check=True).stdout
     snap = Path(tempfile.mkdtemp(prefix=f"afplan-bench-snapshot-{commit}-"))
     try:
         with tarfile.open(fileobj=io.BytesIO(tar)) as t:
