@@ -166,6 +166,8 @@ class OutcomeBuilder:
         self._after: dict[int, list[tuple[int, int]]] = {}
         self._strikes: dict[tuple[int, int], bool] = {}
         self._striking: dict[int, frozenset[int]] = {}
+        self._by_schema: dict[str, frozenset[int]] | None = None  # schema -> triggered hazards not bound there
+        self._by_grounding: dict[tuple[str, tuple[str, ...]], frozenset[int]] = {}
         self.states: list[int] = []
         self.ids: dict[int, int] = {}
         self.goal = bytearray()
@@ -199,11 +201,32 @@ class OutcomeBuilder:
         return known
 
     def striking(self, a: int) -> frozenset[int]:
-        """The triggered ground hazards that strike on ground action ``a``."""
+        """The triggered ground hazards that strike on ground action ``a`` (``strikes``):
+        those that count at its schema and are not bound to some of its groundings, and
+        those bound to this one -- indexed once, not asked hazard by hazard."""
         known = self._striking.get(a)
         if known is None:
-            known = self._striking[a] = frozenset(h for h in self._triggered_ids if self.strikes(h, a))
+            action = self.task.actions[a]
+            if self._by_schema is None:
+                self._index_striking()
+            unbound = self._by_schema.get(action.schema)
+            if unbound is None:
+                hazards = self.task.hazards
+                unbound = self._by_schema[action.schema] = frozenset(
+                    h for h in self._triggered_ids if hazards[h].counts_at(action.schema)
+                    and (hazards[h].bound is None or action.schema not in hazards[h].bound_schemas))
+            known = self._striking[a] = unbound | self._by_grounding.get((action.schema, action.args), frozenset())
         return known
+
+    def _index_striking(self) -> None:
+        self._by_schema = {}
+        by_grounding: dict[tuple[str, tuple[str, ...]], set[int]] = {}
+        for h in self._triggered_ids:
+            hz = self.task.hazards[h]
+            for schema, args in hz.bound or ():
+                if hz.counts_at(schema):
+                    by_grounding.setdefault((schema, args), set()).add(h)
+        self._by_grounding = {k: frozenset(v) for k, v in by_grounding.items()}
 
     def steps(self, s: int) -> list[tuple[int, dict[int, int]]]:
         """The steps of encoded state ``s``: (ground action, {outcome state: ground hazard,

@@ -347,10 +347,11 @@ def fond_system(benchmarks, family: str, problem: str, domain: str = "domain.pdd
 
 
 def deep_from_start(system: System, depth: int | None = None, limit: int | None = None,
-                    merge: bool = True) -> deep.DeepResult:
+                    merge: bool = True, search: bool = False) -> deep.DeepResult:
+    """The deep analysis from the problem's start: by default the enumerating one (the oracle)."""
     choice = system.visible_only()
     return deep.analyze_depth(system, depth, [[system.start_state(ms, choice)] for ms in system.missions],
-                              limit=limit, merge=merge, search=False)
+                              limit=limit, merge=merge, search=search)
 
 
 def validated(system: System, r: deep.DeepResult) -> dict:

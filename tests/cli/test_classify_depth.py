@@ -121,3 +121,38 @@ def test_an_unwritable_policy_file_is_refused_before_any_work(tmp_path):
     (tmp_path / "file").write_text("")
     proc = afplan("classify", *WAREHOUSE, "--depth", "0", "--policy", str(tmp_path / "file" / "p.json"))
     assert proc.returncode == 2 and "--policy: cannot write" in proc.stderr and not proc.stdout
+
+
+def test_ask_strong_cyclic_answers_that_alone_by_policy_search(benchmarks, tmp_path):
+    """What a FOND planner answers: no one-step analysis, no state graph; the policy validates."""
+    d = benchmarks / "fond" / "blocksworld-ipc08"
+    policy = tmp_path / "policy.json"
+    proc, out = classify_json(str(d / "domain.pddl"), str(d / "p01.pddl"), "--ask", "strong-cyclic",
+                              "--policy", str(policy))
+    assert proc.returncode == 0, proc.stderr
+    assert out["asked"] == ["strong-cyclic"] and "visible" not in out and out["strong_cyclic"] is True
+    m = out["deep"]["missions"][0]
+    assert m["decided_by"] == "policy search" and m["states"] is None and 0 < m["searched_states"] < 1000
+    doc = validate_files(policy, d / "domain.pddl", d / "p01.pddl")
+    assert doc["kind"] == out["policy_kind"] and doc["size"] == out["policy_size"]
+    proc = afplan("classify", str(d / "domain.pddl"), str(d / "p01.pddl"), "--ask", "strong-cyclic")
+    assert proc.stdout.startswith("deep resilience (visible actions, depth inf): strong-cyclic policy: yes\n")
+    assert "decided by policy search from the start" in proc.stdout and "visible actions:" not in proc.stdout
+
+
+def test_ask_leaves_open_only_what_it_asked_and_says_which(benchmarks):
+    proc, out = classify_json(*triangle(benchmarks, "p03.pddl")[:2], "--ask", "strong-cyclic", "--state-limit", "5")
+    assert proc.returncode == 3 and out["strong_cyclic"] is None
+    assert "undecided within the state limit: strong-cyclic (try a larger --state-limit)" in proc.stderr
+    proc, out = classify_json(*WAREHOUSE, "--ask", "system")
+    assert proc.returncode == 0 and not DEEP_KEYS & set(out) and "visible" in out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--ask", "strong", "--plan", "plan.txt"], "--plan classifies a plan with the one-step analysis: add --ask system"),
+    (["--ask", "cyclic"], "Invalid value for '--ask'"),
+])
+def test_bad_questions_exit_2_with_a_message(args, message):
+    proc = afplan("classify", *WAREHOUSE[:2], *args)
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    assert message in proc.stderr and "Traceback" not in proc.stderr
