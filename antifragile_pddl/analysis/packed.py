@@ -76,7 +76,8 @@ class PackedSuccessors:
     def __init__(self, indexed: IndexedSuccessors, words: Words):
         self.words = words
         W = words.n
-        ops = sorted(indexed.operators, key=lambda fe: fe[1][8])  # by IndexedSuccessors' order
+        # by IndexedSuccessors' order; a condition asking for bits outside its mask never holds
+        ops = sorted((fe for fe in indexed.operators if not fe[1][1] & ~fe[1][0]), key=lambda fe: fe[1][8])
         self.n_ops = n = len(ops)
         self.index = np.array([e[7] for _, e in ops], dtype=np.int64)  # the ground operator of each rank
         self.entries = [e for _, e in ops]
@@ -85,12 +86,11 @@ class PackedSuccessors:
             return words.columns(values) if values else [np.zeros(0, dtype=np.uint64) for _ in range(W)]
 
         full = (1 << (WORD * W)) - 1
-        self.mask = table([e[0] for e in self.entries])
+        # s & mask == value and not s & neg, as one test: value lies within mask, neg outside it
+        self.tested = table([e[0] | e[2] for e in self.entries])
         self.value = table([e[1] for e in self.entries])
-        self.neg = table([e[2] for e in self.entries])
         self.add = table([e[4] if e[5] is not None else 0 for e in self.entries])
         self.keep = table([e[5] & full if e[5] is not None else full for e in self.entries])
-        self.has_neg = [bool(np.any(c)) for c in self.neg]
         self.python_test = np.array([e[3] is not None for e in self.entries], dtype=bool)
         self.python_effect = np.array([e[5] is None for e in self.entries], dtype=bool)
         self.any_python_test = bool(self.python_test.any())
@@ -128,6 +128,8 @@ class PackedSuccessors:
         self.bit_flat = np.array([r for b in self.bits.tolist() for r in per_bit[b]], dtype=np.int64)
         self.unkeyed = np.array(unkeyed, dtype=np.int64)
         self.candidates = 0  # (state, operator) pairs looked at so far
+        # one packed field's files alone give the candidates by state, each state's by rank
+        self.sorted = len(self.groups) == 1 and not len(self.bits) and not len(self.unkeyed)
 
     # ------------------------------------------------------------ a block
 
@@ -140,12 +142,9 @@ class PackedSuccessors:
         self.candidates += len(src)
         W = self.words.n
         X = [S[w][src] for w in range(W)]
-        ok = None
-        for w in range(W):
-            t = (X[w] & self.mask[w][op]) == self.value[w][op]
-            ok = t if ok is None else ok & t
-            if self.has_neg[w]:
-                ok &= (X[w] & self.neg[w][op]) == 0
+        ok = (X[0] & self.tested[0][op]) == self.value[0][op]
+        for w in range(1, W):
+            ok &= (X[w] & self.tested[w][op]) == self.value[w][op]
         if self.any_python_test:
             for k in np.flatnonzero(ok & self.python_test[op]).tolist():
                 rest = self.entries[op[k]][3]
@@ -159,6 +158,8 @@ class PackedSuccessors:
                 t = self.words.split(self.entries[op[k]][6].apply(self.words.one(X, k)))
                 for w in range(W):
                     T[w][k] = t[w]
+        if self.sorted:
+            return Block(src, op, T)
         order = np.argsort(src * self.n_ops + op, kind="stable")
         return Block(src[order], op[order], [t[order] for t in T])
 
@@ -220,14 +221,17 @@ def unique_first(cols: list[np.ndarray]) -> tuple[list[np.ndarray], np.ndarray, 
 
 
 class StateIndex:
-    """The ids of the states stored so far, looked up a block at a time: a sorted array of
-    keys (a one-word state itself; a hash of the words of a wider one, checked against
-    the stored words, and ``ids`` asked where two states share a hash)."""
+    """The ids of the states stored so far, looked up a block at a time.
+
+    A few sorted runs of keys (a one-word state itself; a hash of the words of a wider
+    one, checked against the stored words, and ``ids`` asked where two states share a
+    hash), each at most half the size of the one before: a block's states make a run,
+    merged with the last while that is not twice as large, so storing N states moves
+    O(N log N) keys and a lookup searches O(log N) runs."""
 
     def __init__(self, words: Words):
         self.words = words
-        self.keys = np.zeros(0, dtype=np.uint64)
-        self.vals = np.zeros(0, dtype=np.int64)
+        self.runs: list[tuple[np.ndarray, np.ndarray]] = []  # (sorted keys, their ids)
 
     def key(self, cols: list[np.ndarray]) -> np.ndarray:
         if len(cols) == 1:
@@ -246,27 +250,31 @@ class StateIndex:
         """States ``cols`` (distinct, new) have ids ``first_id``, ``first_id + 1``, .."""
         k = self.key(cols)
         order = np.argsort(k, kind="stable")
-        k = k[order]
-        ids = order.astype(np.int64) + first_id
-        at = np.searchsorted(self.keys, k)
-        self.keys = np.insert(self.keys, at, k)
-        self.vals = np.insert(self.vals, at, ids)
+        self.runs.append((k[order], order.astype(np.int64) + first_id))
+        while len(self.runs) > 1 and len(self.runs[-2][0]) <= 2 * len(self.runs[-1][0]):
+            (k1, v1), (k2, v2) = self.runs[-2], self.runs.pop()
+            k, v = np.concatenate((k1, k2)), np.concatenate((v1, v2))
+            order = np.argsort(k, kind="stable")  # two sorted runs: merged in linear time
+            self.runs[-1] = (k[order], v[order])
 
     def lookup(self, cols: list[np.ndarray], stored: list[np.ndarray], ids: dict[int, int]) -> np.ndarray:
         """The id of each state of ``cols`` (-1: not stored); ``stored``: every stored state's words."""
         k = self.key(cols)
-        if not len(self.keys):
-            return np.full(len(k), -1, dtype=np.int64)
-        at = np.minimum(np.searchsorted(self.keys, k), len(self.keys) - 1)
-        hit = self.keys[at] == k
-        out = np.where(hit, self.vals[at], -1)
-        if len(cols) > 1:
-            found = np.flatnonzero(hit)
-            same = np.ones(len(found), dtype=bool)
+        out = np.full(len(k), -1, dtype=np.int64)
+        unsure = np.zeros(len(k), dtype=bool)
+        for keys, vals in self.runs:
+            at = np.minimum(np.searchsorted(keys, k), len(keys) - 1)
+            hit = np.flatnonzero(keys[at] == k)
+            if len(cols) == 1:
+                out[hit] = vals[at[hit]]
+                continue
+            same = np.ones(len(hit), dtype=bool)
             for c, sc in zip(cols, stored):
-                same &= sc[out[found]] == c[found]
-            for j in found[~same].tolist():  # a hash two states share
-                out[j] = ids.get(self.words.one(cols, j), -1)
+                same &= sc[vals[at[hit]]] == c[hit]
+            out[hit[same]] = vals[at[hit[same]]]
+            unsure[hit[~same]] = True  # its hash is another state's (the first of a run of equal keys)
+        for j in np.flatnonzero(unsure & (out < 0)).tolist():
+            out[j] = ids.get(self.words.one(cols, j), -1)
         return out
 
 
@@ -277,7 +285,7 @@ class BlockExpander:
     """A block of consecutive states of ``graph._Builder`` expanded at once: the same rows
     and the same numbering as its ``expand``, state by state."""
 
-    PAIRS = 1 << 20  # (state, operator) candidates a block may look at
+    PAIRS = 1 << 19  # (state, operator) candidates a block may look at
     MOST = 1 << 16  # states in a block
 
     def __init__(self, b):
@@ -360,9 +368,13 @@ class BlockExpander:
             h_t = [np.zeros(0, dtype=np.uint64) for _ in S]
         na = len(a_src)
         # every target in the order the states are found: by source, actions before hazards
-        order = np.argsort(np.concatenate((2 * a_src, 2 * h_src + 1)), kind="stable")
-        seq_src = np.concatenate((a_src, h_src))[order]
-        uniq, first, inverse = unique_first([np.concatenate((x, y))[order] for x, y in zip(A.target, h_t)])
+        if len(h_src):
+            order = np.argsort(np.concatenate((2 * a_src, 2 * h_src + 1)), kind="stable")
+            seq_src = np.concatenate((a_src, h_src))[order]
+            seq = [np.concatenate((x, y))[order] for x, y in zip(A.target, h_t)]
+        else:
+            order, seq_src, seq = None, a_src, A.target
+        uniq, first, inverse = unique_first(seq)
         tid = self.index.lookup(uniq, [c[:self.n_stored] for c in self.cols], b.ids)
         fresh = np.flatnonzero(tid < 0)
         fresh = fresh[np.argsort(first[fresh], kind="stable")]  # in the order found
@@ -381,10 +393,13 @@ class BlockExpander:
         b.states.extend(new_states)
         b.ids.update(zip(new_states, range(base, base + keep)))
         self._append(new_cols)
-        pos = np.empty(len(order), dtype=np.int64)
-        pos[order] = np.arange(len(order), dtype=np.int64)
         seq_tid = tid[inverse]
-        a_tid, h_tid = seq_tid[pos[:na]], seq_tid[pos[na:]]
+        if order is None:
+            a_tid, h_tid = seq_tid, np.zeros(0, dtype=np.int64)
+        else:
+            pos = np.empty(len(order), dtype=np.int64)
+            pos[order] = np.arange(len(order), dtype=np.int64)
+            a_tid, h_tid = seq_tid[pos[:na]], seq_tid[pos[na:]]
         if done < n:
             a_in, h_in = a_src < done, h_src < done
             a_src, a_op, a_tid = a_src[a_in], a_op[a_in], a_tid[a_in]
