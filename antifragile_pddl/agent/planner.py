@@ -114,10 +114,13 @@ class GameMemo:
 
     Pure computations only: the envelope task's translation, the ground sources of a
     hazard, the states a plan visits and a hazard's
-    consequences by the agent's model, and verdicts of the validator on a plan for an exact
-    question (the same plan, from the same state, for the same task).  Never a planner's
-    answer: a search may time out or fail, and a game must not play differently
-    for what the process played before.
+    consequences by the agent's model, verdicts of the validator on a plan for an exact
+    question (the same plan, from the same state, for the same task), and the answers of
+    the search on the translation kept here where nothing but the query decides them (no
+    timeout, no memory limit; a plan, or its proven absence: the same query searched again
+    gives the same answer).  Never a planner's answer that a clock or a limit could have
+    changed: a search may time out or fail, and a game must not play differently for what
+    the process played before.
     """
 
     ENTRIES_KEPT = 1024  # per table, the oldest dropped first
@@ -131,6 +134,7 @@ class GameMemo:
         self.checks: dict[tuple, str | None] = {}  # (visible, belief, goal, steps) -> None if valid, else why not
         self.grounded: GroundedTask | None = None  # the envelope translated (not kept when the translator failed)
         self.grounded_outcomes: GroundedTask | None = None  # FF-Replan's: the envelope of ``outcome_view``
+        self.searched: dict[tuple, PlanResult] = {}  # (all-outcomes task?, query, config) -> the search's answer
         self.walks: dict[tuple, tuple] = {}  # (state, steps) -> the states visited, the total-cost
         self.consequences: dict[tuple, tuple] = {}  # (hazard name, state, next step) -> the states it leaves
         self.routes: ResilientRoutes | None = None  # FOND domains: the resilient routes' outcome graphs
@@ -287,7 +291,7 @@ class Planner:
         known = self._answers.get(key)
         if known is not None:
             return replace(known, route="cache", planner_s=time.perf_counter() - start)
-        result = grounded.solve(query, search_config(request.config), request.timeout, request.memory_mb)
+        result = self._searched(grounded, q.action_set, query, request, start)
         if result is None:
             return self._fresh(task(), request)
         if result.status.is_failure and result.status is not PlanStatus.UNSUPPORTED:
@@ -302,6 +306,22 @@ class Planner:
             result = self._validated(q, task, result)
         if not result.status.is_failure or result.status is PlanStatus.UNSUPPORTED:  # answers, kept
             self._answers[key] = result
+        return result
+
+    def _searched(self, grounded: GroundedTask, action_set: ActionSet, query: Query, request: PlanRequest,
+                  start: float) -> PlanResult | None:
+        """``grounded.solve``: the search's answer, kept in the game memo when nothing but the
+        query decides it -- no timeout, no memory limit, a plan or its proven absence -- so
+        that a game asking the same query of the same translation reads it (its route and
+        engine as searched: the game plays as it would have searched)."""
+        pure = request.timeout is None and request.memory_mb is None
+        key = (action_set is ActionSet.ALL_OUTCOMES, query, request.config)
+        known = self.memo.searched.get(key) if pure else None
+        if known is not None:
+            return replace(known, planner_s=time.perf_counter() - start)
+        result = grounded.solve(query, search_config(request.config), request.timeout, request.memory_mb)
+        if pure and result is not None and result.status in (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE):
+            self.memo.keep(self.memo.searched, key, result)
         return result
 
     def _fresh(self, task, request: PlanRequest) -> PlanResult:
