@@ -26,13 +26,14 @@ class IndexedSuccessors:
         per_predicate: dict[str, int] = {}
         for p, _ in task.atoms:
             per_predicate[p] = per_predicate.get(p, 0) + 1
-        weight = [per_predicate[p] for p, _ in task.atoms]
+        n_atoms = len(task.atoms)
+        # an operator's keys: its atoms by their predicate's atoms (most first), then by number
+        weight = [n_atoms * -per_predicate[p] + i for i, (p, _) in enumerate(task.atoms)]
         place = enc.place
         n_groups = len(enc.groups)
-
-        def rank(a: int) -> int:  # the place of atom a among a state's true atoms (true_atoms' order)
-            g, v = place[a]
-            return g if g >= 0 else n_groups + v
+        # the place of an atom among a state's true atoms (true_atoms' order): packed fields first
+        rank = [g if g >= 0 else n_groups + v for g, v in place]
+        by_weight, by_rank = weight.__getitem__, rank.__getitem__
 
         self.encoding = enc
         # every operator with the atom it is filed under (None: unkeyed), in the order given
@@ -42,30 +43,40 @@ class IndexedSuccessors:
         self._plain = enc.plain
         self._by_atom: dict[int, list[tuple]] = {}
         self._unkeyed: list[tuple] = []
+        by_atom = self._by_atom
         filed_bits = 0
         for n, (idx, cond, eff) in enumerate(operators):
             if cond.never:
                 continue
-            keys = sorted(set(cond.atoms), key=lambda i: (-weight[i], i))
-            if not keys:
+            atoms = cond.atoms
+            if not atoms:
                 order = (1 << 30, 0, 0, n)
-            elif len(keys) == 1:
-                order = (rank(keys[0]), 0, 0, n)
+                filed = None
             else:
-                order = (rank(keys[0]), 1, rank(keys[1]), n)
+                if len(atoms) == 1:
+                    first = atoms[0]
+                    order = (rank[first], 0, 0, n)
+                else:
+                    keys = sorted(set(atoms), key=by_weight)
+                    first = keys[0]
+                    order = (rank[first], 0, 0, n) if len(keys) == 1 else (rank[first], 1, rank[keys[1]], n)
+                # filed under the first packed field it fixes (exactly one value is true), else its first key
+                least = min(atoms, key=by_rank)
+                if rank[least] < n_groups:
+                    filed = least
+                else:
+                    filed = first
+                    filed_bits |= 1 << (place[first][1] - enc.base)
             keep = None if eff.conditional else ~eff.clear
             entry = (cond.mask, cond.value, cond.neg, cond.rest, eff.add, keep, eff, idx, order)
-            packed = [a for a in cond.atoms if place[a][0] >= 0]
-            if packed:
-                filed = min(packed, key=rank)
-                self._by_atom.setdefault(filed, []).append(entry)
-            elif keys:
-                filed = keys[0]
-                self._by_atom.setdefault(filed, []).append(entry)
-                filed_bits |= 1 << (place[filed][1] - enc.base)
-            else:
-                filed = None
+            if filed is None:
                 self._unkeyed.append(entry)
+            else:
+                lst = by_atom.get(filed)
+                if lst is None:
+                    by_atom[filed] = [entry]
+                else:
+                    lst.append(entry)
             self.operators.append((filed, entry))
         self._filed_bits = filed_bits  # the single-bit atoms operators are filed under (bits above ``base``)
 
