@@ -2,16 +2,26 @@
 """Deep resilience on the FOND benchmarks, beside the FOND planners' recorded results.
 
     .venv/bin/python bench/fond.py [--timeout 60] [--memory-mb 2048] [--only tireworld] [--no-deep-alone]
+        [--no-command]
 
 For every instance of ../shared/benchmarks/fond (beam-walk, blocksworld-ipc08, doors,
-faults-ipc08, tireworld, triangle-tireworld; faults pairs dNN with pNN) it runs
-``afplan classify DOMAIN PROBLEM --depth inf --json`` in its own process under the time
-and memory limits, and records the strong-cyclic verdict, the states explored, the wall
-time and the peak memory (the child's own ru_maxrss).  Then, in another process under
-the same limits, the deep analysis alone (``analysis.deep.analyze_depth`` from the
-problem's start with the command's state limit, the policy document included, timed
-inside the process: no one-step analysis, no Python start): where the command's time
-goes.  Beside them: what cfond-asp's benchexec records say of the instance (status 1 for
+faults-ipc08, tireworld, triangle-tireworld; faults pairs dNN with pNN) it runs, each in
+its own process under the time and memory limits:
+
+- ``afplan classify DOMAIN PROBLEM --ask strong-cyclic --json``: the question a FOND
+  planner answers, decided by policy search from the start (the whole command: Python's
+  start, reading and grounding included).  Its wall time against the best of PRP's and
+  PAL's recorded CPU seconds is the issue's ratio (target: within 3x);
+- ``afplan classify DOMAIN PROBLEM --depth inf --no-plan --json`` (not with
+  ``--no-command``): every deep question and the one-step analysis, as before;
+- the enumerating analysis alone (``analysis.deep.analyze_depth`` with ``search=False``
+  from the problem's start with the command's state limit, the policy document included,
+  timed inside the process: no one-step analysis, no Python start): the oracle the
+  search's verdict is compared with.
+
+It records the strong-cyclic verdicts, the states explored or generated, the wall and CPU
+time and the peak memory (the child's own ru_maxrss).  The processes run with a bytecode
+cache, as an installed afplan has (``_bytecode_env``; a warm-up run fills it).  Beside them: what cfond-asp's benchexec records say of the instance (status 1 for
 some planner: a strong-cyclic policy exists; every planner false: expected unsolvable)
 and PRP's and PAL's recorded times.  Their machine is not this one: the time ratios
 (afplan / PRP, afplan / PAL, docs/fond.md) compare orders of magnitude.
@@ -47,6 +57,7 @@ def options(parser) -> None:
     parser.add_argument("--memory-mb", type=int, default=2048, help="address-space limit per instance (MiB)")
     parser.add_argument("--only", action="append", help="a domain family (repeatable)")
     parser.add_argument("--no-deep-alone", action="store_true", help="skip timing the deep analysis alone")
+    parser.add_argument("--no-command", action="store_true", help="skip the whole --depth inf command")
 
 
 def instances(only: set[str] | None) -> list[tuple[str, str, Path, Path]]:
@@ -101,7 +112,7 @@ def limited(cmd: list[str], timeout: float, memory_mb: int) -> tuple[dict, str, 
 
     start = time.perf_counter()
     p = subprocess.Popen([sys.executable, "-c", _WRAPPER, *cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, preexec_fn=limit, start_new_session=True, cwd=ROOT)
+                         text=True, preexec_fn=limit, start_new_session=True, cwd=ROOT, env=_bytecode_env())
     try:
         out, err = p.communicate(timeout=timeout)
         timed_out = False
@@ -117,6 +128,16 @@ def limited(cmd: list[str], timeout: float, memory_mb: int) -> tuple[dict, str, 
         rec["peak_mib"] = round(int(fields[1]) / 1024, 1)
         rec["cpu_s"] = round(float(fields[3]), 3)
     return rec, out, lines
+
+
+def _bytecode_env() -> dict[str, str]:
+    """The environment with a bytecode cache, as a normal install has: this machine sets
+    PYTHONDONTWRITEBYTECODE, so every start would compile afplan's modules again (0.16 s);
+    the cache is private (PYTHONPYCACHEPREFIX under the system's temporary directory),
+    nothing is written into the repository.  The first run of a session fills it."""
+    env = {**os.environ, "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "afplan-bench-pycache")}
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
 
 
 def classify(domain: Path, problem: Path, timeout: float, memory_mb: int, extra: tuple[str, ...] = ("--depth", "inf")
@@ -138,7 +159,7 @@ def classify(domain: Path, problem: Path, timeout: float, memory_mb: int, extra:
 # The deep analysis alone: read the instance, then time analyze_depth and the policy document.
 _DEEP_ALONE = """
 import json, sys, time
-from antifragile_pddl.analysis.analyze import DEFAULT_STATE_LIMIT
+from antifragile_pddl.analysis.limits import DEFAULT_STATE_LIMIT
 from antifragile_pddl.analysis.deep import analyze_depth
 from antifragile_pddl.analysis.policy_document import policy_document, searched_document
 from antifragile_pddl.analysis.system import from_problem
@@ -149,7 +170,7 @@ system = from_problem(authored, read_problem(sys.argv[2], authored.domain), sys.
 choice = system.visible_only()
 t = time.perf_counter()
 r = analyze_depth(system, None, [[system.start_state(ms, choice)] for ms in system.missions], choice,
-                  DEFAULT_STATE_LIMIT)
+                  DEFAULT_STATE_LIMIT, search=False)
 m = r.missions[0]
 doc = (policy_document(system, system.missions[0], choice, m.policy) if m.policy else
        searched_document(system, system.missions[0], choice, m.searched) if m.searched else None)
@@ -188,18 +209,36 @@ def states(rec: dict) -> int | None:
     return sum(m.get("states") or 0 for m in deep.get("missions", []))
 
 
+def searched_states(rec: dict) -> int | None:
+    """The states the policy searches generated (every mission's)."""
+    rep = rec.get("report")
+    deep = rep.get("deep") if isinstance(rep, dict) else None
+    return sum(m.get("searched_states") or 0 for m in deep.get("missions", [])) if isinstance(deep, dict) else None
+
+
 def instance_row(family: str, number: str, domain: Path, problem: Path, recs: dict, args) -> dict:
-    rec = classify(domain, problem, args.timeout, args.memory_mb)
     record = recs.get((family, number), {})
-    exp, got = expected(record), verdict(rec)
+    exp = expected(record)
+    prp, pal = _float(record.get("PRP", {}).get("cputime")), _float(record.get("PAL", {}).get("cputime"))
+    best = min((t for t, who in ((prp, "PRP"), (pal, "PAL"))  # the planners that answered, yes or no
+                if t is not None and record[who].get("status") in ("0", "1")), default=None)
+    search = classify(domain, problem, args.timeout, args.memory_mb, ("--ask", "strong-cyclic"))
+    got = verdict(search)
     row = {"domain": family, "instance": number, "strong_cyclic": got, "expected": exp,
-           "agrees": None if got is None or exp is None else got == exp, "states": states(rec),
-           **{k: v for k, v in rec.items() if k != "report"},
-           "prp_s": _float(record.get("PRP", {}).get("cputime")),
-           "pal_s": _float(record.get("PAL", {}).get("cputime")),
+           "agrees": None if got is None or exp is None else got == exp,
+           "search": {**{k: v for k, v in search.items() if k != "report"}, "generated": searched_states(search)},
+           "prp_s": prp, "pal_s": pal, "best_s": best,
+           "ratio": round(search["seconds"] / best, 2) if best and not search["timed_out"] else None,
+           "cpu_ratio": round(search["cpu_s"] / best, 2) if best and search.get("cpu_s") else None,
            "prp_solved": record.get("PRP", {}).get("solved"), "pal_solved": record.get("PAL", {}).get("solved")}
+    if not args.no_command:
+        rec = classify(domain, problem, args.timeout, args.memory_mb, ("--depth", "inf", "--no-plan"))
+        row["command"] = {**{k: v for k, v in rec.items() if k != "report"}, "strong_cyclic": verdict(rec),
+                          "states": states(rec)}
     if not args.no_deep_alone:
-        row["deep_alone"] = deep_alone(domain, problem, args.timeout, args.memory_mb)
+        row["deep_alone"] = alone = deep_alone(domain, problem, args.timeout, args.memory_mb)
+        oracle = alone.get("strong_cyclic")
+        row["oracle_agrees"] = None if got is None or oracle is None else got == oracle
     return row
 
 
@@ -209,10 +248,12 @@ def measure_all(run) -> None:
         raise SystemExit(f"bench/fond.py: the FOND benchmarks are absent ({FOND})")
     recs = records()
     kept = [r for r in earlier(run.out).get("instances", []) if args.only and r["domain"] not in args.only]
+    first = instances(None)[0]  # a warm-up run, not recorded: it fills the bytecode cache (_bytecode_env)
+    classify(first[2], first[3], args.timeout, args.memory_mb, ("--ask", "strong-cyclic"))
     run.result.update(timeout_s=args.timeout, memory_mb=args.memory_mb, machine_arch=os.uname().machine,
                       cores=os.cpu_count(), instances=[])
-    print(f"{'instance':28} {'afplan':>7} {'records':>7} {'agree':>5} {'s':>7} {'deep s':>7} {'states':>8} "
-          f"{'MiB':>6} {'PRP s':>7} {'PAL s':>7}")
+    print(f"{'instance':28} {'afplan':>7} {'records':>7} {'agree':>5} {'oracle':>6} {'s':>6} {'cpu s':>6} "
+          f"{'gen':>6} {'MiB':>6} {'PRP s':>6} {'PAL s':>6} {'ratio':>6} {'cmd s':>6} {'enum s':>6}")
     rows = []
     for family, number, domain, problem in instances(set(args.only) if args.only else None):
         row = instance_row(family, number, domain, problem, recs, args)
@@ -220,10 +261,13 @@ def measure_all(run) -> None:
         run.result["instances"] = in_order(kept + rows)  # with --only, the other families' rows of the last run
         run.checkpoint()
         alone = row.get("deep_alone", {}).get("seconds")
+        se, cmd = row["search"], row.get("command", {})
         print(f"{family + ' ' + number:28} {_yn(row['strong_cyclic']):>7} {_yn(row['expected']):>7} "
-              f"{_yn(row['agrees']):>5} {row['seconds']:7.2f} {_num(alone):>7} {str(row['states'] or '-'):>8} "
-              f"{str(row.get('peak_mib', '-')):>6} {_num(row['prp_s']):>7} {_num(row['pal_s']):>7}"
-              + ("  TIMEOUT" if row["timed_out"] else "") + (f"  {row['error']}" if "error" in row else ""), flush=True)
+              f"{_yn(row['agrees']):>5} {_yn(row.get('oracle_agrees')):>6} {se['seconds']:6.2f} "
+              f"{_num(se.get('cpu_s')):>6} {str(se['generated'] or '-'):>6} {str(se.get('peak_mib', '-')):>6} "
+              f"{_num(row['prp_s']):>6} {_num(row['pal_s']):>6} {_num(row['ratio']):>6} "
+              f"{_num(cmd.get('seconds')):>6} {_num(alone):>6}"
+              + ("  TIMEOUT" if se["timed_out"] else "") + (f"  {se['error']}" if "error" in se else ""), flush=True)
     run.result["measured"] = len(rows)
 
 
@@ -233,11 +277,22 @@ def in_order(rows: list[dict]) -> list[dict]:
 
 
 def report(r: dict) -> None:
+    import statistics
+
     rows = r["instances"]
     decided = [x for x in rows if x["agrees"] is not None]
-    print(f"\n{len(decided)} of {len(rows)} decided and compared; {sum(x['agrees'] for x in decided)} agree; "
-          f"{sum(x['timed_out'] for x in rows)} timed out (limit {r['timeout_s']:.0f} s, {r['memory_mb']} MiB); "
-          f"{r['measured']} measured in this run")
+    oracle = [x for x in rows if x.get("oracle_agrees") is not None]
+    print(f"\n{len(decided)} of {len(rows)} decided by --ask strong-cyclic and compared with the records; "
+          f"{sum(x['agrees'] for x in decided)} agree; {sum(x['oracle_agrees'] for x in oracle)} of {len(oracle)} "
+          f"agree with the enumerating analysis; {sum(x.get('search', {}).get('timed_out', False) for x in rows)} timed out "
+          f"(limit {r['timeout_s']:.0f} s, {r['memory_mb']} MiB); {r['measured']} measured in this run")
+    ratios = [x["ratio"] for x in rows if x.get("ratio") is not None]
+    cpu = [x["cpu_ratio"] for x in rows if x.get("cpu_ratio") is not None]
+    if ratios:
+        print(f"wall time / best of PRP and PAL (recorded CPU s): median {statistics.median(ratios):.2f}x, "
+              f"max {max(ratios):.2f}x, within 3x: {sum(q <= 3 for q in ratios)} of {len(ratios)}; "
+              f"CPU time / best: median {statistics.median(cpu):.2f}x, within 3x: {sum(q <= 3 for q in cpu)} "
+              f"of {len(cpu)}")
 
 
 def _float(x) -> float | None:
@@ -295,7 +350,7 @@ the same limits keeps the instances already measured the same way (the search th
 """
 
 MODES = ("search", "enumerate", "command")
-STATE_LIMIT = 300_000  # the enumerating analysis's (analysis.analyze.DEFAULT_STATE_LIMIT)
+STATE_LIMIT = 300_000  # the enumerating analysis's (analysis.limits.DEFAULT_STATE_LIMIT)
 
 
 def families_options(parser) -> None:

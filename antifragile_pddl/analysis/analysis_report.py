@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .analyze import Analysis, PlanReport
 from .deep import DeepResult, MissionDepth, depth_label
-from .verdicts import Properties, Witness
-from .ground import GroundTask
-from .system import System
-from .unlock import Unlock
+
+if TYPE_CHECKING:  # the one-step analysis is imported only when it is asked for (classify --ask)
+    from .analyze import Analysis, PlanReport
+    from .ground import GroundTask
+    from .system import System
+    from .unlock import Unlock
+    from .verdicts import Properties, Witness
 
 
 def to_json(a: Analysis | None, deep: DeepResult | None = None, policy: dict[str, Any] | None = None,

@@ -28,10 +28,10 @@ from .verdicts import PlanClassification, Properties, Verdict, can_reach, classi
 from .evaluate import Evaluation, Evaluations
 from .successors import hazard_generator
 from .graph import Progress
+from .limits import DEFAULT_STATE_LIMIT
 from .planned import FINDING, ask, compiled, plan_exists, robust_plan_exists, visibility_of_state
 from .system import ActionChoice, MissionSpec, System
 
-DEFAULT_STATE_LIMIT = 300_000
 EXACT_UNLOCK_MAX = 10  # hidden actions up to which the exact subset search runs by default
 EXACT_UNLOCK_WORK = 4_000_000  # ... and (subsets x states with every action) up to which it does
 

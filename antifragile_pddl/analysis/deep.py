@@ -48,6 +48,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Sequence
 
 from .graph import Progress
+from .limits import DEFAULT_STATE_LIMIT
 from .outcome_graph import OutcomeBuilder, OutcomeGraph, explore_outcomes, initial_of
 from .policy_search import ASKED, SearchedPolicy, SearchedVerdicts, searched_verdicts
 from .system import ActionChoice, System
@@ -519,7 +520,7 @@ def analyze_depth(system: System, depth: int | None, starts: Sequence[Sequence[i
     """
     choice = choice or system.visible_only()
     task = system.ground
-    budget = limit or 300_000
+    budget = limit or DEFAULT_STATE_LIMIT
     out = []
     for ms, ss in zip(system.missions, starts):
         if ss is None:

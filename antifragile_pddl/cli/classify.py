@@ -103,8 +103,8 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
         afplan classify domains/warehouse/domain.pddl problems/warehouse/p01.pddl --no-plan --depth inf
         afplan classify FOND-DOMAIN FOND-PROBLEM --ask strong-cyclic --policy policy.json
     """
-    from ..analysis import analyze as an
     from ..analysis.analysis_report import to_json, to_text
+    from ..analysis.limits import DEFAULT_STATE_LIMIT
 
     problem = _one_problem(problem_file, problem, scenario)
     if plan_file and no_plan:
@@ -113,8 +113,8 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     _check_deep_outputs(depth, policy_file, graph_file)
     system = _system(domain, problem, scenario, hazards, intended, allow_domain_mismatch)
     plan = _read_plan(plan_file)
-    limit = state_limit or an.DEFAULT_STATE_LIMIT
-    result = _analyze(system, plan, plan_file or "", mission - 1, not no_plan, limit, an.UnlockChoice(unlock),
+    limit = state_limit or DEFAULT_STATE_LIMIT
+    result = _analyze(system, plan, plan_file or "", mission - 1, not no_plan, limit, unlock,
                       timeout) if system_asked else None
     deep = _deep(system, result, depth, limit, mission, deep_asked, not no_search,
                  bool(policy_file or graph_file)) if depth is not None else None
@@ -154,7 +154,8 @@ def _analyze(system, plan, plan_source: str, mission: int, fresh: bool, limit: i
 
     try:
         return an.analyze(system, plan=plan, plan_source=plan_source, plan_mission=mission,
-                          fresh_plan=fresh and plan is None, state_limit=limit, unlock=unlock, timeout=timeout,
+                          fresh_plan=fresh and plan is None, state_limit=limit, unlock=an.UnlockChoice(unlock),
+                          timeout=timeout,
                           progress=_progress(), say=_say())
     except PlannerFailure as e:  # a timeout is no answer about the design: never a verdict
         note(str(e))
