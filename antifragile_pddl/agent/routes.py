@@ -12,15 +12,23 @@ chance outcome the agent replans -- and the new route is a lookup in the same gr
 Outside R_inf (no such route: the instance is not strong-cyclic with progress by the
 intended outcomes, or the state limit cut the graph) the Planner plans as it does
 for any domain.
+
+The graphs are kept for the games of one memo (``GRAPHS_KEPT``, the oldest dropped first),
+each under what it was explored for: the goal, the visible set, the hazards counted and
+the static facts of the belief it was grounded on (a spill inferred since is another
+graph).  A complete graph answers for every state in it (a state's route depends only on
+the states reachable from it); a graph the state limit cut answers only for the state it
+was explored from -- elsewhere its frontier could hide a route a graph explored from there
+would find -- so a game's routes do not depend on what the process played before.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from ..analysis.deep import resilient_routes
-from ..analysis.outcome_graph import explore_outcomes
-from ..analysis.system import from_problem
+from ..analysis.outcome_graph import OutcomeGraph, explore_outcomes
+from ..analysis.system import System, from_problem
 from ..authoring.declarations import AuthoredDomain
 from ..authoring.hazards import HazardSchema
 from ..pddl import model as m
@@ -28,6 +36,7 @@ from ..pddl.semantics import State
 from ..planning.plans import Plan, Step
 
 STATE_LIMIT = 200_000  # states of one graph; past it the route is left to the planner
+GRAPHS_KEPT = 8  # outcome graphs kept per game memo (one the limit cut holds 200,000 states)
 
 
 def chance_hazards(authored: AuthoredDomain) -> tuple[HazardSchema, ...]:
@@ -35,13 +44,40 @@ def chance_hazards(authored: AuthoredDomain) -> tuple[HazardSchema, ...]:
     return tuple(h for h in authored.hazards if h.probability is not None)
 
 
+@dataclass(frozen=True)
+class _Explored:
+    """An outcome graph with its routes, and what it was explored for."""
+
+    key: tuple  # (goal, visible set, hazards counted, static facts of the belief)
+    start: frozenset[m.Atom]  # the state it was explored from (with the visibility atoms)
+    system: System
+    graph: OutcomeGraph
+    toward: list[int]  # per state, the step of its route (-1: none, or a goal state)
+
+    def id_of(self, atoms: frozenset[m.Atom]) -> int | None:
+        """The graph's state for ``atoms`` (None: not in it)."""
+        return self.graph.ids.get(self.system.ground.encode(atoms))
+
+    def answers(self, atoms: frozenset[m.Atom]) -> int | None:
+        """The graph's state for ``atoms``, where the graph may answer for it (the module says
+        where), else None."""
+        if atoms == self.start:
+            return self.id_of(atoms)
+        task = self.system.ground
+        if not self.graph.complete or any((a.predicate, a.args) not in task.index and a not in task.static
+                                          for a in atoms):
+            return None  # cut; or an atom the graph's grounding does not hold: not its state
+        return self.id_of(atoms)
+
+
 class ResilientRoutes:
-    """Routes in R_inf, one outcome graph per goal and visible set, kept for the game."""
+    """Routes in R_inf, in outcome graphs kept for the games of one memo."""
 
     def __init__(self, authored: AuthoredDomain, problem: m.Problem):
         self.authored, self.problem = authored, problem
         self.chance = frozenset(h.name for h in chance_hazards(authored))
-        self._graphs: dict[tuple, tuple] = {}
+        self.fluents = authored.fluent_predicates
+        self._graphs: list[_Explored] = []  # the oldest first
 
     def __bool__(self) -> bool:
         return bool(self.chance)
@@ -51,17 +87,19 @@ class ResilientRoutes:
         """A route from ``state`` to ``goal`` inside R_inf, or None.  ``known``: the other
         hazards the agent knows of, counted as the chance ones are."""
         hazards = self.chance | known
-        key = (goal, visible, hazards)
+        world, _ = self.authored.split_visibility(state)
+        key = (goal, visible, hazards, frozenset(a for a in world if a.predicate not in self.fluents))
         atoms = state | {m.Atom(v) for v in visible}  # the visibility of the system explored: ``visible``
-        entry = self._graphs.get(key)
-        u = None if entry is None else entry[2].ids.get(entry[0].ground.encode(atoms))
-        if u is None:
-            entry = self._graphs[key] = self._explore(state, goal, visible, hazards)
-            u = entry[2].ids.get(entry[0].ground.encode(atoms))
-        system, _, g, toward = entry
+        found = next(((e, u) for e in reversed(self._graphs) if e.key == key
+                      for u in (e.answers(atoms),) if u is not None), None)
+        if found is None:
+            entry = self._explore(key, world, atoms, goal, visible, hazards)
+            found = entry, entry.id_of(atoms)
+        entry, u = found
+        g, toward = entry.graph, entry.toward
         if u is None or (toward[u] < 0 and not g.goal[u]):
             return None
-        steps, task = [], system.ground
+        steps, task = [], entry.system.ground
         while not g.goal[u]:
             k = toward[u]
             a = task.actions[g.step_action[k]]
@@ -69,8 +107,8 @@ class ResilientRoutes:
             u = g.outcome_target[g.outcome_offsets[k]]  # the action's own successor
         return Plan(tuple(steps))
 
-    def _explore(self, state: State, goal: m.Formula, visible: frozenset[str], hazards: frozenset[str]):
-        world, _ = self.authored.split_visibility(state)
+    def _explore(self, key: tuple, world: frozenset[m.Atom], atoms: frozenset[m.Atom], goal: m.Formula,
+                 visible: frozenset[str], hazards: frozenset[str]) -> _Explored:
         problem = replace(self.problem, init=tuple(sorted(world, key=str)), goal=goal)
         system = replace(from_problem(self.authored, problem, "(the agent's belief)"), initial_visibility=visible)
         system = replace(system, missions=(replace(system.missions[0], hazards=hazards),))
@@ -79,4 +117,8 @@ class ResilientRoutes:
         task = system.ground
         g = explore_outcomes(task, choice.actions, [start], hazards, task.condition(goal), STATE_LIMIT)
         toward = resilient_routes(g, g.goal)  # sound past the limit: the frontier has no route
-        return system, choice, g, toward
+        entry = _Explored(key, atoms, system, g, toward)
+        if len(self._graphs) >= GRAPHS_KEPT:
+            del self._graphs[0]
+        self._graphs.append(entry)
+        return entry
