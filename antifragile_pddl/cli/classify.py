@@ -298,10 +298,13 @@ def _exit(result, deep=None) -> None:
     if result.pathological:
         raise SystemExit(int(ExitCode.NOT_ACHIEVED))
     if result.properties.fragile is None or (result.properties.fragile and result.antifragile is None):
-        note("undecided within the state limit (see the notes)")
+        note("undecided within the state limit (see the notes): fragility is asked of every state a "
+             "mission can start in; try a larger --state-limit, missions with explicit starts, or the deep "
+             "questions alone (--ask strong-cyclic, --ask k-resilient: a policy search from the start)")
         raise SystemExit(int(ExitCode.PLANNER_FAILURE))
     if deep is not None and deep.undecided:
-        note(f"deep resilience undecided within the state limit: {', '.join(deep.undecided)}")
+        note(f"deep resilience undecided within the state limit: {', '.join(deep.undecided)} "
+             f"(try a larger --state-limit)")
         raise SystemExit(int(ExitCode.PLANNER_FAILURE))
 
 
