@@ -92,6 +92,88 @@ class StateGraph:
         names = np.array([a.schema for a in self.task.actions] or [""], dtype=object)
         return names[np.frombuffer(self.edge_action, dtype=np.int32)].tolist()
 
+    # ------------------------------------------------------------ searches
+    #
+    # Breadth first, a level at a time with numpy: a level's states in the order they were
+    # queued, each one's edges in order, and a state reached twice kept where it is first
+    # reached -- so the marks, the edges found and the order are those of a first-in
+    # first-out search that visits one state at a time.
+
+    def backward(self, goal: bytearray, blocked: bytearray | None = None,
+                 blocked_steps: dict[int, set] | None = None) -> tuple[bytearray, list[int]]:
+        """States with a walk to a goal state avoiding ``blocked`` states and the steps
+        ``blocked_steps`` names at a state (action schemas, or ground actions as ints), and
+        the first edge of a shortest such walk from each (-1 at goal states); the search
+        starts from the goal states not blocked, in id order (``verdicts._backward``)."""
+        import numpy as np
+
+        n = len(self.states)
+        stop = _mask(blocked, n)
+        mark = np.frombuffer(bytes(goal), dtype=np.uint8).astype(bool) if n else np.zeros(0, dtype=bool)
+        if stop is not None:
+            mark &= ~stop
+        offsets, into = (np.frombuffer(x, dtype=np.int32) for x in self.reverse)
+        src = np.frombuffer(self.edge_source, dtype=np.int32)
+        edge_ok = self._steps_allowed(blocked_steps)
+        toward = _search(np.flatnonzero(mark), mark, offsets, into, src, stop, edge_ok)
+        return bytearray(mark.astype(np.uint8).tobytes()), toward
+
+    def forward(self, starts) -> tuple[bytearray, list[int]]:
+        """States reachable from ``starts`` by actions, and the edge each was first reached by
+        (-1 at the starts; ``verdicts.forward``)."""
+        import numpy as np
+
+        n = len(self.states)
+        mark = np.zeros(n, dtype=bool)
+        first = np.array(list(dict.fromkeys(starts)), dtype=np.int64)
+        mark[first] = True
+        offsets = np.frombuffer(self.edge_offsets, dtype=np.int32)
+        target = np.frombuffer(self.edge_target, dtype=np.int32)
+        parent = _search(first, mark, offsets, None, target, None, None)
+        return bytearray(mark.astype(np.uint8).tobytes()), parent
+
+    def reach(self, starts, edges: bytearray | None = None,
+              extra: dict[int, list[int]] | None = None) -> bytearray:
+        """States reachable from ``starts`` by the edges flagged in ``edges`` (all when None)
+        and by the ``extra`` transitions (state -> states)."""
+        import numpy as np
+
+        n = len(self.states)
+        mark = np.zeros(n, dtype=bool)
+        first = np.array(list(dict.fromkeys(starts)), dtype=np.int64)
+        mark[first] = True
+        offsets = np.frombuffer(self.edge_offsets, dtype=np.int32)
+        target = np.frombuffer(self.edge_target, dtype=np.int32)
+        ok = None if edges is None else np.frombuffer(bytes(edges), dtype=np.uint8).astype(bool)
+        if extra:  # rows of the edges taken and the extra transitions together
+            pairs = [(u, t) for u in sorted(extra) for t in extra[u]]
+            taken = np.arange(len(target)) if ok is None else np.flatnonzero(ok)
+            source = np.concatenate((np.frombuffer(self.edge_source, dtype=np.int32)[taken],
+                                     np.array([u for u, _ in pairs], dtype=np.int64)))
+            target = np.concatenate((target[taken], np.array([t for _, t in pairs], dtype=np.int64)))
+            order = np.argsort(source, kind="stable")
+            target = target[order]
+            offsets = np.zeros(n + 1, dtype=np.int64)
+            offsets[1:] = np.cumsum(np.bincount(source, minlength=n))
+            ok = None
+        _search(first, mark, offsets, None, target, None, ok)
+        return bytearray(mark.astype(np.uint8).tobytes())
+
+    def _steps_allowed(self, steps: dict[int, set] | None):
+        """Per edge: not a step ``steps`` names at its source (``verdicts._blocks``)."""
+        if not steps:
+            return None
+        import numpy as np
+
+        ok = np.ones(len(self.edge_target), dtype=bool)
+        schema, action = self.edge_schema, self.edge_action
+        for u, named in steps.items():
+            if named and u < len(self.edge_offsets) - 1:
+                for k in range(self.edge_offsets[u], self.edge_offsets[u + 1]):
+                    if schema[k] in named or action[k] in named:
+                        ok[k] = False
+        return ok
+
     # ------------------------------------------------------------ networkx views
 
     def digraph(self):
@@ -130,6 +212,49 @@ class StateGraph:
                 else:
                     g.add_edge(i, t, hazards=[entry])
         return g
+
+
+def _mask(flags: bytearray | None, n: int):
+    """A bytearray of flags as a numpy bool array (None stays None)."""
+    if flags is None:
+        return None
+    import numpy as np
+
+    return np.frombuffer(bytes(flags), dtype=np.uint8)[:n].astype(bool)
+
+
+def _search(frontier, mark, offsets, items, other, stop, edge_ok) -> list[int]:
+    """Breadth first from ``frontier`` (marked, in queue order): a state's edges are
+    ``items[offsets[u]:offsets[u + 1]]`` (the positions themselves when ``items`` is None),
+    an edge ``k`` leads to ``other[k]``; states in ``stop`` and edges not in ``edge_ok``
+    are not taken.  Marks what it reaches in ``mark``; the edge each state was first
+    reached by (-1: not reached, or a start)."""
+    import numpy as np
+
+    by = np.full(len(mark), -1, dtype=np.int64)
+    frontier = np.asarray(frontier, dtype=np.int64)
+    offsets = np.asarray(offsets, dtype=np.int64)
+    while len(frontier):
+        count = offsets[frontier + 1] - offsets[frontier]
+        total = int(count.sum())
+        if not total:
+            break
+        ends = np.cumsum(count)
+        r = np.arange(total, dtype=np.int64) + np.repeat(offsets[frontier] - (ends - count), count)
+        k = r if items is None else items[r].astype(np.int64)
+        u = other[k].astype(np.int64)
+        ok = ~mark[u]
+        if stop is not None:
+            ok &= ~stop[u]
+        if edge_ok is not None:
+            ok &= edge_ok[k]
+        u, k = u[ok], k[ok]
+        _, first = np.unique(u, return_index=True)
+        first.sort()  # in the order reached
+        frontier = u[first]
+        mark[frontier] = True
+        by[frontier] = k[first]
+    return by.tolist()
 
 
 def _ints(a) -> array:
