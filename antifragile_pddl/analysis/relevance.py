@@ -89,6 +89,8 @@ class Relevance:
                     readers[low] = readers.get(low, 0) | (1 << i)
                     x ^= low
         self._readers = sorted(readers.items())
+        self._wide = _ReadersTable(self._readers, len(steps), enc.base + len(enc.plain)) \
+            if len(self._readers) > _WIDE else None
         self._everything = everything
         self._all_steps = (1 << len(steps)) - 1
         self._live: list[dict[int, int]] = [{} for _ in range(n)]  # per field: value -> the steps live from it
@@ -192,6 +194,9 @@ class Relevance:
         return found
 
     def _reads_of(self, live: int) -> int:
+        """The goal's bits and every bit some step of ``live`` (a bit set over steps) reads."""
+        if self._wide is not None:
+            return self._base_reads | self._wide.reads(live)
         reads = self._base_reads
         for bit, readers in self._readers:
             if live & readers:
@@ -207,3 +212,36 @@ class Relevance:
         if t != s:
             self.merged = True
         return t
+
+
+_WIDE = 256  # more bits read than this: the readers as a table, looked up with numpy
+
+
+class _ReadersTable:
+    """Which bits the steps of a set read, for many bits (triangle-tireworld of size 30 has
+    thousands of spares): one row per (bit, step reading it); a set of live steps selects
+    rows at once instead of a Python loop over every bit (6 of 10 s there)."""
+
+    def __init__(self, readers: list[tuple[int, int]], n_steps: int, width: int):
+        import numpy as np
+
+        bits, steps = [], []
+        for bit, who in readers:
+            b = bit.bit_length() - 1
+            while who:
+                low = who & -who
+                bits.append(b)
+                steps.append(low.bit_length() - 1)
+                who ^= low
+        self._np = np
+        self._bit = np.array(bits, dtype=np.int64)
+        self._step = np.array(steps, dtype=np.int64)
+        self._n_steps, self._width = n_steps, width
+
+    def reads(self, live: int) -> int:
+        np = self._np
+        raw = np.frombuffer(live.to_bytes((self._n_steps + 7) // 8, "little"), dtype=np.uint8)
+        alive = np.unpackbits(raw, bitorder="little")[: self._n_steps].astype(bool)
+        mask = np.zeros(self._width, dtype=np.uint8)
+        mask[self._bit[alive[self._step]]] = 1
+        return int.from_bytes(np.packbits(mask, bitorder="little").tobytes(), "little")
