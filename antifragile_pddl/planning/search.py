@@ -15,7 +15,11 @@ each fewest-hidden plan, the next episode on the same translation), so ``Success
 the states it is asked about and keeps each one's successors (``StateTable``): a search
 generates a state's successors once, and one that comes back reads them.  What is kept is the
 operators' own successors, in the order the decision tree yields them: a search finds the
-same plan, expands the same states, with the table full or empty.
+same plan, expands the same states, with the table full or empty.  A search that has
+expanded ``RELAXED_AFTER`` states asks once whether the goal is reachable at all in the
+delete relaxation (``Relaxation``); where it is not, there is no plan, and the search says so
+then instead of searching on until the space or the budget is exhausted (a cup dropped
+where no visible action picks it up: the whole kitchen).
 """
 
 from __future__ import annotations
@@ -70,10 +74,18 @@ class Successors:
         self.root = _node(items)
         self._kept = StateTable(self.root)
         self._lock = threading.Lock()  # one search at a time reads and fills the table
+        self._items, self._relaxed = items, None  # the relaxation, built when first asked
 
     def of(self, state: tuple[int, ...]):
         for here in reached(self.root, state):
             yield from here
+
+    def reachable(self, init: tuple[int, ...], goal: tuple[Literal, ...]) -> bool:
+        """Can ``goal`` hold in the delete relaxation from ``init`` (``Relaxation``)?  False
+        proves that no operator sequence reaches it."""
+        if self._relaxed is None:
+            self._relaxed = Relaxation(self._items)
+        return self._relaxed.reachable(init, goal)
 
     @contextlib.contextmanager
     def table(self):
@@ -88,6 +100,48 @@ class Successors:
             yield self._kept
         finally:
             self._lock.release()
+
+
+class Relaxation:
+    """Reachability in the delete relaxation: from the facts of a state, every operator whose
+    precondition facts are reached adds its effects' facts (a conditional one as if its
+    condition held: more, never fewer), until nothing new is added.  A goal literal var = x
+    holds if that fact is reached; var != x if the variable has no value at the start, or
+    another of its values is reached.  A goal that does not hold there has no plan."""
+
+    def __init__(self, items: list):
+        self.needs: list[int] = []  # per operator: its precondition facts
+        self.adds: list[tuple[tuple[int, int], ...]] = []
+        self.wanted: dict[tuple[int, int], list[int]] = {}  # fact -> the operators it is a precondition of
+        for pre, _, (_, effects) in items:
+            k = len(self.needs)
+            self.needs.append(len(pre))
+            self.adds.append(tuple((var, post) for _, var, post in effects))
+            for fact in pre:
+                self.wanted.setdefault(fact, []).append(k)
+        self.free = [k for k, n in enumerate(self.needs) if n == 0]
+
+    def reachable(self, init: tuple[int, ...], goal: tuple[Literal, ...]) -> bool:
+        reached = {(v, x) for v, x in enumerate(init) if x >= 0}
+        missing = list(self.needs)
+        queue = list(reached)
+        for k in self.free:
+            queue.extend(f for f in self.adds[k] if f not in reached)
+            reached.update(self.adds[k])
+        wanted, adds = self.wanted, self.adds
+        while queue:
+            for k in wanted.get(queue.pop(), ()):
+                missing[k] -= 1
+                if not missing[k]:
+                    for f in adds[k]:
+                        if f not in reached:
+                            reached.add(f)
+                            queue.append(f)
+        values: dict[int, set[int]] = {}
+        for v, x in reached:
+            values.setdefault(v, set()).add(x)
+        return all((v, x) in reached if holds else init[v] < 0 or bool(values.get(v, set()) - {x})
+                   for v, x, holds in goal)
 
 
 class StateTable:
@@ -205,6 +259,9 @@ class StepGuard:
         return out
 
 
+RELAXED_AFTER = 1_000  # states expanded before a search asks whether the delete relaxation reaches the goal
+
+
 def uniform_cost(init: tuple[int, ...], goal: tuple[Literal, ...], successors: Successors, costs: dict[int, int],
                  schema_of: dict[int, str], guards: tuple[Guard, ...], budget: int,
                  deadline: float | None = None, step_guards: tuple[StepGuard, ...] = ()) -> Found:
@@ -228,6 +285,8 @@ def uniform_cost(init: tuple[int, ...], goal: tuple[Literal, ...], successors: S
             expanded += 1
             if expanded > budget or (deadline is not None and expanded % 256 == 0 and time.monotonic() > deadline):
                 return Found(None, 0, expanded, exhausted_budget=True)
+            if expanded == RELAXED_AFTER and not successors.reachable(init, goal):
+                return Found(None, 0, expanded)  # no plan: it would only have searched on to say so
             blocked = set().union(*(x.schemas for x in guards if x.matches(s))) if guards else ()
             banned = set().union(*(x.blocked(s) for x in step_guards)) if step_guards else ()
             pairs = iter(after(u))

@@ -76,3 +76,17 @@ def test_the_table_lists_the_decision_trees_successors_in_its_order(state):
                 t[var] = post
         expected += [i, table.number(tuple(t))]
     assert list(found) == expected
+
+
+def test_a_goal_the_delete_relaxation_cannot_reach_stops_the_search_early(monkeypatch):
+    ops = operators()
+    succ = Successors(ops, 3)
+    assert succ.reachable((0, 0, 0), ((2, 1, True), (1, 0, True)))  # take the key, open, drop it
+    assert succ.reachable((0, 0, 0), ((0, 0, False),)) and succ.reachable((-1, 0, 0), ((0, 0, False),))
+    assert not succ.reachable((0, 0, 0), ((0, 9, True),))
+    assert not Successors([(i, o) for i, o in ops if o.schema != "take"], 3).reachable((0, 0, 0), ((2, 1, True),))
+    full = searches(Successors(ops, 3), ops)
+    monkeypatch.setattr(search, "RELAXED_AFTER", 1)
+    early = searches(Successors(ops, 3), ops)
+    assert early[:4] == full[:4]  # reachable in the relaxation: searched as before
+    assert early[4] == search.Found(None, 0, 1) and full[4].operators is None and full[4].expanded > 1
