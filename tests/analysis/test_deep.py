@@ -23,7 +23,7 @@ from policy_validator import PolicyError, validate
 from test_oracle import SETTINGS, Random, build, systems
 from antifragile_pddl.analysis import deep
 from antifragile_pddl.analysis.evaluate import evaluate
-from antifragile_pddl.analysis.policy_document import policy_document
+from antifragile_pddl.analysis.policy_document import policy_document, searched_document
 from antifragile_pddl.analysis.system import System, from_problem
 from antifragile_pddl.authoring.declarations import parse_authored
 from antifragile_pddl.authoring.scenario import override
@@ -149,9 +149,9 @@ def encoded(system: System, place: int) -> int:
     return system.start_state(ms, system.visible_only())
 
 
-def one_start(system: System, i: int, place: int, depth: int | None) -> deep.MissionDepth:
+def one_start(system: System, i: int, place: int, depth: int | None, search: bool = False) -> deep.MissionDepth:
     starts = [[encoded(system, place)] if j == i else None for j in range(len(system.missions))]
-    return deep.analyze_depth(system, depth, starts, search=False).missions[i]
+    return deep.analyze_depth(system, depth, starts, search=search).missions[i]
 
 
 @settings(max_examples=220, **SETTINGS)
@@ -182,14 +182,25 @@ def test_deep_verdicts_agree_with_brute_force(r: Random) -> None:
                 assert one_start(system, i, c, depth).k_resilient == x.k_resilient(levels, c, depth)
             if got.policy is not None:
                 check_policy(system, i, c, got)
+            # the policy searches from the start (the product's default) give the same verdicts
+            for depth in (None, 1):
+                found = one_start(system, i, c, depth, search=True)
+                assert (found.k_resilient, found.strong_cyclic, found.strong) == (
+                    x.k_resilient(levels, c, depth), got.strong_cyclic, got.strong), (depth, c, r)
+            if found.graph is None and found.searched is not None:
+                check_policy(system, i, c, found)
             event(f"k-resilient {got.k_resilient}, strong-cyclic {got.strong_cyclic}, strong {got.strong}")
             event(f"limit after {len(levels)} levels")
 
 
 def check_policy(system: System, i: int, place: int, got: deep.MissionDepth) -> None:
     ms = system.missions[i]
-    doc = policy_document(system, ms, system.visible_only(), got.policy)
-    assert doc["kind"] == ("strong" if got.strong else "strong-cyclic")
+    if got.policy is not None:
+        doc = policy_document(system, ms, system.visible_only(), got.policy)
+        assert doc["kind"] == ("strong" if got.strong else "strong-cyclic")
+    else:  # found by search: strong when it has no cycle (a strong-cyclic one may exist beside a strong)
+        doc = searched_document(system, ms, system.visible_only(), got.searched)
+        assert doc["kind"] == got.searched.kind and (got.strong or doc["kind"] == "strong-cyclic")
     start = override(system.base, (m.Atom("at", (f"s{place}",)),)) | {
         m.Atom(v) for v in system.visible_only().visibility}
     validate(doc, system.authored, system.problem, goal=ms.goal, start=start, hazards=ms.hazards)
