@@ -8,7 +8,8 @@ Not a timed test.  Cases are gripper instances (two rooms, two grippers, n balls
   the issue's reference measurement, at --state-limit 2,000,000;
 - ``g13`` and ``g14``: 13 and 14 balls (868,352 and 1,982,464 states), written to a
   temporary directory, at --state-limit 2,000,000;
-- ``g14@1e6``: 14 balls stopped at the state limit 1,000,000: 10^6 states explored.
+- ``g14@1e6``: 14 balls stopped at the state limit 1,000,000: 10^6 states explored (the
+  graph mode only: past the limit ``afplan classify`` asks the planner instead).
 
 Each case runs in a fresh process in two modes: ``graph`` times grounding, exploring
 (``graph.explore``) and the verdicts on the graph (``verdicts.classify_system``) one after
@@ -54,6 +55,7 @@ CASES = {  # name: (balls or the shared instance, state limit)
     "g14": (14, 2_000_000),
     "g14@1e6": (14, 1_000_000),
 }
+GRAPH_ONLY = {"g14@1e6"}
 TARGET_STATES, TARGET_S, TARGET_MIB = 1_000_000, 20.0, 1024
 
 
@@ -116,7 +118,7 @@ def graph_case(domain: str, problem: str, limit: str) -> dict:
         result = classify_system(graph, [(ms.name, task.condition(ms.goal), [graph.ids[start]], ms.hazards)])
         verdicts = result.properties.as_dict()
     w3, c3 = now()
-    return {"code": str(Path(antifragile_pddl.__file__).parent), "states": len(graph), "edges": graph.n_edges,
+    return {"package": str(Path(antifragile_pddl.__file__).parent), "states": len(graph), "edges": graph.n_edges,
             "expanded": graph.expanded, "complete": graph.complete,
             "ground_s": round(c1 - c0, 3), "explore_s": round(c2 - c1, 3), "explore_wall_s": round(w2 - w1, 3),
             "states_per_s": round(len(graph) / max(c2 - c1, 1e-9)),
@@ -131,16 +133,19 @@ def classify_case(domain: str, problem: str, limit: str) -> dict:
     """Worker: the command ``afplan classify`` as a child process: wall, CPU, peak RSS, its report's head."""
     cmd = [sys.executable, "-m", "antifragile_pddl", "classify", domain, problem, "--no-plan",
            "--state-limit", limit]
-    with tempfile.TemporaryFile("w+") as out:
+    where = [sys.executable, "-c", "import antifragile_pddl, os; print(os.path.dirname(antifragile_pddl.__file__))"]
+    # not from the repository: ``-m`` puts the working directory before PYTHONPATH (the code measured)
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryDirectory() as away:
+        package = subprocess.run(where, cwd=away, capture_output=True, text=True).stdout.strip()
         start = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(cmd, cwd=away, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.DEVNULL)
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - start
         out.seek(0)
         head = out.read().splitlines()[:1]
     return {"exit": os.waitstatus_to_exitcode(status), "wall_s": round(wall, 3),
             "cpu_s": round(usage.ru_utime + usage.ru_stime, 3), "peak_rss_mib": round(usage.ru_maxrss / 1024),
-            "report": head[0] if head else ""}
+            "report": head[0] if head else "", "package": package}
 
 
 def old_code(commit: str, folder: Path) -> Path:
@@ -164,7 +169,7 @@ def measure_all(r) -> None:
         out.update(python=sys.version.split()[0], cpus=len(os.sched_getaffinity(0)), base=args.base, rows=[])
         for case in [c for c in args.cases.split(",") if c]:
             domain, problem, limit = instance(case, folder)
-            for mode in [m for m in args.modes.split(",") if m]:
+            for mode in [m for m in args.modes.split(",") if m and not (m == "classify" and case in GRAPH_ONLY)]:
                 for label, path in codes:
                     print(f"running {case} {mode} {label} ...", file=sys.stderr, flush=True)
                     old_path = os.environ.get("PYTHONPATH")

@@ -375,6 +375,7 @@ def explore(task: GroundTask, actions: frozenset[str], starts: Iterable[int],
         if progress is not None and i % every == 0:
             progress(i, len(b.states))
     complete = i == len(b.states)
+    b._blocks = None  # its copies of the states (it refers to b: a cycle the collector would free later)
     b.pad(i)
     if progress is not None:
         progress(i, len(b.states))

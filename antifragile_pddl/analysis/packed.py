@@ -2,9 +2,10 @@
 
 A state (``encoding.py``: packed fields, then single bits) is held as ``W`` 64-bit
 words, one numpy column per word, so a block of states is ``W`` arrays.  Every
-operator is a row of tables: the words of its precondition's (mask, value), of
-the bits that must be off, and of its effect's (keep, add), so applying it to a
-state is ``(s & keep) | add``.  Its index files it as ``IndexedSuccessors`` does:
+operator is a row of tables: the words of its precondition's (tested, value) --
+it holds in s when ``s & tested == value``, ``tested`` being the fields and bits it
+fixes and the bits that must be off -- and of its effect's (keep, add), so applying
+it to a state is ``(s & keep) | add``.  Its index files it as ``IndexedSuccessors`` does:
 under a packed field's value (the robot's cell), else under a single bit it
 requires, else nowhere.  For a block, the (state, operator) candidates are read
 from those files (a state's field value picks a row of operators; its filed bits
@@ -78,7 +79,7 @@ class PackedSuccessors:
         W = words.n
         # by IndexedSuccessors' order; a condition asking for bits outside its mask never holds
         ops = sorted((fe for fe in indexed.operators if not fe[1][1] & ~fe[1][0]), key=lambda fe: fe[1][8])
-        self.n_ops = n = len(ops)
+        self.n_ops = len(ops)
         self.index = np.array([e[7] for _, e in ops], dtype=np.int64)  # the ground operator of each rank
         self.entries = [e for _, e in ops]
 
@@ -250,12 +251,13 @@ class StateIndex:
         """States ``cols`` (distinct, new) have ids ``first_id``, ``first_id + 1``, .."""
         k = self.key(cols)
         order = np.argsort(k, kind="stable")
-        self.runs.append((k[order], order.astype(np.int64) + first_id))
+        self.runs.append((k[order], (order + first_id).astype(np.int32)))
         while len(self.runs) > 1 and len(self.runs[-2][0]) <= 2 * len(self.runs[-1][0]):
             (k1, v1), (k2, v2) = self.runs[-2], self.runs.pop()
             k, v = np.concatenate((k1, k2)), np.concatenate((v1, v2))
             order = np.argsort(k, kind="stable")  # two sorted runs: merged in linear time
-            self.runs[-1] = (k[order], v[order])
+            k, v = k[order], v[order]
+            self.runs[-1] = (k, v)
 
     def lookup(self, cols: list[np.ndarray], stored: list[np.ndarray], ids: dict[int, int]) -> np.ndarray:
         """The id of each state of ``cols`` (-1: not stored); ``stored``: every stored state's words."""

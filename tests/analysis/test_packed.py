@@ -73,6 +73,23 @@ ODD_PROBLEM = """(define (problem odd-1) (:domain odd)
 """
 
 
+def straddle_system() -> System:
+    """22 dials of 8 positions, each a packed field of 3 bits: the 22nd lies across two words."""
+    dials = [f"d{k}" for k in range(22)]
+    actions = "\n".join(f"""  (:action turn-{d} :parameters (?a ?b - pos)
+    :precondition (and ({d} ?a) (next ?a ?b) {f'(or (free) ({dials[k - 1]} ?b))' if k % 2 else ''})
+    :effect (and (not ({d} ?a)) ({d} ?b) {f'(when ({d} p7) (not (free)))' if k % 3 == 0 else ''}))"""
+                        for k, d in enumerate(dials))
+    domain = f"""(define (domain dials) (:requirements :strips :typing :disjunctive-preconditions :conditional-effects)
+  (:types pos) (:predicates {' '.join(f'({d} ?p - pos)' for d in dials)} (next ?a ?b - pos) (free))
+{actions})"""
+    links = " ".join(f"(next p{i} p{(i + 1) % 8})" for i in range(8))
+    problem = f"""(define (problem dials-1) (:domain dials) (:objects {' '.join(f'p{i}' for i in range(8))} - pos)
+  (:init {' '.join(f'({d} p0)' for d in dials)} (free) {links}) (:goal ({dials[-1]} p7)))"""
+    authored = parse_authored(Source("dials.pddl", domain))
+    return from_problem(authored, parse_problem(Source("p.pddl", problem), authored.domain), "p.pddl")
+
+
 def odd_system() -> System:
     authored = parse_authored(Source("odd.pddl", ODD))
     return from_problem(authored, parse_problem(Source("p.pddl", ODD_PROBLEM), authored.domain), "p.pddl")
@@ -93,11 +110,12 @@ def robot_system() -> System:
 
 SYSTEMS = {
     "odd": odd_system,
+    "straddle": straddle_system,
     "robot": robot_system,
     "gripper": lambda: benchmark_system("classical/gripper/prob01.pddl"),  # a packed field, one word
     "blocks": lambda: benchmark_system("classical/blocks/probBLOCKS-5-0.pddl"),  # single bits only
     "elevators": lambda: benchmark_system("classical/elevators-opt08-strips/p01.pddl"),  # two words
-    "grid": lambda: benchmark_system("classical/grid/prob01.pddl"),  # five words, a field across two
+    "grid": lambda: benchmark_system("classical/grid/prob01.pddl"),  # five words
     "blocksworld-fond": lambda: benchmark_system("fond/blocksworld-ipc08/p01.pddl"),  # bound hazards
     "tireworld-fond": lambda: benchmark_system("fond/tireworld/p02.pddl"),
 }
@@ -111,6 +129,11 @@ def test_the_odd_domain_needs_python():
     assert any(h.source.rest is not None for h in task.hazards)
     assert any(h.effect.conditional for h in task.hazards)
     assert task.bound_actions and any(h.triggers is None for h in task.hazards)
+
+
+def test_a_packed_field_lies_across_two_words():
+    groups = straddle_system().ground.encoding.groups
+    assert len(groups) == 22 and any(g.shift % 64 + g.width > 64 for g in groups)
 
 
 def prefix(system: System, n: int) -> list[int]:
