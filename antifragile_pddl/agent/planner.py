@@ -35,7 +35,7 @@ from ..planning.solve import PlanRequest, Route, checked, plan as run_planner
 from ..planning.results import PlanResult, PlanStatus, search_config
 from .determinised import outcome_triggers, outcome_view
 from .knowledge import Knowledge
-from .routes import ResilientRoutes
+from .routes import GameRoutes, ResilientRoutes
 from ..authoring.policy import Mode
 
 
@@ -217,6 +217,7 @@ class Planner:
         self.faults: list[str] = []  # fast-path failures a fresh call stood in for (the Manager traces them)
         self._grounded: GroundedTask | None | bool = None  # False: the translation failed
         self._grounded_outcomes: GroundedTask | None | bool = None  # the all-outcomes task's, likewise
+        self._routes: GameRoutes | None = None  # this game's resilient routes (the memo's graphs)
         self._lock = threading.Lock()
 
     @classmethod
@@ -530,9 +531,12 @@ class Planner:
         that every outcome on the way leaves another such plan for (``routes.py``)."""
         if not self.routes:
             return None
-        routes = self.memo.routes
-        if routes is None:
-            routes = self.memo.routes = ResilientRoutes(knowledge.authored, knowledge.problem)
+        if self._routes is None:
+            shared = self.memo.routes
+            if shared is None:
+                shared = self.memo.routes = ResilientRoutes(knowledge.authored, knowledge.problem)
+            self._routes = shared.for_game()
+        routes = self._routes
         if not routes or self.own is not ActionSet.VISIBLE:
             return None
         start = time.perf_counter()

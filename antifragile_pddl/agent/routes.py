@@ -16,10 +16,12 @@ for any domain.
 The graphs are kept for the games of one memo (``GRAPHS_KEPT``, the oldest dropped first),
 each under what it was explored for: the goal, the visible set, the hazards counted and
 the static facts of the belief it was grounded on (a spill inferred since is another
-graph).  A complete graph answers for every state in it (a state's route depends only on
-the states reachable from it); a graph the state limit cut answers only for the state it
-was explored from -- elsewhere its frontier could hide a route a graph explored from there
-would find -- so a game's routes do not depend on what the process played before.
+graph).  A game (``GameRoutes``) looks first in the graph it last used for the same
+question, then among the memo's: a complete one answers for every state in it (a state's
+route depends only on the states reachable from it), one the state limit cut only for the
+state it was explored from (elsewhere its frontier may hide a route that a graph explored
+from there finds; the game explores that graph itself) -- so a game's routes are what they
+would be in a fresh process, whatever the process played before.
 """
 
 from __future__ import annotations
@@ -71,7 +73,8 @@ class _Explored:
 
 
 class ResilientRoutes:
-    """Routes in R_inf, in outcome graphs kept for the games of one memo."""
+    """The outcome graphs of the games of one memo, and routes in their R_inf (``GameRoutes``:
+    one game's)."""
 
     def __init__(self, authored: AuthoredDomain, problem: m.Problem):
         self.authored, self.problem = authored, problem
@@ -82,33 +85,16 @@ class ResilientRoutes:
     def __bool__(self) -> bool:
         return bool(self.chance)
 
-    def route(self, state: State, goal: m.Formula, visible: frozenset[str],
-              known: frozenset[str] = frozenset()) -> Plan | None:
-        """A route from ``state`` to ``goal`` inside R_inf, or None.  ``known``: the other
-        hazards the agent knows of, counted as the chance ones are."""
-        hazards = self.chance | known
-        world, _ = self.authored.split_visibility(state)
-        key = (goal, visible, hazards, frozenset(a for a in world if a.predicate not in self.fluents))
-        atoms = state | {m.Atom(v) for v in visible}  # the visibility of the system explored: ``visible``
-        found = next(((e, u) for e in reversed(self._graphs) if e.key == key
-                      for u in (e.answers(atoms),) if u is not None), None)
-        if found is None:
-            entry = self._explore(key, world, atoms, goal, visible, hazards)
-            found = entry, entry.id_of(atoms)
-        entry, u = found
-        g, toward = entry.graph, entry.toward
-        if u is None or (toward[u] < 0 and not g.goal[u]):
-            return None
-        steps, task = [], entry.system.ground
-        while not g.goal[u]:
-            k = toward[u]
-            a = task.actions[g.step_action[k]]
-            steps.append(Step(a.schema, a.args))
-            u = g.outcome_target[g.outcome_offsets[k]]  # the action's own successor
-        return Plan(tuple(steps))
+    def for_game(self) -> GameRoutes:
+        return GameRoutes(self)
 
-    def _explore(self, key: tuple, world: frozenset[m.Atom], atoms: frozenset[m.Atom], goal: m.Formula,
-                 visible: frozenset[str], hazards: frozenset[str]) -> _Explored:
+    def kept(self, key: tuple, atoms: frozenset[m.Atom]) -> tuple[_Explored, int] | None:
+        """A kept graph that answers for ``atoms`` (the module says which), and its state there."""
+        return next(((e, u) for e in reversed(self._graphs) if e.key == key
+                     for u in (e.answers(atoms),) if u is not None), None)
+
+    def explore(self, key: tuple, world: frozenset[m.Atom], atoms: frozenset[m.Atom], goal: m.Formula,
+                visible: frozenset[str], hazards: frozenset[str]) -> _Explored:
         problem = replace(self.problem, init=tuple(sorted(world, key=str)), goal=goal)
         system = replace(from_problem(self.authored, problem, "(the agent's belief)"), initial_visibility=visible)
         system = replace(system, missions=(replace(system.missions[0], hazards=hazards),))
@@ -122,3 +108,43 @@ class ResilientRoutes:
             del self._graphs[0]
         self._graphs.append(entry)
         return entry
+
+
+class GameRoutes:
+    """One game's resilient routes: the graph it last used for each question, then the memo's."""
+
+    def __init__(self, shared: ResilientRoutes):
+        self.shared = shared
+        self.last: dict[tuple, _Explored] = {}
+
+    def __bool__(self) -> bool:
+        return bool(self.shared)
+
+    def route(self, state: State, goal: m.Formula, visible: frozenset[str],
+              known: frozenset[str] = frozenset()) -> Plan | None:
+        """A route from ``state`` to ``goal`` inside R_inf, or None.  ``known``: the other
+        hazards the agent knows of, counted as the chance ones are."""
+        shared = self.shared
+        hazards = shared.chance | known
+        world, _ = shared.authored.split_visibility(state)
+        key = (goal, visible, hazards, frozenset(a for a in world if a.predicate not in shared.fluents))
+        atoms = state | {m.Atom(v) for v in visible}  # the visibility of the system explored: ``visible``
+        entry = self.last.get(key)
+        u = None if entry is None else entry.id_of(atoms)
+        if u is None:
+            found = shared.kept(key, atoms)
+            if found is None:
+                entry = shared.explore(key, world, atoms, goal, visible, hazards)
+                found = entry, entry.id_of(atoms)
+            entry, u = found
+            self.last[key] = entry
+        g, toward = entry.graph, entry.toward
+        if u is None or (toward[u] < 0 and not g.goal[u]):
+            return None
+        steps, task = [], entry.system.ground
+        while not g.goal[u]:
+            k = toward[u]
+            a = task.actions[g.step_action[k]]
+            steps.append(Step(a.schema, a.args))
+            u = g.outcome_target[g.outcome_offsets[k]]  # the action's own successor
+        return Plan(tuple(steps))
