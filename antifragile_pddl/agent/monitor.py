@@ -78,16 +78,23 @@ class Sensed(frozenset):
         return {pred: tuple(sorted(args, key=lambda a: tuple(x is not None for x in a)))
                 for pred, args in out.items()}
 
+    @cached_property
+    def _answers(self) -> dict[m.Atom, bool]:
+        return {}  # atom -> covered: a game meets the same atoms at every step
+
     def covers(self, atom: m.Atom) -> bool:
-        for args in self.by_predicate.get(atom.predicate, ()):
-            if len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args)):
-                return True
-        return False
+        known = self._answers.get(atom)
+        if known is None:
+            known = self._answers[atom] = any(
+                len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args))
+                for args in self.by_predicate.get(atom.predicate, ()))
+        return known
 
     def covered(self, state: State) -> State:
         """The atoms of ``state`` these patterns cover (the predicates first: most are not sensed)."""
-        sensed = self.by_predicate
-        return State([a for a in state if a.predicate in sensed and self.covers(a)])
+        sensed, answers = self.by_predicate, self._answers
+        return State([a for a in state if a.predicate in sensed
+                      and (answers[a] if a in answers else self.covers(a))])
 
 
 def covered(state: State, patterns: frozenset[Pattern]) -> State:
