@@ -13,7 +13,9 @@ its reading back; the later ones what a process keeps between the games it plays
 ``GameMemos``, as a batch worker's).  Each process reports whether its first episode
 translated (its cache entry written) or read the entry back.  Then, in one more process
 warmed by an episode, ``--episodes`` episodes a rep in a loop and on a multiprocessing Pool
-of 2, interleaved.  Wall and CPU seconds of the process tree; reports the ratios up / auto
+of 2, interleaved; every process with a bytecode cache, as an installed afplan has
+(``toolkit.workers.installed_env``, a warm-up process fills it).  Wall and CPU seconds of
+the process tree; reports the ratios up / auto
 (first episode cold and warm, later episodes; the target: warm >= 100x) and pool / loop,
 and the aim of under 0.25 s of CPU an episode.  ``--profile``: the warm first episode once
 more, under cProfile, its top functions.
@@ -175,16 +177,18 @@ def measure_all(run) -> None:
     counts = {"cold": args.auto_episodes, "warm": args.auto_episodes, "up": args.up_episodes}
     workers: dict[str, list] = {mode: [] for mode in MODES}
     with tempfile.TemporaryDirectory(prefix="afplan-bench-episodes-") as tmp:
+        # a warm-up process, not recorded: it fills the bytecode cache an installed afplan has
+        run_worker(__file__, ["episodes", "auto", "1", str(Path(tmp) / "warm-up")], installed=True)
         for rep in range(args.reps):
             cache = Path(tmp) / f"cache-{rep}"  # empty for the cold process, what it kept for the warm one
             for mode in (m for m in MODES if counts[m]):
                 where = "-" if mode == "up" else str(cache)
-                r = run_worker(__file__, ["episodes", ROUTE[mode], str(counts[mode]), where])
+                r = run_worker(__file__, ["episodes", ROUTE[mode], str(counts[mode]), where], installed=True)
                 workers[mode].append(r)
                 print(f"   episode {mode} rep {rep + 1}/{args.reps}: " + (r["error"][:300] if "error" in r else " ".join(
                     f"{x['wall']:.3f}s/{x['cpu']:.3f}cpu" for x in r["runs"])), flush=True)
             if args.profile and rep == args.reps - 1:
-                out["profile"] = run_worker(__file__, ["profile", str(cache), "15"])
+                out["profile"] = run_worker(__file__, ["profile", str(cache), "15"], installed=True)
             shutil.rmtree(cache, ignore_errors=True)
     out.update(reps=args.reps, auto_episodes_per_process=counts["cold"], up_episodes_per_process=counts["up"],
                workers=workers)

@@ -21,7 +21,7 @@ its own process under the time and memory limits:
 
 It records the strong-cyclic verdicts, the states explored or generated, the wall and CPU
 time and the peak memory (the child's own ru_maxrss).  The processes run with a bytecode
-cache, as an installed afplan has (``_bytecode_env``; a warm-up run fills it).  Beside them: what cfond-asp's benchexec records say of the instance (status 1 for
+cache, as an installed afplan has (``toolkit.workers.installed_env``; a warm-up run fills it).  Beside them: what cfond-asp's benchexec records say of the instance (status 1 for
 some planner: a strong-cyclic policy exists; every planner false: expected unsolvable)
 and PRP's and PAL's recorded times.  Their machine is not this one: the time ratios
 (afplan / PRP, afplan / PAL, docs/fond.md) compare orders of magnitude.
@@ -46,6 +46,7 @@ from toolkit import fond_families as fam
 from toolkit.cli import Benchmark, parse, run
 from toolkit.paths import RESULTS, ROOT, SHARED, afplan_command
 from toolkit.results import earlier
+from toolkit.workers import installed_env
 
 FOND = SHARED / "benchmarks" / "fond"
 RECORDS = FOND / "_results" / "cfond-asp" / "cfond_benchexec_stats.csv"
@@ -112,7 +113,7 @@ def limited(cmd: list[str], timeout: float, memory_mb: int) -> tuple[dict, str, 
 
     start = time.perf_counter()
     p = subprocess.Popen([sys.executable, "-c", _WRAPPER, *cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, preexec_fn=limit, start_new_session=True, cwd=ROOT, env=_bytecode_env())
+                         text=True, preexec_fn=limit, start_new_session=True, cwd=ROOT, env=installed_env())
     try:
         out, err = p.communicate(timeout=timeout)
         timed_out = False
@@ -128,16 +129,6 @@ def limited(cmd: list[str], timeout: float, memory_mb: int) -> tuple[dict, str, 
         rec["peak_mib"] = round(int(fields[1]) / 1024, 1)
         rec["cpu_s"] = round(float(fields[3]), 3)
     return rec, out, lines
-
-
-def _bytecode_env() -> dict[str, str]:
-    """The environment with a bytecode cache, as a normal install has: this machine sets
-    PYTHONDONTWRITEBYTECODE, so every start would compile afplan's modules again (0.16 s);
-    the cache is private (PYTHONPYCACHEPREFIX under the system's temporary directory),
-    nothing is written into the repository.  The first run of a session fills it."""
-    env = {**os.environ, "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "afplan-bench-pycache")}
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
-    return env
 
 
 def classify(domain: Path, problem: Path, timeout: float, memory_mb: int, extra: tuple[str, ...] = ("--depth", "inf")
@@ -248,7 +239,7 @@ def measure_all(run) -> None:
         raise SystemExit(f"bench/fond.py: the FOND benchmarks are absent ({FOND})")
     recs = records()
     kept = [r for r in earlier(run.out).get("instances", []) if args.only and r["domain"] not in args.only]
-    first = instances(None)[0]  # a warm-up run, not recorded: it fills the bytecode cache (_bytecode_env)
+    first = instances(None)[0]  # a warm-up run, not recorded: it fills the bytecode cache (installed_env)
     classify(first[2], first[3], args.timeout, args.memory_mb, ("--ask", "strong-cyclic"))
     run.result.update(timeout_s=args.timeout, memory_mb=args.memory_mb, machine_arch=os.uname().machine,
                       cores=os.cpu_count(), instances=[])
