@@ -79,22 +79,23 @@ class Sensed(frozenset):
                 for pred, args in out.items()}
 
     @cached_property
-    def _answers(self) -> dict[m.Atom, bool]:
-        return {}  # atom -> covered: a game meets the same atoms at every step
+    def _known(self) -> tuple[set[m.Atom], set[m.Atom]]:
+        return set(), set()  # the atoms asked about so far, and those among them the patterns cover
 
     def covers(self, atom: m.Atom) -> bool:
-        known = self._answers.get(atom)
-        if known is None:
-            known = self._answers[atom] = any(
-                len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args))
-                for args in self.by_predicate.get(atom.predicate, ()))
-        return known
+        return any(len(args) == len(atom.args) and all(p is None or p == a for p, a in zip(args, atom.args))
+                   for args in self.by_predicate.get(atom.predicate, ()))
 
     def covered(self, state: State) -> State:
-        """The atoms of ``state`` these patterns cover (the predicates first: most are not sensed)."""
-        sensed, answers = self.by_predicate, self._answers
-        return State([a for a in state if a.predicate in sensed
-                      and (answers[a] if a in answers else self.covers(a))])
+        """The atoms of ``state`` these patterns cover.  A game meets the same atoms at every
+        step: each atom is matched against the patterns once, and a state's covered atoms are
+        a set intersection (54,914 matches took 0.13 s of a first case-study episode's 0.43)."""
+        seen, yes = self._known
+        for a in state - seen if isinstance(state, frozenset) else set(state) - seen:
+            seen.add(a)
+            if self.covers(a):
+                yes.add(a)
+        return State(yes.intersection(state))
 
 
 def covered(state: State, patterns: frozenset[Pattern]) -> State:
