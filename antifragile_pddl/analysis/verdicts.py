@@ -48,7 +48,6 @@ start of every mission is resilient.
 from __future__ import annotations
 
 import enum
-from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -139,30 +138,10 @@ class PlanClassification:
 def _backward(graph: StateGraph, goal: bytearray, blocked: bytearray | None = None,
               blocked_steps: dict[int, set[str]] | None = None) -> tuple[bytearray, list[int]]:
     """States with a walk to a goal state avoiding ``blocked`` states and steps, and the
-    first edge of a shortest such walk from each (-1 at goal states)."""
-    n = len(graph)
-    mark = bytearray(n)
-    toward = [-1] * n
-    offsets, into = graph.reverse
-    src, schema, action = graph.edge_source, graph.edge_schema, graph.edge_action
-    queue = deque()
-    for v in range(n):
-        if goal[v] and not (blocked and blocked[v]):
-            mark[v] = 1
-            queue.append(v)
-    while queue:
-        v = queue.popleft()
-        for r in range(offsets[v], offsets[v + 1]):
-            k = into[r]
-            u = src[k]
-            if mark[u] or (blocked and blocked[u]):
-                continue
-            if blocked_steps and _blocks(blocked_steps.get(u, ()), schema[k], action[k]):
-                continue
-            mark[u] = 1
-            toward[u] = k
-            queue.append(u)
-    return mark, toward
+    first edge of a shortest such walk from each (-1 at goal states): ``StateGraph.backward``
+    (a level at a time; tests/analysis/test_graph_search.py keeps the state-by-state search
+    it replaced and compares the two)."""
+    return graph.backward(goal, blocked, blocked_steps)
 
 
 def _blocks(steps, schema: str, action: int) -> bool:
@@ -171,24 +150,9 @@ def _blocks(steps, schema: str, action: int) -> bool:
 
 
 def forward(graph: StateGraph, starts: Sequence[int]) -> tuple[bytearray, list[int]]:
-    """States reachable from ``starts`` by actions, and the edge each was first reached by."""
-    mark = bytearray(len(graph))
-    parent = [-1] * len(graph)
-    queue = deque()
-    for s in starts:
-        if not mark[s]:
-            mark[s] = 1
-            queue.append(s)
-    off, tgt = graph.edge_offsets, graph.edge_target
-    while queue:
-        u = queue.popleft()
-        for k in range(off[u], off[u + 1]):
-            v = tgt[k]
-            if not mark[v]:
-                mark[v] = 1
-                parent[v] = k
-                queue.append(v)
-    return mark, parent
+    """States reachable from ``starts`` by actions, and the edge each was first reached by
+    (``StateGraph.forward``)."""
+    return graph.forward(starts)
 
 
 def goal_states(graph: StateGraph, goal: Condition) -> bytearray:
@@ -369,22 +333,14 @@ def _ends(ms: _Mission, starts: Sequence[int]) -> list[int]:
     on a plan, triggered ones where a plan's next step triggers them)."""
     g, cor = ms.graph, ms.cor
     hz = g.task.hazards
-    seen = bytearray(len(g))
-    queue = deque(c for c in starts if cor[c])
-    for c in queue:
-        seen[c] = 1
-    while queue:
-        u = queue.popleft()
-        steps = [k for k in g.edges(u) if cor[g.edge_target[k]]]
-        taken = [g.task.actions[g.edge_action[k]] for k in steps]
-        nxt = [g.edge_target[k] for k in steps]
-        for h, t, fatal in ms.at.get(u, ()):
-            if not fatal and (hz[h].counts_at(None) or any(hz[h].strikes_on(a) for a in taken)):
-                nxt.append(t)
-        for v in nxt:
-            if not seen[v]:
-                seen[v] = 1
-                queue.append(v)
+    extra = {}
+    for u, found in ms.at.items():
+        taken = [g.task.actions[g.edge_action[k]] for k in g.edges(u) if cor[g.edge_target[k]]]
+        ts = [t for h, t, fatal in found
+              if not fatal and (hz[h].counts_at(None) or any(hz[h].strikes_on(a) for a in taken))]
+        if ts:
+            extra[u] = ts
+    seen = g.reach([c for c in starts if cor[c]], bytearray(cor[t] for t in g.edge_target), extra)
     return [i for i in range(len(g)) if seen[i] and ms.goal[i]]
 
 
