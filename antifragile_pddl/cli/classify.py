@@ -101,7 +101,7 @@ def command(domain, problem_file, problem, scenario, plan_file, no_plan, mission
     \b
         afplan classify domains/warehouse/domain.pddl --problem problems/warehouse/p01.pddl
         afplan classify domains/warehouse/domain.pddl problems/warehouse/p01.pddl --no-plan --depth inf
-        afplan classify FOND-DOMAIN FOND-PROBLEM --ask strong-cyclic --policy policy.json
+        afplan classify domains/warehouse/domain.pddl problems/warehouse/p01.pddl --ask strong-cyclic
     """
     from ..analysis.analysis_report import to_json, to_text
     from ..analysis.limits import DEFAULT_STATE_LIMIT
