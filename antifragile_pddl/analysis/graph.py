@@ -123,14 +123,20 @@ class StateGraph:
         (-1 at the starts; ``verdicts.forward``)."""
         import numpy as np
 
-        n = len(self.states)
-        mark = np.zeros(n, dtype=bool)
-        first = np.array(list(dict.fromkeys(starts)), dtype=np.int64)
-        mark[first] = True
-        offsets = np.frombuffer(self.edge_offsets, dtype=np.int32)
-        target = np.frombuffer(self.edge_target, dtype=np.int32)
+        mark, first, offsets, target = self._forward_arrays(starts)
         parent = _search(first, mark, offsets, None, target, None, None)
         return bytearray(mark.astype(np.uint8).tobytes()), parent
+
+    def _forward_arrays(self, starts):
+        """For a search along the edges from ``starts``: the marks (the starts set), the
+        starts in order (once each), the edges' offsets and targets."""
+        import numpy as np
+
+        mark = np.zeros(len(self.states), dtype=bool)
+        first = np.array(list(dict.fromkeys(starts)), dtype=np.int64)
+        mark[first] = True
+        return (mark, first, np.frombuffer(self.edge_offsets, dtype=np.int32),
+                np.frombuffer(self.edge_target, dtype=np.int32))
 
     def reach(self, starts, edges: bytearray | None = None,
               extra: dict[int, list[int]] | None = None) -> bytearray:
@@ -139,11 +145,7 @@ class StateGraph:
         import numpy as np
 
         n = len(self.states)
-        mark = np.zeros(n, dtype=bool)
-        first = np.array(list(dict.fromkeys(starts)), dtype=np.int64)
-        mark[first] = True
-        offsets = np.frombuffer(self.edge_offsets, dtype=np.int32)
-        target = np.frombuffer(self.edge_target, dtype=np.int32)
+        mark, first, offsets, target = self._forward_arrays(starts)
         ok = None if edges is None else np.frombuffer(bytes(edges), dtype=np.uint8).astype(bool)
         if extra:  # rows of the edges taken and the extra transitions together
             pairs = [(u, t) for u in sorted(extra) for t in extra[u]]

@@ -96,21 +96,6 @@ def reference_ends(ms, starts):
     return [i for i in range(len(g)) if seen[i] and ms.goal[i]]
 
 
-def ends_by_reach(ms: verdicts._Mission, starts: list[int]) -> list[int]:
-    """``verdicts._ends`` by ``StateGraph.reach``: steps into CoR, and the hazards that strike on them."""
-    g, cor = ms.graph, ms.cor
-    hz = g.task.hazards
-    extra = {}
-    for u, found in ms.at.items():
-        taken = [g.task.actions[g.edge_action[k]] for k in g.edges(u) if cor[g.edge_target[k]]]
-        ts = [t for h, t, fatal in found
-              if not fatal and (hz[h].counts_at(None) or any(hz[h].strikes_on(a) for a in taken))]
-        if ts:
-            extra[u] = ts
-    seen = g.reach([c for c in starts if cor[c]], bytearray(cor[t] for t in g.edge_target), extra)
-    return [i for i in range(len(g)) if seen[i] and ms.goal[i]]
-
-
 @pytest.mark.parametrize("name", sorted(SEARCHED))
 def test_searches_are_the_verdicts_searches(name):
     system = SEARCHED[name]()
@@ -135,6 +120,6 @@ def test_searches_are_the_verdicts_searches(name):
                 assert g.backward(ms.goal, blocked, steps) == reference_backward(g, ms.goal, blocked, steps)
                 assert verdicts._backward(g, ms.goal, blocked, steps) == g.backward(ms.goal, blocked, steps)
             assert g.forward(ids) == reference_forward(g, ids) == verdicts.forward(g, ids)
-            assert ends_by_reach(ms, ids) == reference_ends(ms, ids) == verdicts._ends(ms, ids)
+            assert verdicts._ends(ms, ids) == reference_ends(ms, ids)  # verdicts._ends is StateGraph.reach's
             checked += 1
     assert checked, "no complete graph to search"
